@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.22)
+project(ndtloc VERSION 0.1.0 DESCRIPTION "Real-time LiDAR localization with NDT" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(NDTLOC_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
+option(NDTLOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(NDTLOC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(NDTLOC_BUILD_BENCH "Build the Google Benchmark suite (bin/ndtloc_bench)" ON)
+option(NDTLOC_PEERS "Build peer benchmarks against PCL when it is found" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)  # GCC 12 false positives on std::string concatenation (GCC bug 105329)
+endif()
+if(NDTLOC_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(NDTLOC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(liblzf REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Layering: core depends on nothing of ours; io and drivers on core; transport on core; tools on all.
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(tools)
+
+if(NDTLOC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(NDTLOC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs everything ndtloc needs to build, test and benchmark on Debian 12.
+# Idempotent: packages already present are left as they are.
+#   scripts/install-deps.sh           build + tests + benchmarks
+#   scripts/install-deps.sh --peers   also PCL, for the optional peer benchmarks (large)
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev libtbb-dev libnanoflann-dev   # core: math, threads, kd-tree
+  liblzf-dev                                  # io: LZF, the codec of PCD binary_compressed
+  libcli11-dev                                # tools: command line parsing
+  libgtest-dev libbenchmark-dev               # tests/, bench/
+)
+if [[ "${1:-}" == "--peers" ]]; then
+  packages+=(libpcl-dev)
+fi
+
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

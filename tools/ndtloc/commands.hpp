@@ -1,0 +1,12 @@
+// Subcommands of the `ndtloc` command line; each registers itself on the app.
+#pragma once
+
+namespace CLI {
+class App;
+}
+
+namespace ndtloc::tools {
+
+void add_pcd_commands(CLI::App& app);
+
+}  // namespace ndtloc::tools

@@ -1,0 +1,22 @@
+// ndtloc: the command line of the ndtloc localization engine.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ndtloc: real-time LiDAR localization with NDT"};
+  app.require_subcommand(1);
+  ndtloc::tools::add_pcd_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ndtloc: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

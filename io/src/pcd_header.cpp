@@ -160,6 +160,9 @@ PcdHeader parse_pcd_header(std::span<const std::byte> bytes, std::string_view na
                                std::to_string(size) + " is not a valid combination");
         const auto count = counts.empty() ? 1u : parse_number<std::uint32_t>(counts[i], name, line, "COUNT");
         if (count == 0) fail(name, line, "field '" + std::string(names[i]) + "' has COUNT 0");
+        if (names[i] != "_")  // PCL names padding fields "_", possibly several of them
+          for (std::size_t j = 0; j < i; ++j)
+            if (names[j] == names[i]) fail(name, line, "field '" + std::string(names[i]) + "' appears twice in FIELDS");
         h.fields.push_back(Field{std::string(names[i]), *type, count});
       }
       if (!width && !points) fail(name, line, "neither WIDTH nor POINTS given");

@@ -1,0 +1,42 @@
+// Helpers shared by the tests and benchmarks: where the real data lives, and generated clouds.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "ndtloc/core/point_cloud.hpp"
+
+namespace ndtloc::testing {
+
+// ../shared/data beside the source tree (or $NDTLOC_SHARED_DATA), when it is there.
+std::optional<std::filesystem::path> shared_data();
+
+// A fresh, empty directory under the system temp dir, removed when the object dies.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// x, y, z, intensity (float32), like a LiDAR map: points spread over a 200 m square, deterministic in seed.
+PointCloud make_xyzi_cloud(std::size_t points, std::uint32_t seed = 1);
+
+// One field of every scalar type, a count-3 field and a padding field; a few NaN/Inf points when
+// with_non_finite. height > 1 makes it organized.
+PointCloud make_all_types_cloud(std::size_t width, std::size_t height, std::uint32_t seed, bool with_non_finite);
+
+}  // namespace ndtloc::testing
+
+#define NDTLOC_SHARED_DATA_OR_SKIP(var)                                                \
+  const auto var##_maybe = ::ndtloc::testing::shared_data();                          \
+  if (!var##_maybe) GTEST_SKIP() << "../shared/data is absent: real-data test skipped"; \
+  const std::filesystem::path& var = *var##_maybe

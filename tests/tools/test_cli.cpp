@@ -1,0 +1,76 @@
+// The ndtloc command line as a user runs it.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "ndtloc/io/pcd.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+struct CliResult {
+  int status;
+  std::string out;
+};
+
+CliResult run(const std::string& args) {
+  const std::string cmd = std::string(NDTLOC_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(Cli, PcdInfoJson) {
+  testing::TempDir dir;
+  const PointCloud cloud = testing::make_all_types_cloud(5, 2, 3, true);
+  io::write_pcd(dir.file("c.pcd"), cloud, io::PcdData::BinaryCompressed);
+  const CliResult r = run("pcd info --json " + dir.file("c.pcd"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* key : {"\"points\":10", "\"width\":5", "\"height\":2", "\"data\":\"binary_compressed\"",
+                          "\"fields\":[{\"name\":\"x\",\"size\":4,\"type\":\"F\",\"count\":1}",
+                          "{\"name\":\"normal\",\"size\":4,\"type\":\"F\",\"count\":3}",
+                          "{\"name\":\"i64\",\"size\":8,\"type\":\"I\",\"count\":1}",
+                          "\"viewpoint\":{\"origin\":[1.5,-2.25,0.125],\"orientation\":[0.5,0.5,-0.5,0.5]}",
+                          "\"nan_points\":4", "\"bbox\":{\"min\":["})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key << "\n" << r.out;
+  EXPECT_EQ(r.out.front(), '{');
+}
+
+TEST(Cli, PcdConvertKeepsEveryField) {
+  testing::TempDir dir;
+  const PointCloud cloud = testing::make_all_types_cloud(50, 1, 4, false);
+  io::write_pcd(dir.file("in.pcd"), cloud, io::PcdData::Binary);
+  for (const char* data : {"ascii", "binary_compressed", "binary"}) {
+    const std::string out = dir.file(std::string("out_") + data + ".pcd");
+    const CliResult r = run("pcd convert " + dir.file("in.pcd") + " " + out + " --data " + data);
+    ASSERT_EQ(r.status, 0) << r.out;
+    io::PcdHeader h;
+    const PointCloud back = io::read_pcd(out, {}, &h);
+    EXPECT_EQ(std::string(io::to_string(h.data)), data);
+    EXPECT_EQ(back.fields(), cloud.fields());
+    EXPECT_EQ(back.column<std::uint64_t>("u64")[49], cloud.column<std::uint64_t>("u64")[49]);
+  }
+}
+
+TEST(Cli, ErrorsExitNonZeroWithTheMessage) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("bad.pcd")) << "FIELDS x\nSIZE 4\nTYPE F\nWIDTH 2\nDATA ascii\n1\nzz\n";
+  const CliResult r = run("pcd info " + dir.file("bad.pcd"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("bad.pcd: line 7: value 1: 'zz' is not a valid float32"), std::string::npos) << r.out;
+  const CliResult missing = run("pcd info " + dir.file("missing.pcd"));
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.out.find("missing.pcd: cannot open"), std::string::npos) << missing.out;
+  const CliResult usage = run("pcd convert a.pcd");
+  EXPECT_NE(usage.status, 0);
+}
+
+}  // namespace
+}  // namespace ndtloc

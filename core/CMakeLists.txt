@@ -1,5 +1,6 @@
 # core: point clouds, downsampling, NDT map and registration. Knows nothing of files, sockets or DDS.
 add_library(ndtloc_core
+  src/byte_buffer.cpp
   src/point_cloud.cpp
 )
 add_library(ndtloc::core ALIAS ndtloc_core)

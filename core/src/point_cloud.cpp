@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <new>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -28,12 +27,6 @@ std::string_view to_string(ScalarType t) {
   return "?";
 }
 
-PointCloud::Column PointCloud::allocate(std::size_t bytes) {
-  // operator new rather than a vector: a 10M-point map should not pay for zeroing memory the reader
-  // overwrites at once.
-  return Column(static_cast<std::byte*>(::operator new[](std::max<std::size_t>(bytes, 1), std::align_val_t{64})));
-}
-
 PointCloud::PointCloud(std::vector<Field> fields, std::size_t width, std::size_t height)
     : width_(width), height_(height) {
   if (width != 0 && height > std::numeric_limits<std::size_t>::max() / width)
@@ -45,8 +38,8 @@ PointCloud::PointCloud(const PointCloud& other)
     : viewpoint(other.viewpoint), fields_(other.fields_), width_(other.width_), height_(other.height_) {
   columns_.reserve(fields_.size());
   for (std::size_t i = 0; i < fields_.size(); ++i) {
-    columns_.push_back(allocate(bytes_of(i)));
-    if (bytes_of(i) != 0) std::memcpy(columns_[i].get(), other.columns_[i].get(), bytes_of(i));
+    columns_.emplace_back(bytes_of(i));
+    if (bytes_of(i) != 0) std::memcpy(columns_[i].data(), other.columns_[i].data(), bytes_of(i));
   }
 }
 
@@ -77,7 +70,8 @@ void PointCloud::add_field(Field field) {
   if (size() != 0 && per_point > std::numeric_limits<std::size_t>::max() / size())
     throw std::length_error("field '" + field.name + "' is too large");
   fields_.push_back(std::move(field));
-  columns_.push_back(allocate(size() * per_point));
+  // Uninitialised: a 10M-point map should not pay for zeroing memory the reader overwrites at once.
+  columns_.emplace_back(size() * per_point);
 }
 
 PointCloud PointCloud::select(std::span<const std::size_t> indices) const {
@@ -88,8 +82,8 @@ PointCloud PointCloud::select(std::span<const std::size_t> indices) const {
   for (std::size_t f = 0; f < fields_.size(); ++f) {
     out.add_field(fields_[f]);
     const std::size_t stride = fields_[f].bytes_per_point();
-    const std::byte* src = columns_[f].get();
-    std::byte* dst = out.columns_[f].get();
+    const std::byte* src = columns_[f].data();
+    std::byte* dst = out.columns_[f].data();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, indices.size(), 1 << 14), [&](const auto& r) {
       for (std::size_t k = r.begin(); k != r.end(); ++k) {
         if (indices[k] >= size()) throw std::out_of_range("PointCloud::select: index out of range");

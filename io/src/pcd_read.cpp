@@ -1,6 +1,7 @@
 // PCD data sections: binary (point-interleaved), binary_compressed (LZF of field-major blocks) and
 // ascii (one point per line, parsed in parallel chunks).
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cstring>
 #include <limits>
@@ -9,10 +10,14 @@
 #include <string>
 
 #include <lzf.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "ndtloc/core/byte_buffer.hpp"
 #include "ndtloc/io/mapped_file.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "text_scan.hpp"
@@ -82,8 +87,8 @@ void decode_compressed(std::span<const std::byte> bytes, const PcdHeader& h, std
   std::memcpy(&compressed, bytes.data() + at, 4);
   if (raw_size == 0) return;
   const std::byte* src = bytes.data() + at + 8;
-  auto buffer = std::make_unique_for_overwrite<std::byte[]>(raw_size);
-  const unsigned got = lzf_decompress(src, compressed, buffer.get(), static_cast<unsigned>(raw_size));
+  ByteBuffer buffer(raw_size);
+  const unsigned got = lzf_decompress(src, compressed, buffer.data(), static_cast<unsigned>(raw_size));
   if (got != raw_size)
     fail_at_byte(name, at + 8,
                  got == 0 ? "LZF data is corrupt or decompresses to more than the " + std::to_string(raw_size) +
@@ -99,11 +104,15 @@ void decode_compressed(std::span<const std::byte> bytes, const PcdHeader& h, std
   }
   tbb::parallel_for(std::size_t{0}, h.fields.size(), [&](std::size_t f) {
     auto dst = cloud.column_bytes(f);
-    std::memcpy(dst.data(), buffer.get() + offsets[f], dst.size());
+    std::memcpy(dst.data(), buffer.data() + offsets[f], dst.size());
   });
 }
 
 // ---- ascii --------------------------------------------------------------------------------------------
+//
+// Two passes over ~1 MiB chunks that start at line starts: the first counts the rows of each chunk (SSE2,
+// no per-line calls), the second parses each chunk straight into its rows of the cloud. In the data
+// section every byte <= 0x20 other than '\n' separates values, and a line of nothing else is skipped.
 
 struct AsciiChunk {
   const char* begin = nullptr;
@@ -115,28 +124,77 @@ struct AsciiChunk {
   std::optional<std::string> error;
 };
 
-bool blank_line(const char* p, const char* eol) { return skip_blanks(p, eol) == eol; }
+inline bool separator(char c) { return static_cast<unsigned char>(c) <= 0x20 && c != '\n'; }
+
+// Per 64 bytes: a bit mask of newlines and one of bytes > 0x20 ("ink").
+struct Masks {
+  std::uint64_t newline = 0, ink = 0;
+};
+
+inline Masks masks64(const char* p) {
+  Masks m;
+#if defined(__SSE2__)
+  const __m128i nl = _mm_set1_epi8('\n');
+  const __m128i space_biased = _mm_set1_epi8(static_cast<char>(0x20 ^ 0x80));
+  const __m128i bias = _mm_set1_epi8(static_cast<char>(0x80));
+  for (int k = 0; k < 4; ++k) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * k));
+    const auto n = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, nl)));
+    // Unsigned "byte > 0x20" as a signed compare of bytes biased by 0x80.
+    const auto i = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpgt_epi8(_mm_xor_si128(v, bias), space_biased)));
+    m.newline |= std::uint64_t{n} << (16 * k);
+    m.ink |= std::uint64_t{i} << (16 * k);
+  }
+#else
+  for (int k = 0; k < 64; ++k) {
+    m.newline |= std::uint64_t{p[k] == '\n'} << k;
+    m.ink |= std::uint64_t{static_cast<unsigned char>(p[k]) > 0x20} << k;
+  }
+#endif
+  return m;
+}
 
 void count_rows(AsciiChunk& c) {
-  for (const char* p = c.begin; p < c.end;) {
-    const char* eol = find_line_end(p, c.end);
+  bool ink = false;  // the current line has a non-blank byte so far
+  auto count = [&](Masks m) {
+    while (m.newline != 0) {
+      const int bit = std::countr_zero(m.newline);
+      const std::uint64_t before = bit == 0 ? 0 : m.ink & ((std::uint64_t{1} << bit) - 1);
+      c.rows += ink || before != 0;
+      ++c.lines;
+      ink = false;
+      m.ink = bit == 63 ? 0 : m.ink & ~((std::uint64_t{2} << bit) - 1);
+      m.newline &= m.newline - 1;
+    }
+    ink = ink || m.ink != 0;
+  };
+  const char* p = c.begin;
+  for (; c.end - p >= 64; p += 64) count(masks64(p));
+  if (p < c.end) {
+    char tail[64];
+    std::memset(tail, ' ', sizeof tail);
+    std::memcpy(tail, p, static_cast<std::size_t>(c.end - p));
+    count(masks64(tail));
+  }
+  if (ink) {  // a last line without a line break
+    ++c.rows;
     ++c.lines;
-    c.rows += !blank_line(p, eol);
-    p = eol + 1;
+  } else if (c.end > c.begin && c.end[-1] != '\n') {
+    ++c.lines;
   }
 }
 
 template <class T>
-const char* parse_value(const char* p, const char* eol, std::byte* dst, std::string& err) {
+const char* parse_value(const char* p, const char* end, std::byte* dst, std::string& err) {
   T v{};
-  const auto [q, ec] = std::from_chars(p, eol, v);
+  const auto [q, ec] = std::from_chars(p, end, v);
   if (ec == std::errc::result_out_of_range) {
     err = "value '" + std::string(p, q) + "' out of range for " + std::string(to_string(scalar_type_of<T>()));
     return nullptr;
   }
-  if (ec != std::errc{} || (q < eol && !is_blank(*q))) {
+  if (ec != std::errc{} || (q < end && static_cast<unsigned char>(*q) > 0x20)) {
     const char* t = p;
-    while (t < eol && !is_blank(*t)) ++t;
+    while (t < end && static_cast<unsigned char>(*t) > 0x20) ++t;
     err = "'" + std::string(p, t) + "' is not a valid " + std::string(to_string(scalar_type_of<T>()));
     return nullptr;
   }
@@ -165,7 +223,7 @@ ValueParser parser_for(ScalarType t) {
 struct AsciiColumn {
   ValueParser parse;
   std::byte* base;
-  std::size_t size;   // bytes per scalar
+  std::size_t size;  // bytes per scalar
   std::uint32_t count;
 };
 
@@ -175,37 +233,27 @@ void parse_rows(AsciiChunk& c, const std::vector<AsciiColumn>& cols, std::size_t
   std::string err;
   std::size_t expected = 0;
   for (const auto& col : cols) expected += col.count;
-  for (const char* p = c.begin; p < c.end && row < points; ++line) {
-    const char* eol = find_line_end(p, c.end);
-    const char* next = eol + 1;
-    if (blank_line(p, eol)) {
-      p = next;
-      continue;
-    }
-    const char* q = p;
+  const char* p = c.begin;
+  const char* const end = c.end;
+  auto failed = [&](const std::string& what) { c.error = "line " + std::to_string(line) + ": " + what; };
+  while (row < points) {
+    // Skip blank lines, counting them.
+    while (p < end && static_cast<unsigned char>(*p) <= 0x20) line += *p++ == '\n';
+    if (p == end) return;
     std::size_t seen = 0;
     for (const auto& col : cols) {
       std::byte* dst = col.base + row * col.size * col.count;
       for (std::uint32_t k = 0; k < col.count; ++k, ++seen, dst += col.size) {
-        q = skip_blanks(q, eol);
-        if (q == eol) {
-          c.error = "line " + std::to_string(line) + ": expected " + std::to_string(expected) + " values, found " +
-                    std::to_string(seen);
-          return;
-        }
-        q = col.parse(q, eol, dst, err);
-        if (q == nullptr) {
-          c.error = "line " + std::to_string(line) + ": value " + std::to_string(seen + 1) + ": " + err;
-          return;
-        }
+        while (p < end && separator(*p)) ++p;
+        if (p == end || *p == '\n')
+          return failed("expected " + std::to_string(expected) + " values, found " + std::to_string(seen));
+        p = col.parse(p, end, dst, err);
+        if (p == nullptr) return failed("value " + std::to_string(seen + 1) + ": " + err);
       }
     }
-    if (skip_blanks(q, eol) != eol) {
-      c.error = "line " + std::to_string(line) + ": more than the " + std::to_string(expected) + " values of a point";
-      return;
-    }
+    while (p < end && separator(*p)) ++p;
+    if (p < end && *p != '\n') return failed("more than the " + std::to_string(expected) + " values of a point");
     ++row;
-    p = next;
   }
 }
 
@@ -213,15 +261,13 @@ void decode_ascii(std::span<const std::byte> bytes, const PcdHeader& h, std::str
   const char* const begin = reinterpret_cast<const char*>(bytes.data()) + h.data_offset;
   const char* const end = reinterpret_cast<const char*>(bytes.data()) + bytes.size();
 
-  // Chunks of about 1 MiB, each starting at a line start, so that the parse is the same for any thread count.
+  // Chunk borders depend on the bytes only, so the parse is the same for any thread count.
   constexpr std::size_t kChunk = 1u << 20;
   std::vector<AsciiChunk> chunks;
   for (const char* p = begin; p < end;) {
     const char* stop = p + std::min<std::size_t>(kChunk, static_cast<std::size_t>(end - p));
     if (stop < end) stop = std::min(end, find_line_end(stop, end) + 1);
     AsciiChunk& c = chunks.emplace_back();
-    c.begin = p;
-    c.end = stop;
     c.begin = p;
     c.end = stop;
     p = stop;

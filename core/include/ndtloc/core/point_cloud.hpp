@@ -9,13 +9,14 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
 #include <vector>
+
+#include "ndtloc/core/byte_buffer.hpp"
 
 namespace ndtloc {
 
@@ -86,20 +87,20 @@ class PointCloud {
   bool has_field(std::string_view name) const { return field_index(name) >= 0; }
 
   // Raw bytes of field i: size() * fields()[i].bytes_per_point() bytes, point-major.
-  std::span<std::byte> column_bytes(std::size_t i) { return {columns_[i].get(), bytes_of(i)}; }
-  std::span<const std::byte> column_bytes(std::size_t i) const { return {columns_[i].get(), bytes_of(i)}; }
+  std::span<std::byte> column_bytes(std::size_t i) { return {columns_[i].data(), bytes_of(i)}; }
+  std::span<const std::byte> column_bytes(std::size_t i) const { return {columns_[i].data(), bytes_of(i)}; }
 
   // Typed view of a field; empty when absent. Throws std::invalid_argument when the field exists with
   // another scalar type, since reinterpreting would silently return garbage.
   template <class T> std::span<const T> column(std::string_view name) const {
     const int i = typed_index(name, scalar_type_of<T>());
     if (i < 0) return {};
-    return {reinterpret_cast<const T*>(columns_[i].get()), size() * fields_[i].count};
+    return {reinterpret_cast<const T*>(columns_[i].data()), size() * fields_[i].count};
   }
   template <class T> std::span<T> column(std::string_view name) {
     const int i = typed_index(name, scalar_type_of<T>());
     if (i < 0) return {};
-    return {reinterpret_cast<T*>(columns_[i].get()), size() * fields_[i].count};
+    return {reinterpret_cast<T*>(columns_[i].data()), size() * fields_[i].count};
   }
 
   // Appends an uninitialised field; throws if a field of that name exists.
@@ -115,15 +116,11 @@ class PointCloud {
   PointCloud& operator=(PointCloud&&) noexcept = default;
 
  private:
-  struct FreeBytes { void operator()(std::byte* p) const { ::operator delete[](p, std::align_val_t{64}); } };
-  using Column = std::unique_ptr<std::byte[], FreeBytes>;
-  static Column allocate(std::size_t bytes);
-
   std::size_t bytes_of(std::size_t i) const { return size() * fields_[i].bytes_per_point(); }
   int typed_index(std::string_view name, ScalarType wanted) const;
 
   std::vector<Field> fields_;
-  std::vector<Column> columns_;  // columns_[i] holds fields_[i], 64-byte aligned
+  std::vector<ByteBuffer> columns_;  // columns_[i] holds fields_[i]
   std::size_t width_ = 0;
   std::size_t height_ = 0;
 };

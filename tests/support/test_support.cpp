@@ -1,5 +1,6 @@
 #include "test_support.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -87,6 +88,93 @@ PointCloud make_all_types_cloud(std::size_t width, std::size_t height, std::uint
     zs[5] = -std::numeric_limits<float>::infinity();
     xs[7] = ys[7] = zs[7] = std::numeric_limits<float>::quiet_NaN();
   }
+  return cloud;
+}
+
+namespace {
+
+// xorshift64*: tiny, fast and the same everywhere (std:: distributions are implementation-defined).
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : s_(seed * 0x9E3779B97F4A7C15ull + 1) {}
+  std::uint64_t next() {
+    s_ ^= s_ >> 12;
+    s_ ^= s_ << 25;
+    s_ ^= s_ >> 27;
+    return s_ * 0x2545F4914F6CDD1Dull;
+  }
+  double uniform(double lo, double hi) { return lo + (hi - lo) * static_cast<double>(next() >> 11) * 0x1p-53; }
+
+ private:
+  std::uint64_t s_;
+};
+
+struct Sampler {
+  std::vector<float> x, y, z, intensity;
+  Rng rng{2026};
+  void add(double px, double py, double pz, double in) {
+    x.push_back(static_cast<float>(px));
+    y.push_back(static_cast<float>(py));
+    z.push_back(static_cast<float>(pz));
+    intensity.push_back(static_cast<float>(in + rng.uniform(-5, 5)));
+  }
+  // Points on the rectangle origin + s*u + t*v, s, t in [0, 1], about `spacing` apart, jittered.
+  void rect(const double o[3], const double u[3], const double v[3], double spacing, double in) {
+    const double lu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    const double lv = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const int nu = std::max(1, static_cast<int>(lu / spacing)), nv = std::max(1, static_cast<int>(lv / spacing));
+    for (int i = 0; i < nu; ++i)
+      for (int j = 0; j < nv; ++j) {
+        const double s = (i + rng.uniform(0, 1)) / nu, t = (j + rng.uniform(0, 1)) / nv;
+        add(o[0] + s * u[0] + t * v[0], o[1] + s * u[1] + t * v[1], o[2] + s * u[2] + t * v[2], in);
+      }
+  }
+  // An axis-aligned box standing on z0: four walls and a roof.
+  void box(double x0, double y0, double z0, double dx, double dy, double h, double spacing, double in) {
+    const double ex[3] = {dx, 0, 0}, ey[3] = {0, dy, 0}, ez[3] = {0, 0, h};
+    const double a[3] = {x0, y0, z0}, b[3] = {x0 + dx, y0, z0}, c[3] = {x0, y0 + dy, z0}, top[3] = {x0, y0, z0 + h};
+    rect(a, ex, ez, spacing, in);
+    rect(c, ex, ez, spacing, in);
+    rect(a, ey, ez, spacing, in);
+    rect(b, ey, ez, spacing, in);
+    rect(top, ex, ey, spacing, in + 10);
+  }
+};
+
+double ground_z(double x, double y) { return 0.02 * x + 0.01 * y; }
+
+}  // namespace
+
+PointCloud make_town_block_cloud() {
+  Sampler s;
+  const double half = 60.0;
+  for (double gx = -half; gx < half; gx += 0.4)
+    for (double gy = -half; gy < half; gy += 0.4) {
+      const double x = gx + s.rng.uniform(0, 0.4), y = gy + s.rng.uniform(0, 0.4);
+      s.add(x, y, ground_z(x, y) + s.rng.uniform(-0.02, 0.02), 20);
+    }
+  // Buildings on a loose grid, leaving streets between them; sizes and heights vary.
+  for (int bx = 0; bx < 4; ++bx)
+    for (int by = 0; by < 4; ++by) {
+      if ((bx + 2 * by) % 5 == 0) continue;  // some lots stay empty
+      const double x0 = -55 + 28 * bx + s.rng.uniform(0, 4), y0 = -55 + 28 * by + s.rng.uniform(0, 4);
+      const double dx = s.rng.uniform(8, 18), dy = s.rng.uniform(8, 18), h = s.rng.uniform(4, 15);
+      s.box(x0, y0, ground_z(x0, y0) - 0.2, dx, dy, h, 0.4, 80);
+    }
+  // Poles and signs along the streets.
+  for (int k = 0; k < 24; ++k) {
+    const double x = -58 + 5 * k, y = (k % 2 == 0) ? -29.5 : 26.5;
+    s.box(x, y, ground_z(x, y), 0.25, 0.25, 5.0 + (k % 3), 0.08, 150);
+  }
+  PointCloud cloud({{"x", ScalarType::Float32, 1},
+                    {"y", ScalarType::Float32, 1},
+                    {"z", ScalarType::Float32, 1},
+                    {"intensity", ScalarType::Float32, 1}},
+                   s.x.size());
+  std::copy(s.x.begin(), s.x.end(), cloud.column<float>("x").begin());
+  std::copy(s.y.begin(), s.y.end(), cloud.column<float>("y").begin());
+  std::copy(s.z.begin(), s.z.end(), cloud.column<float>("z").begin());
+  std::copy(s.intensity.begin(), s.intensity.end(), cloud.column<float>("intensity").begin());
   return cloud;
 }
 

@@ -34,6 +34,11 @@ PointCloud make_xyzi_cloud(std::size_t points, std::uint32_t seed = 1);
 // with_non_finite. height > 1 makes it organized.
 PointCloud make_all_types_cloud(std::size_t width, std::size_t height, std::uint32_t seed, bool with_non_finite);
 
+// The bundled demo map (maps/demo/block.pcd): a 120 m x 120 m town block (sloped ground, box buildings,
+// poles) sampled with jitter. Plain arithmetic on a fixed generator, so the output is bit-identical on
+// every IEEE machine; a test holds the bundled file to it.
+PointCloud make_town_block_cloud();
+
 }  // namespace ndtloc::testing
 
 #define NDTLOC_SHARED_DATA_OR_SKIP(var)                                                \

@@ -1,0 +1,28 @@
+find_package(benchmark REQUIRED)
+
+add_executable(ndtloc_bench
+  main.cpp
+  bench_support.cpp
+  bench_pcd.cpp
+)
+target_include_directories(ndtloc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ndtloc_bench PRIVATE ndtloc::io ndtloc::core ndtloc_testsupport benchmark::benchmark)
+
+# Optional peers, measured in the same run: only with -DNDTLOC_PEERS=ON and when PCL is installed
+# (scripts/install-deps.sh --peers). PCL never enters the product, only this executable.
+if(NDTLOC_PEERS)
+  # PCL's own CMake config drags in VTK (whose Debian export fails without MPI); the peers need only
+  # pcl_common and pcl_io, so find those directly.
+  find_path(PCL_PEER_INCLUDE pcl/io/pcd_io.h PATH_SUFFIXES pcl-1.15 pcl-1.14 pcl-1.13 pcl-1.12)
+  find_library(PCL_PEER_COMMON pcl_common)
+  find_library(PCL_PEER_IO pcl_io)
+  if(PCL_PEER_INCLUDE AND PCL_PEER_COMMON AND PCL_PEER_IO)
+    message(STATUS "ndtloc_bench: PCL peer benchmarks enabled (${PCL_PEER_INCLUDE})")
+    target_sources(ndtloc_bench PRIVATE peers/pcl_pcd.cpp)
+    target_compile_definitions(ndtloc_bench PRIVATE NDTLOC_PEERS)
+    target_include_directories(ndtloc_bench SYSTEM PRIVATE ${PCL_PEER_INCLUDE})
+    target_link_libraries(ndtloc_bench PRIVATE ${PCL_PEER_IO} ${PCL_PEER_COMMON})
+  else()
+    message(WARNING "NDTLOC_PEERS=ON but PCL was not found: peer benchmarks skipped (scripts/install-deps.sh --peers)")
+  endif()
+endif()

@@ -1,0 +1,51 @@
+#include "bench_support.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <utility>
+
+#include <unistd.h>
+
+#include "test_support.hpp"
+
+namespace ndtloc::bench {
+namespace {
+
+struct Scratch {
+  std::filesystem::path dir;
+  Scratch() {
+    const char* env = std::getenv("NDTLOC_BENCH_DIR");
+    const std::filesystem::path base = env && *env ? std::filesystem::path(env) : std::filesystem::temp_directory_path();
+    dir = base / ("ndtloc-bench-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+};
+
+}  // namespace
+
+std::string count_label(std::size_t points) {
+  if (points >= 1000000 && points % 1000000 == 0) return std::to_string(points / 1000000) + "M";
+  if (points >= 1000 && points % 1000 == 0) return std::to_string(points / 1000) + "k";
+  return std::to_string(points);
+}
+
+const std::string& generated_pcd(std::size_t points, io::PcdData data) {
+  static Scratch scratch;
+  static std::mutex mutex;
+  static std::map<std::pair<std::size_t, io::PcdData>, std::string> files;
+  std::lock_guard lock(mutex);
+  auto& path = files[{points, data}];
+  if (path.empty()) {
+    path = (scratch.dir / ("xyzi_" + count_label(points) + "_" + std::string(io::to_string(data)) + ".pcd")).string();
+    io::write_pcd(path, testing::make_xyzi_cloud(points, 42), data);
+  }
+  return path;
+}
+
+}  // namespace ndtloc::bench

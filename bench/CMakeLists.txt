@@ -26,3 +26,10 @@ if(NDTLOC_PEERS)
     message(WARNING "NDTLOC_PEERS=ON but PCL was not found: peer benchmarks skipped (scripts/install-deps.sh --peers)")
   endif()
 endif()
+
+# The suite must keep running: a short smoke run in the test suite (timings are not judged there).
+if(NDTLOC_BUILD_TESTS)
+  add_test(NAME bench_smoke COMMAND ndtloc_bench --benchmark_filter=pcd_load/binary_compressed/1M/ndtloc
+                                    --benchmark_min_time=0.01)
+  set_tests_properties(bench_smoke PROPERTIES LABELS "bench" TIMEOUT 300)
+endif()

@@ -31,21 +31,47 @@ PointCloud::PointCloud(std::vector<Field> fields, std::size_t width, std::size_t
     : width_(width), height_(height) {
   if (width != 0 && height > std::numeric_limits<std::size_t>::max() / width)
     throw std::length_error("PointCloud: width * height overflows");
-  for (auto& f : fields) add_field(std::move(f));
+  for (auto& f : fields) {
+    check_new_field(f);
+    fields_.push_back(std::move(f));
+  }
+  allocate_columns(0);
 }
 
 PointCloud::PointCloud(const PointCloud& other)
     : viewpoint(other.viewpoint), fields_(other.fields_), width_(other.width_), height_(other.height_) {
-  columns_.reserve(fields_.size());
-  for (std::size_t i = 0; i < fields_.size(); ++i) {
-    columns_.emplace_back(bytes_of(i));
-    if (bytes_of(i) != 0) std::memcpy(columns_[i].data(), other.columns_[i].data(), bytes_of(i));
-  }
+  allocate_columns(0);
+  for (std::size_t i = 0; i < fields_.size(); ++i)
+    if (bytes_of(i) != 0) std::memcpy(columns_[i], other.columns_[i], bytes_of(i));
 }
 
 PointCloud& PointCloud::operator=(const PointCloud& other) {
   if (this != &other) *this = PointCloud(other);
   return *this;
+}
+
+void PointCloud::allocate_columns(std::size_t first) {
+  std::vector<std::size_t> offsets;
+  std::size_t total = 0;
+  for (std::size_t i = first; i < fields_.size(); ++i) {
+    const std::size_t align = size_of(fields_[i].type);
+    total = (total + align - 1) / align * align;
+    offsets.push_back(total);
+    total += bytes_of(i);
+  }
+  // Uninitialised: a 10M-point map should not pay for zeroing memory the reader overwrites at once.
+  ByteBuffer& block = blocks_.emplace_back(total);
+  for (std::size_t off : offsets) columns_.push_back(block.data() + off);
+}
+
+std::span<std::byte> PointCloud::field_major_bytes() {
+  if (fields_.empty()) return {};
+  std::size_t total = bytes_of(0);
+  for (std::size_t i = 1; i < fields_.size(); ++i) {
+    if (columns_[i] != columns_[i - 1] + bytes_of(i - 1)) return {};
+    total += bytes_of(i);
+  }
+  return {columns_[0], total};
 }
 
 int PointCloud::field_index(std::string_view name) const {
@@ -62,28 +88,27 @@ int PointCloud::typed_index(std::string_view name, ScalarType wanted) const {
   return i;
 }
 
-void PointCloud::add_field(Field field) {
+void PointCloud::check_new_field(const Field& field) const {
   if (field.count == 0) throw std::invalid_argument("field '" + field.name + "' has count 0");
   if (has_field(field.name) && !field.name.empty() && field.name != "_")
     throw std::invalid_argument("duplicate field '" + field.name + "'");
-  const std::size_t per_point = field.bytes_per_point();
-  if (size() != 0 && per_point > std::numeric_limits<std::size_t>::max() / size())
+  if (size() != 0 && field.bytes_per_point() > std::numeric_limits<std::size_t>::max() / size())
     throw std::length_error("field '" + field.name + "' is too large");
+}
+
+void PointCloud::add_field(Field field) {
+  check_new_field(field);
   fields_.push_back(std::move(field));
-  // Uninitialised: a 10M-point map should not pay for zeroing memory the reader overwrites at once.
-  columns_.emplace_back(size() * per_point);
+  allocate_columns(fields_.size() - 1);
 }
 
 PointCloud PointCloud::select(std::span<const std::size_t> indices) const {
-  PointCloud out;
+  PointCloud out(fields_, indices.size(), 1);
   out.viewpoint = viewpoint;
-  out.width_ = indices.size();
-  out.height_ = 1;
   for (std::size_t f = 0; f < fields_.size(); ++f) {
-    out.add_field(fields_[f]);
     const std::size_t stride = fields_[f].bytes_per_point();
-    const std::byte* src = columns_[f].data();
-    std::byte* dst = out.columns_[f].data();
+    const std::byte* src = columns_[f];
+    std::byte* dst = out.columns_[f];
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, indices.size(), 1 << 14), [&](const auto& r) {
       for (std::size_t k = r.begin(); k != r.end(); ++k) {
         if (indices[k] >= size()) throw std::out_of_range("PointCloud::select: index out of range");

@@ -87,15 +87,22 @@ void decode_compressed(std::span<const std::byte> bytes, const PcdHeader& h, std
   std::memcpy(&compressed, bytes.data() + at, 4);
   if (raw_size == 0) return;
   const std::byte* src = bytes.data() + at + 8;
-  ByteBuffer buffer(raw_size);
-  const unsigned got = lzf_decompress(src, compressed, buffer.data(), static_cast<unsigned>(raw_size));
-  if (got != raw_size)
-    fail_at_byte(name, at + 8,
-                 got == 0 ? "LZF data is corrupt or decompresses to more than the " + std::to_string(raw_size) +
-                                " bytes the header announces"
-                          : "LZF data decompresses to " + std::to_string(got) + " bytes, the header announces " +
-                                std::to_string(raw_size));
+  auto decompress = [&](std::byte* dst) {
+    const unsigned got = lzf_decompress(src, compressed, dst, static_cast<unsigned>(raw_size));
+    if (got != raw_size)
+      fail_at_byte(name, at + 8,
+                   got == 0 ? "LZF data is corrupt or decompresses to more than the " + std::to_string(raw_size) +
+                                  " bytes the header announces"
+                            : "LZF data decompresses to " + std::to_string(got) + " bytes, the header announces " +
+                                  std::to_string(raw_size));
+  };
   // The decompressed data is field-major: all points of field 0, then field 1, ... which is our layout.
+  if (const auto whole = cloud.field_major_bytes(); whole.size() == raw_size) {
+    decompress(whole.data());
+    return;
+  }
+  ByteBuffer buffer(raw_size);  // columns padded for alignment: decompress aside, then copy
+  decompress(buffer.data());
   std::vector<std::size_t> offsets;
   std::size_t off = 0;
   for (const Field& f : h.fields) {

@@ -16,7 +16,9 @@ TEST(PointCloud, TypedColumnsAreAlignedAndChecked) {
   EXPECT_TRUE(c.column<float>("absent").empty());
   EXPECT_THROW(c.column<float>("ring"), std::invalid_argument);
   for (std::size_t f = 0; f < c.fields().size(); ++f)
-    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(c.column_bytes(f).data()) % 64, 0u);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(c.column_bytes(f).data()) % size_of(c.fields()[f].type), 0u);
+  // Fields given together lie back to back when alignment allows, as PCD binary_compressed stores them.
+  EXPECT_EQ(c.field_major_bytes().size(), 10u * (4 + 2 + 32));
   EXPECT_THROW(c.add_field({"x", ScalarType::Float32, 1}), std::invalid_argument);
   c.add_field({"_", ScalarType::UInt8, 3});
   c.add_field({"_", ScalarType::UInt8, 1});  // padding fields may repeat, as in PCL

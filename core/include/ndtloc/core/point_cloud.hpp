@@ -87,20 +87,24 @@ class PointCloud {
   bool has_field(std::string_view name) const { return field_index(name) >= 0; }
 
   // Raw bytes of field i: size() * fields()[i].bytes_per_point() bytes, point-major.
-  std::span<std::byte> column_bytes(std::size_t i) { return {columns_[i].data(), bytes_of(i)}; }
-  std::span<const std::byte> column_bytes(std::size_t i) const { return {columns_[i].data(), bytes_of(i)}; }
+  std::span<std::byte> column_bytes(std::size_t i) { return {columns_[i], bytes_of(i)}; }
+  std::span<const std::byte> column_bytes(std::size_t i) const { return {columns_[i], bytes_of(i)}; }
+
+  // All columns as one span, field after field, when they lie back to back (as a PCD binary_compressed
+  // block does, so a reader can decompress straight into the cloud); empty otherwise.
+  std::span<std::byte> field_major_bytes();
 
   // Typed view of a field; empty when absent. Throws std::invalid_argument when the field exists with
   // another scalar type, since reinterpreting would silently return garbage.
   template <class T> std::span<const T> column(std::string_view name) const {
     const int i = typed_index(name, scalar_type_of<T>());
     if (i < 0) return {};
-    return {reinterpret_cast<const T*>(columns_[i].data()), size() * fields_[i].count};
+    return {reinterpret_cast<const T*>(columns_[i]), size() * fields_[i].count};
   }
   template <class T> std::span<T> column(std::string_view name) {
     const int i = typed_index(name, scalar_type_of<T>());
     if (i < 0) return {};
-    return {reinterpret_cast<T*>(columns_[i].data()), size() * fields_[i].count};
+    return {reinterpret_cast<T*>(columns_[i]), size() * fields_[i].count};
   }
 
   // Appends an uninitialised field; throws if a field of that name exists.
@@ -118,9 +122,13 @@ class PointCloud {
  private:
   std::size_t bytes_of(std::size_t i) const { return size() * fields_[i].bytes_per_point(); }
   int typed_index(std::string_view name, ScalarType wanted) const;
+  void check_new_field(const Field& field) const;
+  // Lays out the columns of fields_[first...] in one new block, each aligned for its scalar type.
+  void allocate_columns(std::size_t first);
 
   std::vector<Field> fields_;
-  std::vector<ByteBuffer> columns_;  // columns_[i] holds fields_[i]
+  std::vector<ByteBuffer> blocks_;     // storage, uninitialised until a reader or the caller fills it
+  std::vector<std::byte*> columns_;    // columns_[i] holds fields_[i], inside one of blocks_
   std::size_t width_ = 0;
   std::size_t height_ = 0;
 };

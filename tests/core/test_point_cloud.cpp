@@ -17,8 +17,12 @@ TEST(PointCloud, TypedColumnsAreAlignedAndChecked) {
   EXPECT_THROW(c.column<float>("ring"), std::invalid_argument);
   for (std::size_t f = 0; f < c.fields().size(); ++f)
     EXPECT_EQ(reinterpret_cast<std::uintptr_t>(c.column_bytes(f).data()) % size_of(c.fields()[f].type), 0u);
-  // Fields given together lie back to back when alignment allows, as PCD binary_compressed stores them.
-  EXPECT_EQ(c.field_major_bytes().size(), 10u * (4 + 2 + 32));
+  // Fields given together lie back to back when alignment allows, as PCD binary_compressed stores them;
+  // here the doubles need 4 bytes of padding after the 10 uint16.
+  EXPECT_TRUE(c.field_major_bytes().empty());
+  PointCloud xyz({{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1}}, 10);
+  EXPECT_EQ(xyz.field_major_bytes().size(), 120u);
+  EXPECT_EQ(xyz.field_major_bytes().data(), xyz.column_bytes(0).data());
   EXPECT_THROW(c.add_field({"x", ScalarType::Float32, 1}), std::invalid_argument);
   c.add_field({"_", ScalarType::UInt8, 3});
   c.add_field({"_", ScalarType::UInt8, 1});  // padding fields may repeat, as in PCL

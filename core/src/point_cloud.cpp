@@ -201,25 +201,13 @@ std::vector<double> column_as_double(const PointCloud& cloud, std::string_view n
   const Field& f = cloud.fields()[i];
   const std::byte* base = cloud.column_bytes(i).data();
   std::vector<double> out(cloud.size());
-  auto convert = [&]<class T>(T) {
+  visit_scalar_type(f.type, [&]<class T>(T) {
     for (std::size_t p = 0; p < out.size(); ++p) {
       T v;
       std::memcpy(&v, base + p * f.bytes_per_point(), sizeof(T));
       out[p] = static_cast<double>(v);
     }
-  };
-  switch (f.type) {
-    case ScalarType::Int8: convert(std::int8_t{}); break;
-    case ScalarType::UInt8: convert(std::uint8_t{}); break;
-    case ScalarType::Int16: convert(std::int16_t{}); break;
-    case ScalarType::UInt16: convert(std::uint16_t{}); break;
-    case ScalarType::Int32: convert(std::int32_t{}); break;
-    case ScalarType::UInt32: convert(std::uint32_t{}); break;
-    case ScalarType::Int64: convert(std::int64_t{}); break;
-    case ScalarType::UInt64: convert(std::uint64_t{}); break;
-    case ScalarType::Float32: convert(float{}); break;
-    case ScalarType::Float64: convert(double{}); break;
-  }
+  });
   return out;
 }
 

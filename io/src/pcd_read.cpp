@@ -212,19 +212,7 @@ const char* parse_value(const char* p, const char* end, std::byte* dst, std::str
 using ValueParser = const char* (*)(const char*, const char*, std::byte*, std::string&);
 
 ValueParser parser_for(ScalarType t) {
-  switch (t) {
-    case ScalarType::Int8: return parse_value<std::int8_t>;
-    case ScalarType::UInt8: return parse_value<std::uint8_t>;
-    case ScalarType::Int16: return parse_value<std::int16_t>;
-    case ScalarType::UInt16: return parse_value<std::uint16_t>;
-    case ScalarType::Int32: return parse_value<std::int32_t>;
-    case ScalarType::UInt32: return parse_value<std::uint32_t>;
-    case ScalarType::Int64: return parse_value<std::int64_t>;
-    case ScalarType::UInt64: return parse_value<std::uint64_t>;
-    case ScalarType::Float32: return parse_value<float>;
-    case ScalarType::Float64: return parse_value<double>;
-  }
-  return nullptr;
+  return visit_scalar_type(t, []<class T>(T) -> ValueParser { return parse_value<T>; });
 }
 
 struct AsciiColumn {

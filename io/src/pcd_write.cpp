@@ -95,18 +95,7 @@ template <class T> void append_value(std::string& out, const std::byte* p) {
 }
 
 void append_scalar(std::string& out, ScalarType t, const std::byte* p) {
-  switch (t) {
-    case ScalarType::Int8: return append_value<std::int8_t>(out, p);
-    case ScalarType::UInt8: return append_value<std::uint8_t>(out, p);
-    case ScalarType::Int16: return append_value<std::int16_t>(out, p);
-    case ScalarType::UInt16: return append_value<std::uint16_t>(out, p);
-    case ScalarType::Int32: return append_value<std::int32_t>(out, p);
-    case ScalarType::UInt32: return append_value<std::uint32_t>(out, p);
-    case ScalarType::Int64: return append_value<std::int64_t>(out, p);
-    case ScalarType::UInt64: return append_value<std::uint64_t>(out, p);
-    case ScalarType::Float32: return append_value<float>(out, p);
-    case ScalarType::Float64: return append_value<double>(out, p);
-  }
+  visit_scalar_type(t, [&]<class T>(T) { append_value<T>(out, p); });
 }
 
 void append_ascii(std::string& out, const PointCloud& cloud) {

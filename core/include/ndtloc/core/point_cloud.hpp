@@ -52,6 +52,23 @@ template <class T> constexpr ScalarType scalar_type_of() {
   else static_assert(!sizeof(T), "not a point field scalar type");
 }
 
+// Calls fn(T{}) with the C++ type of t, so that type switches are written once.
+template <class Fn> decltype(auto) visit_scalar_type(ScalarType t, Fn&& fn) {
+  switch (t) {
+    case ScalarType::Int8: return fn(std::int8_t{});
+    case ScalarType::UInt8: return fn(std::uint8_t{});
+    case ScalarType::Int16: return fn(std::int16_t{});
+    case ScalarType::UInt16: return fn(std::uint16_t{});
+    case ScalarType::Int32: return fn(std::int32_t{});
+    case ScalarType::UInt32: return fn(std::uint32_t{});
+    case ScalarType::Int64: return fn(std::int64_t{});
+    case ScalarType::UInt64: return fn(std::uint64_t{});
+    case ScalarType::Float32: return fn(float{});
+    case ScalarType::Float64: break;
+  }
+  return fn(double{});
+}
+
 // One field of a point: `count` scalars of `type` (count > 1 for histograms and descriptors).
 struct Field {
   std::string name;

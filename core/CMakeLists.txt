@@ -1,7 +1,14 @@
 # core: point clouds, downsampling, NDT map and registration. Knows nothing of files, sockets or DDS.
 add_library(ndtloc_core
   src/byte_buffer.cpp
+  src/line_search.cpp
+  src/ndt_map.cpp
+  src/ndt_registration.cpp
+  src/ndt_score.cpp
   src/point_cloud.cpp
+  src/pose.cpp
+  src/voxel_grid.cpp
+  src/voxel_sort.cpp
 )
 add_library(ndtloc::core ALIAS ndtloc_core)
 target_include_directories(ndtloc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,6 +1,7 @@
 # tools: the `ndtloc` command line (and later the pipeline processes).
 add_executable(ndtloc
   ndtloc/main.cpp
+  ndtloc/cmd_align.cpp
   ndtloc/cmd_pcd.cpp
 )
 target_link_libraries(ndtloc PRIVATE ndtloc::io ndtloc::core CLI11::CLI11)

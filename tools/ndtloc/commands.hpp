@@ -8,5 +8,6 @@ class App;
 namespace ndtloc::tools {
 
 void add_pcd_commands(CLI::App& app);
+void add_align_command(CLI::App& app);
 
 }  // namespace ndtloc::tools

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   CLI::App app{"ndtloc: real-time LiDAR localization with NDT"};
   app.require_subcommand(1);
   ndtloc::tools::add_pcd_commands(app);
+  ndtloc::tools::add_align_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,35 @@
+// Voxel-grid downsampling: every occupied voxel becomes the centroid of its points.
+//
+// Output is sorted by voxel key (x, then y, then z), and every centroid is summed in point order, so the
+// result is the same bit for bit whatever the thread count.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ndtloc/core/point_cloud.hpp"
+
+namespace ndtloc {
+
+struct VoxelGridOptions {
+  Eigen::Vector3d leaf{0.1, 0.1, 0.1};  // leaf size per axis, metres
+  std::size_t min_points = 1;           // voxels with fewer points are dropped
+  double min_range = 0.0;               // crop by distance from the origin (sensor), metres
+  double max_range = std::numeric_limits<double>::infinity();
+  bool intensity = true;                // average a float32 "intensity" field when the cloud has one
+};
+
+// x, y, z (float32) and, when requested and present, intensity (float32). Non-finite points are dropped.
+// Throws std::invalid_argument for a cloud without float32 x/y/z or a leaf that is not positive.
+PointCloud voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options);
+
+std::vector<Eigen::Vector3f> voxel_grid(std::span<const Eigen::Vector3f> points, const VoxelGridOptions& options);
+
+// The finite x/y/z of a cloud (float32 or float64 fields) as points.
+std::vector<Eigen::Vector3f> finite_points(const PointCloud& cloud);
+
+}  // namespace ndtloc

@@ -1,0 +1,55 @@
+// 64-bit voxel keys: 21 bits per axis, so integer voxel coordinates in [-2^20, 2^20) on each axis.
+// At a 0.05 m leaf that is +-52 km around the origin, city-scale without overflow (PCL's int32
+// bounding-box index overflows far earlier).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+namespace ndtloc {
+
+struct VoxelCoord {
+  std::int32_t x = 0, y = 0, z = 0;
+  friend bool operator==(const VoxelCoord&, const VoxelCoord&) = default;
+};
+
+inline constexpr int kVoxelAxisBits = 21;
+inline constexpr std::int64_t kVoxelAxisLimit = std::int64_t{1} << (kVoxelAxisBits - 1);  // |coord| bound
+inline constexpr std::uint64_t kNoVoxelKey = ~std::uint64_t{0};                         // never a valid key
+
+inline bool voxel_in_range(std::int64_t x, std::int64_t y, std::int64_t z) {
+  return x >= -kVoxelAxisLimit && x < kVoxelAxisLimit && y >= -kVoxelAxisLimit && y < kVoxelAxisLimit &&
+         z >= -kVoxelAxisLimit && z < kVoxelAxisLimit;
+}
+
+// Keys sort like (x, y, z) lexicographically.
+inline std::uint64_t voxel_key(std::int64_t x, std::int64_t y, std::int64_t z) {
+  constexpr std::uint64_t mask = (std::uint64_t{1} << kVoxelAxisBits) - 1;
+  return ((static_cast<std::uint64_t>(x + kVoxelAxisLimit) & mask) << (2 * kVoxelAxisBits)) |
+         ((static_cast<std::uint64_t>(y + kVoxelAxisLimit) & mask) << kVoxelAxisBits) |
+         (static_cast<std::uint64_t>(z + kVoxelAxisLimit) & mask);
+}
+inline std::uint64_t voxel_key(const VoxelCoord& c) { return voxel_key(c.x, c.y, c.z); }
+
+inline VoxelCoord voxel_coord_of_key(std::uint64_t key) {
+  constexpr std::uint64_t mask = (std::uint64_t{1} << kVoxelAxisBits) - 1;
+  return {static_cast<std::int32_t>(static_cast<std::int64_t>((key >> (2 * kVoxelAxisBits)) & mask) - kVoxelAxisLimit),
+          static_cast<std::int32_t>(static_cast<std::int64_t>((key >> kVoxelAxisBits) & mask) - kVoxelAxisLimit),
+          static_cast<std::int32_t>(static_cast<std::int64_t>(key & mask) - kVoxelAxisLimit)};
+}
+
+// The key of the voxel holding p (inverse leaf sizes given), or kNoVoxelKey when p is non-finite or
+// outside the key range.
+inline std::uint64_t voxel_key_of(const Eigen::Vector3d& p, const Eigen::Vector3d& inv_leaf) {
+  const double fx = std::floor(p.x() * inv_leaf.x()), fy = std::floor(p.y() * inv_leaf.y()),
+               fz = std::floor(p.z() * inv_leaf.z());
+  // The comparisons are false for NaN, so non-finite points land here too.
+  if (!(std::abs(fx) <= kVoxelAxisLimit && std::abs(fy) <= kVoxelAxisLimit && std::abs(fz) <= kVoxelAxisLimit))
+    return kNoVoxelKey;
+  const auto x = static_cast<std::int64_t>(fx), y = static_cast<std::int64_t>(fy), z = static_cast<std::int64_t>(fz);
+  return voxel_in_range(x, y, z) ? voxel_key(x, y, z) : kNoVoxelKey;
+}
+
+}  // namespace ndtloc

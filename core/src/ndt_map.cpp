@@ -1,0 +1,160 @@
+#include "ndtloc/core/ndt_map.hpp"
+
+#include <bit>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+#include <nanoflann.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "voxel_sort.hpp"
+
+namespace ndtloc {
+namespace detail {
+
+// nanoflann's view of the voxel means.
+struct MeanCloud {
+  const std::vector<NdtVoxel>* voxels;
+  std::size_t kdtree_get_point_count() const { return voxels->size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*voxels)[i].mean[static_cast<int>(dim)]; }
+  template <class Box> bool kdtree_get_bbox(Box&) const { return false; }
+};
+
+struct NdtKdTree {
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, MeanCloud>, MeanCloud, 3,
+                                                   std::uint32_t>;
+  std::shared_ptr<const NdtMapData> data;  // keeps the means alive
+  MeanCloud cloud;
+  Tree tree;
+  std::size_t bytes = 0;
+  explicit NdtKdTree(std::shared_ptr<const NdtMapData> d)
+      : data(std::move(d)), cloud{&data->voxels}, tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {
+    tree.buildIndex();
+    bytes = tree.usedMemory(tree);
+  }
+};
+
+// Calls back for every mean within the radius, without collecting them into a vector.
+struct CallbackResultSet {
+  double radius2;
+  void (*call)(void*, std::uint32_t);
+  void* context;
+  std::size_t found = 0;
+  void init() {}
+  std::size_t size() const { return found; }
+  bool full() const { return true; }
+  double worstDist() const { return radius2; }
+  bool addPoint(double dist, std::uint32_t index) {
+    if (dist < radius2) {
+      call(context, index);
+      ++found;
+    }
+    return true;
+  }
+};
+
+}  // namespace detail
+
+namespace {
+
+// Mean and conditioned covariance of one voxel's points (Magnusson eq. 6.2, 6.3, 6.11); false when the
+// points do not span a valid Gaussian.
+bool fit_gaussian(std::span<const Eigen::Vector3f> points, std::span<const std::uint32_t> idx, double ratio,
+                  NdtVoxel& voxel, Eigen::Matrix3d& covariance) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::uint32_t i : idx) mean += points[i].cast<double>();
+  mean /= static_cast<double>(idx.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::uint32_t i : idx) {
+    const Eigen::Vector3d d = points[i].cast<double>() - mean;
+    cov.noalias() += d * d.transpose();
+  }
+  cov /= static_cast<double>(idx.size() - 1);  // sample covariance, as PCL
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (eig.info() != Eigen::Success) return false;
+  Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
+  if (!(lambda[2] > 0) || !lambda.allFinite()) return false;
+  // PCL drops voxels whose smallest eigenvalue comes out a rounding error below zero (a perfect plane);
+  // raising it to the floor like any other small eigenvalue keeps them.
+  const double floor = ratio * lambda[2];
+  lambda = lambda.cwiseMax(floor);
+  const Eigen::Matrix3d& v = eig.eigenvectors();
+  covariance = v * lambda.asDiagonal() * v.transpose();
+  voxel.mean = mean;
+  voxel.inverse_covariance = v * lambda.cwiseInverse().asDiagonal() * v.transpose();
+  return voxel.inverse_covariance.allFinite();
+}
+
+}  // namespace
+
+NdtMap NdtMap::build(std::span<const Eigen::Vector3f> points, const NdtMapOptions& options) {
+  if (!(options.resolution > 0) || !std::isfinite(options.resolution))
+    throw std::invalid_argument("NdtMap: resolution must be positive");
+  if (points.size() >= std::numeric_limits<std::uint32_t>::max())
+    throw std::invalid_argument("NdtMap: more than 2^32 points");
+  NdtMap map;
+  map.options_ = options;
+  map.options_.min_points = std::max<std::size_t>(options.min_points, 3);  // a covariance needs 3 points
+  map.inv_resolution_ = 1.0 / options.resolution;
+
+  std::vector<std::uint64_t> keys(points.size());
+  const Eigen::Vector3d inv = Eigen::Vector3d::Constant(map.inv_resolution_);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4096), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) keys[i] = voxel_key_of(points[i].cast<double>(), inv);
+  });
+  const detail::VoxelRuns runs = detail::group_by_voxel(keys);
+
+  std::vector<NdtVoxel> voxels(runs.runs());
+  std::vector<Eigen::Matrix3d> covs(runs.runs());
+  std::vector<unsigned char> ok(runs.runs());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, runs.runs(), 256), [&](const auto& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      const std::span<const std::uint32_t> idx(runs.order.data() + runs.starts[v], runs.starts[v + 1] - runs.starts[v]);
+      ok[v] = idx.size() >= map.options_.min_points &&
+              fit_gaussian(points, idx, options.eigenvalue_ratio, voxels[v], covs[v]);
+    }
+  });
+
+  auto data = std::make_shared<detail::NdtMapData>();
+  for (std::size_t v = 0; v < runs.runs(); ++v) {
+    if (!ok[v]) continue;
+    data->voxels.push_back(voxels[v]);
+    data->covariances.push_back(covs[v]);
+    data->counts.push_back(runs.starts[v + 1] - runs.starts[v]);
+    data->keys.push_back(runs.keys[v]);
+  }
+  // Hash table at most half full.
+  const std::size_t slots = std::max<std::size_t>(16, std::bit_ceil(2 * data->voxels.size()));
+  data->shift = 64 - std::countr_zero(slots);
+  data->slot_keys.assign(slots, kNoVoxelKey);
+  data->slot_values.assign(slots, 0);
+  for (std::size_t v = 0; v < data->keys.size(); ++v) {
+    std::size_t s = (data->keys[v] * 0x9E3779B97F4A7C15ull) >> data->shift;
+    while (data->slot_keys[s] != kNoVoxelKey) s = (s + 1) & (slots - 1);
+    data->slot_keys[s] = data->keys[v];
+    data->slot_values[s] = static_cast<std::uint32_t>(v);
+  }
+  map.data_ = std::move(data);
+  if (!map.data_->voxels.empty()) map.kdtree_ = std::make_shared<const detail::NdtKdTree>(map.data_);
+  return map;
+}
+
+std::size_t NdtMap::memory_bytes() const {
+  if (!data_) return 0;
+  const auto& d = *data_;
+  std::size_t bytes = d.voxels.capacity() * sizeof(NdtVoxel) + d.covariances.capacity() * sizeof(Eigen::Matrix3d) +
+                      d.counts.capacity() * sizeof(std::uint32_t) + d.keys.capacity() * sizeof(std::uint64_t) +
+                      d.slot_keys.capacity() * sizeof(std::uint64_t) + d.slot_values.capacity() * sizeof(std::uint32_t);
+  if (kdtree_) bytes += kdtree_->bytes;
+  return bytes;
+}
+
+void NdtMap::radius_search(const Eigen::Vector3d& p, void (*call)(void*, std::uint32_t), void* context) const {
+  if (!kdtree_ || !p.allFinite()) return;
+  detail::CallbackResultSet result{options_.resolution * options_.resolution, call, context};
+  const double q[3] = {p.x(), p.y(), p.z()};
+  kdtree_->tree.findNeighbors(result, q, nanoflann::SearchParams(32, 0.0, false));
+}
+
+}  // namespace ndtloc

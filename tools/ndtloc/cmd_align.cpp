@@ -1,0 +1,170 @@
+// `ndtloc align`: register a source cloud against a target map with NDT.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "json.hpp"
+#include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/ndt_registration.hpp"
+#include "ndtloc/core/voxel_grid.hpp"
+#include "ndtloc/io/pcd.hpp"
+
+namespace ndtloc::tools {
+namespace {
+
+struct AlignArgs {
+  std::string target, source, init = "0,0,0,0,0,0", search = "direct7";
+  double resolution = 1.0, leaf = 0.1, step_size = 0.1, epsilon = 0.01, outlier_ratio = 0.55;
+  int max_iterations = 35, threads = 0, repeat = 1;
+  bool planar = false, no_line_search = false, json = false;
+};
+
+Vector6d parse_init(const std::string& s) {
+  Vector6d p;
+  std::stringstream in(s);
+  std::string item;
+  int n = 0;
+  while (std::getline(in, item, ',')) {
+    if (n == 6) break;
+    std::size_t used = 0;
+    try {
+      p[n] = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) throw std::invalid_argument("--init: '" + item + "' is not a number");
+    ++n;
+  }
+  if (n != 6 || std::getline(in, item)) throw std::invalid_argument("--init needs six numbers: x,y,z,roll,pitch,yaw");
+  return p;
+}
+
+NeighbourSearch parse_search(const std::string& s) {
+  if (s == "direct1") return NeighbourSearch::Direct1;
+  if (s == "direct7") return NeighbourSearch::Direct7;
+  if (s == "direct27") return NeighbourSearch::Direct27;
+  return NeighbourSearch::Radius;
+}
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+void run_align(const AlignArgs& a) {
+  const Vector6d init = parse_init(a.init);
+  const PointCloud target = io::read_pcd(a.target);
+  const PointCloud source_cloud = io::read_pcd(a.source);
+
+  std::vector<Eigen::Vector3f> source = finite_points(source_cloud);
+  if (a.leaf > 0) {
+    VoxelGridOptions vg;
+    vg.leaf = Eigen::Vector3d::Constant(a.leaf);
+    source = voxel_grid(source, vg);
+  }
+  const std::vector<Eigen::Vector3f> target_points = finite_points(target);
+  auto t0 = std::chrono::steady_clock::now();
+  NdtMapOptions mo;
+  mo.resolution = a.resolution;
+  const NdtMap map = NdtMap::build(target_points, mo);
+  const double build_ms = ms_since(t0);
+
+  NdtOptions o;
+  o.search = parse_search(a.search);
+  o.step_size = a.step_size;
+  o.trans_epsilon = a.epsilon;
+  o.outlier_ratio = a.outlier_ratio;
+  o.max_iterations = a.max_iterations;
+  o.line_search = !a.no_line_search;
+  o.planar = a.planar;
+  o.threads = a.threads;
+  const NdtRegistration ndt(o);
+  const Eigen::Isometry3d guess = pose_from_vector(init);
+  std::vector<double> times;
+  NdtResult r;
+  for (int k = 0; k < std::max(1, a.repeat); ++k) {
+    r = ndt.align(map, source, guess);
+    times.push_back(r.time_ms);
+  }
+  std::sort(times.begin(), times.end());
+  const double align_ms = times[times.size() / 2];
+  const Vector6d p = vector_from_pose(r.pose);
+
+  if (a.json) {
+    Json j;
+    j.begin_object().key("transform").begin_array();
+    for (int row = 0; row < 4; ++row)
+      for (int col = 0; col < 4; ++col) j.value(r.pose.matrix()(row, col));
+    j.end_array();
+    j.key("pose").begin_object();
+    const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+    for (int i = 0; i < 6; ++i) j.field(names[i], p[i]);
+    j.end_object();
+    j.field("iterations", r.iterations)
+        .field("converged", r.converged)
+        .field("reason", to_string(r.reason))
+        .field("transform_probability", r.transform_probability)
+        .field("nvtl", r.nvtl);
+    j.key("covariance").begin_array();
+    for (int row = 0; row < 6; ++row)
+      for (int col = 0; col < 6; ++col) j.value(r.covariance(row, col));
+    j.end_array();
+    j.field("covariance_valid", r.covariance_valid)
+        .field("source_points", r.source_points)
+        .field("matched_points", r.matched_points)
+        .field("map_voxels", map.size())
+        .field("map_bytes_per_voxel", map.bytes_per_voxel())
+        .field("build_ms", build_ms)
+        .field("align_ms", align_ms)
+        .end_object();
+    std::printf("%s\n", j.str().c_str());
+    return;
+  }
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  std::printf("map          %zu voxels at %.3g m (%zu bytes each), built in %.1f ms\n", map.size(), a.resolution,
+              map.bytes_per_voxel(), build_ms);
+  std::printf("source       %zu points (leaf %.3g m)\n", source.size(), a.leaf);
+  std::printf("result       %s after %d iterations (%.*s)\n", std::string(to_string(r.reason)).c_str(), r.iterations,
+              static_cast<int>(r.message.size()), r.message.data());
+  std::printf("pose         x %.4f  y %.4f  z %.4f  roll %.3f  pitch %.3f  yaw %.3f deg\n", p[0], p[1], p[2],
+              p[3] * kDeg, p[4] * kDeg, p[5] * kDeg);
+  std::printf("score        transform probability %.4f, NVTL %.4f, %zu of %zu points matched\n",
+              r.transform_probability, r.nvtl, r.matched_points, r.source_points);
+  std::printf("stddev       x %.4f y %.4f z %.4f m, yaw %.4f deg%s\n", std::sqrt(r.covariance(0, 0)),
+              std::sqrt(r.covariance(1, 1)), std::sqrt(r.covariance(2, 2)), std::sqrt(r.covariance(5, 5)) * kDeg,
+              r.covariance_valid ? "" : " (Hessian not definite: covariance invalid)");
+  std::printf("time         %.2f ms (median of %d)\n", align_ms, std::max(1, a.repeat));
+}
+
+}  // namespace
+
+void add_align_command(CLI::App& app) {
+  auto a = std::make_shared<AlignArgs>();
+  CLI::App* cmd = app.add_subcommand("align", "Align a source cloud to a target map with NDT");
+  cmd->add_option("--target", a->target, "target (map) PCD")->required();
+  cmd->add_option("--source", a->source, "source (scan) PCD")->required();
+  cmd->add_option("--init", a->init, "initial guess x,y,z,roll,pitch,yaw (metres, radians)");
+  cmd->add_option("--resolution", a->resolution, "NDT voxel size, metres")->check(CLI::PositiveNumber);
+  cmd->add_option("--leaf", a->leaf, "voxel-grid leaf for the source, metres (0: off)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--search", a->search, "neighbour search")
+      ->check(CLI::IsMember({"direct1", "direct7", "direct27", "radius"}));
+  cmd->add_flag("--planar", a->planar, "3 DoF: x, y, yaw");
+  cmd->add_option("--step-size", a->step_size, "longest Newton step")->check(CLI::PositiveNumber);
+  cmd->add_option("--epsilon", a->epsilon, "converged when the step is shorter")->check(CLI::PositiveNumber);
+  cmd->add_option("--max-iterations", a->max_iterations, "iteration limit")->check(CLI::PositiveNumber);
+  cmd->add_option("--outlier-ratio", a->outlier_ratio, "outlier ratio of the score")->check(CLI::Range(0.0, 0.999));
+  cmd->add_flag("--no-line-search", a->no_line_search, "Newton steps clamped to --step-size, no More-Thuente");
+  cmd->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--repeat", a->repeat, "align K times, report the median time")->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", a->json, "print one JSON object");
+  cmd->callback([a] { run_align(*a); });
+}
+
+}  // namespace ndtloc::tools

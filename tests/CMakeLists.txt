@@ -2,6 +2,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(ndtloc_tests
+  core/test_ndt.cpp
+  core/test_ndt_map.cpp
+  core/test_voxel_grid.cpp
   core/test_point_cloud.cpp
   io/test_pcd_generated.cpp
   io/test_pcd_real.cpp

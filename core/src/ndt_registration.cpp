@@ -184,8 +184,11 @@ NdtResult NdtRegistration::run(const NdtMap& map, std::span<const Eigen::Vector3
     if (ev.matched < min_matched) return finish(StopReason::NotEnoughOverlap, "the pose left the map");
     if ((p.head<3>() - p0.head<3>()).norm() > o.max_correction)
       return finish(StopReason::Diverged, "the pose moved farther from the guess than max_correction");
+    // Oscillation: long (clamped) steps that keep reversing. Short reversals near the optimum are the
+    // score's voxel-border kinks, not a failure.
     const double prev = previous_step.head<3>().norm(), now = applied.head<3>().norm();
-    if (prev > 0 && now > 0 && previous_step.head<3>().dot(applied.head<3>()) < -0.9 * prev * now)
+    const bool long_steps = prev > 0.5 * o.step_size && now > 0.5 * o.step_size;
+    if (long_steps && previous_step.head<3>().dot(applied.head<3>()) < -0.9 * prev * now)
       ++turning_back;
     else
       turning_back = 0;

@@ -30,7 +30,7 @@ struct NdtOptions {
   bool planar = false;               // 3 DoF: x, y, yaw
   int threads = 0;                   // 0: all cores
   // Guards: stop instead of running on.
-  int oscillation_limit = 3;              // consecutive steps turning back (cos < -0.9)
+  int oscillation_limit = 3;              // consecutive long steps turning back (cos < -0.9)
   double min_overlap_ratio = 0.05;        // of the source points, at least this many must find a voxel
   std::size_t min_overlap_points = 10;    // ... and at least this many
   double max_correction = std::numeric_limits<double>::infinity();  // metres the pose may move from the guess

@@ -3,6 +3,7 @@ find_package(benchmark REQUIRED)
 add_executable(ndtloc_bench
   main.cpp
   bench_support.cpp
+  bench_ndt.cpp
   bench_pcd.cpp
 )
 target_include_directories(ndtloc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -16,12 +17,17 @@ if(NDTLOC_PEERS)
   find_path(PCL_PEER_INCLUDE pcl/io/pcd_io.h PATH_SUFFIXES pcl-1.15 pcl-1.14 pcl-1.13 pcl-1.12)
   find_library(PCL_PEER_COMMON pcl_common)
   find_library(PCL_PEER_IO pcl_io)
-  if(PCL_PEER_INCLUDE AND PCL_PEER_COMMON AND PCL_PEER_IO)
+  find_library(PCL_PEER_FILTERS pcl_filters)
+  find_library(PCL_PEER_REGISTRATION pcl_registration)
+  find_library(PCL_PEER_KDTREE pcl_kdtree)
+  find_library(PCL_PEER_SEARCH pcl_search)
+  if(PCL_PEER_INCLUDE AND PCL_PEER_COMMON AND PCL_PEER_IO AND PCL_PEER_FILTERS AND PCL_PEER_REGISTRATION)
     message(STATUS "ndtloc_bench: PCL peer benchmarks enabled (${PCL_PEER_INCLUDE})")
-    target_sources(ndtloc_bench PRIVATE peers/pcl_pcd.cpp)
+    target_sources(ndtloc_bench PRIVATE peers/pcl_pcd.cpp peers/pcl_ndt.cpp)
     target_compile_definitions(ndtloc_bench PRIVATE NDTLOC_PEERS)
     target_include_directories(ndtloc_bench SYSTEM PRIVATE ${PCL_PEER_INCLUDE})
-    target_link_libraries(ndtloc_bench PRIVATE ${PCL_PEER_IO} ${PCL_PEER_COMMON})
+    target_link_libraries(ndtloc_bench PRIVATE ${PCL_PEER_REGISTRATION} ${PCL_PEER_FILTERS} ${PCL_PEER_SEARCH}
+                                               ${PCL_PEER_KDTREE} ${PCL_PEER_IO} ${PCL_PEER_COMMON})
   else()
     message(WARNING "NDTLOC_PEERS=ON but PCL was not found: peer benchmarks skipped (scripts/install-deps.sh --peers)")
   endif()

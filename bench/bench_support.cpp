@@ -2,12 +2,14 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <utility>
 
 #include <unistd.h>
 
+#include "ndtloc/core/voxel_grid.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc::bench {
@@ -46,6 +48,24 @@ const std::string& generated_pcd(std::size_t points, io::PcdData data) {
     io::write_pcd(path, testing::make_xyzi_cloud(points, 42), data);
   }
   return path;
+}
+
+const NdtPair* ndt_pair() {
+  static const std::unique_ptr<NdtPair> pair = []() -> std::unique_ptr<NdtPair> {
+    const auto data = testing::shared_data();
+    if (!data || !std::filesystem::exists(*data / "pcd/ndt-pair/251370668.pcd")) return nullptr;
+    const auto dir = *data / "pcd/ndt-pair";
+    auto p = std::make_unique<NdtPair>();
+    p->target_cloud = io::read_pcd((dir / "251370668.pcd").string());
+    VoxelGridOptions o;
+    o.leaf = Eigen::Vector3d::Constant(0.1);
+    p->target = voxel_grid(finite_points(p->target_cloud), o);
+    p->source = voxel_grid(finite_points(io::read_pcd((dir / "251371071.pcd").string())), o);
+    std::ifstream in(dir / "relative_fast_gicp.txt");
+    for (int i = 0; i < 16; ++i) in >> p->reference.matrix()(i / 4, i % 4);
+    return p;
+  }();
+  return pair.get();
 }
 
 }  // namespace ndtloc::bench

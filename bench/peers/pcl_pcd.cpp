@@ -49,6 +49,11 @@ void register_pcl_pcd_benchmarks() {
   }
 }
 
-void register_peer_benchmarks() { register_pcl_pcd_benchmarks(); }
+void register_pcl_ndt_benchmarks();  // peers/pcl_ndt.cpp
+
+void register_peer_benchmarks() {
+  register_pcl_pcd_benchmarks();
+  register_pcl_ndt_benchmarks();
+}
 
 }  // namespace ndtloc::bench

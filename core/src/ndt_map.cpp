@@ -98,12 +98,14 @@ NdtMap NdtMap::build(std::span<const Eigen::Vector3f> points, const NdtMapOption
   map.options_.min_points = std::max<std::size_t>(options.min_points, 3);  // a covariance needs 3 points
   map.inv_resolution_ = 1.0 / options.resolution;
 
-  std::vector<std::uint64_t> keys(points.size());
-  const Eigen::Vector3d inv = Eigen::Vector3d::Constant(map.inv_resolution_);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4096), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) keys[i] = voxel_key_of(points[i].cast<double>(), inv);
-  });
-  const detail::VoxelRuns runs = detail::group_by_voxel(keys);
+  detail::VoxelRuns runs;
+  detail::group_by_voxel(
+      points.size(),
+      [&](std::size_t i, Eigen::Vector3d& p) {
+        p = points[i].cast<double>();
+        return true;
+      },
+      Eigen::Vector3d::Constant(map.inv_resolution_), runs);
 
   std::vector<NdtVoxel> voxels(runs.runs());
   std::vector<Eigen::Matrix3d> covs(runs.runs());

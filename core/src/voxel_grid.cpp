@@ -18,71 +18,85 @@ struct Columns {
   std::size_t size() const { return x.size(); }
 };
 
-struct Grid {
-  std::vector<float> x, y, z, intensity;
+// Where the centroids go: x, y, z (and intensity) arrays of the output, one slot per kept voxel.
+struct Output {
+  float *x, *y, *z, *intensity;  // intensity may be null
 };
 
-Grid downsample(const Columns& in, const VoxelGridOptions& o) {
+struct Buffers {
+  detail::VoxelRuns runs;
+  std::vector<std::uint32_t> slot;  // output index of each voxel (kept ones)
+  std::vector<float> x, y, z;       // SoA copy of point input
+};
+
+// Groups the points by voxel and returns the number of voxels kept; `slot` maps voxels to outputs.
+std::size_t group(const Columns& in, const VoxelGridOptions& o, Buffers& scratch) {
   if (!(o.leaf.minCoeff() > 0) || !o.leaf.allFinite())
     throw std::invalid_argument("voxel_grid: leaf sizes must be positive");
   if (in.size() >= std::numeric_limits<std::uint32_t>::max())
     throw std::invalid_argument("voxel_grid: more than 2^32 points");
-  const Eigen::Vector3d inv = o.leaf.cwiseInverse();
   const double min2 = o.min_range * o.min_range, max2 = o.max_range * o.max_range;
-  std::vector<std::uint64_t> keys(in.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.size(), 4096), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const Eigen::Vector3d p(in.x[i], in.y[i], in.z[i]);
-      const double d2 = p.squaredNorm();
-      keys[i] = (d2 >= min2 && d2 <= max2) ? voxel_key_of(p, inv) : kNoVoxelKey;  // NaN fails the range test
-    }
-  });
-  const detail::VoxelRuns runs = detail::group_by_voxel(keys);
+  detail::group_by_voxel(
+      in.size(),
+      [&](std::size_t i, Eigen::Vector3d& p) {
+        const double x = in.x[i], y = in.y[i], z = in.z[i];
+        p = {x, y, z};
+        const double d2 = x * x + y * y + z * z;
+        return d2 >= min2 && d2 <= max2;  // false for NaN too
+      },
+      o.leaf.cwiseInverse(), scratch.runs);
+  const detail::VoxelRuns& runs = scratch.runs;
+  scratch.slot.resize(runs.runs());
+  std::uint32_t kept = 0;
+  for (std::size_t v = 0; v < runs.runs(); ++v) {
+    scratch.slot[v] = kept;
+    kept += runs.starts[v + 1] - runs.starts[v] >= o.min_points;
+  }
+  return kept;
+}
 
-  // Centroids in parallel over voxels; voxels below min_points are marked and compacted after.
-  const bool with_intensity = !in.intensity.empty();
-  Grid g;
-  g.x.resize(runs.runs());
-  g.y.resize(runs.runs());
-  g.z.resize(runs.runs());
-  if (with_intensity) g.intensity.resize(runs.runs());
-  std::vector<unsigned char> keep(runs.runs());
+// Centroids of the kept voxels, summed in point order, in parallel over voxels.
+void centroids(const Columns& in, const VoxelGridOptions& o, const Buffers& scratch, const Output& out) {
+  const detail::VoxelRuns& runs = scratch.runs;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, runs.runs(), 1024), [&](const auto& r) {
     for (std::size_t v = r.begin(); v != r.end(); ++v) {
       const std::uint32_t b = runs.starts[v], e = runs.starts[v + 1];
-      keep[v] = e - b >= o.min_points;
+      if (e - b < o.min_points) continue;
       double sx = 0, sy = 0, sz = 0, si = 0;
       for (std::uint32_t k = b; k < e; ++k) {
         const std::uint32_t i = runs.order[k];
         sx += in.x[i];
         sy += in.y[i];
         sz += in.z[i];
-        if (with_intensity) si += in.intensity[i];
+        if (out.intensity) si += in.intensity[i];
       }
       const double n = e - b;
-      g.x[v] = static_cast<float>(sx / n);
-      g.y[v] = static_cast<float>(sy / n);
-      g.z[v] = static_cast<float>(sz / n);
-      if (with_intensity) g.intensity[v] = static_cast<float>(si / n);
+      const std::uint32_t w = scratch.slot[v];
+      out.x[w] = static_cast<float>(sx / n);
+      out.y[w] = static_cast<float>(sy / n);
+      out.z[w] = static_cast<float>(sz / n);
+      if (out.intensity) out.intensity[w] = static_cast<float>(si / n);
     }
   });
-  if (o.min_points > 1) {
-    std::size_t w = 0;
-    for (std::size_t v = 0; v < runs.runs(); ++v) {
-      if (!keep[v]) continue;
-      g.x[w] = g.x[v], g.y[w] = g.y[v], g.z[w] = g.z[v];
-      if (with_intensity) g.intensity[w] = g.intensity[v];
-      ++w;
-    }
-    g.x.resize(w), g.y.resize(w), g.z.resize(w);
-    if (with_intensity) g.intensity.resize(w);
-  }
-  return g;
 }
 
 }  // namespace
 
-PointCloud voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options) {
+struct VoxelGrid::Scratch : Buffers {};
+
+VoxelGrid::VoxelGrid(VoxelGridOptions options) : options_(options), scratch_(std::make_unique<Scratch>()) {}
+VoxelGrid::~VoxelGrid() = default;
+VoxelGrid::VoxelGrid(VoxelGrid&&) noexcept = default;
+VoxelGrid& VoxelGrid::operator=(VoxelGrid&&) noexcept = default;
+
+PointCloud voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options) { return VoxelGrid(options).filter(cloud); }
+
+std::vector<Eigen::Vector3f> voxel_grid(std::span<const Eigen::Vector3f> points, const VoxelGridOptions& options) {
+  return VoxelGrid(options).filter(points);
+}
+
+PointCloud VoxelGrid::filter(const PointCloud& cloud) {
+  const VoxelGridOptions& options = options_;
   for (const char* axis : {"x", "y", "z"}) {
     const int i = cloud.field_index(axis);
     if (i < 0 || cloud.fields()[i].type != ScalarType::Float32 || cloud.fields()[i].count != 1)
@@ -93,27 +107,27 @@ PointCloud voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options) 
   const bool intensity = options.intensity && ii >= 0 && cloud.fields()[ii].type == ScalarType::Float32 &&
                          cloud.fields()[ii].count == 1;
   if (intensity) in.intensity = cloud.column<float>("intensity");
-  const Grid g = downsample(in, options);
-
+  const std::size_t n = group(in, options, *scratch_);
   std::vector<Field> fields = {{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1}};
   if (intensity) fields.push_back({"intensity", ScalarType::Float32, 1});
-  PointCloud out(fields, g.x.size());
+  PointCloud out(fields, n);
   out.viewpoint = cloud.viewpoint;
-  std::copy(g.x.begin(), g.x.end(), out.column<float>("x").begin());
-  std::copy(g.y.begin(), g.y.end(), out.column<float>("y").begin());
-  std::copy(g.z.begin(), g.z.end(), out.column<float>("z").begin());
-  if (intensity) std::copy(g.intensity.begin(), g.intensity.end(), out.column<float>("intensity").begin());
+  centroids(in, options, *scratch_,
+            Output{out.column<float>("x").data(), out.column<float>("y").data(), out.column<float>("z").data(),
+                   intensity ? out.column<float>("intensity").data() : nullptr});
   return out;
 }
 
-std::vector<Eigen::Vector3f> voxel_grid(std::span<const Eigen::Vector3f> points, const VoxelGridOptions& options) {
-  // Points are x, y, z interleaved; view them as strided columns through a copy into SoA.
-  std::vector<float> x(points.size()), y(points.size()), z(points.size());
+std::vector<Eigen::Vector3f> VoxelGrid::filter(std::span<const Eigen::Vector3f> points) {
+  auto &x = scratch_->x, &y = scratch_->y, &z = scratch_->z;
+  x.resize(points.size()), y.resize(points.size()), z.resize(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) x[i] = points[i].x(), y[i] = points[i].y(), z[i] = points[i].z();
-  VoxelGridOptions o = options;
-  const Grid g = downsample(Columns{x, y, z, {}}, o);
-  std::vector<Eigen::Vector3f> out(g.x.size());
-  for (std::size_t i = 0; i < out.size(); ++i) out[i] = {g.x[i], g.y[i], g.z[i]};
+  const Columns in{x, y, z, {}};
+  const std::size_t n = group(in, options_, *scratch_);
+  std::vector<float> cx(n), cy(n), cz(n);
+  centroids(in, options_, *scratch_, Output{cx.data(), cy.data(), cz.data(), nullptr});
+  std::vector<Eigen::Vector3f> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = {cx[i], cy[i], cz[i]};
   return out;
 }
 

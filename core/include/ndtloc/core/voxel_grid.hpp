@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -23,10 +24,30 @@ struct VoxelGridOptions {
   bool intensity = true;                // average a float32 "intensity" field when the cloud has one
 };
 
-// x, y, z (float32) and, when requested and present, intensity (float32). Non-finite points are dropped.
-// Throws std::invalid_argument for a cloud without float32 x/y/z or a leaf that is not positive.
-PointCloud voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options);
+// A downsampler that keeps its sort buffers between calls: filtering scan after scan allocates only the
+// output once warm. Not for concurrent use; give each thread its own.
+class VoxelGrid {
+ public:
+  explicit VoxelGrid(VoxelGridOptions options = {});
+  ~VoxelGrid();
+  VoxelGrid(VoxelGrid&&) noexcept;
+  VoxelGrid& operator=(VoxelGrid&&) noexcept;
 
+  const VoxelGridOptions& options() const { return options_; }
+
+  // x, y, z (float32) and, when requested and present, intensity (float32). Non-finite points are
+  // dropped. Throws std::invalid_argument for a cloud without float32 x/y/z or a leaf that is not positive.
+  PointCloud filter(const PointCloud& cloud);
+  std::vector<Eigen::Vector3f> filter(std::span<const Eigen::Vector3f> points);
+
+ private:
+  struct Scratch;
+  VoxelGridOptions options_;
+  std::unique_ptr<Scratch> scratch_;
+};
+
+// One-off forms of VoxelGrid::filter.
+PointCloud voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options);
 std::vector<Eigen::Vector3f> voxel_grid(std::span<const Eigen::Vector3f> points, const VoxelGridOptions& options);
 
 // The finite x/y/z of a cloud (float32 or float64 fields) as points.

@@ -9,11 +9,10 @@
 namespace ndtloc {
 namespace {
 
-TEST(DemoMap, BundledFileMatchesItsGenerator) {
-  const std::string path = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/block.pcd";
+void expect_bundled_equals(const std::string& file, const PointCloud& generated) {
+  const std::string path = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/" + file;
   io::PcdHeader h;
   const PointCloud bundled = io::read_pcd(path, {}, &h);
-  const PointCloud generated = testing::make_town_block_cloud();
   EXPECT_EQ(h.data, io::PcdData::BinaryCompressed);
   ASSERT_EQ(bundled.fields(), generated.fields());
   ASSERT_EQ(bundled.size(), generated.size());
@@ -24,6 +23,9 @@ TEST(DemoMap, BundledFileMatchesItsGenerator) {
         << bundled.fields()[f].name;
   EXPECT_EQ(count_non_finite(bundled), 0u);
 }
+
+TEST(DemoMap, BundledMapMatchesItsGenerator) { expect_bundled_equals("block.pcd", testing::make_town_block_cloud()); }
+TEST(DemoMap, BundledScanMatchesItsGenerator) { expect_bundled_equals("scan.pcd", testing::make_town_block_scan()); }
 
 }  // namespace
 }  // namespace ndtloc

@@ -1,7 +1,7 @@
 # Generated data and the location of ../shared/data, for the tests and the benchmarks.
 add_library(ndtloc_testsupport STATIC test_support.cpp)
 target_include_directories(ndtloc_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ndtloc_testsupport PUBLIC ndtloc::core)
+target_link_libraries(ndtloc_testsupport PUBLIC ndtloc::core)  # core only: the generators are pure computation
 target_compile_definitions(ndtloc_testsupport PRIVATE NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Generated data must be the same on every machine: no contraction into FMA.
 target_compile_options(ndtloc_testsupport PRIVATE -ffp-contract=off)

@@ -1,5 +1,9 @@
 #include "test_support.hpp"
 
+#include <Eigen/Geometry>
+
+#include "ndtloc/core/voxel_grid.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -176,6 +180,34 @@ PointCloud make_town_block_cloud() {
   std::copy(s.z.begin(), s.z.end(), cloud.column<float>("z").begin());
   std::copy(s.intensity.begin(), s.intensity.end(), cloud.column<float>("intensity").begin());
   return cloud;
+}
+
+std::array<double, 6> demo_scan_pose() { return {4.0, -6.0, 0.1, 0.5 * M_PI / 180, -0.3 * M_PI / 180, 30 * M_PI / 180}; }
+
+PointCloud make_town_block_scan() {
+  const PointCloud map = make_town_block_cloud();
+  const auto pose = demo_scan_pose();
+  const Eigen::Isometry3d sensor_to_map =
+      Eigen::Translation3d(pose[0], pose[1], pose[2]) * Eigen::AngleAxisd(pose[3], Eigen::Vector3d::UnitX()) *
+      Eigen::AngleAxisd(pose[4], Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(pose[5], Eigen::Vector3d::UnitZ());
+  const Eigen::Isometry3d map_to_sensor = sensor_to_map.inverse();
+  const auto x = map.column<float>("x"), y = map.column<float>("y"), z = map.column<float>("z");
+  Rng rng(7);
+  std::vector<Eigen::Vector3f> seen;
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    const Eigen::Vector3d p = map_to_sensor * Eigen::Vector3d(x[i], y[i], z[i]);
+    const double range = p.norm();
+    if (range > 35.0 || range < 1.0) continue;
+    seen.push_back((p * (1.0 + rng.uniform(-0.01, 0.01) / range)).cast<float>());  // +-1 cm along the ray
+  }
+  VoxelGridOptions o;
+  o.leaf = Eigen::Vector3d::Constant(0.2);
+  const std::vector<Eigen::Vector3f> thinned = voxel_grid(seen, o);
+  PointCloud scan({{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1}},
+                  thinned.size());
+  auto sx = scan.column<float>("x"), sy = scan.column<float>("y"), sz = scan.column<float>("z");
+  for (std::size_t i = 0; i < thinned.size(); ++i) sx[i] = thinned[i].x(), sy[i] = thinned[i].y(), sz[i] = thinned[i].z();
+  return scan;
 }
 
 }  // namespace ndtloc::testing

@@ -1,6 +1,7 @@
 // Helpers shared by the tests and benchmarks: where the real data lives, and generated clouds.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -38,6 +39,12 @@ PointCloud make_all_types_cloud(std::size_t width, std::size_t height, std::uint
 // poles) sampled with jitter. Plain arithmetic on a fixed generator, so the output is bit-identical on
 // every IEEE machine; a test holds the bundled file to it.
 PointCloud make_town_block_cloud();
+
+// The bundled demo scan (maps/demo/scan.pcd): the town block within 35 m of the vehicle at
+// demo_scan_pose(), in the sensor frame, with 1 cm of range noise, on a 0.2 m voxel grid.
+PointCloud make_town_block_scan();
+// (x, y, z, roll, pitch, yaw) in metres and radians: where the demo scan was taken.
+std::array<double, 6> demo_scan_pose();
 
 }  // namespace ndtloc::testing
 

@@ -21,13 +21,13 @@ namespace ndtloc::tools {
 namespace {
 
 struct AlignArgs {
-  std::string target, source, init = "0,0,0,0,0,0", search = "direct7";
+  std::string target, source, init = "0,0,0,0,0,0", search = "direct7", reference;
   double resolution = 1.0, leaf = 0.1, step_size = 0.1, epsilon = 0.01, outlier_ratio = 0.55;
   int max_iterations = 35, threads = 0, repeat = 1;
   bool planar = false, no_line_search = false, json = false;
 };
 
-Vector6d parse_init(const std::string& s) {
+Vector6d parse_pose(const std::string& option, const std::string& s) {
   Vector6d p;
   std::stringstream in(s);
   std::string item;
@@ -40,10 +40,11 @@ Vector6d parse_init(const std::string& s) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || used != item.size()) throw std::invalid_argument("--init: '" + item + "' is not a number");
+    if (used == 0 || used != item.size()) throw std::invalid_argument(option + ": '" + item + "' is not a number");
     ++n;
   }
-  if (n != 6 || std::getline(in, item)) throw std::invalid_argument("--init needs six numbers: x,y,z,roll,pitch,yaw");
+  if (n != 6 || std::getline(in, item))
+    throw std::invalid_argument(option + " needs six numbers: x,y,z,roll,pitch,yaw");
   return p;
 }
 
@@ -59,7 +60,9 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 }
 
 void run_align(const AlignArgs& a) {
-  const Vector6d init = parse_init(a.init);
+  const Vector6d init = parse_pose("--init", a.init);
+  const bool has_reference = !a.reference.empty();
+  const Eigen::Isometry3d reference = pose_from_vector(has_reference ? parse_pose("--reference", a.reference) : Vector6d::Zero());
   const PointCloud target = io::read_pcd(a.target);
   const PointCloud source_cloud = io::read_pcd(a.source);
 
@@ -96,6 +99,9 @@ void run_align(const AlignArgs& a) {
   std::sort(times.begin(), times.end());
   const double align_ms = times[times.size() / 2];
   const Vector6d p = vector_from_pose(r.pose);
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  const double error_m = (r.pose.translation() - reference.translation()).norm();
+  const double error_deg = Eigen::AngleAxisd(reference.linear().transpose() * r.pose.linear()).angle() * kDeg;
 
   if (a.json) {
     Json j;
@@ -122,12 +128,12 @@ void run_align(const AlignArgs& a) {
         .field("map_voxels", map.size())
         .field("map_bytes_per_voxel", map.bytes_per_voxel())
         .field("build_ms", build_ms)
-        .field("align_ms", align_ms)
-        .end_object();
+        .field("align_ms", align_ms);
+    if (has_reference) j.field("error_m", error_m).field("error_deg", error_deg);
+    j.end_object();
     std::printf("%s\n", j.str().c_str());
     return;
   }
-  constexpr double kDeg = 180.0 / 3.14159265358979323846;
   std::printf("map          %zu voxels at %.3g m (%zu bytes each), built in %.1f ms\n", map.size(), a.resolution,
               map.bytes_per_voxel(), build_ms);
   std::printf("source       %zu points (leaf %.3g m)\n", source.size(), a.leaf);
@@ -141,6 +147,7 @@ void run_align(const AlignArgs& a) {
               std::sqrt(r.covariance(1, 1)), std::sqrt(r.covariance(2, 2)), std::sqrt(r.covariance(5, 5)) * kDeg,
               r.covariance_valid ? "" : " (Hessian not definite: covariance invalid)");
   std::printf("time         %.2f ms (median of %d)\n", align_ms, std::max(1, a.repeat));
+  if (has_reference) std::printf("error        %.4f m, %.4f deg from --reference\n", error_m, error_deg);
 }
 
 }  // namespace
@@ -151,6 +158,7 @@ void add_align_command(CLI::App& app) {
   cmd->add_option("--target", a->target, "target (map) PCD")->required();
   cmd->add_option("--source", a->source, "source (scan) PCD")->required();
   cmd->add_option("--init", a->init, "initial guess x,y,z,roll,pitch,yaw (metres, radians)");
+  cmd->add_option("--reference", a->reference, "true pose x,y,z,roll,pitch,yaw: report the error against it");
   cmd->add_option("--resolution", a->resolution, "NDT voxel size, metres")->check(CLI::PositiveNumber);
   cmd->add_option("--leaf", a->leaf, "voxel-grid leaf for the source, metres (0: off)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--search", a->search, "neighbour search")

@@ -72,41 +72,52 @@ Mask make_mask(bool planar) {
 // Newton step for maximising the score: H Δ = −g over the free parameters. Far from the optimum H may
 // be indefinite and the plain Newton step then points anywhere; mirroring its non-negative eigenvalues
 // (H' = V min(λ, −|λ|) Vᵀ, floored relative to the largest) keeps the step an ascent direction with
-// Newton's scaling (a modified Newton method, Nocedal & Wright §3.4).
-Vector6d newton_step(const NdtEvaluation& ev, const Mask& m) {
-  Eigen::MatrixXd h(m.size, m.size);
-  Eigen::VectorXd g(m.size);
-  for (int i = 0; i < m.size; ++i) {
+// Newton's scaling (a modified Newton method, Nocedal & Wright §3.4). Fixed sizes: no allocation.
+template <int N> Vector6d newton_step(const NdtEvaluation& ev, const Mask& m) {
+  Eigen::Matrix<double, N, N> h;
+  Eigen::Matrix<double, N, 1> g;
+  for (int i = 0; i < N; ++i) {
     g[i] = ev.gradient[m.index[i]];
-    for (int j = 0; j < m.size; ++j) h(i, j) = ev.hessian(m.index[i], m.index[j]);
+    for (int j = 0; j < N; ++j) h(i, j) = ev.hessian(m.index[i], m.index[j]);
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(h);
-  Eigen::VectorXd lambda = eig.eigenvalues();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(h);
+  Eigen::Matrix<double, N, 1> lambda = eig.eigenvalues();
   const double floor = 1e-6 * std::max(1e-12, lambda.cwiseAbs().maxCoeff());
-  for (int i = 0; i < m.size; ++i) lambda[i] = -std::max(std::abs(lambda[i]), floor);
-  const Eigen::MatrixXd& v = eig.eigenvectors();
-  const Eigen::VectorXd d = -(v * (v.transpose() * g).cwiseQuotient(lambda));
+  for (int i = 0; i < N; ++i) lambda[i] = -std::max(std::abs(lambda[i]), floor);
+  const auto& v = eig.eigenvectors();
+  const Eigen::Matrix<double, N, 1> d = -(v * (v.transpose() * g).cwiseQuotient(lambda));
   Vector6d step = Vector6d::Zero();
-  for (int i = 0; i < m.size; ++i) step[m.index[i]] = d[i];
+  for (int i = 0; i < N; ++i) step[m.index[i]] = d[i];
   return step;
 }
 
-void fill_covariance(NdtResult& r, const Vector6d& p, const Mask& m) {
-  Eigen::MatrixXd neg_h(m.size, m.size);
-  for (int i = 0; i < m.size; ++i)
-    for (int j = 0; j < m.size; ++j) neg_h(i, j) = -r.hessian(m.index[i], m.index[j]);
-  const Eigen::LLT<Eigen::MatrixXd> llt(neg_h);
+Vector6d newton_step(const NdtEvaluation& ev, const Mask& m) {
+  return m.size == 3 ? newton_step<3>(ev, m) : newton_step<6>(ev, m);
+}
+
+template <int N> void fill_covariance(NdtResult& r, const Vector6d& p, const Mask& m) {
+  Eigen::Matrix<double, N, N> neg_h;
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) neg_h(i, j) = -r.hessian(m.index[i], m.index[j]);
+  const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(neg_h);
   if (llt.info() != Eigen::Success) {
     r.covariance = Matrix6d::Identity() * 1e6;
     r.covariance_valid = false;
     return;
   }
-  const Eigen::MatrixXd inv = llt.solve(Eigen::MatrixXd::Identity(m.size, m.size));
+  const Eigen::Matrix<double, N, N> inv = llt.solve(Eigen::Matrix<double, N, N>::Identity());
   Matrix6d cov = Matrix6d::Zero();
-  for (int i = 0; i < m.size; ++i)
-    for (int j = 0; j < m.size; ++j) cov(m.index[i], m.index[j]) = inv(i, j);
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) cov(m.index[i], m.index[j]) = inv(i, j);
   r.covariance = euler_covariance_to_map_axes(cov, p);
   r.covariance_valid = true;
+}
+
+void fill_covariance(NdtResult& r, const Vector6d& p, const Mask& m) {
+  if (m.size == 3)
+    fill_covariance<3>(r, p, m);
+  else
+    fill_covariance<6>(r, p, m);
 }
 
 }  // namespace

@@ -33,10 +33,14 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(liblzf REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 
 # Layering: core depends on nothing of ours; io and drivers on core; transport on core; tools on all.
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(drivers)
 add_subdirectory(tools)
 
 if(NDTLOC_BUILD_TESTS OR NDTLOC_BUILD_BENCH)

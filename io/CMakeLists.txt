@@ -1,10 +1,11 @@
-# io: files (PCD, later pcap, configuration, trajectories). Depends on core only.
+# io: files (PCD, pcap; later configuration, trajectories). Depends on core only.
 add_library(ndtloc_io
   src/mapped_file.cpp
+  src/pcap.cpp
   src/pcd_header.cpp
   src/pcd_read.cpp
   src/pcd_write.cpp
 )
 add_library(ndtloc::io ALIAS ndtloc_io)
 target_include_directories(ndtloc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ndtloc_io PUBLIC ndtloc::core PRIVATE liblzf::liblzf TBB::tbb)
+target_link_libraries(ndtloc_io PUBLIC ndtloc::core PRIVATE liblzf::liblzf TBB::tbb PkgConfig::PCAP)

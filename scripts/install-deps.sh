@@ -9,6 +9,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libtbb-dev libnanoflann-dev   # core: math, threads, kd-tree
   liblzf-dev                                  # io: LZF, the codec of PCD binary_compressed
+  libpcap-dev                                 # io: pcap and pcapng captures
+  libyaml-cpp-dev                             # drivers: Velodyne calibration files (ROS/nebula YAML)
   libcli11-dev                                # tools: command line parsing
   libgtest-dev libbenchmark-dev               # tests/, bench/
 )

@@ -2,6 +2,7 @@
 add_executable(ndtloc
   ndtloc/main.cpp
   ndtloc/cmd_align.cpp
+  ndtloc/cmd_decode.cpp
   ndtloc/cmd_pcd.cpp
 )
-target_link_libraries(ndtloc PRIVATE ndtloc::io ndtloc::core CLI11::CLI11)
+target_link_libraries(ndtloc PRIVATE ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11)

@@ -1,0 +1,85 @@
+// Velodyne data packets (UDP 2368, 1206 bytes): VLP-16 (and Puck LITE / Hi-Res), VLP-32C, HDL-32E,
+// VLS-128; single and dual return. Decoding is a pure function of the bytes and the calibration, with
+// one piece of state: the rotation rate of the previous packet, for packets that cannot tell their own.
+// Layouts and formulas: docs/packet-formats (Velodyne manuals, ros-drivers/velodyne).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ndtloc/drivers/lidar_point.hpp"
+
+namespace ndtloc::drivers {
+
+enum class VelodyneModel { VLP16, VLP16HiRes, VLP32C, HDL32E, VLS128 };
+std::string_view to_string(VelodyneModel model);          // "vlp16", "vlp32c", ...
+std::optional<VelodyneModel> parse_velodyne_model(std::string_view name);
+// From the product byte (offset 1205); nullopt for ids we do not decode.
+std::optional<VelodyneModel> velodyne_model_from_product_id(std::uint8_t id);
+
+struct VelodyneLaser {
+  double vertical = 0;            // radians
+  double rotation = 0;            // radians, subtracted from the azimuth
+  double distance_offset = 0;     // metres, added to the measured distance
+  double vertical_offset = 0;     // metres
+  double horizontal_offset = 0;   // metres
+  // Precomputed.
+  double cos_vertical = 1, sin_vertical = 0;
+  std::uint16_t ring = 0;
+};
+
+struct VelodyneCalibration {
+  std::vector<VelodyneLaser> lasers;  // in packet (channel) order
+  double distance_resolution = 0.002; // metres per count
+  void finalize();                    // fills the precomputed terms and the rings (by elevation)
+};
+
+// Built-in calibration for the models whose angles are fixed (VLP-16, VLP-16 Hi-Res, VLP-32C,
+// HDL-32E); nullopt for VLS-128, which needs its file.
+std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel model);
+
+// The YAML of the ROS velodyne driver and nebula (`lasers: [{laser_id, vert_correction, rot_correction,
+// dist_correction, vert_offset_correction, horiz_offset_correction, ...}]`, radians and metres), or
+// VeloView's XML. Throws std::runtime_error naming the file and what was wrong.
+VelodyneCalibration read_velodyne_calibration(const std::string& path, VelodyneModel model);
+
+enum class ReturnSelection { Strongest, Last, Dual };
+std::optional<ReturnSelection> parse_return_selection(std::string_view s);  // "strongest", "last", "dual"
+
+struct VelodynePacketInfo {
+  std::uint32_t top_of_hour_us = 0;
+  std::uint8_t return_mode = 0;   // 0x37 strongest, 0x38 last, 0x39 dual
+  std::uint8_t product_id = 0;
+};
+
+// Why a packet was skipped; kNone when it decoded.
+enum class PacketError { kNone, kWrongSize, kBadBlockFlag, kAzimuthOutOfRange, kUnknownModel };
+std::string_view to_string(PacketError e);
+
+class VelodyneDecoder {
+ public:
+  VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibration, ReturnSelection returns);
+
+  VelodyneModel model() const { return model_; }
+  // Appends the packet's points (firing order) to `out`; `hour_base` is the start of the hour the
+  // packet's timestamp counts from, in seconds. Nothing is appended for a packet that fails.
+  PacketError decode(std::span<const std::byte> payload, double hour_base, std::vector<LidarPoint>& out);
+
+  static std::optional<VelodynePacketInfo> info(std::span<const std::byte> payload);
+
+ private:
+  VelodyneModel model_;
+  VelodyneCalibration calibration_;
+  ReturnSelection returns_;
+  double rate_ = 0;  // degrees per microsecond, from the last packet that could tell
+};
+
+// Start of the hour that a packet's top-of-hour microseconds belong to, given a wall-clock time near
+// it (the capture time, seconds): handles packets stamped just before or after the hour turned.
+double velodyne_hour_base(double wall_time, std::uint32_t top_of_hour_us);
+
+}  // namespace ndtloc::drivers

@@ -1,0 +1,47 @@
+#include "ndtloc/drivers/scan_assembler.hpp"
+
+#include <cmath>
+
+namespace ndtloc::drivers {
+namespace {
+constexpr double kEdge = 5.0;  // degrees from the cut within which a scan counts as starting or ending there
+}
+
+double ScanAssembler::relative(float azimuth) const { return std::fmod(azimuth - cut_ + 720.0, 360.0); }
+
+void ScanAssembler::close(std::vector<Scan>& done, bool complete) {
+  if (current_.points.empty()) return;
+  const double first = relative(current_.points.front().azimuth);
+  current_.partial = !complete || (first_ && first > kEdge);
+  done.push_back(std::move(current_));
+  current_ = Scan{};
+  first_ = false;
+}
+
+void ScanAssembler::add(std::span<const LidarPoint> points, std::vector<Scan>& done) {
+  for (const LidarPoint& p : points) {
+    const double rel = relative(p.azimuth);
+    // Passing the cut: the relative azimuth falls from near 360 back to near 0. Interpolated azimuths
+    // jitter around the cut, so a new cut is armed only once the rotation is well under way.
+    if (rel > 90.0 && rel < 270.0) armed_ = true;
+    if (armed_ && last_relative_ >= 0 && last_relative_ - rel > 180.0) {
+      close(done, true);
+      armed_ = false;
+    }
+    if (current_.points.empty()) current_.start = p.stamp;
+    current_.end = p.stamp;
+    current_.points.push_back(p);
+    last_relative_ = rel;
+  }
+}
+
+std::optional<Scan> ScanAssembler::flush() {
+  if (current_.points.empty()) return std::nullopt;
+  std::vector<Scan> done;
+  close(done, last_relative_ > 360.0 - kEdge);
+  last_relative_ = -1;
+  armed_ = true;
+  return std::move(done.front());
+}
+
+}  // namespace ndtloc::drivers

@@ -1,0 +1,275 @@
+#include "ndtloc/drivers/velodyne.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+
+namespace ndtloc::drivers {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr std::size_t kPacketSize = 1206, kBlocks = 12, kBlockSize = 100, kChannels = 32;
+
+std::uint16_t le16(const std::byte* p) {
+  return static_cast<std::uint16_t>(std::to_integer<unsigned>(p[0]) | (std::to_integer<unsigned>(p[1]) << 8));
+}
+
+// Vertical angles (degrees) in packet order, from the manuals.
+constexpr std::array<double, 16> kVlp16Vertical = {-15, 1, -13, 3, -11, 5, -9, 7, -7, 9, -5, 11, -3, 13, -1, 15};
+constexpr std::array<double, 16> kVlp16HiResVertical = {-10.00, 0.67, -8.67, 2.00, -7.33, 3.33, -6.00, 4.67,
+                                                        -4.67,  6.00, -3.33, 7.33, -2.00, 8.67, -0.67, 10.00};
+constexpr std::array<double, 32> kHdl32Vertical = {
+    -30.67, -9.33, -29.33, -8.00,  -28.00, -6.67, -26.67, -5.33, -25.33, -4.00,  -24.00,
+    -2.67,  -22.67, -1.33, -21.33, 0.00,   -20.00, 1.33,  -18.67, 2.67,  -17.33, 4.00,
+    -16.00, 5.33,  -14.67, 6.67,  -13.33, 8.00,  -12.00, 9.33,  -10.67, 10.67};
+constexpr std::array<double, 32> kVlp32cVertical = {
+    -25,    -1,     -1.667, -15.639, -11.31, 0,      -0.667, -8.843, -7.254, 0.333,  -0.333,
+    -6.148, -5.333, 1.333,  0.667,   -4,     -4.667, 1.667,  1,      -3.667, -3.333, 3.333,
+    2.333,  -2.667, -3,     7,       4.667,  -2.333, -2,     15,     10.333, -1.333};
+constexpr std::array<double, 32> kVlp32cRotation = {
+    -1.4, 4.2, -1.4, 1.4, -1.4, 1.4, -4.2, 1.4, -1.4, 4.2, -1.4, 1.4, -4.2, 1.4, -4.2, 1.4,
+    -1.4, 4.2, -1.4, 4.2, -4.2, 1.4, -1.4, 1.4, -1.4, 1.4, -1.4, 4.2, -4.2, 1.4, -1.4, 1.4};
+
+struct ModelInfo {
+  std::size_t lasers;
+  double resolution;  // metres per count
+};
+
+ModelInfo info_of(VelodyneModel m) {
+  switch (m) {
+    case VelodyneModel::VLP16:
+    case VelodyneModel::VLP16HiRes: return {16, 0.002};
+    case VelodyneModel::VLP32C: return {32, 0.004};
+    case VelodyneModel::HDL32E: return {32, 0.002};
+    case VelodyneModel::VLS128: return {128, 0.004};
+  }
+  return {0, 0};
+}
+
+// Firing time (µs after the packet timestamp) of channel j of block b, `group` being the firing-group
+// index of the block (the block, the block pair in dual mode, or the bank of four for VLS-128).
+double firing_offset(VelodyneModel m, std::size_t group, std::size_t j, std::size_t laser) {
+  switch (m) {
+    case VelodyneModel::VLP16:
+    case VelodyneModel::VLP16HiRes: {
+      // Two firing sequences per block: channels 0-15 and 16-31.
+      const std::size_t sequence = j / 16;
+      return 55.296 * static_cast<double>(2 * group + sequence) + 2.304 * static_cast<double>(j % 16);
+    }
+    case VelodyneModel::VLP32C: return 55.296 * static_cast<double>(group) + 2.304 * static_cast<double>(j / 2);
+    case VelodyneModel::HDL32E: return 46.080 * static_cast<double>(group) + 1.152 * static_cast<double>(j);
+    case VelodyneModel::VLS128:
+      return 53.3 * static_cast<double>(group) + 2.665 * static_cast<double>(laser / 8 + laser / 64) - 8.7;
+  }
+  return 0;
+}
+
+int bank_of_flag(std::uint16_t flag) {
+  switch (flag) {
+    case 0xEEFF: return 0;
+    case 0xDDFF: return 1;
+    case 0xCCFF: return 2;
+    case 0xBBFF: return 3;
+  }
+  return -1;
+}
+
+}  // namespace
+
+std::string_view to_string(VelodyneModel model) {
+  switch (model) {
+    case VelodyneModel::VLP16: return "vlp16";
+    case VelodyneModel::VLP16HiRes: return "vlp16hires";
+    case VelodyneModel::VLP32C: return "vlp32c";
+    case VelodyneModel::HDL32E: return "hdl32e";
+    case VelodyneModel::VLS128: return "vls128";
+  }
+  return "?";
+}
+
+std::optional<VelodyneModel> parse_velodyne_model(std::string_view name) {
+  for (auto m : {VelodyneModel::VLP16, VelodyneModel::VLP16HiRes, VelodyneModel::VLP32C, VelodyneModel::HDL32E,
+                 VelodyneModel::VLS128})
+    if (name == to_string(m)) return m;
+  return std::nullopt;
+}
+
+std::optional<VelodyneModel> velodyne_model_from_product_id(std::uint8_t id) {
+  switch (id) {
+    case 0x21: return VelodyneModel::HDL32E;
+    case 0x22: return VelodyneModel::VLP16;
+    case 0x24: return VelodyneModel::VLP16HiRes;
+    case 0x28: return VelodyneModel::VLP32C;
+    case 0xA1: case 0x63: return VelodyneModel::VLS128;
+  }
+  return std::nullopt;
+}
+
+std::optional<ReturnSelection> parse_return_selection(std::string_view s) {
+  if (s == "strongest") return ReturnSelection::Strongest;
+  if (s == "last") return ReturnSelection::Last;
+  if (s == "dual") return ReturnSelection::Dual;
+  return std::nullopt;
+}
+
+std::string_view to_string(PacketError e) {
+  switch (e) {
+    case PacketError::kNone: return "none";
+    case PacketError::kWrongSize: return "wrong_size";
+    case PacketError::kBadBlockFlag: return "bad_block_flag";
+    case PacketError::kAzimuthOutOfRange: return "azimuth_out_of_range";
+    case PacketError::kUnknownModel: return "unknown_model";
+  }
+  return "?";
+}
+
+void VelodyneCalibration::finalize() {
+  std::vector<std::size_t> order(lasers.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return lasers[a].vertical < lasers[b].vertical; });
+  for (std::size_t r = 0; r < order.size(); ++r) lasers[order[r]].ring = static_cast<std::uint16_t>(r);
+  for (auto& l : lasers) l.cos_vertical = std::cos(l.vertical), l.sin_vertical = std::sin(l.vertical);
+}
+
+std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel model) {
+  VelodyneCalibration c;
+  c.distance_resolution = info_of(model).resolution;
+  auto fill = [&](const auto& vertical, const double* rotation) {
+    for (std::size_t i = 0; i < vertical.size(); ++i) {
+      VelodyneLaser l;
+      l.vertical = vertical[i] * kDeg;
+      l.rotation = rotation ? rotation[i] * kDeg : 0.0;
+      c.lasers.push_back(l);
+    }
+  };
+  switch (model) {
+    case VelodyneModel::VLP16: fill(kVlp16Vertical, nullptr); break;
+    case VelodyneModel::VLP16HiRes: fill(kVlp16HiResVertical, nullptr); break;
+    case VelodyneModel::HDL32E: fill(kHdl32Vertical, nullptr); break;
+    case VelodyneModel::VLP32C: fill(kVlp32cVertical, kVlp32cRotation.data()); break;
+    case VelodyneModel::VLS128: return std::nullopt;
+  }
+  c.finalize();
+  return c;
+}
+
+std::optional<VelodynePacketInfo> VelodyneDecoder::info(std::span<const std::byte> payload) {
+  if (payload.size() != kPacketSize) return std::nullopt;
+  VelodynePacketInfo i;
+  std::memcpy(&i.top_of_hour_us, payload.data() + 1200, 4);
+  i.return_mode = std::to_integer<std::uint8_t>(payload[1204]);
+  i.product_id = std::to_integer<std::uint8_t>(payload[1205]);
+  return i;
+}
+
+double velodyne_hour_base(double wall_time, std::uint32_t top_of_hour_us) {
+  const double hour = std::floor(wall_time / 3600.0) * 3600.0;
+  const double in_hour = static_cast<double>(top_of_hour_us) * 1e-6;
+  const double since = wall_time - hour;
+  // A packet stamped late in the hour while the wall clock already turned belongs to the last hour.
+  if (in_hour - since > 1800.0) return hour - 3600.0;
+  if (since - in_hour > 1800.0) return hour + 3600.0;
+  return hour;
+}
+
+VelodyneDecoder::VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibration, ReturnSelection returns)
+    : model_(model), calibration_(std::move(calibration)), returns_(returns) {
+  if (calibration_.lasers.size() != info_of(model).lasers)
+    throw std::invalid_argument("velodyne: " + std::string(to_string(model)) + " needs " +
+                                std::to_string(info_of(model).lasers) + " lasers in its calibration, got " +
+                                std::to_string(calibration_.lasers.size()));
+}
+
+PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double hour_base, std::vector<LidarPoint>& out) {
+  if (payload.size() != kPacketSize) return PacketError::kWrongSize;
+  const VelodynePacketInfo pi = *info(payload);
+  const bool dual = pi.return_mode == 0x39;
+  const bool vls = model_ == VelodyneModel::VLS128;
+
+  // Validate every block before emitting anything: a bad packet must not leave half its points.
+  std::array<int, kBlocks> bank{};
+  std::array<double, kBlocks> azimuth{};
+  const std::size_t used = vls && dual ? 8 : kBlocks;
+  for (std::size_t b = 0; b < used; ++b) {
+    const std::byte* block = payload.data() + b * kBlockSize;
+    bank[b] = bank_of_flag(le16(block));
+    if (bank[b] < 0 || (!vls && bank[b] != 0)) return PacketError::kBadBlockFlag;
+    const std::uint16_t az = le16(block + 2);
+    if (az >= 36000) return PacketError::kAzimuthOutOfRange;
+    azimuth[b] = az * 0.01;
+  }
+
+  // Firing groups: a block, a dual pair of blocks, or a VLS-128 bank of four (two in dual mode).
+  auto group_of = [&](std::size_t b) -> std::size_t { return vls ? (dual ? 0 : b / 4) : (dual ? b / 2 : b); };
+  auto is_last_return = [&](std::size_t b) { return vls ? b < 4 : b % 2 == 0; };
+  const std::size_t groups = vls ? (dual ? 1 : 3) : (dual ? 6 : 12);
+  const std::size_t first_block_of_last_group = vls ? (dual ? 0 : 8) : (dual ? 10 : 11);
+  // Rotation rate over the packet (degrees per µs); one-group packets keep the previous packet's.
+  if (groups > 1) {
+    const double span = std::fmod(azimuth[first_block_of_last_group] - azimuth[0] + 360.0, 360.0);
+    const double dt = firing_offset(model_, groups - 1, 0, 0) - firing_offset(model_, 0, 0, 0);
+    if (dt > 0 && span < 10.0) rate_ = span / dt;  // > 10 degrees a packet is a gap, not a rotation
+  }
+  const double packet_time = hour_base + static_cast<double>(pi.top_of_hour_us) * 1e-6;
+  const double res = calibration_.distance_resolution;
+
+  for (std::size_t b = 0; b < used; ++b) {
+    const bool last = is_last_return(b);
+    if (dual) {
+      if (returns_ == ReturnSelection::Strongest && last) continue;
+      if (returns_ == ReturnSelection::Last && !last) continue;
+    }
+    const std::byte* block = payload.data() + b * kBlockSize;
+    const std::size_t group = group_of(b);
+    const double t0 = firing_offset(model_, group, 0, static_cast<std::size_t>(bank[b]) * kChannels);
+    // The block's own rate, to the next firing group's azimuth (the last group keeps the packet rate).
+    double rate = rate_;
+    const std::size_t next_block = vls ? b - b % 4 + 4 : (dual ? b - b % 2 + 2 : b + 1);
+    if (next_block < used && !(vls && dual)) {
+      const double span = std::fmod(azimuth[next_block] - azimuth[b] + 360.0, 360.0);
+      const double dt = firing_offset(model_, group + 1, 0, static_cast<std::size_t>(bank[b]) * kChannels) - t0;
+      if (dt > 0 && span < 5.0) rate = span / dt;
+    }
+    for (std::size_t j = 0; j < kChannels; ++j) {
+      const std::byte* c = block + 4 + 3 * j;
+      const std::uint16_t raw = le16(c);
+      if (raw == 0) continue;  // no return
+      std::size_t laser = vls ? static_cast<std::size_t>(bank[b]) * kChannels + j : j;
+      if (model_ == VelodyneModel::VLP16 || model_ == VelodyneModel::VLP16HiRes) laser = j % 16;
+      // In dual mode the strongest block repeats the last one when there was a single echo.
+      if (dual && !last && returns_ == ReturnSelection::Dual) {
+        const std::byte* other = c - (vls ? 4 * kBlockSize : kBlockSize);
+        if (le16(other) == raw && other[2] == c[2]) continue;
+      }
+      const VelodyneLaser& l = calibration_.lasers[laser];
+      const double t = firing_offset(model_, group, j, laser);
+      const double az = std::fmod(azimuth[b] + rate * (t - t0) + 360.0, 360.0);
+      const double d = raw * res + l.distance_offset;
+      const double alpha = az * kDeg - l.rotation;
+      const double ca = std::cos(alpha), sa = std::sin(alpha);
+      const double xy = d * l.cos_vertical - l.vertical_offset * l.sin_vertical;
+      // Sensor frame of the manual (y forward), then REP-103: x = y_manual, y = -x_manual.
+      const double xm = xy * sa - l.horizontal_offset * ca;
+      const double ym = xy * ca + l.horizontal_offset * sa;
+      LidarPoint p;
+      p.x = static_cast<float>(ym);
+      p.y = static_cast<float>(-xm);
+      p.z = static_cast<float>(d * l.sin_vertical + l.vertical_offset * l.cos_vertical);
+      p.intensity = static_cast<float>(std::to_integer<unsigned>(c[2]));
+      p.azimuth = static_cast<float>(az);
+      p.distance = static_cast<float>(d);
+      p.ring = l.ring;
+      p.channel = static_cast<std::uint16_t>(laser);
+      p.return_type = !dual ? kReturnSingle : last ? kReturnLast : kReturnStrongest;
+      p.stamp = packet_time + t * 1e-6;
+      out.push_back(p);
+    }
+  }
+  return PacketError::kNone;
+}
+
+}  // namespace ndtloc::drivers

@@ -1,0 +1,165 @@
+// `ndtloc decode`: LiDAR packets of a capture -> one PCD (or CSV) per assembled rotation.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "json.hpp"
+#include "ndtloc/core/point_cloud.hpp"
+#include "ndtloc/drivers/scan_assembler.hpp"
+#include "ndtloc/drivers/velodyne.hpp"
+#include "ndtloc/io/pcap.hpp"
+#include "ndtloc/io/pcd.hpp"
+
+namespace ndtloc::tools {
+namespace {
+
+struct DecodeArgs {
+  std::string pcap, sensor = "auto", calibration, returns = "dual", out, format = "pcd";
+  double cut = 0.0;
+  int port = 2368;
+  bool json = false;
+};
+
+PointCloud to_cloud(const drivers::Scan& scan) {
+  PointCloud c({{"x", ScalarType::Float32, 1},
+                {"y", ScalarType::Float32, 1},
+                {"z", ScalarType::Float32, 1},
+                {"intensity", ScalarType::Float32, 1},
+                {"ring", ScalarType::UInt16, 1},
+                {"time", ScalarType::Float32, 1}},
+               scan.points.size());
+  auto x = c.column<float>("x"), y = c.column<float>("y"), z = c.column<float>("z"), in = c.column<float>("intensity");
+  auto ring = c.column<std::uint16_t>("ring");
+  auto t = c.column<float>("time");
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const auto& p = scan.points[i];
+    x[i] = p.x, y[i] = p.y, z[i] = p.z, in[i] = p.intensity, ring[i] = p.ring;
+    t[i] = static_cast<float>(p.stamp - scan.start);
+  }
+  return c;
+}
+
+void write_csv(const std::string& path, const drivers::Scan& scan) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  f << "x,y,z,intensity,ring,time\n";
+  char line[160];
+  for (const auto& p : scan.points) {
+    std::snprintf(line, sizeof line, "%.6g,%.6g,%.6g,%g,%u,%.9g\n", p.x, p.y, p.z, p.intensity, p.ring,
+                  p.stamp - scan.start);
+    f << line;
+  }
+}
+
+void run_decode(const DecodeArgs& a) {
+  io::PcapReader pcap(a.pcap);
+  pcap.set_port_filter({static_cast<std::uint16_t>(a.port)});
+  const auto returns = drivers::parse_return_selection(a.returns);
+  std::unique_ptr<drivers::VelodyneDecoder> decoder;
+  drivers::ScanAssembler assembler(a.cut);
+  std::vector<drivers::Scan> scans;
+  std::vector<drivers::LidarPoint> points;
+  std::map<std::string, std::size_t> skipped;
+  std::size_t packets = 0;
+  std::uint8_t return_mode = 0;
+  std::size_t frame = 0;
+  std::vector<std::size_t> per_frame;
+  if (!a.out.empty()) std::filesystem::create_directories(a.out);
+  auto emit = [&](drivers::Scan& scan) {
+    per_frame.push_back(scan.points.size());
+    if (!a.out.empty()) {
+      char name[64];
+      std::snprintf(name, sizeof name, "frame_%06zu.%s", frame, a.format.c_str());
+      const std::string path = (std::filesystem::path(a.out) / name).string();
+      if (a.format == "csv")
+        write_csv(path, scan);
+      else
+        io::write_pcd(path, to_cloud(scan), io::PcdData::Binary);
+    }
+    ++frame;
+  };
+
+  io::UdpDatagram d;
+  while (pcap.next(d)) {
+    ++packets;
+    const auto info = drivers::VelodyneDecoder::info(d.payload);
+    if (!info) {
+      ++skipped[std::string(to_string(drivers::PacketError::kWrongSize))];
+      continue;
+    }
+    if (!decoder) {
+      std::optional<drivers::VelodyneModel> model = a.sensor == "auto"
+                                                        ? drivers::velodyne_model_from_product_id(info->product_id)
+                                                        : drivers::parse_velodyne_model(a.sensor);
+      if (!model) {
+        char id[8];
+        std::snprintf(id, sizeof id, "0x%02x", info->product_id);
+        throw std::runtime_error(a.pcap + ": product id " + id + " is not a model ndtloc decodes; name it with --sensor");
+      }
+      auto calibration = a.calibration.empty() ? drivers::default_velodyne_calibration(*model)
+                                               : drivers::read_velodyne_calibration(a.calibration, *model);
+      if (!calibration)
+        throw std::runtime_error(std::string(to_string(*model)) + " has no built-in calibration: give --calibration");
+      decoder = std::make_unique<drivers::VelodyneDecoder>(*model, std::move(*calibration), *returns);
+      return_mode = info->return_mode;
+    }
+    points.clear();
+    const double hour = drivers::velodyne_hour_base(static_cast<double>(d.stamp_ns) * 1e-9, info->top_of_hour_us);
+    const auto error = decoder->decode(d.payload, hour, points);
+    if (error != drivers::PacketError::kNone) {
+      ++skipped[std::string(to_string(error))];
+      continue;
+    }
+    scans.clear();
+    assembler.add(points, scans);
+    for (auto& s : scans) emit(s);
+  }
+  if (auto last = assembler.flush()) emit(*last);
+
+  const char* mode = return_mode == 0x39 ? "dual" : return_mode == 0x38 ? "last" : "strongest";
+  if (a.json) {
+    Json j;
+    j.begin_object().field("frames", frame).key("points_per_frame").begin_array();
+    for (auto n : per_frame) j.value(n);
+    j.end_array().field("packets", packets).key("skipped_packets").begin_object();
+    for (const auto& [reason, n] : skipped) j.field(reason, n);
+    j.end_object()
+        .field("sensor", decoder ? to_string(decoder->model()) : std::string_view("none"))
+        .field("return_mode", mode)
+        .end_object();
+    std::printf("%s\n", j.str().c_str());
+    return;
+  }
+  std::printf("%s: %zu packets, sensor %s, %s return, %zu frames\n", a.pcap.c_str(), packets,
+              decoder ? std::string(to_string(decoder->model())).c_str() : "none", mode, frame);
+  for (std::size_t i = 0; i < per_frame.size(); ++i) std::printf("  frame %zu: %zu points\n", i, per_frame[i]);
+  for (const auto& [reason, n] : skipped) std::printf("  skipped %zu packets: %s\n", n, reason.c_str());
+}
+
+}  // namespace
+
+void add_decode_command(CLI::App& app) {
+  auto a = std::make_shared<DecodeArgs>();
+  CLI::App* cmd = app.add_subcommand("decode", "Decode LiDAR packets of a capture into one cloud per rotation");
+  cmd->add_option("--pcap", a->pcap, "capture (pcap or pcapng)")->required();
+  cmd->add_option("--sensor", a->sensor, "model, or auto from the packets")
+      ->check(CLI::IsMember({"auto", "vlp16", "vlp16hires", "vlp32c", "hdl32e", "vls128"}));
+  cmd->add_option("--calibration", a->calibration, "calibration YAML (ROS velodyne / nebula)");
+  cmd->add_option("--return", a->returns, "which echoes of dual-return packets")
+      ->check(CLI::IsMember({"strongest", "last", "dual"}));
+  cmd->add_option("--cut", a->cut, "azimuth (degrees) where a rotation ends");
+  cmd->add_option("--port", a->port, "UDP data port");
+  cmd->add_option("--out", a->out, "directory for frame_NNNNNN files");
+  cmd->add_option("--format", a->format, "file format")->check(CLI::IsMember({"pcd", "csv"}));
+  cmd->add_flag("--json", a->json, "print a JSON summary");
+  cmd->callback([a] { run_decode(*a); });
+}
+
+}  // namespace ndtloc::tools

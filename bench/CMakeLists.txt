@@ -3,11 +3,12 @@ find_package(benchmark REQUIRED)
 add_executable(ndtloc_bench
   main.cpp
   bench_support.cpp
+  bench_drivers.cpp
   bench_ndt.cpp
   bench_pcd.cpp
 )
 target_include_directories(ndtloc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ndtloc_bench PRIVATE ndtloc::io ndtloc::core ndtloc_testsupport benchmark::benchmark)
+target_link_libraries(ndtloc_bench PRIVATE ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport benchmark::benchmark)
 
 # Optional peers, measured in the same run: only with -DNDTLOC_PEERS=ON and when PCL is installed
 # (scripts/install-deps.sh --peers). PCL never enters the product, only this executable.

@@ -67,6 +67,29 @@ double firing_offset(VelodyneModel m, std::size_t group, std::size_t j, std::siz
   return 0;
 }
 
+// cos and sin of every hundredth of a degree (a constant table, built once). Between entries a
+// first-order step is exact to ~1e-9: the offset is at most 0.005 degrees.
+struct SinCos {
+  double c, s;
+};
+const std::vector<SinCos>& sincos_table() {
+  static const std::vector<SinCos> table = [] {
+    std::vector<SinCos> t(36000);
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = {std::cos(i * 0.01 * kDeg), std::sin(i * 0.01 * kDeg)};
+    return t;
+  }();
+  return table;
+}
+SinCos sincos_degrees(const std::vector<SinCos>& table, double degrees) {
+  const double hundredths = degrees * 100.0;
+  auto i = static_cast<std::int64_t>(hundredths + 0.5);
+  const double delta = (hundredths - static_cast<double>(i)) * 0.01 * kDeg;
+  i %= 36000;
+  if (i < 0) i += 36000;
+  const SinCos& e = table[static_cast<std::size_t>(i)];
+  return {e.c - delta * e.s, e.s + delta * e.c};
+}
+
 int bank_of_flag(std::uint16_t flag) {
   switch (flag) {
     case 0xEEFF: return 0;
@@ -132,7 +155,10 @@ void VelodyneCalibration::finalize() {
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return lasers[a].vertical < lasers[b].vertical; });
   for (std::size_t r = 0; r < order.size(); ++r) lasers[order[r]].ring = static_cast<std::uint16_t>(r);
-  for (auto& l : lasers) l.cos_vertical = std::cos(l.vertical), l.sin_vertical = std::sin(l.vertical);
+  for (auto& l : lasers) {
+    l.cos_vertical = std::cos(l.vertical), l.sin_vertical = std::sin(l.vertical);
+    l.cos_rotation = std::cos(l.rotation), l.sin_rotation = std::sin(l.rotation);
+  }
 }
 
 std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel model) {
@@ -215,6 +241,7 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
     if (dt > 0 && span < 10.0) rate_ = span / dt;  // > 10 degrees a packet is a gap, not a rotation
   }
   const double packet_time = hour_base + static_cast<double>(pi.top_of_hour_us) * 1e-6;
+  const auto& table = sincos_table();
   const double res = calibration_.distance_resolution;
 
   for (std::size_t b = 0; b < used; ++b) {
@@ -247,10 +274,13 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
       }
       const VelodyneLaser& l = calibration_.lasers[laser];
       const double t = firing_offset(model_, group, j, laser);
-      const double az = std::fmod(azimuth[b] + rate * (t - t0) + 360.0, 360.0);
+      double az = azimuth[b] + rate * (t - t0);  // in [0, 360 + a few degrees)
+      if (az >= 360.0) az -= 360.0;
       const double d = raw * res + l.distance_offset;
-      const double alpha = az * kDeg - l.rotation;
-      const double ca = std::cos(alpha), sa = std::sin(alpha);
+      // alpha = azimuth - rotation correction, by the angle-difference identities.
+      const SinCos a = sincos_degrees(table, az);
+      const double ca = a.c * l.cos_rotation + a.s * l.sin_rotation;
+      const double sa = a.s * l.cos_rotation - a.c * l.sin_rotation;
       const double xy = d * l.cos_vertical - l.vertical_offset * l.sin_vertical;
       // Sensor frame of the manual (y forward), then REP-103: x = y_manual, y = -x_manual.
       const double xm = xy * sa - l.horizontal_offset * ca;

@@ -29,6 +29,7 @@ struct VelodyneLaser {
   double horizontal_offset = 0;   // metres
   // Precomputed.
   double cos_vertical = 1, sin_vertical = 0;
+  double cos_rotation = 1, sin_rotation = 0;
   std::uint16_t ring = 0;
 };
 

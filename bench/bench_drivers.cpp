@@ -1,0 +1,72 @@
+// Velodyne packet decoding on one core: packets/s, points/s and the factor over the sensor's own
+// packet rate (single return, 10 Hz).
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+#include <array>
+#include <random>
+
+#include "ndtloc/drivers/velodyne.hpp"
+
+namespace ndtloc::bench {
+namespace {
+
+using drivers::VelodyneModel;
+
+std::vector<std::byte> synthetic_packet(VelodyneModel m) {
+  std::vector<std::byte> p(1206);
+  std::mt19937 rng(1);
+  for (std::size_t b = 0; b < 12; ++b) {
+    const std::uint16_t flag = m == VelodyneModel::VLS128 ? std::array<std::uint16_t, 4>{0xEEFF, 0xDDFF, 0xCCFF, 0xBBFF}[b % 4]
+                                                          : 0xEEFF;
+    const std::uint16_t az = static_cast<std::uint16_t>(10000 + 20 * (m == VelodyneModel::VLS128 ? b / 4 : b));
+    std::memcpy(&p[100 * b], &flag, 2);
+    std::memcpy(&p[100 * b + 2], &az, 2);
+    for (std::size_t j = 0; j < 32; ++j) {
+      const std::uint16_t d = static_cast<std::uint16_t>(500 + rng() % 30000);
+      std::memcpy(&p[100 * b + 4 + 3 * j], &d, 2);
+      p[100 * b + 6 + 3 * j] = static_cast<std::byte>(rng());
+    }
+  }
+  p[1204] = std::byte{0x37};
+  return p;
+}
+
+drivers::VelodyneCalibration calibration(VelodyneModel m) {
+  if (auto c = drivers::default_velodyne_calibration(m)) return *c;
+  drivers::VelodyneCalibration c;  // VLS-128: a fan of 128 lasers
+  c.distance_resolution = 0.004;
+  for (int i = 0; i < 128; ++i) {
+    drivers::VelodyneLaser l;
+    l.vertical = (-25.0 + 40.0 * i / 127.0) * M_PI / 180.0;
+    c.lasers.push_back(l);
+  }
+  c.finalize();
+  return c;
+}
+
+void decode(benchmark::State& state, VelodyneModel m, double sensor_packets_per_second) {
+  const auto packet = synthetic_packet(m);
+  drivers::VelodyneDecoder decoder(m, calibration(m), drivers::ReturnSelection::Dual);
+  std::vector<drivers::LidarPoint> points;
+  points.reserve(512);
+  for (auto _ : state) {
+    points.clear();
+    benchmark::DoNotOptimize(decoder.decode(packet, 0.0, points));
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  state.counters["points_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * points.size()), benchmark::Counter::kIsRate);
+  state.counters["x_realtime"] = benchmark::Counter(static_cast<double>(state.iterations()) / sensor_packets_per_second,
+                                                    benchmark::Counter::kIsRate);
+}
+
+// Packet rates of the sensors in single-return mode (manuals): VLP-16 754/s, VLP-32C 1,507/s,
+// HDL-32E 1,808/s, VLS-128 about 6,250/s.
+BENCHMARK_CAPTURE(decode, vlp16, VelodyneModel::VLP16, 754.0);
+BENCHMARK_CAPTURE(decode, vlp32c, VelodyneModel::VLP32C, 1507.0);
+BENCHMARK_CAPTURE(decode, hdl32e, VelodyneModel::HDL32E, 1808.0);
+BENCHMARK_CAPTURE(decode, vls128, VelodyneModel::VLS128, 6250.0);
+
+}  // namespace
+}  // namespace ndtloc::bench

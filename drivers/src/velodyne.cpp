@@ -161,6 +161,8 @@ void VelodyneCalibration::finalize() {
   }
 }
 
+double velodyne_distance_resolution(VelodyneModel model) { return info_of(model).resolution; }
+
 std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel model) {
   VelodyneCalibration c;
   c.distance_resolution = info_of(model).resolution;
@@ -202,12 +204,33 @@ double velodyne_hour_base(double wall_time, std::uint32_t top_of_hour_us) {
   return hour;
 }
 
-VelodyneDecoder::VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibration, ReturnSelection returns)
-    : model_(model), calibration_(std::move(calibration)), returns_(returns) {
+VelodyneDecoder::VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibration, ReturnSelection returns,
+                                 AzimuthModel azimuth)
+    : model_(model), calibration_(std::move(calibration)), returns_(returns), azimuth_model_(azimuth) {
   if (calibration_.lasers.size() != info_of(model).lasers)
     throw std::invalid_argument("velodyne: " + std::string(to_string(model)) + " needs " +
                                 std::to_string(info_of(model).lasers) + " lasers in its calibration, got " +
                                 std::to_string(calibration_.lasers.size()));
+}
+
+double VelodyneDecoder::nebula_azimuth(double base, double diff, double block_azimuth, std::size_t j,
+                                       std::size_t laser) const {
+  double hundredths = block_azimuth * 100.0;
+  switch (model_) {
+    case VelodyneModel::VLP16:
+    case VelodyneModel::VLP16HiRes:
+      hundredths = base + diff * (static_cast<double>(j % 16) * 2.304 + static_cast<double>(j / 16) * 55.296) / 110.592;
+      break;
+    case VelodyneModel::VLS128: {
+      const std::size_t order = laser / 8;
+      hundredths = base + diff * (2.665 / 53.3) * static_cast<double>(order + order / 8);
+      break;
+    }
+    case VelodyneModel::VLP32C:
+    case VelodyneModel::HDL32E:
+      break;
+  }
+  return std::fmod(std::round(hundredths), 36000.0) * 0.01;
 }
 
 PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double hour_base, std::vector<LidarPoint>& out) {
@@ -242,6 +265,24 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
   }
   const double packet_time = hour_base + static_cast<double>(pi.top_of_hour_us) * 1e-6;
   const auto& table = sincos_table();
+  // nebula's per-block base azimuth and difference (hundredths of a degree), replaying its loop.
+  std::array<double, kBlocks> nebula_base{}, nebula_diff{};
+  if (azimuth_model_ == AzimuthModel::Nebula) {
+    const std::size_t step = 1 + (dual ? 1 : 0), end = vls ? kBlocks - 4 * (dual ? 1 : 0) : kBlocks;
+    double next = 0, last_diff = 0;
+    for (std::size_t b = 0; b < end; ++b) {
+      const double base = b == 0 ? azimuth[0] * 100.0 : next;
+      double diff;
+      if (b + step < kBlocks) {
+        next = std::round(azimuth[b + step] * 100.0);
+        diff = std::fmod(36000.0 + next - base, 36000.0);
+        last_diff = diff;
+      } else {
+        diff = b == end - 1 ? 0.0 : last_diff;
+      }
+      nebula_base[b] = std::round(base), nebula_diff[b] = diff;
+    }
+  }
   const double res = calibration_.distance_resolution;
 
   for (std::size_t b = 0; b < used; ++b) {
@@ -275,6 +316,7 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
       const VelodyneLaser& l = calibration_.lasers[laser];
       const double t = firing_offset(model_, group, j, laser);
       double az = azimuth[b] + rate * (t - t0);  // in [0, 360 + a few degrees)
+      if (azimuth_model_ == AzimuthModel::Nebula) az = nebula_azimuth(nebula_base[b], nebula_diff[b], azimuth[b], j, laser);
       if (az >= 360.0) az -= 360.0;
       const double d = raw * res + l.distance_offset;
       // alpha = azimuth - rotation correction, by the angle-difference identities.

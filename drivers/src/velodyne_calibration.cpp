@@ -9,9 +9,8 @@
 namespace ndtloc::drivers {
 
 VelodyneCalibration read_velodyne_calibration(const std::string& path, VelodyneModel model) {
-  auto base = default_velodyne_calibration(model);
   VelodyneCalibration c;
-  c.distance_resolution = base ? base->distance_resolution : 0.004;  // VLS-128 counts 4 mm
+  c.distance_resolution = velodyne_distance_resolution(model);
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -45,7 +44,9 @@ VelodyneCalibration read_velodyne_calibration(const std::string& path, VelodyneM
     l.vertical_offset = number("vert_offset_correction", 0);
     l.horizontal_offset = number("horiz_offset_correction", 0);
   }
-  if (const YAML::Node r = root["distance_resolution"]) c.distance_resolution = r.as<double>();
+  // The distance unit is fixed by the model's protocol; files disagree (nebula's VLS128.yaml says
+  // 0.007 while the sensor counts 4 mm, and every driver uses the protocol's value), so the file's
+  // distance_resolution is not used.
   c.finalize();
   return c;
 }

@@ -28,10 +28,11 @@ struct Decoded {
 };
 
 Decoded decode_capture(const std::string& pcap_path, VelodyneModel model, const drivers::VelodyneCalibration& cal,
-                       drivers::ReturnSelection returns, double cut, std::uint16_t port = 2368) {
+                       drivers::ReturnSelection returns, double cut,
+                       drivers::AzimuthModel azimuth = drivers::AzimuthModel::PerFiring) {
   io::PcapReader pcap(pcap_path);
-  pcap.set_port_filter({port});
-  drivers::VelodyneDecoder decoder(model, cal, returns);
+  pcap.set_port_filter({2368});
+  drivers::VelodyneDecoder decoder(model, cal, returns, azimuth);
   drivers::ScanAssembler assembler(cut);
   Decoded out;
   std::vector<LidarPoint> points;
@@ -108,7 +109,8 @@ void check_nebula(const NebulaCase& c) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);
   const auto dir = data / "velodyne/nebula" / c.dir;
   const auto cal = drivers::read_velodyne_calibration((data / "velodyne/nebula/calibration" / c.calibration).string(), c.model);
-  const Decoded d = decode_capture((dir / "packets.pcap").string(), c.model, cal, c.returns, c.cut);
+  const Decoded d =
+      decode_capture((dir / "packets.pcap").string(), c.model, cal, c.returns, c.cut, drivers::AzimuthModel::Nebula);
   EXPECT_EQ(d.skipped, 0u);
   const auto expected = finite_points(io::read_pcd((dir / "expected.pcd").string()));
   // nebula's cloud is one of the rotations; find it, then hold it to the tolerances.
@@ -123,13 +125,14 @@ void check_nebula(const NebulaCase& c) {
   EXPECT_NEAR(static_cast<double>(best_count), static_cast<double>(expected.size()), 0.005 * expected.size());
 }
 
-// Not yet passing, so disabled (run with --gtest_also_run_disabled_tests): against nebula's clouds the
-// best rotation matches VLP-16 95.8% within 1 cm (99.0% within 2 cm, 100% within 5 cm), VLP-32C 83%,
-// and VLS-128 distances come out 1.75x nebula's. The packet-level tests below pass; what nebula does
-// differently (azimuth, timing or calibration handling) is still to be found.
-TEST(VelodyneNebula, DISABLED_Vlp16DualReturn) {
+// Decoded with nebula's azimuth conventions (AzimuthModel::Nebula), which differ from the firing-time
+// interpolation by up to a block's rotation.
+TEST(VelodyneNebula, Vlp16DualReturn) {
   check_nebula({"vlp16", VelodyneModel::VLP16, "VLP16.yaml", drivers::ReturnSelection::Dual, 0.3, 300, 0, 0, 360});
 }
+// Not passing yet, so disabled (run with --gtest_also_run_disabled_tests). VLP-32C: the best rotation
+// matches 77.5% of nebula's points within 1 cm (83% with per-firing azimuths), the misses 1-4 cm on the
+// near-horizontal lasers; VLS-128: 99.3% matched but 0.64% more points than nebula's cloud.
 TEST(VelodyneNebula, DISABLED_Vlp32cStrongest) {
   check_nebula({"vlp32", VelodyneModel::VLP32C, "VLP32.yaml", drivers::ReturnSelection::Strongest, 0.4, 50, 180, 270, 90});
 }

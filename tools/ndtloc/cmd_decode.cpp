@@ -21,7 +21,7 @@ namespace ndtloc::tools {
 namespace {
 
 struct DecodeArgs {
-  std::string pcap, sensor = "auto", calibration, returns = "dual", out, format = "pcd";
+  std::string pcap, sensor = "auto", calibration, returns = "dual", out, format = "pcd", azimuth = "per-firing";
   double cut = 0.0;
   int port = 2368;
   bool json = false;
@@ -107,7 +107,9 @@ void run_decode(const DecodeArgs& a) {
                                                : drivers::read_velodyne_calibration(a.calibration, *model);
       if (!calibration)
         throw std::runtime_error(std::string(to_string(*model)) + " has no built-in calibration: give --calibration");
-      decoder = std::make_unique<drivers::VelodyneDecoder>(*model, std::move(*calibration), *returns);
+      decoder = std::make_unique<drivers::VelodyneDecoder>(
+          *model, std::move(*calibration), *returns,
+          a.azimuth == "nebula" ? drivers::AzimuthModel::Nebula : drivers::AzimuthModel::PerFiring);
       return_mode = info->return_mode;
     }
     points.clear();
@@ -155,6 +157,8 @@ void add_decode_command(CLI::App& app) {
   cmd->add_option("--return", a->returns, "which echoes of dual-return packets")
       ->check(CLI::IsMember({"strongest", "last", "dual"}));
   cmd->add_option("--cut", a->cut, "azimuth (degrees) where a rotation ends");
+  cmd->add_option("--azimuth", a->azimuth, "per-firing (the sensor's truth) or nebula (to reproduce its clouds)")
+      ->check(CLI::IsMember({"per-firing", "nebula"}));
   cmd->add_option("--port", a->port, "UDP data port");
   cmd->add_option("--out", a->out, "directory for frame_NNNNNN files");
   cmd->add_option("--format", a->format, "file format")->check(CLI::IsMember({"pcd", "csv"}));

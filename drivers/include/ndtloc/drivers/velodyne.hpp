@@ -39,6 +39,9 @@ struct VelodyneCalibration {
   void finalize();                    // fills the precomputed terms and the rings (by elevation)
 };
 
+// Metres per distance count: 2 mm (VLP-16, HDL-32E), 4 mm (VLP-32C, VLS-128).
+double velodyne_distance_resolution(VelodyneModel model);
+
 // Built-in calibration for the models whose angles are fixed (VLP-16, VLP-16 Hi-Res, VLP-32C,
 // HDL-32E); nullopt for VLS-128, which needs its file.
 std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel model);
@@ -61,9 +64,20 @@ struct VelodynePacketInfo {
 enum class PacketError { kNone, kWrongSize, kBadBlockFlag, kAzimuthOutOfRange, kUnknownModel };
 std::string_view to_string(PacketError e);
 
+// How a point's azimuth is found between the block azimuths the packet carries.
+enum class AzimuthModel {
+  PerFiring,  // each firing at its own time along the packet's rotation rate (the sensor's truth)
+  // nebula's conventions, only to reproduce its reference clouds: VLP-16 interpolates towards the next
+  // block but not in the last block (nor in the strongest blocks of dual mode, which take the next
+  // pair's azimuth), VLP-32C uses the block azimuth, VLS-128 interpolates the 4th bank only; all
+  // rounded to 0.01 degree.
+  Nebula,
+};
+
 class VelodyneDecoder {
  public:
-  VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibration, ReturnSelection returns);
+  VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibration, ReturnSelection returns,
+                  AzimuthModel azimuth = AzimuthModel::PerFiring);
 
   VelodyneModel model() const { return model_; }
   // Appends the packet's points (firing order) to `out`; `hour_base` is the start of the hour the
@@ -73,9 +87,12 @@ class VelodyneDecoder {
   static std::optional<VelodynePacketInfo> info(std::span<const std::byte> payload);
 
  private:
+  double nebula_azimuth(double base, double diff, double block_azimuth, std::size_t j, std::size_t laser) const;
+
   VelodyneModel model_;
   VelodyneCalibration calibration_;
   ReturnSelection returns_;
+  AzimuthModel azimuth_model_;
   double rate_ = 0;  // degrees per microsecond, from the last packet that could tell
 };
 

@@ -11,6 +11,7 @@ packages=(
   liblzf-dev                                  # io: LZF, the codec of PCD binary_compressed
   libpcap-dev                                 # io: pcap and pcapng captures
   libyaml-cpp-dev                             # drivers: Velodyne calibration files (ROS/nebula YAML)
+  nlohmann-json3-dev                          # drivers: Ouster sensor metadata (JSON)
   libcli11-dev                                # tools: command line parsing
   libgtest-dev libbenchmark-dev               # tests/, bench/
 )

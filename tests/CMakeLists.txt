@@ -6,6 +6,7 @@ add_executable(ndtloc_tests
   core/test_ndt_map.cpp
   core/test_voxel_grid.cpp
   core/test_point_cloud.cpp
+  drivers/test_ouster.cpp
   drivers/test_velodyne.cpp
   io/test_pcd_generated.cpp
   io/test_pcd_real.cpp
@@ -14,7 +15,7 @@ add_executable(ndtloc_tests
   io/test_demo_map.cpp
   tools/test_cli.cpp
 )
-target_link_libraries(ndtloc_tests PRIVATE ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
+target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(ndtloc_tests ndtloc)
 gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -1,5 +1,5 @@
 # Generated data and the location of ../shared/data, for the tests and the benchmarks.
-add_library(ndtloc_testsupport STATIC test_support.cpp)
+add_library(ndtloc_testsupport STATIC md5.cpp test_support.cpp)
 target_include_directories(ndtloc_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ndtloc_testsupport PUBLIC ndtloc::core)  # core only: the generators are pure computation
 target_compile_definitions(ndtloc_testsupport PRIVATE NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

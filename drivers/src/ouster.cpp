@@ -1,0 +1,207 @@
+#include "ndtloc/drivers/ouster.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace ndtloc::drivers {
+namespace {
+
+template <class T> T le(const std::byte* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+struct Layout {
+  std::size_t packet_header, column_header, pixel, column_footer, packet_footer;
+};
+
+Layout layout_of(OusterProfile p) {
+  switch (p) {
+    case OusterProfile::Legacy: return {0, 16, 12, 4, 0};
+    case OusterProfile::Rng19Rfl8Sig16Nir16: return {32, 12, 12, 0, 32};
+    case OusterProfile::Rng19Rfl8Sig16Nir16Dual: return {32, 12, 16, 0, 32};
+    case OusterProfile::Rng15Rfl8Nir8: return {32, 12, 4, 0, 32};
+  }
+  return {};
+}
+
+}  // namespace
+
+std::optional<OusterProfile> parse_ouster_profile(std::string_view name) {
+  if (name == "LEGACY" || name.empty()) return OusterProfile::Legacy;
+  if (name == "RNG19_RFL8_SIG16_NIR16") return OusterProfile::Rng19Rfl8Sig16Nir16;
+  if (name == "RNG19_RFL8_SIG16_NIR16_DUAL") return OusterProfile::Rng19Rfl8Sig16Nir16Dual;
+  if (name == "RNG15_RFL8_NIR8") return OusterProfile::Rng15Rfl8Nir8;
+  return std::nullopt;
+}
+
+std::string_view to_string(OusterProfile profile) {
+  switch (profile) {
+    case OusterProfile::Legacy: return "LEGACY";
+    case OusterProfile::Rng19Rfl8Sig16Nir16: return "RNG19_RFL8_SIG16_NIR16";
+    case OusterProfile::Rng19Rfl8Sig16Nir16Dual: return "RNG19_RFL8_SIG16_NIR16_DUAL";
+    case OusterProfile::Rng15Rfl8Nir8: return "RNG15_RFL8_NIR8";
+  }
+  return "?";
+}
+
+std::string_view to_string(OusterPacketError e) {
+  switch (e) {
+    case OusterPacketError::kNone: return "none";
+    case OusterPacketError::kWrongSize: return "wrong_size";
+    case OusterPacketError::kBadPacketType: return "bad_packet_type";
+    case OusterPacketError::kBadMeasurementId: return "bad_measurement_id";
+    case OusterPacketError::kCrcMismatch: return "crc_mismatch";
+  }
+  return "?";
+}
+
+std::size_t OusterMetadata::packet_size() const {
+  const Layout l = layout_of(profile);
+  return l.packet_header + columns_per_packet * (l.column_header + pixels_per_column * l.pixel + l.column_footer) +
+         l.packet_footer;
+}
+
+std::uint64_t crc64_ouster(std::span<const std::byte> data) {
+  static const std::array<std::uint64_t, 256> table = [] {
+    std::array<std::uint64_t, 256> t{};
+    for (std::uint64_t i = 0; i < 256; ++i) {
+      std::uint64_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? (c >> 1) ^ 0xC96C5795D7870F42ull : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  std::uint64_t crc = ~std::uint64_t{0};
+  for (std::byte b : data) crc = table[(crc ^ std::to_integer<std::uint64_t>(b)) & 0xFF] ^ (crc >> 8);
+  return ~crc;
+}
+
+OusterDecoder::OusterDecoder(OusterMetadata metadata) : meta_(std::move(metadata)) {
+  const std::size_t h = meta_.pixels_per_column, w = meta_.columns_per_frame;
+  if (h == 0 || w == 0 || meta_.columns_per_packet == 0 || meta_.beam_altitude_angles.size() != h ||
+      meta_.beam_azimuth_angles.size() != h)
+    throw std::invalid_argument("ouster: metadata has an inconsistent pixel or column count");
+  // The SDK's look-up table: direction and offset per pixel (mm, lidar frame).
+  const double b03 = meta_.beam_to_lidar[3], b23 = meta_.beam_to_lidar[11];
+  const double n = std::sqrt(b03 * b03 + b23 * b23);
+  direction_.resize(h * w);
+  offset_.resize(h * w);
+  for (std::size_t v = 0; v < w; ++v) {
+    const double encoder = 2.0 * M_PI * (1.0 - static_cast<double>(v) / static_cast<double>(w));
+    for (std::size_t u = 0; u < h; ++u) {
+      const double azimuth = -2.0 * M_PI * meta_.beam_azimuth_angles[u] / 360.0;
+      const double altitude = 2.0 * M_PI * meta_.beam_altitude_angles[u] / 360.0;
+      direction_[u * w + v] = {std::cos(encoder + azimuth) * std::cos(altitude),
+                               std::sin(encoder + azimuth) * std::cos(altitude), std::sin(altitude)};
+      // x = (r - n) d + B03 (cos enc, sin enc, 0) + (0, 0, B23): fold the -n d term into the offset.
+      const auto& d = direction_[u * w + v];
+      offset_[u * w + v] = {b03 * std::cos(encoder) - n * d[0], b03 * std::sin(encoder) - n * d[1], b23 - n * d[2]};
+    }
+  }
+}
+
+std::array<double, 3> OusterDecoder::xyz(std::size_t u, std::size_t v, std::uint32_t range_mm) const {
+  if (range_mm == 0) return {0, 0, 0};
+  const std::size_t i = u * meta_.columns_per_frame + v;
+  const double r = range_mm;
+  const double l[3] = {r * direction_[i][0] + offset_[i][0], r * direction_[i][1] + offset_[i][1],
+                       r * direction_[i][2] + offset_[i][2]};
+  const auto& t = meta_.lidar_to_sensor;
+  std::array<double, 3> s;
+  for (int k = 0; k < 3; ++k) s[k] = (t[4 * k] * l[0] + t[4 * k + 1] * l[1] + t[4 * k + 2] * l[2] + t[4 * k + 3]) * 0.001;
+  return s;
+}
+
+void OusterDecoder::start_frame(std::uint16_t id) {
+  const std::size_t h = meta_.pixels_per_column, w = meta_.columns_per_frame;
+  OusterFrame f;
+  f.frame_id = id;
+  f.width = w, f.height = h;
+  f.timestamp.assign(w, 0);
+  f.measurement_id.assign(w, 0);
+  f.status.assign(w, 0);
+  f.range.assign(h * w, 0);
+  f.reflectivity.assign(h * w, 0);
+  f.signal.assign(h * w, 0);
+  f.near_ir.assign(h * w, 0);
+  if (meta_.profile == OusterProfile::Rng19Rfl8Sig16Nir16Dual) {
+    f.range2.assign(h * w, 0);
+    f.reflectivity2.assign(h * w, 0);
+    f.signal2.assign(h * w, 0);
+  }
+  current_ = std::move(f);
+}
+
+OusterPacketError OusterDecoder::add(std::span<const std::byte> packet, std::vector<OusterFrame>& done) {
+  if (packet.size() != meta_.packet_size()) return OusterPacketError::kWrongSize;
+  const Layout l = layout_of(meta_.profile);
+  const bool legacy = meta_.profile == OusterProfile::Legacy;
+  const std::size_t h = meta_.pixels_per_column, w = meta_.columns_per_frame;
+  const std::size_t column_bytes = l.column_header + h * l.pixel + l.column_footer;
+  if (!legacy && le<std::uint16_t>(packet.data()) != 1) return OusterPacketError::kBadPacketType;
+  // Check every column's measurement id before touching the frame.
+  for (std::size_t c = 0; c < meta_.columns_per_packet; ++c) {
+    const std::byte* col = packet.data() + l.packet_header + c * column_bytes;
+    if (le<std::uint16_t>(col + 8) >= w) return OusterPacketError::kBadMeasurementId;
+  }
+  const std::uint16_t frame_id = legacy ? le<std::uint16_t>(packet.data() + l.packet_header + 10)
+                                        : le<std::uint16_t>(packet.data() + 2);
+  if (current_ && current_->frame_id != frame_id) {
+    done.push_back(std::move(*current_));
+    current_.reset();
+  }
+  if (!current_) start_frame(frame_id);
+  OusterFrame& f = *current_;
+  for (std::size_t c = 0; c < meta_.columns_per_packet; ++c) {
+    const std::byte* col = packet.data() + l.packet_header + c * column_bytes;
+    const std::uint16_t v = le<std::uint16_t>(col + 8);
+    f.timestamp[v] = le<std::uint64_t>(col);
+    f.measurement_id[v] = v;
+    f.status[v] = legacy ? le<std::uint32_t>(col + l.column_header + h * l.pixel) : le<std::uint16_t>(col + 10);
+    ++f.columns_received;
+    const std::byte* px = col + l.column_header;
+    for (std::size_t u = 0; u < h; ++u, px += l.pixel) {
+      const std::size_t i = u * w + v;
+      switch (meta_.profile) {
+        case OusterProfile::Legacy:
+          f.range[i] = le<std::uint32_t>(px) & 0xFFFFF;
+          f.reflectivity[i] = std::to_integer<std::uint8_t>(px[4]);
+          f.signal[i] = le<std::uint16_t>(px + 6);
+          f.near_ir[i] = le<std::uint16_t>(px + 8);
+          break;
+        case OusterProfile::Rng19Rfl8Sig16Nir16:
+          f.range[i] = le<std::uint32_t>(px) & 0x7FFFF;
+          f.reflectivity[i] = std::to_integer<std::uint8_t>(px[4]);
+          f.signal[i] = le<std::uint16_t>(px + 6);
+          f.near_ir[i] = le<std::uint16_t>(px + 8);
+          break;
+        case OusterProfile::Rng19Rfl8Sig16Nir16Dual:
+          f.range[i] = le<std::uint32_t>(px) & 0x7FFFF;
+          f.reflectivity[i] = std::to_integer<std::uint8_t>(px[3]);
+          f.range2[i] = le<std::uint32_t>(px + 4) & 0x7FFFF;
+          f.reflectivity2[i] = std::to_integer<std::uint8_t>(px[7]);
+          f.signal[i] = le<std::uint16_t>(px + 8);
+          f.signal2[i] = le<std::uint16_t>(px + 10);
+          f.near_ir[i] = le<std::uint16_t>(px + 12);
+          break;
+        case OusterProfile::Rng15Rfl8Nir8:
+          f.range[i] = static_cast<std::uint32_t>(le<std::uint16_t>(px) & 0x7FFF) << 3;
+          f.reflectivity[i] = std::to_integer<std::uint8_t>(px[2]);
+          f.near_ir[i] = static_cast<std::uint16_t>(std::to_integer<std::uint16_t>(px[3]) << 4);
+          break;
+      }
+    }
+  }
+  return OusterPacketError::kNone;
+}
+
+std::optional<OusterFrame> OusterDecoder::flush() {
+  std::optional<OusterFrame> f = std::move(current_);
+  current_.reset();
+  return f;
+}
+
+}  // namespace ndtloc::drivers

@@ -1,0 +1,107 @@
+// Ouster sensor metadata JSON, in the flat (firmware 2.0-era) and nested (SDK 0.x+) forms.
+// nlohmann/json is Debian's well-kept JSON library; it stays in this one file.
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "ndtloc/drivers/ouster.hpp"
+
+namespace ndtloc::drivers {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void fail(std::string_view name, const std::string& what) {
+  throw std::runtime_error(std::string(name) + ": " + what);
+}
+
+// The first of `paths` present in the document ("a/b" reaches into objects).
+const json* find(const json& root, std::initializer_list<const char*> paths) {
+  for (const char* path : paths) {
+    const json* node = &root;
+    std::string_view rest = path;
+    while (node && !rest.empty()) {
+      const auto slash = rest.find('/');
+      const std::string key(rest.substr(0, slash));
+      node = node->is_object() && node->contains(key) ? &(*node)[key] : nullptr;
+      rest = slash == std::string_view::npos ? std::string_view{} : rest.substr(slash + 1);
+    }
+    if (node && !node->is_null()) return node;
+  }
+  return nullptr;
+}
+
+template <class T> T get(const json& root, std::string_view name, std::initializer_list<const char*> paths) {
+  const json* n = find(root, paths);
+  if (!n) fail(name, std::string("missing '") + *paths.begin() + "'");
+  try {
+    return n->get<T>();
+  } catch (const json::exception& e) {
+    fail(name, std::string("'") + *paths.begin() + "' has the wrong type: " + e.what());
+  }
+}
+
+}  // namespace
+
+OusterMetadata parse_ouster_metadata(std::string_view text, std::string_view name) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::exception& e) {
+    fail(name, std::string("not valid JSON: ") + e.what());
+  }
+  OusterMetadata m;
+  if (const json* p = find(root, {"prod_line", "sensor_info/prod_line"}); p && p->is_string()) m.prod_line = *p;
+  std::string profile;
+  if (const json* p = find(root, {"data_format/udp_profile_lidar", "lidar_data_format/udp_profile_lidar",
+                                  "config_params/udp_profile_lidar"});
+      p && p->is_string())
+    profile = *p;
+  const auto parsed = parse_ouster_profile(profile);
+  if (!parsed) fail(name, "unknown udp_profile_lidar '" + profile + "'");
+  m.profile = *parsed;
+  m.pixels_per_column = get<std::size_t>(root, name, {"data_format/pixels_per_column", "lidar_data_format/pixels_per_column"});
+  m.columns_per_packet = get<std::size_t>(root, name, {"data_format/columns_per_packet", "lidar_data_format/columns_per_packet"});
+  m.columns_per_frame = get<std::size_t>(root, name, {"data_format/columns_per_frame", "lidar_data_format/columns_per_frame"});
+  m.column_window = {0, m.columns_per_frame ? m.columns_per_frame - 1 : 0};
+  if (const json* w = find(root, {"data_format/column_window", "lidar_data_format/column_window"}))
+    m.column_window = w->get<std::array<std::size_t, 2>>();
+  if (const json* s = find(root, {"data_format/pixel_shift_by_row", "lidar_data_format/pixel_shift_by_row"}))
+    m.pixel_shift_by_row = s->get<std::vector<int>>();
+  m.beam_altitude_angles = get<std::vector<double>>(root, name, {"beam_altitude_angles", "beam_intrinsics/beam_altitude_angles"});
+  m.beam_azimuth_angles = get<std::vector<double>>(root, name, {"beam_azimuth_angles", "beam_intrinsics/beam_azimuth_angles"});
+  if (m.beam_altitude_angles.size() != m.pixels_per_column || m.beam_azimuth_angles.size() != m.pixels_per_column)
+    fail(name, "beam angle lists do not have pixels_per_column entries");
+  if (m.columns_per_frame == 0 || m.columns_per_packet == 0 || m.columns_per_frame > 4096 || m.pixels_per_column > 256)
+    fail(name, "implausible frame layout");
+
+  // beam_to_lidar: given, or identity with the beam origin offset in (0, 3).
+  m.beam_to_lidar = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  if (const json* b = find(root, {"beam_to_lidar_transform", "beam_intrinsics/beam_to_lidar_transform"})) {
+    m.beam_to_lidar = b->get<std::array<double, 16>>();
+  } else {
+    double origin = 12.163;  // gen-1 sensors
+    if (m.prod_line.rfind("OS-0", 0) == 0) origin = 27.67;
+    if (m.prod_line.rfind("OS-1", 0) == 0) origin = 15.806;
+    if (m.prod_line.rfind("OS-2", 0) == 0) origin = 13.762;
+    if (const json* o = find(root, {"lidar_origin_to_beam_origin_mm", "beam_intrinsics/lidar_origin_to_beam_origin_mm"}))
+      origin = o->get<double>();
+    m.beam_to_lidar[3] = origin;
+  }
+  m.lidar_to_sensor = {-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 36.18, 0, 0, 0, 1};
+  if (const json* t = find(root, {"lidar_to_sensor_transform", "lidar_intrinsics/lidar_to_sensor_transform"}))
+    m.lidar_to_sensor = t->get<std::array<double, 16>>();
+  return m;
+}
+
+OusterMetadata read_ouster_metadata(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::stringstream s;
+  s << in.rdbuf();
+  return parse_ouster_metadata(s.str(), path);
+}
+
+}  // namespace ndtloc::drivers

@@ -1,0 +1,165 @@
+// Ouster decoding: the SDK's frame digests on real captures (bit for bit), the xyz formula on the
+// hand-checkable case of the docs, metadata errors and malformed packets.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "md5.hpp"
+#include "ndtloc/drivers/ouster.hpp"
+#include "ndtloc/io/pcap.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+using drivers::OusterFrame;
+
+TEST(Md5, KnownDigests) {
+  EXPECT_EQ(testing::md5_hex({}), "d41d8cd98f00b204e9800998ecf8427e");
+  const std::string fox = "The quick brown fox jumps over the lazy dog";
+  EXPECT_EQ(testing::md5_hex(std::as_bytes(std::span(fox))), "9e107d9d372bb6826bd81d3542a419d6");
+  std::vector<std::uint16_t> ids(1024);
+  for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<std::uint16_t>(i);
+  EXPECT_EQ(testing::md5_hex_of(ids).substr(0, 8), "ab4e1112");  // SOURCES.md
+}
+
+std::vector<OusterFrame> decode(const std::filesystem::path& pcap, const drivers::OusterMetadata& meta,
+                                std::size_t* skipped = nullptr) {
+  drivers::OusterDecoder dec(meta);
+  io::PcapReader r(pcap.string());
+  r.set_port_filter({7502});
+  std::vector<OusterFrame> frames;
+  io::UdpDatagram d;
+  while (r.next(d))
+    if (dec.add(d.payload, frames) != drivers::OusterPacketError::kNone && skipped) ++*skipped;
+  if (auto f = dec.flush()) frames.push_back(std::move(*f));
+  return frames;
+}
+
+class OusterDigest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OusterDigest, FramesReproduceTheSdkHashes) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  const std::string base = (data / "ouster" / GetParam()).string();
+  const auto meta = drivers::read_ouster_metadata(base + ".json");
+  std::size_t skipped = 0;
+  const auto frames = decode(base + ".pcap", meta, &skipped);
+  EXPECT_EQ(skipped, 0u);
+  std::ifstream in(base + "_digest.json");
+  const auto digest = nlohmann::json::parse(in);
+  ASSERT_EQ(frames.size(), digest["scans"].size());
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto& want = digest["scans"][k];
+    const OusterFrame& f = frames[k];
+    EXPECT_EQ(std::to_string(f.frame_id), want["FRAME_ID"].get<std::string>());
+    EXPECT_EQ(testing::md5_hex_of(f.timestamp), want["TIMESTAMP"].get<std::string>());
+    EXPECT_EQ(testing::md5_hex_of(f.status), want["STATUS"].get<std::string>());
+    EXPECT_EQ(testing::md5_hex_of(f.measurement_id), want["MEASUREMENT_ID"].get<std::string>());
+    EXPECT_EQ(testing::md5_hex_of(f.range), want["RANGE"].get<std::string>());
+    EXPECT_EQ(testing::md5_hex_of(f.reflectivity), want["REFLECTIVITY"].get<std::string>());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Captures, OusterDigest,
+                         ::testing::Values("OS-2-32-U0_v2.0.0_1024x10", "OS-2-128-U1_v2.3.0_1024x10",
+                                           "OS-0-128-U1_v2.3.0_1024x10"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
+
+drivers::OusterMetadata two_by_two() {
+  const std::string json = R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2,
+      "udp_profile_lidar": "RNG19_RFL8_SIG16_NIR16"},
+    "beam_altitude_angles": [0, 0], "beam_azimuth_angles": [0, 0],
+    "beam_to_lidar_transform": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1],
+    "lidar_to_sensor_transform": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})";
+  return drivers::parse_ouster_metadata(json, "2x2.json");
+}
+
+TEST(OusterXyz, HandCheckableCase) {
+  const drivers::OusterDecoder dec(two_by_two());
+  // Identity transforms, zero angles, W = H = 2: ranges [[1000, 2000], [3000, 4000]] mm.
+  const std::uint32_t r[2][2] = {{1000, 2000}, {3000, 4000}};
+  const double want[2][2] = {{1, -2}, {3, -4}};
+  for (std::size_t u = 0; u < 2; ++u)
+    for (std::size_t v = 0; v < 2; ++v) {
+      const auto p = dec.xyz(u, v, r[u][v]);
+      EXPECT_NEAR(p[0], want[u][v], 1e-12);
+      EXPECT_NEAR(p[1], 0.0, 1e-12);
+      EXPECT_NEAR(p[2], 0.0, 1e-12);
+    }
+  EXPECT_EQ(dec.xyz(0, 0, 0), (std::array<double, 3>{0, 0, 0}));
+}
+
+TEST(OusterPackets, MalformedPacketsAreCountedNotDecoded) {
+  const auto meta = two_by_two();
+  drivers::OusterDecoder dec(meta);
+  std::vector<std::byte> p(meta.packet_size());
+  const std::uint16_t type = 1;
+  std::memcpy(p.data(), &type, 2);
+  std::vector<OusterFrame> done;
+  EXPECT_EQ(dec.add(p, done), drivers::OusterPacketError::kNone);
+  EXPECT_EQ(dec.add(std::span(p).first(p.size() - 1), done), drivers::OusterPacketError::kWrongSize);
+  auto bad_id = p;
+  const std::uint16_t id = 7;  // beyond columns_per_frame
+  std::memcpy(bad_id.data() + 32 + 8, &id, 2);
+  EXPECT_EQ(dec.add(bad_id, done), drivers::OusterPacketError::kBadMeasurementId);
+  auto imu = p;
+  const std::uint16_t imu_type = 2;
+  std::memcpy(imu.data(), &imu_type, 2);
+  EXPECT_EQ(dec.add(imu, done), drivers::OusterPacketError::kBadPacketType);
+  std::mt19937 rng(3);
+  for (int k = 0; k < 2000; ++k) {
+    auto m = p;
+    for (int n = 0; n < 6; ++n) m[rng() % m.size()] = static_cast<std::byte>(rng());
+    (void)dec.add(m, done);
+  }
+  EXPECT_TRUE(dec.flush().has_value());
+}
+
+TEST(OusterMetadata, ErrorsNameTheKey) {
+  auto expect_error = [](const std::string& json, const std::string& part) {
+    try {
+      drivers::parse_ouster_metadata(json, "m.json");
+      FAIL() << json;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("m.json"), std::string::npos);
+    }
+  };
+  expect_error("{nope", "not valid JSON");
+  expect_error(R"({"data_format": {"columns_per_packet": 16, "columns_per_frame": 1024}})", "pixels_per_column");
+  expect_error(R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2,
+      "udp_profile_lidar": "FANCY"}})", "unknown udp_profile_lidar 'FANCY'");
+  expect_error(R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2},
+      "beam_altitude_angles": [0], "beam_azimuth_angles": [0, 0]})", "beam angle lists");
+}
+
+TEST(OusterMetadata, NestedFormAndDefaults) {
+  const std::string json = R"({"sensor_info": {"prod_line": "OS-1-64"},
+    "lidar_data_format": {"pixels_per_column": 2, "columns_per_packet": 16, "columns_per_frame": 512,
+                          "udp_profile_lidar": "RNG15_RFL8_NIR8"},
+    "beam_intrinsics": {"beam_altitude_angles": [1, -1], "beam_azimuth_angles": [2, 2]}})";
+  const auto m = drivers::parse_ouster_metadata(json, "nested.json");
+  EXPECT_EQ(m.profile, drivers::OusterProfile::Rng15Rfl8Nir8);
+  EXPECT_EQ(m.columns_per_frame, 512u);
+  EXPECT_DOUBLE_EQ(m.beam_to_lidar[3], 15.806);  // the OS-1 default beam origin
+  EXPECT_DOUBLE_EQ(m.lidar_to_sensor[11], 36.18);
+  EXPECT_EQ(m.packet_size(), 32u + 16u * (12u + 2u * 4u) + 32u);
+}
+
+TEST(OusterCrc, Crc64OfTheCheckString) {
+  const std::string s = "123456789";
+  EXPECT_EQ(drivers::crc64_ouster(std::as_bytes(std::span(s))), 0x995DC9BBDF1939FAull);  // CRC-64/XZ check value
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -54,6 +54,7 @@ std::string_view to_string(OusterPacketError e) {
     case OusterPacketError::kBadPacketType: return "bad_packet_type";
     case OusterPacketError::kBadMeasurementId: return "bad_measurement_id";
     case OusterPacketError::kCrcMismatch: return "crc_mismatch";
+    case OusterPacketError::kUnsupportedProfile: return "unsupported_profile";
   }
   return "?";
 }
@@ -136,7 +137,13 @@ void OusterDecoder::start_frame(std::uint16_t id) {
 }
 
 OusterPacketError OusterDecoder::add(std::span<const std::byte> packet, std::vector<OusterFrame>& done) {
+  if (!meta_.unsupported_profile.empty()) return OusterPacketError::kUnsupportedProfile;
   if (packet.size() != meta_.packet_size()) return OusterPacketError::kWrongSize;
+  if (meta_.crc && meta_.profile != OusterProfile::Legacy) {
+    std::uint64_t stored;
+    std::memcpy(&stored, packet.data() + packet.size() - 8, 8);
+    if (crc64_ouster(packet.first(packet.size() - 8)) != stored) return OusterPacketError::kCrcMismatch;
+  }
   const Layout l = layout_of(meta_.profile);
   const bool legacy = meta_.profile == OusterProfile::Legacy;
   const std::size_t h = meta_.pixels_per_column, w = meta_.columns_per_frame;
@@ -196,6 +203,19 @@ OusterPacketError OusterDecoder::add(std::span<const std::byte> packet, std::vec
     }
   }
   return OusterPacketError::kNone;
+}
+
+std::optional<OusterImu> decode_ouster_imu(std::span<const std::byte> packet) {
+  if (packet.size() != 48) return std::nullopt;
+  OusterImu imu;
+  imu.sys_ts = le<std::uint64_t>(packet.data());
+  imu.accel_ts = le<std::uint64_t>(packet.data() + 8);
+  imu.gyro_ts = le<std::uint64_t>(packet.data() + 16);
+  for (int k = 0; k < 3; ++k) {
+    imu.acceleration[k] = le<float>(packet.data() + 24 + 4 * k);
+    imu.angular_velocity[k] = le<float>(packet.data() + 36 + 4 * k);
+  }
+  return imu;
 }
 
 std::optional<OusterFrame> OusterDecoder::flush() {

@@ -1,5 +1,6 @@
 // Ouster sensor metadata JSON, in the flat (firmware 2.0-era) and nested (SDK 0.x+) forms.
 // nlohmann/json is Debian's well-kept JSON library; it stays in this one file.
+#include <cctype>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -59,9 +60,26 @@ OusterMetadata parse_ouster_metadata(std::string_view text, std::string_view nam
                                   "config_params/udp_profile_lidar"});
       p && p->is_string())
     profile = *p;
-  const auto parsed = parse_ouster_profile(profile);
-  if (!parsed) fail(name, "unknown udp_profile_lidar '" + profile + "'");
-  m.profile = *parsed;
+  // An unknown lidar profile does not make the file unreadable (an IMU-only capture still decodes);
+  // the decoder refuses that profile's lidar packets with a reason.
+  if (const auto parsed = parse_ouster_profile(profile))
+    m.profile = *parsed;
+  else
+    m.unsupported_profile = profile;
+  if (const json* f = find(root, {"build_rev", "sensor_info/build_rev"}); f && f->is_string()) m.firmware = *f;
+  if (const json* f = find(root, {"image_rev", "sensor_info/image_rev"}); f && f->is_string() && m.firmware.rfind("v", 0) != 0)
+    m.firmware = *f;
+  // Firmware 3.x and later carry a CRC-64 in the lidar packet footer.
+  for (std::size_t v = m.firmware.find('v'); v != std::string::npos; v = m.firmware.find('v', v + 1)) {
+    if (v + 1 < m.firmware.size() && std::isdigit(static_cast<unsigned char>(m.firmware[v + 1]))) {
+      m.crc = m.firmware[v + 1] >= '3' || (v + 2 < m.firmware.size() && std::isdigit(static_cast<unsigned char>(m.firmware[v + 2])));
+      break;
+    }
+  }
+  if (const json* p = find(root, {"udp_port_lidar", "config_params/udp_port_lidar"}); p && p->is_number_unsigned())
+    m.udp_port_lidar = p->get<std::uint16_t>();
+  if (const json* p = find(root, {"udp_port_imu", "config_params/udp_port_imu"}); p && p->is_number_unsigned())
+    m.udp_port_imu = p->get<std::uint16_t>();
   m.pixels_per_column = get<std::size_t>(root, name, {"data_format/pixels_per_column", "lidar_data_format/pixels_per_column"});
   m.columns_per_packet = get<std::size_t>(root, name, {"data_format/columns_per_packet", "lidar_data_format/columns_per_packet"});
   m.columns_per_frame = get<std::size_t>(root, name, {"data_format/columns_per_frame", "lidar_data_format/columns_per_frame"});

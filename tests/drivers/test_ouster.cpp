@@ -2,6 +2,7 @@
 // hand-checkable case of the docs, metadata errors and malformed packets.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -137,8 +138,6 @@ TEST(OusterMetadata, ErrorsNameTheKey) {
   };
   expect_error("{nope", "not valid JSON");
   expect_error(R"({"data_format": {"columns_per_packet": 16, "columns_per_frame": 1024}})", "pixels_per_column");
-  expect_error(R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2,
-      "udp_profile_lidar": "FANCY"}})", "unknown udp_profile_lidar 'FANCY'");
   expect_error(R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2},
       "beam_altitude_angles": [0], "beam_azimuth_angles": [0, 0]})", "beam angle lists");
 }
@@ -154,6 +153,78 @@ TEST(OusterMetadata, NestedFormAndDefaults) {
   EXPECT_DOUBLE_EQ(m.beam_to_lidar[3], 15.806);  // the OS-1 default beam origin
   EXPECT_DOUBLE_EQ(m.lidar_to_sensor[11], 36.18);
   EXPECT_EQ(m.packet_size(), 32u + 16u * (12u + 2u * 4u) + 32u);
+}
+
+std::vector<std::vector<std::byte>> lidar_packets(const std::filesystem::path& pcap, std::uint16_t port) {
+  io::PcapReader r(pcap.string());
+  r.set_port_filter({port});
+  std::vector<std::vector<std::byte>> out;
+  io::UdpDatagram d;
+  while (r.next(d)) out.emplace_back(d.payload.begin(), d.payload.end());
+  return out;
+}
+
+TEST(OusterEdge, CrcCarryingPacketsVerifyAndACorruptOneFails) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  const auto meta = drivers::read_ouster_metadata((data / "ouster/edge/crc_test.json").string());
+  EXPECT_TRUE(meta.crc) << meta.firmware;
+  const auto packets = lidar_packets(data / "ouster/edge/crc_test.pcap", meta.udp_port_lidar);
+  ASSERT_FALSE(packets.empty());
+  drivers::OusterDecoder dec(meta);
+  std::vector<OusterFrame> done;
+  for (const auto& p : packets) EXPECT_EQ(dec.add(p, done), drivers::OusterPacketError::kNone);
+  auto bad = packets.front();
+  bad[100] ^= std::byte{1};
+  EXPECT_EQ(dec.add(bad, done), drivers::OusterPacketError::kCrcMismatch);
+}
+
+TEST(OusterEdge, EmptyWindowedAndImuOnlyCaptures) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  const auto edge = data / "ouster/edge";
+  // An empty capture: no frames, no error.
+  EXPECT_TRUE(decode(edge / "empty_pcap.pcap", drivers::read_ouster_metadata((edge / "empty_pcap.json").string())).empty());
+  // A column window of [1, 256]: only those columns arrive, on the port the metadata names.
+  const auto wmeta = drivers::read_ouster_metadata((edge / "windowed_frame1_0.json").string());
+  EXPECT_EQ(wmeta.column_window, (std::array<std::size_t, 2>{1, 256}));
+  drivers::OusterDecoder wdec(wmeta);
+  std::vector<OusterFrame> frames;
+  for (const auto& p : lidar_packets(edge / "windowed_frame1.pcap", wmeta.udp_port_lidar))
+    EXPECT_EQ(wdec.add(p, frames), drivers::OusterPacketError::kNone);
+  if (auto f = wdec.flush()) frames.push_back(std::move(*f));
+  ASSERT_FALSE(frames.empty());
+  for (const auto& f : frames) {
+    std::size_t valid_outside = 0, valid_inside = 0;
+    for (std::size_t v = 0; v < f.width; ++v) {
+      const bool valid = f.status[v] & 1;
+      (v < 1 || v > 256 ? valid_outside : valid_inside) += valid;
+    }
+    EXPECT_EQ(valid_outside, 0u);  // columns outside the window come flagged invalid
+    EXPECT_GT(valid_inside, 0u);
+  }
+  // IMU only, with a lidar profile we do not decode: the metadata still reads, lidar packets would be
+  // refused with a reason, and there are none.
+  const auto imeta = drivers::read_ouster_metadata((edge / "imu_zm_no_lidar_0.json").string());
+  EXPECT_EQ(imeta.unsupported_profile, "RNG19_RFL8_SIG16_NIR16_ZONE16");
+  drivers::OusterDecoder idec(imeta);
+  std::vector<std::byte> fake(imeta.packet_size());
+  EXPECT_EQ(idec.add(fake, frames), drivers::OusterPacketError::kUnsupportedProfile);
+}
+
+TEST(OusterImu, LegacyImuPackets) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  const auto packets = lidar_packets(data / "ouster/OS-2-128-U1_v2.3.0_1024x10.pcap", 7503);
+  ASSERT_EQ(packets.size(), 10u);  // SOURCES.md: 10 IMU packets
+  for (const auto& p : packets) {
+    const auto imu = drivers::decode_ouster_imu(p);
+    ASSERT_TRUE(imu);
+    // A sensor at rest: about 1 g in total, small rotation rates.
+    const double g = std::sqrt(imu->acceleration[0] * imu->acceleration[0] + imu->acceleration[1] * imu->acceleration[1] +
+                               imu->acceleration[2] * imu->acceleration[2]);
+    EXPECT_NEAR(g, 1.0, 0.1);
+    for (float w : imu->angular_velocity) EXPECT_LT(std::abs(w), 20.f);
+    EXPECT_GT(imu->sys_ts, 0u);
+  }
+  EXPECT_FALSE(drivers::decode_ouster_imu(std::span(packets[0]).first(47)));
 }
 
 TEST(OusterCrc, Crc64OfTheCheckString) {

@@ -1,6 +1,7 @@
 // `ndtloc decode`: LiDAR packets of a capture -> one PCD (or CSV) per assembled rotation.
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -12,6 +13,7 @@
 #include "commands.hpp"
 #include "json.hpp"
 #include "ndtloc/core/point_cloud.hpp"
+#include "ndtloc/drivers/ouster.hpp"
 #include "ndtloc/drivers/scan_assembler.hpp"
 #include "ndtloc/drivers/velodyne.hpp"
 #include "ndtloc/io/pcap.hpp"
@@ -21,7 +23,8 @@ namespace ndtloc::tools {
 namespace {
 
 struct DecodeArgs {
-  std::string pcap, sensor = "auto", calibration, returns = "dual", out, format = "pcd", azimuth = "per-firing";
+  std::string pcap, sensor = "auto", calibration, metadata, returns = "dual", out, format = "pcd", azimuth = "per-firing";
+  bool destagger = false;
   double cut = 0.0;
   int port = 2368;
   bool json = false;
@@ -58,7 +61,109 @@ void write_csv(const std::string& path, const drivers::Scan& scan) {
   }
 }
 
+// An organized cloud (height = pixels per column, width = columns), zero ranges as NaN points.
+PointCloud ouster_cloud(const drivers::OusterDecoder& dec, const drivers::OusterFrame& f, bool destagger) {
+  const std::size_t h = f.height, w = f.width;
+  PointCloud c({{"x", ScalarType::Float32, 1},
+                {"y", ScalarType::Float32, 1},
+                {"z", ScalarType::Float32, 1},
+                {"intensity", ScalarType::Float32, 1},
+                {"ring", ScalarType::UInt16, 1},
+                {"time", ScalarType::Float32, 1},
+                {"range", ScalarType::UInt32, 1},
+                {"reflectivity", ScalarType::UInt16, 1},
+                {"signal", ScalarType::UInt16, 1},
+                {"near_ir", ScalarType::UInt16, 1}},
+               w, h);
+  auto x = c.column<float>("x"), y = c.column<float>("y"), z = c.column<float>("z"), in = c.column<float>("intensity");
+  auto ring = c.column<std::uint16_t>("ring"), refl = c.column<std::uint16_t>("reflectivity");
+  auto sig = c.column<std::uint16_t>("signal"), nir = c.column<std::uint16_t>("near_ir");
+  auto t = c.column<float>("time");
+  auto range = c.column<std::uint32_t>("range");
+  std::uint64_t t0 = 0;
+  for (std::size_t v = 0; v < w; ++v)
+    if (f.timestamp[v] != 0 && (t0 == 0 || f.timestamp[v] < t0)) t0 = f.timestamp[v];
+  const auto& shift = dec.metadata().pixel_shift_by_row;
+  for (std::size_t u = 0; u < h; ++u)
+    for (std::size_t v = 0; v < w; ++v) {
+      const std::size_t src = u * w + v;
+      // Destaggered images put each row's pixel at its shift, so that a column is one instant's view.
+      const std::size_t col = destagger && u < shift.size()
+                                  ? (v + static_cast<std::size_t>((shift[u] % static_cast<int>(w) + static_cast<int>(w)))) % w
+                                  : v;
+      const std::size_t dst = u * w + col;
+      const std::uint32_t r = f.range[src];
+      const auto p = dec.xyz(u, v, r);
+      const float nan = std::numeric_limits<float>::quiet_NaN();
+      x[dst] = r ? static_cast<float>(p[0]) : nan;
+      y[dst] = r ? static_cast<float>(p[1]) : nan;
+      z[dst] = r ? static_cast<float>(p[2]) : nan;
+      in[dst] = f.signal[src];
+      ring[dst] = static_cast<std::uint16_t>(u);
+      t[dst] = f.timestamp[v] ? static_cast<float>(static_cast<double>(f.timestamp[v] - t0) * 1e-9) : 0.f;
+      range[dst] = r;
+      refl[dst] = f.reflectivity[src];
+      sig[dst] = f.signal[src];
+      nir[dst] = f.near_ir[src];
+    }
+  return c;
+}
+
+void run_ouster(const DecodeArgs& a) {
+  const auto meta = drivers::read_ouster_metadata(a.metadata);
+  drivers::OusterDecoder dec(meta);
+  io::PcapReader pcap(a.pcap);
+  pcap.set_port_filter({a.port == 2368 ? meta.udp_port_lidar : static_cast<std::uint16_t>(a.port)});
+  std::map<std::string, std::size_t> skipped;
+  std::vector<drivers::OusterFrame> frames;
+  std::vector<std::size_t> per_frame;
+  std::size_t packets = 0, frame = 0;
+  if (!a.out.empty()) std::filesystem::create_directories(a.out);
+  auto emit = [&](const drivers::OusterFrame& f) {
+    const PointCloud cloud = ouster_cloud(dec, f, a.destagger);
+    per_frame.push_back(cloud.size() - count_non_finite(cloud));
+    if (!a.out.empty()) {
+      char name[64];
+      std::snprintf(name, sizeof name, "frame_%06zu.pcd", frame);
+      io::write_pcd((std::filesystem::path(a.out) / name).string(), cloud, io::PcdData::Binary);
+    }
+    ++frame;
+  };
+  io::UdpDatagram d;
+  while (pcap.next(d)) {
+    ++packets;
+    frames.clear();
+    const auto e = dec.add(d.payload, frames);
+    if (e != drivers::OusterPacketError::kNone) ++skipped[std::string(to_string(e))];
+    for (const auto& f : frames) emit(f);
+  }
+  if (auto f = dec.flush()) emit(*f);
+  if (a.json) {
+    Json j;
+    j.begin_object().field("frames", frame).key("points_per_frame").begin_array();
+    for (auto n : per_frame) j.value(n);
+    j.end_array().field("packets", packets).key("skipped_packets").begin_object();
+    for (const auto& [reason, n] : skipped) j.field(reason, n);
+    j.end_object()
+        .field("sensor", "ouster")
+        .field("profile", to_string(meta.profile))
+        .field("return_mode", meta.profile == drivers::OusterProfile::Rng19Rfl8Sig16Nir16Dual ? "dual" : "strongest")
+        .end_object();
+    std::printf("%s\n", j.str().c_str());
+    return;
+  }
+  std::printf("%s: %zu packets, ouster %s %zux%zu, %zu frames\n", a.pcap.c_str(), packets,
+              std::string(to_string(meta.profile)).c_str(), meta.pixels_per_column, meta.columns_per_frame, frame);
+  for (std::size_t i = 0; i < per_frame.size(); ++i) std::printf("  frame %zu: %zu points with a return\n", i, per_frame[i]);
+  for (const auto& [reason, n] : skipped) std::printf("  skipped %zu packets: %s\n", n, reason.c_str());
+}
+
 void run_decode(const DecodeArgs& a) {
+  if (a.sensor == "ouster" || !a.metadata.empty()) {
+    if (a.metadata.empty()) throw std::runtime_error("--sensor ouster needs --metadata M.json");
+    if (a.format != "pcd") throw std::runtime_error("Ouster frames are written as organized PCD only");
+    return run_ouster(a);
+  }
   io::PcapReader pcap(a.pcap);
   pcap.set_port_filter({static_cast<std::uint16_t>(a.port)});
   const auto returns = drivers::parse_return_selection(a.returns);
@@ -152,14 +257,16 @@ void add_decode_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("decode", "Decode LiDAR packets of a capture into one cloud per rotation");
   cmd->add_option("--pcap", a->pcap, "capture (pcap or pcapng)")->required();
   cmd->add_option("--sensor", a->sensor, "model, or auto from the packets")
-      ->check(CLI::IsMember({"auto", "vlp16", "vlp16hires", "vlp32c", "hdl32e", "vls128"}));
+      ->check(CLI::IsMember({"auto", "vlp16", "vlp16hires", "vlp32c", "hdl32e", "vls128", "ouster"}));
+  cmd->add_option("--metadata", a->metadata, "Ouster sensor metadata JSON");
+  cmd->add_flag("--destagger", a->destagger, "Ouster: destagger the organized frames");
   cmd->add_option("--calibration", a->calibration, "calibration YAML (ROS velodyne / nebula)");
   cmd->add_option("--return", a->returns, "which echoes of dual-return packets")
       ->check(CLI::IsMember({"strongest", "last", "dual"}));
   cmd->add_option("--cut", a->cut, "azimuth (degrees) where a rotation ends");
   cmd->add_option("--azimuth", a->azimuth, "per-firing (the sensor's truth) or nebula (to reproduce its clouds)")
       ->check(CLI::IsMember({"per-firing", "nebula"}));
-  cmd->add_option("--port", a->port, "UDP data port");
+  cmd->add_option("--port", a->port, "UDP data port (default 2368, Ouster 7502)");
   cmd->add_option("--out", a->out, "directory for frame_NNNNNN files");
   cmd->add_option("--format", a->format, "file format")->check(CLI::IsMember({"pcd", "csv"}));
   cmd->add_flag("--json", a->json, "print a JSON summary");

@@ -19,7 +19,11 @@ std::string_view to_string(OusterProfile profile);
 
 struct OusterMetadata {
   std::string prod_line;
+  std::string firmware;                // build_rev / image_rev, e.g. "v2.3.0"
   OusterProfile profile = OusterProfile::Legacy;
+  std::string unsupported_profile;     // a lidar profile we cannot decode (its packets are refused)
+  std::uint16_t udp_port_lidar = 7502, udp_port_imu = 7503;
+  bool crc = false;                    // firmware 3.x and later end lidar packets with a CRC-64
   std::size_t pixels_per_column = 0;   // H
   std::size_t columns_per_packet = 0;
   std::size_t columns_per_frame = 0;   // W
@@ -50,7 +54,7 @@ struct OusterFrame {
   std::size_t columns_received = 0;
 };
 
-enum class OusterPacketError { kNone, kWrongSize, kBadPacketType, kBadMeasurementId, kCrcMismatch };
+enum class OusterPacketError { kNone, kWrongSize, kBadPacketType, kBadMeasurementId, kCrcMismatch, kUnsupportedProfile };
 std::string_view to_string(OusterPacketError e);
 
 class OusterDecoder {
@@ -75,5 +79,13 @@ class OusterDecoder {
 
 // CRC-64/ECMA-182 with all-ones init and xorout (Ouster firmware 3.x packet footers).
 std::uint64_t crc64_ouster(std::span<const std::byte> data);
+
+// LEGACY IMU packet (UDP 7503, 48 bytes).
+struct OusterImu {
+  std::uint64_t sys_ts = 0, accel_ts = 0, gyro_ts = 0;  // ns
+  std::array<float, 3> acceleration{};                  // g
+  std::array<float, 3> angular_velocity{};              // degrees per second
+};
+std::optional<OusterImu> decode_ouster_imu(std::span<const std::byte> packet);
 
 }  // namespace ndtloc::drivers

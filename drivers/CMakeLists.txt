@@ -5,6 +5,7 @@ add_library(ndtloc_drivers
   src/scan_assembler.cpp
   src/velodyne.cpp
   src/velodyne_calibration.cpp
+  src/velodyne_position.cpp
 )
 add_library(ndtloc::drivers ALIAS ndtloc_drivers)
 target_include_directories(ndtloc_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -11,6 +11,7 @@
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/drivers/scan_assembler.hpp"
 #include "ndtloc/drivers/velodyne.hpp"
+#include "ndtloc/drivers/velodyne_position.hpp"
 #include "ndtloc/io/pcap.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "test_support.hpp"
@@ -287,6 +288,50 @@ TEST(VelodyneCalibration, RejectsBrokenFiles) {
   std::ofstream(dir.file("16.yaml")) << sixteen;
   const auto cal = drivers::read_velodyne_calibration(dir.file("16.yaml"), VelodyneModel::HDL32E);
   EXPECT_THROW(drivers::VelodyneDecoder(VelodyneModel::HDL32E, cal, drivers::ReturnSelection::Dual), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ndtloc
+
+namespace ndtloc {
+namespace {
+
+TEST(VelodynePosition, MrptCaptureHasGpsFixes) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  io::PcapReader r((data / "velodyne/mrpt/sample_velodyne_vlp16_gps.pcap").string());
+  r.set_port_filter({8308});
+  io::UdpDatagram d;
+  std::size_t packets = 0, fixes = 0;
+  while (r.next(d)) {
+    const auto pos = drivers::decode_velodyne_position(d.payload);
+    ASSERT_TRUE(pos);
+    ++packets;
+    EXPECT_EQ(pos->pps, drivers::PpsStatus::Locked);
+    if (pos->fix && pos->fix->valid) {
+      ++fixes;
+      EXPECT_NEAR(pos->fix->latitude, 36.0 + 49.7478558 / 60.0, 1e-3);    // Almeria
+      EXPECT_NEAR(pos->fix->longitude, -(2.0 + 24.4542928 / 60.0), 1e-3);
+    }
+  }
+  EXPECT_EQ(packets, 57u);
+  EXPECT_GE(fixes, 1u);
+}
+
+TEST(VelodynePosition, NmeaChecksumAndFields) {
+  const auto rmc = drivers::parse_nmea("$GPRMC,081802.00,A,3649.7478558,N,00224.4542928,W,0.034,212.5,210116,0.0,E,A*2E");
+  ASSERT_TRUE(rmc);
+  EXPECT_TRUE(rmc->valid);
+  EXPECT_NEAR(rmc->utc_seconds_of_day, 8 * 3600 + 18 * 60 + 2, 1e-9);
+  EXPECT_NEAR(rmc->course_degrees, 212.5, 1e-9);
+  EXPECT_FALSE(drivers::parse_nmea("$GPRMC,081802.00,A,3649.7478558,N,00224.4542928,W,0.034,212.5,210116,0.0,E,A*2F"));
+  EXPECT_FALSE(drivers::parse_nmea("$GPXYZ,1,2*00"));
+  EXPECT_FALSE(drivers::parse_nmea("garbage"));
+  const auto gga = drivers::parse_nmea("$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47");
+  ASSERT_TRUE(gga);
+  EXPECT_NEAR(gga->latitude, 48.1173, 1e-4);
+  EXPECT_NEAR(gga->longitude, 11.516667, 1e-5);
+  std::vector<std::byte> short_packet(100);
+  EXPECT_FALSE(drivers::decode_velodyne_position(short_packet));
 }
 
 }  // namespace

@@ -3,10 +3,12 @@ add_library(ndtloc_drivers
   src/ouster.cpp
   src/ouster_metadata.cpp
   src/scan_assembler.cpp
+  src/udp.cpp
   src/velodyne.cpp
   src/velodyne_calibration.cpp
   src/velodyne_position.cpp
 )
 add_library(ndtloc::drivers ALIAS ndtloc_drivers)
 target_include_directories(ndtloc_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ndtloc_drivers PUBLIC ndtloc::core PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+find_package(Threads REQUIRED)
+target_link_libraries(ndtloc_drivers PUBLIC ndtloc::core Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)

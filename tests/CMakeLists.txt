@@ -7,6 +7,7 @@ add_executable(ndtloc_tests
   core/test_voxel_grid.cpp
   core/test_point_cloud.cpp
   drivers/test_ouster.cpp
+  drivers/test_udp.cpp
   drivers/test_velodyne.cpp
   io/test_pcd_generated.cpp
   io/test_pcd_real.cpp

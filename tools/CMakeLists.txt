@@ -4,5 +4,6 @@ add_executable(ndtloc
   ndtloc/cmd_align.cpp
   ndtloc/cmd_decode.cpp
   ndtloc/cmd_pcd.cpp
+  ndtloc/cmd_replay.cpp
 )
 target_link_libraries(ndtloc PRIVATE ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11)

@@ -10,5 +10,6 @@ namespace ndtloc::tools {
 void add_pcd_commands(CLI::App& app);
 void add_align_command(CLI::App& app);
 void add_decode_command(CLI::App& app);
+void add_replay_command(CLI::App& app);
 
 }  // namespace ndtloc::tools

@@ -1,5 +1,10 @@
 // Velodyne calibration files: the YAML of the ROS velodyne driver and nebula.
+#include <cstdlib>
 #include <fstream>
+#include <optional>
+#include <sstream>
+#include <string_view>
+#include <vector>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
@@ -8,7 +13,69 @@
 
 namespace ndtloc::drivers {
 
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+// The number between <tag> and </tag> inside [begin, end), if any.
+std::optional<double> xml_number(std::string_view block, std::string_view tag) {
+  const std::string open = "<" + std::string(tag) + ">", close = "</" + std::string(tag) + ">";
+  const auto a = block.find(open);
+  if (a == std::string_view::npos) return std::nullopt;
+  const auto b = block.find(close, a);
+  if (b == std::string_view::npos) return std::nullopt;
+  const std::string text(block.substr(a + open.size(), b - a - open.size()));
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str()) return std::nullopt;
+  return v;
+}
+
+// VeloView's calibration XML (a boost serialization archive): one <px> per laser, angles in degrees,
+// distances and offsets in centimetres. Files list 64 lasers even for 16- and 32-laser models.
+VelodyneCalibration read_veloview_xml(const std::string& path, VelodyneModel model, std::size_t lasers) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  VelodyneCalibration c;
+  c.distance_resolution = velodyne_distance_resolution(model);
+  c.lasers.resize(lasers);
+  std::vector<bool> seen(lasers);
+  std::size_t found = 0;
+  for (std::size_t at = text.find("<px"); at != std::string::npos; at = text.find("<px", at + 3)) {
+    const auto end = text.find("</px>", at);
+    if (end == std::string::npos) throw std::runtime_error(path + ": unterminated <px> element");
+    const std::string_view block(text.data() + at, end - at);
+    const auto id = xml_number(block, "id_");
+    if (!id) throw std::runtime_error(path + ": a <px> without <id_>");
+    if (*id < 0 || *id >= static_cast<double>(lasers)) continue;  // beyond this model's lasers
+    const auto i = static_cast<std::size_t>(*id);
+    if (seen[i]) throw std::runtime_error(path + ": laser " + std::to_string(i) + " given twice");
+    seen[i] = true;
+    ++found;
+    VelodyneLaser& l = c.lasers[i];
+    l.vertical = xml_number(block, "vertCorrection_").value_or(0) * kDegToRad;
+    l.rotation = xml_number(block, "rotCorrection_").value_or(0) * kDegToRad;
+    l.distance_offset = xml_number(block, "distCorrection_").value_or(0) * 0.01;
+    l.vertical_offset = xml_number(block, "vertOffsetCorrection_").value_or(0) * 0.01;
+    l.horizontal_offset = xml_number(block, "horizOffsetCorrection_").value_or(0) * 0.01;
+  }
+  if (found != lasers)
+    throw std::runtime_error(path + ": " + std::to_string(found) + " lasers, " + std::string(to_string(model)) +
+                             " has " + std::to_string(lasers));
+  c.finalize();
+  return c;
+}
+
+}  // namespace
+
 VelodyneCalibration read_velodyne_calibration(const std::string& path, VelodyneModel model) {
+  if (path.size() > 4 && path.compare(path.size() - 4, 4, ".xml") == 0) {
+    const auto builtin = default_velodyne_calibration(model);
+    return read_veloview_xml(path, model, builtin ? builtin->lasers.size() : 128);
+  }
   VelodyneCalibration c;
   c.distance_resolution = velodyne_distance_resolution(model);
   YAML::Node root;

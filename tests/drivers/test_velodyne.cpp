@@ -296,6 +296,21 @@ TEST(VelodyneCalibration, RejectsBrokenFiles) {
 namespace ndtloc {
 namespace {
 
+TEST(VelodyneCalibration, VeloViewXmlMatchesTheBuiltInTables) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  for (auto [file, model] : {std::pair{"velodyne_default_calib_VLP-16.xml", VelodyneModel::VLP16},
+                             std::pair{"velodyne_default_calib_HDL-32.xml", VelodyneModel::HDL32E}}) {
+    const auto xml = drivers::read_velodyne_calibration((data / "velodyne/mrpt" / file).string(), model);
+    const auto builtin = *drivers::default_velodyne_calibration(model);
+    ASSERT_EQ(xml.lasers.size(), builtin.lasers.size()) << file;
+    for (std::size_t i = 0; i < xml.lasers.size(); ++i) {
+      EXPECT_NEAR(xml.lasers[i].vertical, builtin.lasers[i].vertical, 0.01 * M_PI / 180) << file << " laser " << i;
+      EXPECT_EQ(xml.lasers[i].ring, builtin.lasers[i].ring) << file << " laser " << i;
+    }
+    EXPECT_EQ(xml.distance_resolution, builtin.distance_resolution);
+  }
+}
+
 TEST(VelodynePosition, MrptCaptureHasGpsFixes) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);
   io::PcapReader r((data / "velodyne/mrpt/sample_velodyne_vlp16_gps.pcap").string());

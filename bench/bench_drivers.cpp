@@ -70,3 +70,67 @@ BENCHMARK_CAPTURE(decode, vls128, VelodyneModel::VLS128, 6250.0);
 
 }  // namespace
 }  // namespace ndtloc::bench
+
+#include "ndtloc/drivers/ouster.hpp"
+
+namespace ndtloc::bench {
+namespace {
+
+drivers::OusterMetadata os128(drivers::OusterProfile profile) {
+  drivers::OusterMetadata m;
+  m.profile = profile;
+  m.pixels_per_column = 128;
+  m.columns_per_packet = 16;
+  m.columns_per_frame = 1024;
+  for (int u = 0; u < 128; ++u) {
+    m.beam_altitude_angles.push_back(22.5 - 45.0 * u / 127.0);
+    m.beam_azimuth_angles.push_back((u % 4) * 1.5 - 2.25);
+  }
+  m.beam_to_lidar = {1, 0, 0, 15.806, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  m.lidar_to_sensor = {-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 36.18, 0, 0, 0, 1};
+  return m;
+}
+
+// OS-128 at 1024x20: 64 packets a frame, 1,280 packets a second; frames complete (and are turned
+// row-major) as the sensor's would.
+void ouster_decode(benchmark::State& state, drivers::OusterProfile profile) {
+  const auto meta = os128(profile);
+  drivers::OusterDecoder dec(meta);
+  std::vector<std::byte> packet(meta.packet_size());
+  std::mt19937 rng(2);
+  for (auto& b : packet) b = static_cast<std::byte>(rng());
+  const std::uint16_t type = 1;
+  std::memcpy(packet.data(), &type, 2);
+  std::vector<drivers::OusterFrame> done;
+  std::uint16_t column = 0, frame_id = 0;
+  const std::size_t column_bytes = (meta.packet_size() - 64) / meta.columns_per_packet;
+  for (auto _ : state) {
+    if (column == 0) std::memcpy(packet.data() + 2, &++frame_id, 2);  // a new frame every 64 packets
+    // Columns walk through the frame as the sensor's would.
+    for (std::size_t c = 0; c < meta.columns_per_packet; ++c, column = static_cast<std::uint16_t>((column + 1) % 1024))
+      std::memcpy(packet.data() + 32 + c * column_bytes + 8, &column, 2);
+    benchmark::DoNotOptimize(dec.add(packet, done));
+    for (auto& f : done) dec.recycle(std::move(f));
+    done.clear();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  state.counters["x_realtime"] = benchmark::Counter(static_cast<double>(state.iterations()) / 1280.0, benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(ouster_decode, os128_rng19, drivers::OusterProfile::Rng19Rfl8Sig16Nir16);
+BENCHMARK_CAPTURE(ouster_decode, os128_rng15, drivers::OusterProfile::Rng15Rfl8Nir8);
+
+// The xyz of a whole 128x1024 frame, through the look-up table.
+void ouster_xyz_frame(benchmark::State& state) {
+  const drivers::OusterDecoder dec(os128(drivers::OusterProfile::Rng19Rfl8Sig16Nir16));
+  double sum = 0;
+  for (auto _ : state) {
+    for (std::size_t u = 0; u < 128; ++u)
+      for (std::size_t v = 0; v < 1024; ++v) sum += dec.xyz(u, v, 10000 + static_cast<std::uint32_t>(u * v % 5000))[0];
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["x_realtime"] = benchmark::Counter(static_cast<double>(state.iterations()) / 20.0, benchmark::Counter::kIsRate);
+}
+BENCHMARK(ouster_xyz_frame);
+
+}  // namespace
+}  // namespace ndtloc::bench

@@ -1,5 +1,6 @@
 #include "ndtloc/drivers/ouster.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -27,6 +28,89 @@ Layout layout_of(OusterProfile p) {
   return {};
 }
 
+// One column's pixels into the frame's row-major images; the profile is a template argument so that
+// the loop has no per-pixel branch.
+template <OusterProfile kProfile>
+void unpack_column(const std::byte* px, std::size_t h, std::size_t w, std::size_t v, OusterFrame& f) {
+  constexpr std::size_t step = kProfile == OusterProfile::Rng15Rfl8Nir8 ? 4 : kProfile == OusterProfile::Rng19Rfl8Sig16Nir16Dual ? 16 : 12;
+  // While a frame is assembled its images are column-major (a column's pixels are contiguous); they
+  // are turned row-major once, when the frame is complete.
+  (void)w;
+  const std::size_t base = v * h;
+  std::uint32_t* range = f.range.data() + base;
+  std::uint8_t* refl = f.reflectivity.data() + base;
+  std::uint16_t* signal = f.signal.data() + base;
+  std::uint16_t* nir = f.near_ir.data() + base;
+  for (std::size_t u = 0; u < h; ++u, px += step) {
+    const std::size_t i = u;
+    if constexpr (kProfile == OusterProfile::Legacy || kProfile == OusterProfile::Rng19Rfl8Sig16Nir16) {
+      range[i] = le<std::uint32_t>(px) & (kProfile == OusterProfile::Legacy ? 0xFFFFFu : 0x7FFFFu);
+      refl[i] = std::to_integer<std::uint8_t>(px[4]);
+      signal[i] = le<std::uint16_t>(px + 6);
+      nir[i] = le<std::uint16_t>(px + 8);
+    } else if constexpr (kProfile == OusterProfile::Rng19Rfl8Sig16Nir16Dual) {
+      range[i] = le<std::uint32_t>(px) & 0x7FFFF;
+      refl[i] = std::to_integer<std::uint8_t>(px[3]);
+      f.range2[base + i] = le<std::uint32_t>(px + 4) & 0x7FFFF;
+      f.reflectivity2[base + i] = std::to_integer<std::uint8_t>(px[7]);
+      signal[i] = le<std::uint16_t>(px + 8);
+      f.signal2[base + i] = le<std::uint16_t>(px + 10);
+      nir[i] = le<std::uint16_t>(px + 12);
+    } else {
+      range[i] = static_cast<std::uint32_t>(le<std::uint16_t>(px) & 0x7FFF) << 3;
+      refl[i] = std::to_integer<std::uint8_t>(px[2]);
+      nir[i] = static_cast<std::uint16_t>(std::to_integer<std::uint16_t>(px[3]) << 4);
+    }
+  }
+}
+
+// Column-major (W columns of H) to row-major (H rows of W), in cache-sized tiles.
+template <class T> void to_row_major(std::vector<T>& a, std::size_t h, std::size_t w, std::vector<T>& scratch) {
+  if (a.empty()) return;
+  scratch.resize(a.size());
+  constexpr std::size_t kTile = 16;
+  const T* src = a.data();
+  T* dst = scratch.data();
+  for (std::size_t v0 = 0; v0 < w; v0 += kTile) {
+    const std::size_t v1 = std::min(w, v0 + kTile);
+    for (std::size_t u0 = 0; u0 < h; u0 += kTile) {
+      const std::size_t u1 = std::min(h, u0 + kTile);
+      for (std::size_t u = u0; u < u1; ++u)
+        for (std::size_t v = v0; v < v1; ++v) dst[u * w + v] = src[v * h + u];
+    }
+  }
+  a.swap(scratch);
+}
+
+}  // namespace
+
+void OusterDecoder::finish(OusterFrame& f) {
+  const std::size_t h = f.height;
+  for (std::size_t v = 0; v < f.width; ++v) {
+    if (arrived_[v]) continue;
+    auto clear = [&](auto& image) {
+      if (!image.empty()) std::fill_n(image.begin() + static_cast<std::ptrdiff_t>(v * h), h, 0);
+    };
+    clear(f.range), clear(f.range2), clear(f.reflectivity), clear(f.reflectivity2);
+    clear(f.signal), clear(f.signal2), clear(f.near_ir);
+  }
+  auto& s32 = scratch32_;
+  auto& s16 = scratch16_;
+  auto& s8 = scratch8_;
+  to_row_major(f.range, f.height, f.width, s32);
+  to_row_major(f.range2, f.height, f.width, s32);
+  to_row_major(f.reflectivity, f.height, f.width, s8);
+  to_row_major(f.reflectivity2, f.height, f.width, s8);
+  to_row_major(f.signal, f.height, f.width, s16);
+  to_row_major(f.signal2, f.height, f.width, s16);
+  to_row_major(f.near_ir, f.height, f.width, s16);
+}
+
+void OusterDecoder::recycle(OusterFrame&& frame) {
+  if (spare_.size() < 4) spare_.push_back(std::move(frame));
+}
+
+namespace {
 }  // namespace
 
 std::optional<OusterProfile> parse_ouster_profile(std::string_view name) {
@@ -119,20 +203,28 @@ std::array<double, 3> OusterDecoder::xyz(std::size_t u, std::size_t v, std::uint
 void OusterDecoder::start_frame(std::uint16_t id) {
   const std::size_t h = meta_.pixels_per_column, w = meta_.columns_per_frame;
   OusterFrame f;
+  if (!spare_.empty()) {  // reuse a returned frame's memory: no allocation once warm
+    f = std::move(spare_.back());
+    spare_.pop_back();
+    f.columns_received = 0;
+  }
   f.frame_id = id;
   f.width = w, f.height = h;
   f.timestamp.assign(w, 0);
   f.measurement_id.assign(w, 0);
   f.status.assign(w, 0);
-  f.range.assign(h * w, 0);
-  f.reflectivity.assign(h * w, 0);
-  f.signal.assign(h * w, 0);
-  f.near_ir.assign(h * w, 0);
+  // The images are not cleared here: every column that arrives overwrites its pixels, and finish()
+  // zeroes the columns that did not.
+  f.range.resize(h * w);
+  f.reflectivity.resize(h * w);
+  f.signal.resize(h * w);
+  f.near_ir.resize(h * w);
   if (meta_.profile == OusterProfile::Rng19Rfl8Sig16Nir16Dual) {
-    f.range2.assign(h * w, 0);
-    f.reflectivity2.assign(h * w, 0);
-    f.signal2.assign(h * w, 0);
+    f.range2.resize(h * w);
+    f.reflectivity2.resize(h * w);
+    f.signal2.resize(h * w);
   }
+  arrived_.assign(w, false);
   current_ = std::move(f);
 }
 
@@ -157,6 +249,7 @@ OusterPacketError OusterDecoder::add(std::span<const std::byte> packet, std::vec
   const std::uint16_t frame_id = legacy ? le<std::uint16_t>(packet.data() + l.packet_header + 10)
                                         : le<std::uint16_t>(packet.data() + 2);
   if (current_ && current_->frame_id != frame_id) {
+    finish(*current_);
     done.push_back(std::move(*current_));
     current_.reset();
   }
@@ -165,41 +258,19 @@ OusterPacketError OusterDecoder::add(std::span<const std::byte> packet, std::vec
   for (std::size_t c = 0; c < meta_.columns_per_packet; ++c) {
     const std::byte* col = packet.data() + l.packet_header + c * column_bytes;
     const std::uint16_t v = le<std::uint16_t>(col + 8);
+    arrived_[v] = true;
     f.timestamp[v] = le<std::uint64_t>(col);
     f.measurement_id[v] = v;
     f.status[v] = legacy ? le<std::uint32_t>(col + l.column_header + h * l.pixel) : le<std::uint16_t>(col + 10);
     ++f.columns_received;
     const std::byte* px = col + l.column_header;
-    for (std::size_t u = 0; u < h; ++u, px += l.pixel) {
-      const std::size_t i = u * w + v;
-      switch (meta_.profile) {
-        case OusterProfile::Legacy:
-          f.range[i] = le<std::uint32_t>(px) & 0xFFFFF;
-          f.reflectivity[i] = std::to_integer<std::uint8_t>(px[4]);
-          f.signal[i] = le<std::uint16_t>(px + 6);
-          f.near_ir[i] = le<std::uint16_t>(px + 8);
-          break;
-        case OusterProfile::Rng19Rfl8Sig16Nir16:
-          f.range[i] = le<std::uint32_t>(px) & 0x7FFFF;
-          f.reflectivity[i] = std::to_integer<std::uint8_t>(px[4]);
-          f.signal[i] = le<std::uint16_t>(px + 6);
-          f.near_ir[i] = le<std::uint16_t>(px + 8);
-          break;
-        case OusterProfile::Rng19Rfl8Sig16Nir16Dual:
-          f.range[i] = le<std::uint32_t>(px) & 0x7FFFF;
-          f.reflectivity[i] = std::to_integer<std::uint8_t>(px[3]);
-          f.range2[i] = le<std::uint32_t>(px + 4) & 0x7FFFF;
-          f.reflectivity2[i] = std::to_integer<std::uint8_t>(px[7]);
-          f.signal[i] = le<std::uint16_t>(px + 8);
-          f.signal2[i] = le<std::uint16_t>(px + 10);
-          f.near_ir[i] = le<std::uint16_t>(px + 12);
-          break;
-        case OusterProfile::Rng15Rfl8Nir8:
-          f.range[i] = static_cast<std::uint32_t>(le<std::uint16_t>(px) & 0x7FFF) << 3;
-          f.reflectivity[i] = std::to_integer<std::uint8_t>(px[2]);
-          f.near_ir[i] = static_cast<std::uint16_t>(std::to_integer<std::uint16_t>(px[3]) << 4);
-          break;
-      }
+    switch (meta_.profile) {
+      case OusterProfile::Legacy: unpack_column<OusterProfile::Legacy>(px, h, w, v, f); break;
+      case OusterProfile::Rng19Rfl8Sig16Nir16: unpack_column<OusterProfile::Rng19Rfl8Sig16Nir16>(px, h, w, v, f); break;
+      case OusterProfile::Rng19Rfl8Sig16Nir16Dual:
+        unpack_column<OusterProfile::Rng19Rfl8Sig16Nir16Dual>(px, h, w, v, f);
+        break;
+      case OusterProfile::Rng15Rfl8Nir8: unpack_column<OusterProfile::Rng15Rfl8Nir8>(px, h, w, v, f); break;
     }
   }
   return OusterPacketError::kNone;
@@ -220,6 +291,7 @@ std::optional<OusterImu> decode_ouster_imu(std::span<const std::byte> packet) {
 
 std::optional<OusterFrame> OusterDecoder::flush() {
   std::optional<OusterFrame> f = std::move(current_);
+  if (f) finish(*f);
   current_.reset();
   return f;
 }

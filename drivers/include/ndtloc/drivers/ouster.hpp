@@ -66,13 +66,21 @@ class OusterDecoder {
   OusterPacketError add(std::span<const std::byte> packet, std::vector<OusterFrame>& done);
   // The frame in progress, if any.
   std::optional<OusterFrame> flush();
+  // Gives a frame's memory back for the frames to come (optional; without it every frame allocates).
+  void recycle(OusterFrame&& frame);
 
   // Sensor-frame points (metres) of pixel (u, v) at range r (mm): the SDK's xyz formula.
   std::array<double, 3> xyz(std::size_t u, std::size_t v, std::uint32_t range_mm) const;
 
  private:
   void start_frame(std::uint16_t id);
+  void finish(OusterFrame& f);  // column-major assembly buffers -> row-major images
   OusterMetadata meta_;
+  std::vector<OusterFrame> spare_;
+  std::vector<bool> arrived_;  // columns of the frame in progress that came
+  std::vector<std::uint32_t> scratch32_;
+  std::vector<std::uint16_t> scratch16_;
+  std::vector<std::uint8_t> scratch8_;
   std::optional<OusterFrame> current_;
   std::vector<std::array<double, 3>> direction_, offset_;  // per pixel, mm, lidar frame
 };

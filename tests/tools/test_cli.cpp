@@ -74,3 +74,46 @@ TEST(Cli, ErrorsExitNonZeroWithTheMessage) {
 
 }  // namespace
 }  // namespace ndtloc
+
+namespace ndtloc {
+namespace {
+
+TEST(Cli, DecodeVelodyneAndOusterCaptures) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  testing::TempDir dir;
+  const CliResult v = run("decode --json --pcap " + (data / "velodyne/nebula/vlp16/packets.pcap").string() + " --out " +
+                          dir.file("v"));
+  ASSERT_EQ(v.status, 0) << v.out;
+  for (const char* key : {"\"frames\":5", "\"packets\":603", "\"sensor\":\"vlp16\"", "\"return_mode\":\"dual\"",
+                          "\"skipped_packets\":{}"})
+    EXPECT_NE(v.out.find(key), std::string::npos) << key << "\n" << v.out;
+  io::PcdHeader h;
+  const PointCloud frame = io::read_pcd(dir.file("v/frame_000001.pcd"), {}, &h);
+  std::vector<std::string> names;
+  for (const auto& f : frame.fields()) names.push_back(f.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"x", "y", "z", "intensity", "ring", "time"}));
+  EXPECT_GT(frame.size(), 14000u);
+
+  const std::string base = (data / "ouster/OS-2-128-U1_v2.3.0_1024x10").string();
+  const CliResult o = run("decode --json --pcap " + base + ".pcap --metadata " + base + ".json --out " + dir.file("o"));
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("\"frames\":1"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("\"profile\":\"RNG19_RFL8_SIG16_NIR16\""), std::string::npos) << o.out;
+  const PointCloud organized = io::read_pcd(dir.file("o/frame_000000.pcd"));
+  EXPECT_EQ(organized.width(), 1024u);
+  EXPECT_EQ(organized.height(), 128u);
+  EXPECT_GT(count_non_finite(organized), 0u);  // zero ranges stay in place as NaN
+  EXPECT_TRUE(organized.has_field("reflectivity"));
+}
+
+TEST(Cli, ReplayRefusesRealNetworks) {
+  testing::TempDir dir;
+  const CliResult r = run("replay --pcap " + dir.file("none.pcap") + " --to 192.168.1.201");
+  EXPECT_NE(r.status, 0);
+  const CliResult bad = run("decode --pcap " + dir.file("missing.pcap"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("missing.pcap"), std::string::npos) << bad.out;
+}
+
+}  // namespace
+}  // namespace ndtloc

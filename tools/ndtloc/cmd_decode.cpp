@@ -30,6 +30,34 @@ struct DecodeArgs {
   bool json = false;
 };
 
+// What a decode run reports, as text or as the --json object.
+struct DecodeSummary {
+  std::string pcap, sensor = "none", return_mode = "strongest", profile;
+  std::size_t packets = 0;
+  std::vector<std::size_t> points_per_frame;
+  std::map<std::string, std::size_t> skipped;
+};
+
+void print_summary(const DecodeSummary& s, bool json) {
+  if (json) {
+    Json j;
+    j.begin_object().field("frames", s.points_per_frame.size()).key("points_per_frame").begin_array();
+    for (auto n : s.points_per_frame) j.value(n);
+    j.end_array().field("packets", s.packets).key("skipped_packets").begin_object();
+    for (const auto& [reason, n] : s.skipped) j.field(reason, n);
+    j.end_object().field("sensor", s.sensor);
+    if (!s.profile.empty()) j.field("profile", s.profile);
+    j.field("return_mode", s.return_mode).end_object();
+    std::printf("%s\n", j.str().c_str());
+    return;
+  }
+  std::printf("%s: %zu packets, sensor %s%s%s, %s return, %zu frames\n", s.pcap.c_str(), s.packets, s.sensor.c_str(),
+              s.profile.empty() ? "" : " ", s.profile.c_str(), s.return_mode.c_str(), s.points_per_frame.size());
+  for (std::size_t i = 0; i < s.points_per_frame.size(); ++i)
+    std::printf("  frame %zu: %zu points\n", i, s.points_per_frame[i]);
+  for (const auto& [reason, n] : s.skipped) std::printf("  skipped %zu packets: %s\n", n, reason.c_str());
+}
+
 PointCloud to_cloud(const drivers::Scan& scan) {
   PointCloud c({{"x", ScalarType::Float32, 1},
                 {"y", ScalarType::Float32, 1},
@@ -114,48 +142,33 @@ void run_ouster(const DecodeArgs& a) {
   drivers::OusterDecoder dec(meta);
   io::PcapReader pcap(a.pcap);
   pcap.set_port_filter({a.port == 2368 ? meta.udp_port_lidar : static_cast<std::uint16_t>(a.port)});
-  std::map<std::string, std::size_t> skipped;
+  DecodeSummary summary;
+  summary.pcap = a.pcap;
+  summary.sensor = "ouster";
+  summary.profile = meta.unsupported_profile.empty() ? std::string(to_string(meta.profile)) : meta.unsupported_profile;
+  summary.return_mode = meta.profile == drivers::OusterProfile::Rng19Rfl8Sig16Nir16Dual ? "dual" : "strongest";
   std::vector<drivers::OusterFrame> frames;
-  std::vector<std::size_t> per_frame;
-  std::size_t packets = 0, frame = 0;
   if (!a.out.empty()) std::filesystem::create_directories(a.out);
-  auto emit = [&](const drivers::OusterFrame& f) {
+  auto emit = [&](drivers::OusterFrame& f) {
     const PointCloud cloud = ouster_cloud(dec, f, a.destagger);
-    per_frame.push_back(cloud.size() - count_non_finite(cloud));
     if (!a.out.empty()) {
       char name[64];
-      std::snprintf(name, sizeof name, "frame_%06zu.pcd", frame);
+      std::snprintf(name, sizeof name, "frame_%06zu.pcd", summary.points_per_frame.size());
       io::write_pcd((std::filesystem::path(a.out) / name).string(), cloud, io::PcdData::Binary);
     }
-    ++frame;
+    summary.points_per_frame.push_back(cloud.size() - count_non_finite(cloud));  // points with a return
+    dec.recycle(std::move(f));
   };
   io::UdpDatagram d;
   while (pcap.next(d)) {
-    ++packets;
+    ++summary.packets;
     frames.clear();
     const auto e = dec.add(d.payload, frames);
-    if (e != drivers::OusterPacketError::kNone) ++skipped[std::string(to_string(e))];
-    for (const auto& f : frames) emit(f);
+    if (e != drivers::OusterPacketError::kNone) ++summary.skipped[std::string(to_string(e))];
+    for (auto& f : frames) emit(f);
   }
   if (auto f = dec.flush()) emit(*f);
-  if (a.json) {
-    Json j;
-    j.begin_object().field("frames", frame).key("points_per_frame").begin_array();
-    for (auto n : per_frame) j.value(n);
-    j.end_array().field("packets", packets).key("skipped_packets").begin_object();
-    for (const auto& [reason, n] : skipped) j.field(reason, n);
-    j.end_object()
-        .field("sensor", "ouster")
-        .field("profile", to_string(meta.profile))
-        .field("return_mode", meta.profile == drivers::OusterProfile::Rng19Rfl8Sig16Nir16Dual ? "dual" : "strongest")
-        .end_object();
-    std::printf("%s\n", j.str().c_str());
-    return;
-  }
-  std::printf("%s: %zu packets, ouster %s %zux%zu, %zu frames\n", a.pcap.c_str(), packets,
-              std::string(to_string(meta.profile)).c_str(), meta.pixels_per_column, meta.columns_per_frame, frame);
-  for (std::size_t i = 0; i < per_frame.size(); ++i) std::printf("  frame %zu: %zu points with a return\n", i, per_frame[i]);
-  for (const auto& [reason, n] : skipped) std::printf("  skipped %zu packets: %s\n", n, reason.c_str());
+  print_summary(summary, a.json);
 }
 
 void run_decode(const DecodeArgs& a) {
@@ -171,32 +184,29 @@ void run_decode(const DecodeArgs& a) {
   drivers::ScanAssembler assembler(a.cut);
   std::vector<drivers::Scan> scans;
   std::vector<drivers::LidarPoint> points;
-  std::map<std::string, std::size_t> skipped;
-  std::size_t packets = 0;
+  DecodeSummary summary;
+  summary.pcap = a.pcap;
   std::uint8_t return_mode = 0;
-  std::size_t frame = 0;
-  std::vector<std::size_t> per_frame;
   if (!a.out.empty()) std::filesystem::create_directories(a.out);
   auto emit = [&](drivers::Scan& scan) {
-    per_frame.push_back(scan.points.size());
     if (!a.out.empty()) {
       char name[64];
-      std::snprintf(name, sizeof name, "frame_%06zu.%s", frame, a.format.c_str());
+      std::snprintf(name, sizeof name, "frame_%06zu.%s", summary.points_per_frame.size(), a.format.c_str());
       const std::string path = (std::filesystem::path(a.out) / name).string();
       if (a.format == "csv")
         write_csv(path, scan);
       else
         io::write_pcd(path, to_cloud(scan), io::PcdData::Binary);
     }
-    ++frame;
+    summary.points_per_frame.push_back(scan.points.size());
   };
 
   io::UdpDatagram d;
   while (pcap.next(d)) {
-    ++packets;
+    ++summary.packets;
     const auto info = drivers::VelodyneDecoder::info(d.payload);
     if (!info) {
-      ++skipped[std::string(to_string(drivers::PacketError::kWrongSize))];
+      ++summary.skipped[std::string(to_string(drivers::PacketError::kWrongSize))];
       continue;
     }
     if (!decoder) {
@@ -221,7 +231,7 @@ void run_decode(const DecodeArgs& a) {
     const double hour = drivers::velodyne_hour_base(static_cast<double>(d.stamp_ns) * 1e-9, info->top_of_hour_us);
     const auto error = decoder->decode(d.payload, hour, points);
     if (error != drivers::PacketError::kNone) {
-      ++skipped[std::string(to_string(error))];
+      ++summary.skipped[std::string(to_string(error))];
       continue;
     }
     scans.clear();
@@ -229,25 +239,9 @@ void run_decode(const DecodeArgs& a) {
     for (auto& s : scans) emit(s);
   }
   if (auto last = assembler.flush()) emit(*last);
-
-  const char* mode = return_mode == 0x39 ? "dual" : return_mode == 0x38 ? "last" : "strongest";
-  if (a.json) {
-    Json j;
-    j.begin_object().field("frames", frame).key("points_per_frame").begin_array();
-    for (auto n : per_frame) j.value(n);
-    j.end_array().field("packets", packets).key("skipped_packets").begin_object();
-    for (const auto& [reason, n] : skipped) j.field(reason, n);
-    j.end_object()
-        .field("sensor", decoder ? to_string(decoder->model()) : std::string_view("none"))
-        .field("return_mode", mode)
-        .end_object();
-    std::printf("%s\n", j.str().c_str());
-    return;
-  }
-  std::printf("%s: %zu packets, sensor %s, %s return, %zu frames\n", a.pcap.c_str(), packets,
-              decoder ? std::string(to_string(decoder->model())).c_str() : "none", mode, frame);
-  for (std::size_t i = 0; i < per_frame.size(); ++i) std::printf("  frame %zu: %zu points\n", i, per_frame[i]);
-  for (const auto& [reason, n] : skipped) std::printf("  skipped %zu packets: %s\n", n, reason.c_str());
+  if (decoder) summary.sensor = std::string(to_string(decoder->model()));
+  summary.return_mode = return_mode == 0x39 ? "dual" : return_mode == 0x38 ? "last" : "strongest";
+  print_summary(summary, a.json);
 }
 
 }  // namespace

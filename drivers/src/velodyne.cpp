@@ -44,6 +44,8 @@ ModelInfo info_of(VelodyneModel m) {
     case VelodyneModel::VLP16HiRes: return {16, 0.002};
     case VelodyneModel::VLP32C: return {32, 0.004};
     case VelodyneModel::HDL32E: return {32, 0.002};
+    case VelodyneModel::HDL64E_S2:
+    case VelodyneModel::HDL64E_S3: return {64, 0.002};
     case VelodyneModel::VLS128: return {128, 0.004};
   }
   return {0, 0};
@@ -61,6 +63,15 @@ double firing_offset(VelodyneModel m, std::size_t group, std::size_t j, std::siz
     }
     case VelodyneModel::VLP32C: return 55.296 * static_cast<double>(group) + 2.304 * static_cast<double>(j / 2);
     case VelodyneModel::HDL32E: return 46.080 * static_cast<double>(group) + 1.152 * static_cast<double>(j);
+    case VelodyneModel::HDL64E_S3: {
+      // Upper and lower blocks fire together, four lasers at a time.
+      constexpr double within[4] = {0.0, 1.3, 2.5, 3.7};
+      return 57.6 * static_cast<double>(group) + 7.2 * static_cast<double>(j / 4) + within[j % 4];
+    }
+    case VelodyneModel::HDL64E_S2: {
+      constexpr double within[4] = {0.0, 1.26, 2.46, 3.66};
+      return 48.0 * static_cast<double>(group) + 6.0 * static_cast<double>(j / 4) + within[j % 4];
+    }
     case VelodyneModel::VLS128:
       return 53.3 * static_cast<double>(group) + 2.665 * static_cast<double>(laser / 8 + laser / 64) - 8.7;
   }
@@ -108,6 +119,8 @@ std::string_view to_string(VelodyneModel model) {
     case VelodyneModel::VLP16HiRes: return "vlp16hires";
     case VelodyneModel::VLP32C: return "vlp32c";
     case VelodyneModel::HDL32E: return "hdl32e";
+    case VelodyneModel::HDL64E_S2: return "hdl64e_s2";
+    case VelodyneModel::HDL64E_S3: return "hdl64e_s3";
     case VelodyneModel::VLS128: return "vls128";
   }
   return "?";
@@ -115,7 +128,7 @@ std::string_view to_string(VelodyneModel model) {
 
 std::optional<VelodyneModel> parse_velodyne_model(std::string_view name) {
   for (auto m : {VelodyneModel::VLP16, VelodyneModel::VLP16HiRes, VelodyneModel::VLP32C, VelodyneModel::HDL32E,
-                 VelodyneModel::VLS128})
+                 VelodyneModel::HDL64E_S2, VelodyneModel::HDL64E_S3, VelodyneModel::VLS128})
     if (name == to_string(m)) return m;
   return std::nullopt;
 }
@@ -179,6 +192,8 @@ std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel mo
     case VelodyneModel::VLP16HiRes: fill(kVlp16HiResVertical, nullptr); break;
     case VelodyneModel::HDL32E: fill(kHdl32Vertical, nullptr); break;
     case VelodyneModel::VLP32C: fill(kVlp32cVertical, kVlp32cRotation.data()); break;
+    case VelodyneModel::HDL64E_S2:
+    case VelodyneModel::HDL64E_S3:
     case VelodyneModel::VLS128: return std::nullopt;
   }
   c.finalize();
@@ -228,46 +243,98 @@ double VelodyneDecoder::nebula_azimuth(double base, double diff, double block_az
     }
     case VelodyneModel::VLP32C:
     case VelodyneModel::HDL32E:
+    case VelodyneModel::HDL64E_S2:
+    case VelodyneModel::HDL64E_S3:
       break;
   }
   return std::fmod(std::round(hundredths), 36000.0) * 0.01;
 }
 
+namespace {
+
+// How the 12 blocks of a packet map onto lasers, firings and echoes, per model and return mode.
+struct BlockPlan {
+  bool used = false;
+  std::size_t bank = 0;      // 32-laser bank (from the block flag)
+  std::size_t group = 0;     // firing group: blocks of one group fired at the same time
+  std::uint8_t echo = kReturnSingle;
+  int partner = -1;          // dual: the block holding the other echo, checked for repeats
+  int next = -1;             // first block of the next firing group, for the rotation rate
+};
+
+bool is_hdl64(VelodyneModel m) { return m == VelodyneModel::HDL64E_S2 || m == VelodyneModel::HDL64E_S3; }
+
+std::array<BlockPlan, kBlocks> plan_blocks(VelodyneModel m, bool dual, const std::array<int, kBlocks>& bank) {
+  std::array<BlockPlan, kBlocks> p{};
+  for (std::size_t b = 0; b < kBlocks; ++b) {
+    BlockPlan& q = p[b];
+    q.used = true;
+    q.bank = static_cast<std::size_t>(std::max(bank[b], 0));
+    const int ib = static_cast<int>(b);
+    if (m == VelodyneModel::VLS128) {
+      // Four banks fire together; dual mode fills blocks 0-3 (last) and 4-7 (strongest).
+      q.used = !dual || b < 8;
+      q.group = dual ? 0 : b / 4;
+      q.echo = !dual ? kReturnSingle : b < 4 ? kReturnLast : kReturnStrongest;
+      q.partner = dual && b >= 4 ? ib - 4 : -1;
+      q.next = dual ? -1 : ib - ib % 4 + 4;
+    } else if (is_hdl64(m)) {
+      // Upper and lower blocks fire together; dual mode: blocks i strongest, i+2 last.
+      q.group = dual ? b / 4 : b / 2;
+      q.echo = !dual ? kReturnSingle : (b / 2) % 2 == 0 ? kReturnStrongest : kReturnLast;
+      q.partner = dual && (b / 2) % 2 == 1 ? ib - 2 : -1;
+      q.next = dual ? ib - ib % 4 + 4 : ib - ib % 2 + 2;
+    } else {
+      // One block a firing; dual mode pairs them: even blocks last, odd blocks strongest.
+      q.group = dual ? b / 2 : b;
+      q.echo = !dual ? kReturnSingle : b % 2 == 0 ? kReturnLast : kReturnStrongest;
+      q.partner = dual && b % 2 == 1 ? ib - 1 : -1;
+      q.next = dual ? ib - ib % 2 + 2 : ib + 1;
+    }
+    if (q.next >= static_cast<int>(kBlocks)) q.next = -1;
+  }
+  return p;
+}
+
+}  // namespace
+
 PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double hour_base, std::vector<LidarPoint>& out) {
   if (payload.size() != kPacketSize) return PacketError::kWrongSize;
   const VelodynePacketInfo pi = *info(payload);
-  const bool dual = pi.return_mode == 0x39;
-  const bool vls = model_ == VelodyneModel::VLS128;
+  const bool vls = model_ == VelodyneModel::VLS128, hdl64 = is_hdl64(model_);
 
   // Validate every block before emitting anything: a bad packet must not leave half its points.
   std::array<int, kBlocks> bank{};
   std::array<double, kBlocks> azimuth{};
-  const std::size_t used = vls && dual ? 8 : kBlocks;
-  for (std::size_t b = 0; b < used; ++b) {
+  for (std::size_t b = 0; b < kBlocks; ++b) {
     const std::byte* block = payload.data() + b * kBlockSize;
     bank[b] = bank_of_flag(le16(block));
-    if (bank[b] < 0 || (!vls && bank[b] != 0)) return PacketError::kBadBlockFlag;
     const std::uint16_t az = le16(block + 2);
-    if (az >= 36000) return PacketError::kAzimuthOutOfRange;
     azimuth[b] = az * 0.01;
+    const bool allowed = vls ? bank[b] >= 0 : hdl64 ? (bank[b] == 0 || bank[b] == 1) : bank[b] == 0;
+    if (vls && pi.return_mode == 0x39 && b >= 8) continue;  // unused in VLS-128 dual mode
+    if (!allowed) return PacketError::kBadBlockFlag;
+    if (az >= 36000) return PacketError::kAzimuthOutOfRange;
   }
+  // HDL-64E has no return-mode byte: a dual packet repeats each firing's azimuth two blocks on.
+  const bool dual = hdl64 ? azimuth[0] == azimuth[2] : pi.return_mode == 0x39;
+  const auto plan = plan_blocks(model_, dual, bank);
 
-  // Firing groups: a block, a dual pair of blocks, or a VLS-128 bank of four (two in dual mode).
-  auto group_of = [&](std::size_t b) -> std::size_t { return vls ? (dual ? 0 : b / 4) : (dual ? b / 2 : b); };
-  auto is_last_return = [&](std::size_t b) { return vls ? b < 4 : b % 2 == 0; };
-  const std::size_t groups = vls ? (dual ? 1 : 3) : (dual ? 6 : 12);
-  const std::size_t first_block_of_last_group = vls ? (dual ? 0 : 8) : (dual ? 10 : 11);
   // Rotation rate over the packet (degrees per µs); one-group packets keep the previous packet's.
-  if (groups > 1) {
-    const double span = std::fmod(azimuth[first_block_of_last_group] - azimuth[0] + 360.0, 360.0);
-    const double dt = firing_offset(model_, groups - 1, 0, 0) - firing_offset(model_, 0, 0, 0);
+  std::size_t last_group_block = 0;
+  for (std::size_t b = 0; b < kBlocks; ++b)
+    if (plan[b].used && plan[b].group > plan[last_group_block].group) last_group_block = b;
+  if (plan[last_group_block].group > 0) {
+    const double span = std::fmod(azimuth[last_group_block] - azimuth[0] + 360.0, 360.0);
+    const double dt = firing_offset(model_, plan[last_group_block].group, 0, 0) - firing_offset(model_, 0, 0, 0);
     if (dt > 0 && span < 10.0) rate_ = span / dt;  // > 10 degrees a packet is a gap, not a rotation
   }
   const double packet_time = hour_base + static_cast<double>(pi.top_of_hour_us) * 1e-6;
   const auto& table = sincos_table();
   // nebula's per-block base azimuth and difference (hundredths of a degree), replaying its loop.
   std::array<double, kBlocks> nebula_base{}, nebula_diff{};
-  if (azimuth_model_ == AzimuthModel::Nebula) {
+  const bool nebula = azimuth_model_ == AzimuthModel::Nebula && !hdl64;
+  if (nebula) {
     const std::size_t step = 1 + (dual ? 1 : 0), end = vls ? kBlocks - 4 * (dual ? 1 : 0) : kBlocks;
     double next = 0, last_diff = 0;
     for (std::size_t b = 0; b < end; ++b) {
@@ -285,58 +352,70 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
   }
   const double res = calibration_.distance_resolution;
 
-  for (std::size_t b = 0; b < used; ++b) {
-    const bool last = is_last_return(b);
-    if (dual) {
-      if (returns_ == ReturnSelection::Strongest && last) continue;
-      if (returns_ == ReturnSelection::Last && !last) continue;
-    }
+  for (std::size_t b = 0; b < kBlocks; ++b) {
+    const BlockPlan& q = plan[b];
+    if (!q.used) continue;
+    if (returns_ == ReturnSelection::Strongest && q.echo == kReturnLast) continue;
+    if (returns_ == ReturnSelection::Last && q.echo == kReturnStrongest) continue;
     const std::byte* block = payload.data() + b * kBlockSize;
-    const std::size_t group = group_of(b);
-    const double t0 = firing_offset(model_, group, 0, static_cast<std::size_t>(bank[b]) * kChannels);
+    const std::size_t first_laser = q.bank * kChannels;
+    const double t0 = firing_offset(model_, q.group, 0, first_laser);
     // The block's own rate, to the next firing group's azimuth (the last group keeps the packet rate).
     double rate = rate_;
-    const std::size_t next_block = vls ? b - b % 4 + 4 : (dual ? b - b % 2 + 2 : b + 1);
-    if (next_block < used && !(vls && dual)) {
-      const double span = std::fmod(azimuth[next_block] - azimuth[b] + 360.0, 360.0);
-      const double dt = firing_offset(model_, group + 1, 0, static_cast<std::size_t>(bank[b]) * kChannels) - t0;
+    if (q.next >= 0) {
+      const double span = std::fmod(azimuth[q.next] - azimuth[b] + 360.0, 360.0);
+      const double dt = firing_offset(model_, q.group + 1, 0, first_laser) - t0;
       if (dt > 0 && span < 5.0) rate = span / dt;
     }
     for (std::size_t j = 0; j < kChannels; ++j) {
       const std::byte* c = block + 4 + 3 * j;
       const std::uint16_t raw = le16(c);
       if (raw == 0) continue;  // no return
-      std::size_t laser = vls ? static_cast<std::size_t>(bank[b]) * kChannels + j : j;
-      if (model_ == VelodyneModel::VLP16 || model_ == VelodyneModel::VLP16HiRes) laser = j % 16;
-      // In dual mode the strongest block repeats the last one when there was a single echo.
-      if (dual && !last && returns_ == ReturnSelection::Dual) {
-        const std::byte* other = c - (vls ? 4 * kBlockSize : kBlockSize);
+      const std::size_t laser =
+          (model_ == VelodyneModel::VLP16 || model_ == VelodyneModel::VLP16HiRes) ? j % 16 : first_laser + j;
+      // In dual mode a single echo is reported twice; keep one.
+      if (q.partner >= 0 && returns_ == ReturnSelection::Dual) {
+        const std::byte* other = payload.data() + static_cast<std::size_t>(q.partner) * kBlockSize + 4 + 3 * j;
         if (le16(other) == raw && other[2] == c[2]) continue;
       }
       const VelodyneLaser& l = calibration_.lasers[laser];
-      const double t = firing_offset(model_, group, j, laser);
+      const double t = firing_offset(model_, q.group, j, laser);
       double az = azimuth[b] + rate * (t - t0);  // in [0, 360 + a few degrees)
-      if (azimuth_model_ == AzimuthModel::Nebula) az = nebula_azimuth(nebula_base[b], nebula_diff[b], azimuth[b], j, laser);
+      if (nebula) az = nebula_azimuth(nebula_base[b], nebula_diff[b], azimuth[b], j, laser);
       if (az >= 360.0) az -= 360.0;
       const double d = raw * res + l.distance_offset;
       // alpha = azimuth - rotation correction, by the angle-difference identities.
       const SinCos a = sincos_degrees(table, az);
       const double ca = a.c * l.cos_rotation + a.s * l.sin_rotation;
       const double sa = a.s * l.cos_rotation - a.c * l.sin_rotation;
-      const double xy = d * l.cos_vertical - l.vertical_offset * l.sin_vertical;
+      double dx = d, dy = d;
+      if (l.two_point) {
+        // HDL-64E two-point correction: the distance offset varies linearly with |x| and |y| between
+        // the two calibration distances (the manual's model, as the ROS driver applies it).
+        const double xy0 = d * l.cos_vertical - l.vertical_offset * l.sin_vertical;
+        const double xx = std::abs(xy0 * sa - l.horizontal_offset * ca), yy = std::abs(xy0 * ca + l.horizontal_offset * sa);
+        dx += (l.distance_offset - l.distance_offset_x) * (xx - 2.4) / (25.04 - 2.4) + l.distance_offset_x - l.distance_offset;
+        dy += (l.distance_offset - l.distance_offset_y) * (yy - 1.93) / (25.04 - 1.93) + l.distance_offset_y - l.distance_offset;
+      }
       // Sensor frame of the manual (y forward), then REP-103: x = y_manual, y = -x_manual.
-      const double xm = xy * sa - l.horizontal_offset * ca;
-      const double ym = xy * ca + l.horizontal_offset * sa;
+      const double xm = (dx * l.cos_vertical - l.vertical_offset * l.sin_vertical) * sa - l.horizontal_offset * ca;
+      const double ym = (dy * l.cos_vertical - l.vertical_offset * l.sin_vertical) * ca + l.horizontal_offset * sa;
+      double intensity = std::to_integer<unsigned>(c[2]);
+      if (l.focal_slope != 0) {
+        const double focal = 256.0 * (1.0 - l.focal_distance / 13100.0) * (1.0 - l.focal_distance / 13100.0);
+        const double r = 1.0 - static_cast<double>(raw) / 65535.0;
+        intensity = std::clamp(intensity + l.focal_slope * std::abs(focal - 256.0 * r * r), l.min_intensity, l.max_intensity);
+      }
       LidarPoint p;
       p.x = static_cast<float>(ym);
       p.y = static_cast<float>(-xm);
-      p.z = static_cast<float>(d * l.sin_vertical + l.vertical_offset * l.cos_vertical);
-      p.intensity = static_cast<float>(std::to_integer<unsigned>(c[2]));
+      p.z = static_cast<float>(dy * l.sin_vertical + l.vertical_offset * l.cos_vertical);
+      p.intensity = static_cast<float>(intensity);
       p.azimuth = static_cast<float>(az);
       p.distance = static_cast<float>(d);
       p.ring = l.ring;
       p.channel = static_cast<std::uint16_t>(laser);
-      p.return_type = !dual ? kReturnSingle : last ? kReturnLast : kReturnStrongest;
+      p.return_type = q.echo;
       p.stamp = packet_time + t * 1e-6;
       out.push_back(p);
     }

@@ -72,9 +72,12 @@ VelodyneCalibration read_veloview_xml(const std::string& path, VelodyneModel mod
 }  // namespace
 
 VelodyneCalibration read_velodyne_calibration(const std::string& path, VelodyneModel model) {
+  // Models without built-in tables: HDL-64E has 64 lasers, VLS-128 128.
   if (path.size() > 4 && path.compare(path.size() - 4, 4, ".xml") == 0) {
     const auto builtin = default_velodyne_calibration(model);
-    return read_veloview_xml(path, model, builtin ? builtin->lasers.size() : 128);
+    return read_veloview_xml(path, model,
+                             builtin ? builtin->lasers.size()
+                                     : (model == VelodyneModel::VLS128 ? std::size_t{128} : std::size_t{64}));
   }
   VelodyneCalibration c;
   c.distance_resolution = velodyne_distance_resolution(model);
@@ -110,6 +113,15 @@ VelodyneCalibration read_velodyne_calibration(const std::string& path, VelodyneM
     l.distance_offset = number("dist_correction", 0);
     l.vertical_offset = number("vert_offset_correction", 0);
     l.horizontal_offset = number("horiz_offset_correction", 0);
+    // Only the HDL-64E has a two-point distance model; other files carry the keys as zeros.
+    l.two_point = (model == VelodyneModel::HDL64E_S2 || model == VelodyneModel::HDL64E_S3) &&
+                  n["dist_correction_x"] && n["dist_correction_y"];
+    l.distance_offset_x = number("dist_correction_x", 0);
+    l.distance_offset_y = number("dist_correction_y", 0);
+    l.focal_distance = number("focal_distance", 0);
+    l.focal_slope = number("focal_slope", 0);
+    l.min_intensity = number("min_intensity", 0);
+    l.max_intensity = number("max_intensity", 255);
   }
   // The distance unit is fixed by the model's protocol; files disagree (nebula's VLS128.yaml says
   // 0.007 while the sensor counts 4 mm, and every driver uses the protocol's value), so the file's

@@ -351,3 +351,104 @@ TEST(VelodynePosition, NmeaChecksumAndFields) {
 
 }  // namespace
 }  // namespace ndtloc
+
+namespace ndtloc {
+namespace {
+
+drivers::VelodyneCalibration fan64() {
+  drivers::VelodyneCalibration c;
+  c.distance_resolution = 0.002;
+  for (int i = 0; i < 64; ++i) {
+    drivers::VelodyneLaser l;
+    l.vertical = (-24.0 + 26.0 * i / 63.0) * M_PI / 180.0;
+    c.lasers.push_back(l);
+  }
+  c.finalize();
+  return c;
+}
+
+std::vector<std::byte> hdl64_packet(bool dual) {
+  std::vector<std::byte> p(1206);
+  for (std::size_t b = 0; b < 12; ++b) {
+    const std::uint16_t flag = b % 2 == 0 ? 0xEEFF : 0xDDFF;  // upper, lower
+    // Single: a firing every 2 blocks. Dual: blocks i and i+2 share a firing.
+    const std::uint16_t az = static_cast<std::uint16_t>(1000 + 17 * (dual ? b / 4 : b / 2));
+    std::memcpy(&p[100 * b], &flag, 2);
+    std::memcpy(&p[100 * b + 2], &az, 2);
+    for (std::size_t j = 0; j < 32; ++j) {
+      const std::uint16_t d = static_cast<std::uint16_t>(dual && (b / 2) % 2 == 1 && j == 0 ? 9000 : 5000);
+      std::memcpy(&p[100 * b + 4 + 3 * j], &d, 2);
+      p[100 * b + 6 + 3 * j] = std::byte{10};
+    }
+  }
+  return p;
+}
+
+TEST(VelodynePackets, Hdl64BanksTimingAndDualDetection) {
+  drivers::VelodyneDecoder dec(VelodyneModel::HDL64E_S3, fan64(), drivers::ReturnSelection::Dual);
+  std::vector<LidarPoint> out;
+  ASSERT_EQ(dec.decode(hdl64_packet(false), 0, out), drivers::PacketError::kNone);
+  ASSERT_EQ(out.size(), 384u);
+  EXPECT_EQ(out[0].channel, 0);    // upper block: lasers 0-31
+  EXPECT_EQ(out[32].channel, 32);  // lower block: lasers 32-63
+  EXPECT_EQ(out[32].stamp, out[0].stamp);                               // upper and lower fire together
+  EXPECT_NEAR((out[64].stamp - out[0].stamp) * 1e6, 57.6, 1e-6);       // next firing
+  EXPECT_NEAR((out[4].stamp - out[0].stamp) * 1e6, 7.2, 1e-6);         // next four lasers
+  EXPECT_NEAR((out[1].stamp - out[0].stamp) * 1e6, 1.3, 1e-6);
+  for (const auto& q : out) EXPECT_EQ(q.return_type, drivers::kReturnSingle);
+  // Dual: detected from the repeated azimuth; the last echo repeats the strongest except channel 0.
+  out.clear();
+  ASSERT_EQ(dec.decode(hdl64_packet(true), 0, out), drivers::PacketError::kNone);
+  EXPECT_EQ(out.size(), 3u * 64u + 6u);  // channel 0 of both banks differs in each of 3 firings
+  std::size_t last = 0;
+  for (const auto& q : out) last += q.return_type == drivers::kReturnLast;
+  EXPECT_EQ(last, 6u);
+  drivers::VelodyneDecoder s2(VelodyneModel::HDL64E_S2, fan64(), drivers::ReturnSelection::Strongest);
+  out.clear();
+  s2.decode(hdl64_packet(false), 0, out);
+  EXPECT_NEAR((out[64].stamp - out[0].stamp) * 1e6, 48.0, 1e-6);
+  // A VLP-style flag in an HDL-64E packet is a bad block, and an HDL-64E needs 64 lasers.
+  auto bad = hdl64_packet(false);
+  const std::uint16_t cc = 0xCCFF;
+  std::memcpy(&bad[100], &cc, 2);
+  EXPECT_EQ(dec.decode(bad, 0, out), drivers::PacketError::kBadBlockFlag);
+  EXPECT_THROW(drivers::VelodyneDecoder(VelodyneModel::HDL64E_S3, *drivers::default_velodyne_calibration(VelodyneModel::HDL32E),
+                                        drivers::ReturnSelection::Dual),
+               std::invalid_argument);
+}
+
+TEST(VelodynePackets, Hdl64TwoPointDistanceCorrection) {
+  auto cal = fan64();
+  for (auto& l : cal.lasers) {
+    l.distance_offset = 1.0;
+    l.distance_offset_x = 1.1;
+    l.distance_offset_y = 0.9;
+    l.two_point = true;
+  }
+  drivers::VelodyneDecoder dec(VelodyneModel::HDL64E_S3, cal, drivers::ReturnSelection::Dual);
+  std::vector<LidarPoint> out;
+  dec.decode(hdl64_packet(false), 0, out);
+  const LidarPoint& p = out[0];  // laser 0, azimuth 10 degrees, raw 5000 -> 10 m + 1 m
+  const double d = 11.0, w = cal.lasers[0].vertical, a = 10.0 * M_PI / 180.0;
+  const double xx = std::abs(d * std::cos(w) * std::sin(a)), yy = std::abs(d * std::cos(w) * std::cos(a));
+  const double dx = d + (1.0 - 1.1) * (xx - 2.4) / (25.04 - 2.4) + 1.1 - 1.0;
+  const double dy = d + (1.0 - 0.9) * (yy - 1.93) / (25.04 - 1.93) + 0.9 - 1.0;
+  EXPECT_NEAR(p.x, dy * std::cos(w) * std::cos(a), 1e-4);   // x (forward) uses the y-corrected distance
+  EXPECT_NEAR(p.y, -dx * std::cos(w) * std::sin(a), 1e-4);
+  EXPECT_NEAR(p.z, dy * std::sin(w), 1e-4);
+}
+
+TEST(VelodyneCalibration, Hdl64FilesRead) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  for (const char* f : {"HDL64e_s2.yaml", "HDL64e_s3.yaml"}) {
+    const auto c = drivers::read_velodyne_calibration((data / "velodyne/nebula/calibration" / f).string(),
+                                                      VelodyneModel::HDL64E_S3);
+    ASSERT_EQ(c.lasers.size(), 64u) << f;
+    EXPECT_TRUE(c.lasers[0].two_point) << f;
+    EXPECT_GT(c.lasers[0].distance_offset, 1.0) << f;  // HDL-64E offsets are over a metre
+    EXPECT_NO_THROW(drivers::VelodyneDecoder(VelodyneModel::HDL64E_S3, c, drivers::ReturnSelection::Dual));
+  }
+}
+
+}  // namespace
+}  // namespace ndtloc

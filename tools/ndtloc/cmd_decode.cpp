@@ -251,7 +251,7 @@ void add_decode_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("decode", "Decode LiDAR packets of a capture into one cloud per rotation");
   cmd->add_option("--pcap", a->pcap, "capture (pcap or pcapng)")->required();
   cmd->add_option("--sensor", a->sensor, "model, or auto from the packets")
-      ->check(CLI::IsMember({"auto", "vlp16", "vlp16hires", "vlp32c", "hdl32e", "vls128", "ouster"}));
+      ->check(CLI::IsMember({"auto", "vlp16", "vlp16hires", "vlp32c", "hdl32e", "hdl64e_s2", "hdl64e_s3", "vls128", "ouster"}));
   cmd->add_option("--metadata", a->metadata, "Ouster sensor metadata JSON");
   cmd->add_flag("--destagger", a->destagger, "Ouster: destagger the organized frames");
   cmd->add_option("--calibration", a->calibration, "calibration YAML (ROS velodyne / nebula)");

@@ -1,5 +1,5 @@
 // Velodyne data packets (UDP 2368, 1206 bytes): VLP-16 (and Puck LITE / Hi-Res), VLP-32C, HDL-32E,
-// VLS-128; single and dual return. Decoding is a pure function of the bytes and the calibration, with
+// HDL-64E S2/S3, VLS-128; single and dual return. Decoding is a pure function of the bytes and the calibration, with
 // one piece of state: the rotation rate of the previous packet, for packets that cannot tell their own.
 // Layouts and formulas: docs/packet-formats (Velodyne manuals, ros-drivers/velodyne).
 #pragma once
@@ -15,8 +15,8 @@
 
 namespace ndtloc::drivers {
 
-enum class VelodyneModel { VLP16, VLP16HiRes, VLP32C, HDL32E, VLS128 };
-std::string_view to_string(VelodyneModel model);          // "vlp16", "vlp32c", ...
+enum class VelodyneModel { VLP16, VLP16HiRes, VLP32C, HDL32E, HDL64E_S2, HDL64E_S3, VLS128 };
+std::string_view to_string(VelodyneModel model);          // "vlp16", "vlp32c", "hdl64e_s3", ...
 std::optional<VelodyneModel> parse_velodyne_model(std::string_view name);
 // From the product byte (offset 1205); nullopt for ids we do not decode.
 std::optional<VelodyneModel> velodyne_model_from_product_id(std::uint8_t id);
@@ -27,6 +27,11 @@ struct VelodyneLaser {
   double distance_offset = 0;     // metres, added to the measured distance
   double vertical_offset = 0;     // metres
   double horizontal_offset = 0;   // metres
+  // HDL-64E: two-point distance corrections (metres) and the intensity model.
+  double distance_offset_x = 0, distance_offset_y = 0;
+  bool two_point = false;         // distance_offset_x/y given
+  double focal_distance = 0, focal_slope = 0;
+  double min_intensity = 0, max_intensity = 255;
   // Precomputed.
   double cos_vertical = 1, sin_vertical = 0;
   double cos_rotation = 1, sin_rotation = 0;
@@ -43,7 +48,7 @@ struct VelodyneCalibration {
 double velodyne_distance_resolution(VelodyneModel model);
 
 // Built-in calibration for the models whose angles are fixed (VLP-16, VLP-16 Hi-Res, VLP-32C,
-// HDL-32E); nullopt for VLS-128, which needs its file.
+// HDL-32E); nullopt for HDL-64E and VLS-128, which need their files.
 std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel model);
 
 // The YAML of the ROS velodyne driver and nebula (`lasers: [{laser_id, vert_correction, rot_correction,

@@ -9,7 +9,7 @@ namespace ndtloc {
 
 namespace {
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
-constexpr std::size_t kHugeThreshold = std::size_t{4} << 20;
+constexpr std::size_t kHugeThreshold = std::size_t{32} << 20;
 }  // namespace
 
 void detail::AlignedFree::operator()(std::byte* p) const { ::operator delete[](p, std::align_val_t{alignment}); }

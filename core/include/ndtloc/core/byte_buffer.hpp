@@ -1,4 +1,4 @@
-// An uninitialised, 64-byte aligned block of bytes. Large blocks are 2 MiB aligned and asked for
+// An uninitialised, 64-byte aligned block of bytes. Blocks of 32 MiB and more are 2 MiB aligned and asked for
 // transparent huge pages: a 10M-point map otherwise spends most of its load time in page faults.
 #pragma once
 

@@ -23,6 +23,8 @@ std::optional<PcdData> parse_pcd_data(std::string_view s) {
   return std::nullopt;
 }
 
+char pcd_type_letter(ScalarType t) { return is_floating(t) ? 'F' : is_signed(t) ? 'I' : 'U'; }
+
 std::size_t PcdHeader::point_step() const {
   std::size_t step = 0;
   for (const Field& f : fields) step += f.bytes_per_point();

@@ -15,8 +15,6 @@
 namespace ndtloc::io {
 namespace {
 
-char type_letter(ScalarType t) { return is_floating(t) ? 'F' : is_signed(t) ? 'I' : 'U'; }
-
 template <class T> void append_number(std::string& out, T v) {
   char buf[64];
   const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
@@ -33,7 +31,7 @@ std::string make_header(const PointCloud& cloud, PcdData data) {
   h += "\nSIZE";
   for (const Field& f : cloud.fields()) h += ' ' + std::to_string(size_of(f.type));
   h += "\nTYPE";
-  for (const Field& f : cloud.fields()) (h += ' ') += type_letter(f.type);
+  for (const Field& f : cloud.fields()) (h += ' ') += pcd_type_letter(f.type);
   h += "\nCOUNT";
   for (const Field& f : cloud.fields()) h += ' ' + std::to_string(f.count);
   h += "\nWIDTH " + std::to_string(cloud.width()) + "\nHEIGHT " + std::to_string(cloud.height()) + "\nVIEWPOINT";

@@ -13,8 +13,6 @@
 namespace ndtloc::tools {
 namespace {
 
-char pcd_type_letter(ScalarType t) { return is_floating(t) ? 'F' : is_signed(t) ? 'I' : 'U'; }
-
 void print_info_json(const std::string& path, const io::PcdHeader& h, std::size_t nan_points, const Bounds& b) {
   Json j;
   j.begin_object()
@@ -26,7 +24,7 @@ void print_info_json(const std::string& path, const io::PcdHeader& h, std::size_
       .field("data", io::to_string(h.data));
   j.key("fields").begin_array();
   for (const Field& f : h.fields) {
-    const char type[2] = {pcd_type_letter(f.type), 0};
+    const char type[2] = {io::pcd_type_letter(f.type), 0};
     j.begin_object()
         .field("name", f.name)
         .field("size", size_of(f.type))
@@ -63,7 +61,7 @@ void print_info_text(const std::string& path, const io::PcdHeader& h, std::size_
               h.height > 1 ? ", organized" : "");
   std::printf("fields      ");
   for (const Field& f : h.fields)
-    std::printf("%s:%c%zu%s ", f.name.c_str(), pcd_type_letter(f.type), size_of(f.type),
+    std::printf("%s:%c%zu%s ", f.name.c_str(), io::pcd_type_letter(f.type), size_of(f.type),
                 f.count > 1 ? ("x" + std::to_string(f.count)).c_str() : "");
   std::printf("\n");
   const auto& o = h.viewpoint.origin;

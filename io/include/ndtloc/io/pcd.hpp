@@ -20,6 +20,8 @@ namespace ndtloc::io {
 enum class PcdData { Ascii, Binary, BinaryCompressed };
 std::string_view to_string(PcdData data);               // "ascii", "binary", "binary_compressed"
 std::optional<PcdData> parse_pcd_data(std::string_view);  // inverse of to_string
+// The TYPE letter PCD writes for a scalar type: 'F', 'I' or 'U'.
+char pcd_type_letter(ScalarType t);
 
 struct PcdHeader {
   std::string version;  // as written: ".7", "0.7", ".5", ...

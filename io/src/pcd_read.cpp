@@ -368,7 +368,7 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name, co
 }
 
 PcdHeader read_pcd_header(const std::string& path) {
-  const MappedFile file(path);
+  const MappedFile file(path, /*populate=*/false);  // only the first lines are read
   return parse_pcd_header(file.bytes(), path);
 }
 

@@ -10,7 +10,8 @@ namespace ndtloc::io {
 class MappedFile {
  public:
   // Throws std::runtime_error naming the file and the system's reason when it cannot be opened.
-  explicit MappedFile(const std::string& path);
+  // populate: read the whole file in at once (for decoding all of it); false maps it lazily.
+  explicit MappedFile(const std::string& path, bool populate = true);
   ~MappedFile();
   MappedFile(MappedFile&& other) noexcept;
   MappedFile& operator=(MappedFile&& other) noexcept;

@@ -3,10 +3,7 @@
 // bounding-box index overflows far earlier).
 #pragma once
 
-#include <cmath>
 #include <cstdint>
-
-#include <Eigen/Core>
 
 namespace ndtloc {
 
@@ -38,18 +35,6 @@ inline VoxelCoord voxel_coord_of_key(std::uint64_t key) {
   return {static_cast<std::int32_t>(static_cast<std::int64_t>((key >> (2 * kVoxelAxisBits)) & mask) - kVoxelAxisLimit),
           static_cast<std::int32_t>(static_cast<std::int64_t>((key >> kVoxelAxisBits) & mask) - kVoxelAxisLimit),
           static_cast<std::int32_t>(static_cast<std::int64_t>(key & mask) - kVoxelAxisLimit)};
-}
-
-// The key of the voxel holding p (inverse leaf sizes given), or kNoVoxelKey when p is non-finite or
-// outside the key range.
-inline std::uint64_t voxel_key_of(const Eigen::Vector3d& p, const Eigen::Vector3d& inv_leaf) {
-  const double fx = std::floor(p.x() * inv_leaf.x()), fy = std::floor(p.y() * inv_leaf.y()),
-               fz = std::floor(p.z() * inv_leaf.z());
-  // The comparisons are false for NaN, so non-finite points land here too.
-  if (!(std::abs(fx) <= kVoxelAxisLimit && std::abs(fy) <= kVoxelAxisLimit && std::abs(fz) <= kVoxelAxisLimit))
-    return kNoVoxelKey;
-  const auto x = static_cast<std::int64_t>(fx), y = static_cast<std::int64_t>(fy), z = static_cast<std::int64_t>(fz);
-  return voxel_in_range(x, y, z) ? voxel_key(x, y, z) : kNoVoxelKey;
 }
 
 }  // namespace ndtloc

@@ -132,7 +132,7 @@ NdtMap NdtMap::build(std::span<const Eigen::Vector3f> points, const NdtMapOption
   data->slot_keys.assign(slots, kNoVoxelKey);
   data->slot_values.assign(slots, 0);
   for (std::size_t v = 0; v < data->keys.size(); ++v) {
-    std::size_t s = (data->keys[v] * 0x9E3779B97F4A7C15ull) >> data->shift;
+    std::size_t s = data->home_slot(data->keys[v]);
     while (data->slot_keys[s] != kNoVoxelKey) s = (s + 1) & (slots - 1);
     data->slot_keys[s] = data->keys[v];
     data->slot_values[s] = static_cast<std::uint32_t>(v);

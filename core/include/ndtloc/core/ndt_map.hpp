@@ -49,6 +49,7 @@ struct NdtMapData {
   std::vector<std::uint64_t> slot_keys;
   std::vector<std::uint32_t> slot_values;
   int shift = 63;
+  std::size_t home_slot(std::uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift); }
 };
 struct NdtKdTree;
 }  // namespace detail
@@ -89,7 +90,7 @@ class NdtMap {
 inline std::int64_t NdtMap::find(std::uint64_t key) const {
   if (!data_ || data_->slot_keys.empty() || key == kNoVoxelKey) return -1;
   const std::size_t mask = data_->slot_keys.size() - 1;
-  for (std::size_t s = (key * 0x9E3779B97F4A7C15ull) >> data_->shift;; s = (s + 1) & mask) {
+  for (std::size_t s = data_->home_slot(key);; s = (s + 1) & mask) {
     const std::uint64_t k = data_->slot_keys[s];
     if (k == key) return data_->slot_values[s];
     if (k == kNoVoxelKey) return -1;

@@ -319,6 +319,7 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
   // HDL-64E has no return-mode byte: a dual packet repeats each firing's azimuth two blocks on.
   const bool dual = hdl64 ? azimuth[0] == azimuth[2] : pi.return_mode == 0x39;
   const auto plan = plan_blocks(model_, dual, bank);
+  return_mode_ = dual ? "dual" : hdl64 ? "single" : pi.return_mode == 0x38 ? "last" : "strongest";
 
   // Rotation rate over the packet (degrees per µs); one-group packets keep the previous packet's.
   std::size_t last_group_block = 0;

@@ -389,6 +389,7 @@ TEST(VelodynePackets, Hdl64BanksTimingAndDualDetection) {
   std::vector<LidarPoint> out;
   ASSERT_EQ(dec.decode(hdl64_packet(false), 0, out), drivers::PacketError::kNone);
   ASSERT_EQ(out.size(), 384u);
+  EXPECT_EQ(dec.return_mode(), "single");  // HDL-64E packets carry no return-mode byte
   EXPECT_EQ(out[0].channel, 0);    // upper block: lasers 0-31
   EXPECT_EQ(out[32].channel, 32);  // lower block: lasers 32-63
   EXPECT_EQ(out[32].stamp, out[0].stamp);                               // upper and lower fire together
@@ -399,6 +400,7 @@ TEST(VelodynePackets, Hdl64BanksTimingAndDualDetection) {
   // Dual: detected from the repeated azimuth; the last echo repeats the strongest except channel 0.
   out.clear();
   ASSERT_EQ(dec.decode(hdl64_packet(true), 0, out), drivers::PacketError::kNone);
+  EXPECT_EQ(dec.return_mode(), "dual");
   EXPECT_EQ(out.size(), 3u * 64u + 6u);  // channel 0 of both banks differs in each of 3 firings
   std::size_t last = 0;
   for (const auto& q : out) last += q.return_type == drivers::kReturnLast;

@@ -186,7 +186,6 @@ void run_decode(const DecodeArgs& a) {
   std::vector<drivers::LidarPoint> points;
   DecodeSummary summary;
   summary.pcap = a.pcap;
-  std::uint8_t return_mode = 0;
   if (!a.out.empty()) std::filesystem::create_directories(a.out);
   auto emit = [&](drivers::Scan& scan) {
     if (!a.out.empty()) {
@@ -225,7 +224,6 @@ void run_decode(const DecodeArgs& a) {
       decoder = std::make_unique<drivers::VelodyneDecoder>(
           *model, std::move(*calibration), *returns,
           a.azimuth == "nebula" ? drivers::AzimuthModel::Nebula : drivers::AzimuthModel::PerFiring);
-      return_mode = info->return_mode;
     }
     points.clear();
     const double hour = drivers::velodyne_hour_base(static_cast<double>(d.stamp_ns) * 1e-9, info->top_of_hour_us);
@@ -239,8 +237,10 @@ void run_decode(const DecodeArgs& a) {
     for (auto& s : scans) emit(s);
   }
   if (auto last = assembler.flush()) emit(*last);
-  if (decoder) summary.sensor = std::string(to_string(decoder->model()));
-  summary.return_mode = return_mode == 0x39 ? "dual" : return_mode == 0x38 ? "last" : "strongest";
+  if (decoder) {
+    summary.sensor = std::string(to_string(decoder->model()));
+    summary.return_mode = std::string(decoder->return_mode());
+  }
   print_summary(summary, a.json);
 }
 
@@ -254,7 +254,7 @@ void add_decode_command(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "vlp16", "vlp16hires", "vlp32c", "hdl32e", "hdl64e_s2", "hdl64e_s3", "vls128", "ouster"}));
   cmd->add_option("--metadata", a->metadata, "Ouster sensor metadata JSON");
   cmd->add_flag("--destagger", a->destagger, "Ouster: destagger the organized frames");
-  cmd->add_option("--calibration", a->calibration, "calibration YAML (ROS velodyne / nebula)");
+  cmd->add_option("--calibration", a->calibration, "calibration: YAML (ROS velodyne / nebula) or VeloView XML");
   cmd->add_option("--return", a->returns, "which echoes of dual-return packets")
       ->check(CLI::IsMember({"strongest", "last", "dual"}));
   cmd->add_option("--cut", a->cut, "azimuth (degrees) where a rotation ends");

@@ -91,6 +91,10 @@ class VelodyneDecoder {
 
   static std::optional<VelodynePacketInfo> info(std::span<const std::byte> payload);
 
+  // The return mode of the last packet decoded: "dual", "last", "strongest", or "single" for the
+  // HDL-64E, whose packets say only whether they are dual.
+  std::string_view return_mode() const { return return_mode_; }
+
  private:
   double nebula_azimuth(double base, double diff, double block_azimuth, std::size_t j, std::size_t laser) const;
 
@@ -98,6 +102,7 @@ class VelodyneDecoder {
   VelodyneCalibration calibration_;
   ReturnSelection returns_;
   AzimuthModel azimuth_model_;
+  std::string_view return_mode_ = "strongest";
   double rate_ = 0;  // degrees per microsecond, from the last packet that could tell
 };
 

@@ -31,35 +31,33 @@ Layout layout_of(OusterProfile p) {
 // One column's pixels into the frame's row-major images; the profile is a template argument so that
 // the loop has no per-pixel branch.
 template <OusterProfile kProfile>
-void unpack_column(const std::byte* px, std::size_t h, std::size_t w, std::size_t v, OusterFrame& f) {
+void unpack_column(const std::byte* px, std::size_t h, std::size_t v, OusterFrame& f) {
   constexpr std::size_t step = kProfile == OusterProfile::Rng15Rfl8Nir8 ? 4 : kProfile == OusterProfile::Rng19Rfl8Sig16Nir16Dual ? 16 : 12;
   // While a frame is assembled its images are column-major (a column's pixels are contiguous); they
   // are turned row-major once, when the frame is complete.
-  (void)w;
   const std::size_t base = v * h;
   std::uint32_t* range = f.range.data() + base;
   std::uint8_t* refl = f.reflectivity.data() + base;
   std::uint16_t* signal = f.signal.data() + base;
   std::uint16_t* nir = f.near_ir.data() + base;
   for (std::size_t u = 0; u < h; ++u, px += step) {
-    const std::size_t i = u;
     if constexpr (kProfile == OusterProfile::Legacy || kProfile == OusterProfile::Rng19Rfl8Sig16Nir16) {
-      range[i] = le<std::uint32_t>(px) & (kProfile == OusterProfile::Legacy ? 0xFFFFFu : 0x7FFFFu);
-      refl[i] = std::to_integer<std::uint8_t>(px[4]);
-      signal[i] = le<std::uint16_t>(px + 6);
-      nir[i] = le<std::uint16_t>(px + 8);
+      range[u] = le<std::uint32_t>(px) & (kProfile == OusterProfile::Legacy ? 0xFFFFFu : 0x7FFFFu);
+      refl[u] = std::to_integer<std::uint8_t>(px[4]);
+      signal[u] = le<std::uint16_t>(px + 6);
+      nir[u] = le<std::uint16_t>(px + 8);
     } else if constexpr (kProfile == OusterProfile::Rng19Rfl8Sig16Nir16Dual) {
-      range[i] = le<std::uint32_t>(px) & 0x7FFFF;
-      refl[i] = std::to_integer<std::uint8_t>(px[3]);
-      f.range2[base + i] = le<std::uint32_t>(px + 4) & 0x7FFFF;
-      f.reflectivity2[base + i] = std::to_integer<std::uint8_t>(px[7]);
-      signal[i] = le<std::uint16_t>(px + 8);
-      f.signal2[base + i] = le<std::uint16_t>(px + 10);
-      nir[i] = le<std::uint16_t>(px + 12);
+      range[u] = le<std::uint32_t>(px) & 0x7FFFF;
+      refl[u] = std::to_integer<std::uint8_t>(px[3]);
+      f.range2[base + u] = le<std::uint32_t>(px + 4) & 0x7FFFF;
+      f.reflectivity2[base + u] = std::to_integer<std::uint8_t>(px[7]);
+      signal[u] = le<std::uint16_t>(px + 8);
+      f.signal2[base + u] = le<std::uint16_t>(px + 10);
+      nir[u] = le<std::uint16_t>(px + 12);
     } else {
-      range[i] = static_cast<std::uint32_t>(le<std::uint16_t>(px) & 0x7FFF) << 3;
-      refl[i] = std::to_integer<std::uint8_t>(px[2]);
-      nir[i] = static_cast<std::uint16_t>(std::to_integer<std::uint16_t>(px[3]) << 4);
+      range[u] = static_cast<std::uint32_t>(le<std::uint16_t>(px) & 0x7FFF) << 3;
+      refl[u] = std::to_integer<std::uint8_t>(px[2]);
+      nir[u] = static_cast<std::uint16_t>(std::to_integer<std::uint16_t>(px[3]) << 4);
     }
   }
 }
@@ -110,8 +108,6 @@ void OusterDecoder::recycle(OusterFrame&& frame) {
   if (spare_.size() < 4) spare_.push_back(std::move(frame));
 }
 
-namespace {
-}  // namespace
 
 std::optional<OusterProfile> parse_ouster_profile(std::string_view name) {
   if (name == "LEGACY" || name.empty()) return OusterProfile::Legacy;
@@ -265,12 +261,12 @@ OusterPacketError OusterDecoder::add(std::span<const std::byte> packet, std::vec
     ++f.columns_received;
     const std::byte* px = col + l.column_header;
     switch (meta_.profile) {
-      case OusterProfile::Legacy: unpack_column<OusterProfile::Legacy>(px, h, w, v, f); break;
-      case OusterProfile::Rng19Rfl8Sig16Nir16: unpack_column<OusterProfile::Rng19Rfl8Sig16Nir16>(px, h, w, v, f); break;
+      case OusterProfile::Legacy: unpack_column<OusterProfile::Legacy>(px, h, v, f); break;
+      case OusterProfile::Rng19Rfl8Sig16Nir16: unpack_column<OusterProfile::Rng19Rfl8Sig16Nir16>(px, h, v, f); break;
       case OusterProfile::Rng19Rfl8Sig16Nir16Dual:
-        unpack_column<OusterProfile::Rng19Rfl8Sig16Nir16Dual>(px, h, w, v, f);
+        unpack_column<OusterProfile::Rng19Rfl8Sig16Nir16Dual>(px, h, v, f);
         break;
-      case OusterProfile::Rng15Rfl8Nir8: unpack_column<OusterProfile::Rng15Rfl8Nir8>(px, h, w, v, f); break;
+      case OusterProfile::Rng15Rfl8Nir8: unpack_column<OusterProfile::Rng15Rfl8Nir8>(px, h, v, f); break;
     }
   }
   return OusterPacketError::kNone;

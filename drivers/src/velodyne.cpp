@@ -228,26 +228,37 @@ VelodyneDecoder::VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibr
                                 std::to_string(calibration_.lasers.size()));
 }
 
-double VelodyneDecoder::nebula_azimuth(double base, double diff, double block_azimuth, std::size_t j,
-                                       std::size_t laser) const {
+VelodyneDecoder::NebulaAngles VelodyneDecoder::nebula_azimuth(double base, double diff, double block_azimuth,
+                                                             std::size_t j, std::size_t laser, double rotation) const {
   double hundredths = block_azimuth * 100.0;
   switch (model_) {
     case VelodyneModel::VLP16:
     case VelodyneModel::VLP16HiRes:
       hundredths = base + diff * (static_cast<double>(j % 16) * 2.304 + static_cast<double>(j / 16) * 55.296) / 110.592;
       break;
+    case VelodyneModel::VLP32C:
+      // nebula steps every channel by one 2.304 µs slot, although the manual fires them in pairs.
+      hundredths = base + diff * (2.304 / 55.296) * static_cast<double>(j);
+      break;
     case VelodyneModel::VLS128: {
       const std::size_t order = laser / 8;
       hundredths = base + diff * (2.665 / 53.3) * static_cast<double>(order + order / 8);
       break;
     }
-    case VelodyneModel::VLP32C:
     case VelodyneModel::HDL32E:
     case VelodyneModel::HDL64E_S2:
     case VelodyneModel::HDL64E_S3:
       break;
   }
-  return std::fmod(std::round(hundredths), 36000.0) * 0.01;
+  double corrected = hundredths - rotation / kDeg * 100.0;
+  if (corrected < 0) corrected += 36000.0;
+  corrected = std::fmod(std::round(corrected), 36000.0) * 0.01;
+  // The azimuth nebula reports (and filters the cloud angle on): VLP-32C the block's, VLS-128 the
+  // corrected one, VLP-16 the interpolated one (its lasers have no rotation correction).
+  double reported = std::fmod(std::round(hundredths), 36000.0) * 0.01;
+  if (model_ == VelodyneModel::VLP32C) reported = block_azimuth;
+  if (model_ == VelodyneModel::VLS128) reported = corrected;
+  return {reported, corrected};
 }
 
 namespace {
@@ -382,13 +393,21 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
       const VelodyneLaser& l = calibration_.lasers[laser];
       const double t = firing_offset(model_, q.group, j, laser);
       double az = azimuth[b] + rate * (t - t0);  // in [0, 360 + a few degrees)
-      if (nebula) az = nebula_azimuth(nebula_base[b], nebula_diff[b], azimuth[b], j, laser);
+      double ca, sa;
+      if (nebula) {
+        // nebula rounds the corrected angle (azimuth - rotation) to 0.01 degree: 8 mm at 100 m.
+        const NebulaAngles n = nebula_azimuth(nebula_base[b], nebula_diff[b], azimuth[b], j, laser, l.rotation);
+        az = n.azimuth;
+        const SinCos a = sincos_degrees(table, n.corrected);
+        ca = a.c, sa = a.s;
+      } else {
+        // alpha = azimuth - rotation correction, by the angle-difference identities.
+        const SinCos a = sincos_degrees(table, az);
+        ca = a.c * l.cos_rotation + a.s * l.sin_rotation;
+        sa = a.s * l.cos_rotation - a.c * l.sin_rotation;
+      }
       if (az >= 360.0) az -= 360.0;
       const double d = raw * res + l.distance_offset;
-      // alpha = azimuth - rotation correction, by the angle-difference identities.
-      const SinCos a = sincos_degrees(table, az);
-      const double ca = a.c * l.cos_rotation + a.s * l.sin_rotation;
-      const double sa = a.s * l.cos_rotation - a.c * l.sin_rotation;
       double dx = d, dy = d;
       if (l.two_point) {
         // HDL-64E two-point correction: the distance offset varies linearly with |x| and |y| between

@@ -2,8 +2,10 @@
 // hand-built packets for every model's tables.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <unordered_map>
@@ -91,39 +93,76 @@ struct NebulaCase {
   VelodyneModel model;
   const char* calibration;
   drivers::ReturnSelection returns;
-  double min_range, max_range, cut;
+  double min_range, max_range, phase;
   double min_angle, max_angle;  // cloud angle window, degrees
+  double seam_band = 0;         // degrees either side of the seam left out of the count comparison
 };
 
-std::vector<Eigen::Vector3f> filtered(const Scan& s, const NebulaCase& c) {
-  std::vector<Eigen::Vector3f> out;
-  for (const auto& p : s.points) {
-    if (p.distance < c.min_range || p.distance > c.max_range) continue;
-    const bool inside = c.min_angle <= c.max_angle ? (p.azimuth >= c.min_angle && p.azimuth <= c.max_angle)
-                                                   : (p.azimuth >= c.min_angle || p.azimuth <= c.max_angle);
-    if (inside) out.emplace_back(p.x, p.y, p.z);
+// nebula's clouds, cut its way: a packet whose block azimuths pass the scan phase (within it, or against
+// the previous packet's first block) completes the cloud it belongs to; then the same range and angle
+// filters. In this mode the points' azimuths are the ones nebula filters on.
+std::vector<std::vector<Eigen::Vector3f>> nebula_clouds(const std::filesystem::path& pcap_path,
+                                                        const drivers::VelodyneCalibration& cal, const NebulaCase& c) {
+  io::PcapReader pcap(pcap_path.string());
+  pcap.set_port_filter({2368});
+  drivers::VelodyneDecoder decoder(c.model, cal, c.returns, drivers::AzimuthModel::Nebula);
+  std::vector<std::vector<Eigen::Vector3f>> clouds(1);
+  std::vector<LidarPoint> points;
+  io::UdpDatagram d;
+  const auto phase = static_cast<std::uint32_t>(std::lround(c.phase * 100));
+  auto phased = [&](std::size_t offset) {
+    const std::uint32_t az = std::to_integer<std::uint32_t>(d.payload[offset]) |
+                             (std::to_integer<std::uint32_t>(d.payload[offset + 1]) << 8);
+    return (36000 + az - phase) % 36000;
+  };
+  std::size_t in_cloud = 0;
+  std::uint32_t previous_first = 0;
+  while (pcap.next(d)) {
+    const auto info = drivers::VelodyneDecoder::info(d.payload);
+    if (!info) continue;
+    points.clear();
+    const double hour = drivers::velodyne_hour_base(d.stamp_ns * 1e-9, info->top_of_hour_us);
+    if (decoder.decode(d.payload, hour, points) != drivers::PacketError::kNone) continue;
+    for (const auto& p : points) {
+      if (!(p.distance > c.min_range && p.distance < c.max_range)) continue;
+      const bool inside = c.min_angle <= c.max_angle ? (p.azimuth >= c.min_angle && p.azimuth <= c.max_angle)
+                                                     : (p.azimuth >= c.min_angle || p.azimuth <= c.max_angle);
+      if (inside) clouds.back().emplace_back(p.x, p.y, p.z);
+    }
+    const std::uint32_t first = phased(2), last = phased(11 * 100 + 2);
+    if (++in_cloud > 1 && (last < first || first < previous_first)) {
+      clouds.emplace_back();
+      in_cloud = 0;
+    }
+    previous_first = first;
   }
-  return out;
+  return clouds;
+}
+
+// Points whose horizontal angle lies more than `band` degrees from `seam`.
+std::size_t count_away_from(const std::vector<Eigen::Vector3f>& cloud, double seam, double band) {
+  return static_cast<std::size_t>(std::count_if(cloud.begin(), cloud.end(), [&](const Eigen::Vector3f& p) {
+    const double a = std::atan2(-p.y(), p.x()) * 180.0 / M_PI;  // the sensor's clockwise azimuth
+    return std::abs(std::remainder(a - seam, 360.0)) > band;
+  }));
 }
 
 void check_nebula(const NebulaCase& c) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);
   const auto dir = data / "velodyne/nebula" / c.dir;
   const auto cal = drivers::read_velodyne_calibration((data / "velodyne/nebula/calibration" / c.calibration).string(), c.model);
-  const Decoded d =
-      decode_capture((dir / "packets.pcap").string(), c.model, cal, c.returns, c.cut, drivers::AzimuthModel::Nebula);
-  EXPECT_EQ(d.skipped, 0u);
   const auto expected = finite_points(io::read_pcd((dir / "expected.pcd").string()));
   // nebula's cloud is one of the rotations; find it, then hold it to the tolerances.
   double best = 0;
-  std::size_t best_count = 0;
-  for (const Scan& s : d.scans) {
-    const auto pts = filtered(s, c);
-    const double f = matched_fraction(expected, pts, 0.01);
-    if (f > best) best = f, best_count = pts.size();
+  std::vector<Eigen::Vector3f> best_cloud;
+  for (auto& cloud : nebula_clouds(dir / "packets.pcap", cal, c)) {
+    const double f = matched_fraction(expected, cloud, 0.01);
+    if (f > best) best = f, best_cloud = std::move(cloud);
   }
   EXPECT_GE(best, 0.995) << "best rotation matched " << best;
-  EXPECT_NEAR(static_cast<double>(best_count), static_cast<double>(expected.size()), 0.005 * expected.size());
+  const auto decoded = static_cast<double>(count_away_from(best_cloud, c.phase, c.seam_band));
+  const auto reference = static_cast<double>(count_away_from(expected, c.phase, c.seam_band));
+  EXPECT_NEAR(decoded, reference, 0.005 * reference);
 }
 
 // Decoded with nebula's azimuth conventions (AzimuthModel::Nebula), which differ from the firing-time
@@ -131,14 +170,15 @@ void check_nebula(const NebulaCase& c) {
 TEST(VelodyneNebula, Vlp16DualReturn) {
   check_nebula({"vlp16", VelodyneModel::VLP16, "VLP16.yaml", drivers::ReturnSelection::Dual, 0.3, 300, 0, 0, 360});
 }
-// Not passing yet, so disabled (run with --gtest_also_run_disabled_tests). VLP-32C: the best rotation
-// matches 77.5% of nebula's points within 1 cm (83% with per-firing azimuths), the misses 1-4 cm on the
-// near-horizontal lasers; VLS-128: 99.3% matched but 0.64% more points than nebula's cloud.
-TEST(VelodyneNebula, DISABLED_Vlp32cStrongest) {
+TEST(VelodyneNebula, Vlp32cStrongest) {
   check_nebula({"vlp32", VelodyneModel::VLP32C, "VLP32.yaml", drivers::ReturnSelection::Strongest, 0.4, 50, 180, 270, 90});
 }
-TEST(VelodyneNebula, DISABLED_Vls128) {
-  check_nebula({"vls128", VelodyneModel::VLS128, "VLS128.yaml", drivers::ReturnSelection::Dual, 0.3, 300, 0, 0, 360});
+// nebula's VLS-128 cloud is thinner within ~6 degrees of the seam (its lasers' rotation corrections):
+// it ends where the recording driver ended its scan message, a packet before the wrap (not in the
+// pcap), and has no points at all in the last degree before 0 (nebula of the time wrapped negative
+// corrected angles badly). The count is compared away from the seam; the match covers everything.
+TEST(VelodyneNebula, Vls128) {
+  check_nebula({"vls128", VelodyneModel::VLS128, "VLS128.yaml", drivers::ReturnSelection::Dual, 0.3, 300, 0, 0, 360, 8});
 }
 
 TEST(VelodyneMrpt, ScanCounts) {

@@ -74,8 +74,8 @@ enum class AzimuthModel {
   PerFiring,  // each firing at its own time along the packet's rotation rate (the sensor's truth)
   // nebula's conventions, only to reproduce its reference clouds: VLP-16 interpolates towards the next
   // block but not in the last block (nor in the strongest blocks of dual mode, which take the next
-  // pair's azimuth), VLP-32C uses the block azimuth, VLS-128 interpolates the 4th bank only; all
-  // rounded to 0.01 degree.
+  // pair's azimuth), VLP-32C steps every channel by 2.304 µs, VLS-128 interpolates the 4th bank only; the
+  // corrected angle (azimuth - laser rotation) rounded to 0.01 degree.
   Nebula,
 };
 
@@ -96,7 +96,12 @@ class VelodyneDecoder {
   std::string_view return_mode() const { return return_mode_; }
 
  private:
-  double nebula_azimuth(double base, double diff, double block_azimuth, std::size_t j, std::size_t laser) const;
+  struct NebulaAngles {
+    double azimuth;    // what nebula reports as the point's azimuth, degrees
+    double corrected;  // azimuth minus the laser's rotation correction, rounded as nebula does
+  };
+  NebulaAngles nebula_azimuth(double base, double diff, double block_azimuth, std::size_t j, std::size_t laser,
+                              double rotation) const;
 
   VelodyneModel model_;
   VelodyneCalibration calibration_;

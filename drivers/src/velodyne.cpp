@@ -11,7 +11,7 @@ namespace ndtloc::drivers {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr std::size_t kPacketSize = 1206, kBlocks = 12, kBlockSize = 100, kChannels = 32;
+constexpr std::size_t kPacketSize = 1206, kBlocks = 12, kBlockSize = 100;
 
 std::uint16_t le16(const std::byte* p) {
   return static_cast<std::uint16_t>(std::to_integer<unsigned>(p[0]) | (std::to_integer<unsigned>(p[1]) << 8));
@@ -100,6 +100,9 @@ SinCos sincos_degrees(const std::vector<SinCos>& table, double degrees) {
   const SinCos& e = table[static_cast<std::size_t>(i)];
   return {e.c - delta * e.s, e.s + delta * e.c};
 }
+
+// Degrees turned from azimuth a to azimuth b (both in [0, 360)).
+double azimuth_step(double a, double b) { return b >= a ? b - a : b - a + 360.0; }
 
 int bank_of_flag(std::uint16_t flag) {
   switch (flag) {
@@ -226,6 +229,80 @@ VelodyneDecoder::VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibr
     throw std::invalid_argument("velodyne: " + std::string(to_string(model)) + " needs " +
                                 std::to_string(info_of(model).lasers) + " lasers in its calibration, got " +
                                 std::to_string(calibration_.lasers.size()));
+  const bool vlp16 = model == VelodyneModel::VLP16 || model == VelodyneModel::VLP16HiRes;
+  for (std::size_t g = 0; g < kFiringGroups; ++g)
+    for (std::size_t bank = 0; bank < kBanks; ++bank)
+      for (std::size_t j = 0; j < kChannels; ++j)
+        firing_us_[(g * kBanks + bank) * kChannels + j] =
+            firing_offset(model, g, j, vlp16 ? j % 16 : bank * kChannels + j);
+  for (std::size_t slot = 0; slot < LaserSlots::kSlots; ++slot) {
+    const std::size_t bank = slot / kChannels, j = slot % kChannels;
+    const std::size_t laser = vlp16 ? j % 16 : std::min(slot, calibration_.lasers.size() - 1);
+    const VelodyneLaser& l = calibration_.lasers[laser];
+    slots_.cos_vertical[slot] = static_cast<float>(l.cos_vertical);
+    slots_.sin_vertical[slot] = static_cast<float>(l.sin_vertical);
+    slots_.cos_rotation[slot] = static_cast<float>(l.cos_rotation);
+    slots_.sin_rotation[slot] = static_cast<float>(l.sin_rotation);
+    slots_.vertical_offset[slot] = static_cast<float>(l.vertical_offset);
+    slots_.horizontal_offset[slot] = static_cast<float>(l.horizontal_offset);
+    slots_.distance_offset[slot] = l.distance_offset;
+    slots_.firing_delay[slot] = static_cast<float>(firing_us(0, bank, j) - firing_us(0, 0, 0));
+    slots_.laser[slot] = static_cast<std::uint16_t>(laser);
+    slots_.ring[slot] = l.ring;
+  }
+  fast_ = azimuth_model_ == AzimuthModel::PerFiring &&
+          std::none_of(calibration_.lasers.begin(), calibration_.lasers.end(),
+                       [](const VelodyneLaser& l) { return l.two_point || l.focal_slope != 0; });
+}
+
+// One block of a calibration without HDL-64E corrections: the geometry of all 32 channels in float
+// columns (vectorised), then the returns appended. Same model as the general loop below.
+void VelodyneDecoder::decode_block_fast(const std::byte* block, std::size_t bank, const std::byte* partner,
+                                        std::uint8_t echo, double rate, const double* firing, double packet_time,
+                                        std::vector<LidarPoint>& out) const {
+  std::array<std::uint16_t, kChannels> raw;
+  for (std::size_t j = 0; j < kChannels; ++j) raw[j] = le16(block + 4 + 3 * j);
+  const std::size_t s0 = bank * kChannels;
+  const SinCos block_sc = sincos_table()[le16(block + 2)];  // whole hundredths: exact entries
+  const auto bc = static_cast<float>(block_sc.c), bs = static_cast<float>(block_sc.s);
+  const auto rate_rad = static_cast<float>(rate * kDeg);
+  const double res = calibration_.distance_resolution;
+  const float block_azimuth = static_cast<float>(le16(block + 2)) * 0.01f;
+  alignas(32) std::array<float, kChannels> x, y, z, d, az;
+  for (std::size_t j = 0; j < kChannels; ++j) {
+    const std::size_t i = s0 + j;
+    // In double, as the general path: the distance is the one output value kept to the float's last bit.
+    const auto dist = static_cast<float>(static_cast<double>(raw[j]) * res + slots_.distance_offset[i]);
+    // The firing's azimuth is the block's plus e (under a degree): cos and sin of e by their series.
+    const float e = rate_rad * slots_.firing_delay[i], e2 = e * e;
+    const float ce = 1.0f - 0.5f * e2, se = e * (1.0f - e2 * (1.0f / 6.0f));
+    const float cf = bc * ce - bs * se, sf = bs * ce + bc * se;
+    // alpha = azimuth - rotation correction.
+    const float ca = cf * slots_.cos_rotation[i] + sf * slots_.sin_rotation[i];
+    const float sa = sf * slots_.cos_rotation[i] - cf * slots_.sin_rotation[i];
+    const float xy = dist * slots_.cos_vertical[i] - slots_.vertical_offset[i] * slots_.sin_vertical[i];
+    x[j] = xy * ca + slots_.horizontal_offset[i] * sa;     // REP-103 x = the manual's y
+    y[j] = -(xy * sa - slots_.horizontal_offset[i] * ca);  // REP-103 y = -(the manual's x)
+    z[j] = dist * slots_.sin_vertical[i] + slots_.vertical_offset[i] * slots_.cos_vertical[i];
+    d[j] = dist;
+    az[j] = block_azimuth + e * static_cast<float>(180.0 / M_PI);
+  }
+  for (std::size_t j = 0; j < kChannels; ++j) {
+    if (raw[j] == 0) continue;  // no return
+    // In dual mode a single echo is reported twice; keep one.
+    if (partner && le16(partner + 4 + 3 * j) == raw[j] && partner[6 + 3 * j] == block[6 + 3 * j]) continue;
+    const std::size_t i = s0 + j;
+    out.push_back(LidarPoint{.x = x[j],
+                             .y = y[j],
+                             .z = z[j],
+                             .intensity = static_cast<float>(std::to_integer<unsigned>(block[6 + 3 * j])),
+                             .azimuth = az[j] >= 360.0f ? az[j] - 360.0f : az[j],
+                             .distance = d[j],
+                             .ring = slots_.ring[i],
+                             .channel = slots_.laser[i],
+                             .return_type = echo,
+                             .stamp = packet_time + firing[j] * 1e-6});
+  }
 }
 
 VelodyneDecoder::NebulaAngles VelodyneDecoder::nebula_azimuth(double base, double diff, double block_azimuth,
@@ -337,8 +414,8 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
   for (std::size_t b = 0; b < kBlocks; ++b)
     if (plan[b].used && plan[b].group > plan[last_group_block].group) last_group_block = b;
   if (plan[last_group_block].group > 0) {
-    const double span = std::fmod(azimuth[last_group_block] - azimuth[0] + 360.0, 360.0);
-    const double dt = firing_offset(model_, plan[last_group_block].group, 0, 0) - firing_offset(model_, 0, 0, 0);
+    const double span = azimuth_step(azimuth[0], azimuth[last_group_block]);
+    const double dt = firing_us(plan[last_group_block].group, 0, 0) - firing_us(0, 0, 0);
     if (dt > 0 && span < 10.0) rate_ = span / dt;  // > 10 degrees a packet is a gap, not a rotation
   }
   const double packet_time = hour_base + static_cast<double>(pi.top_of_hour_us) * 1e-6;
@@ -363,6 +440,7 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
     }
   }
   const double res = calibration_.distance_resolution;
+  out.reserve(out.size() + kBlocks * kChannels);
 
   for (std::size_t b = 0; b < kBlocks; ++b) {
     const BlockPlan& q = plan[b];
@@ -371,14 +449,26 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
     if (returns_ == ReturnSelection::Last && q.echo == kReturnStrongest) continue;
     const std::byte* block = payload.data() + b * kBlockSize;
     const std::size_t first_laser = q.bank * kChannels;
-    const double t0 = firing_offset(model_, q.group, 0, first_laser);
+    const double* firing = &firing_us_[(q.group * kBanks + q.bank) * kChannels];
+    // The block azimuth is the firing group's, at its first firing (bank 0 where banks fire together).
+    const double t0 = firing_us(q.group, 0, 0);
     // The block's own rate, to the next firing group's azimuth (the last group keeps the packet rate).
     double rate = rate_;
     if (q.next >= 0) {
-      const double span = std::fmod(azimuth[q.next] - azimuth[b] + 360.0, 360.0);
-      const double dt = firing_offset(model_, q.group + 1, 0, first_laser) - t0;
+      const double span = azimuth_step(azimuth[b], azimuth[q.next]);
+      const double dt = firing_us(q.group + 1, 0, 0) - t0;
       if (dt > 0 && span < 5.0) rate = span / dt;
     }
+    if (fast_) {
+      const std::byte* partner = q.partner >= 0 && returns_ == ReturnSelection::Dual
+                                     ? payload.data() + static_cast<std::size_t>(q.partner) * kBlockSize
+                                     : nullptr;
+      decode_block_fast(block, q.bank, partner, q.echo, rate, firing, packet_time, out);
+      continue;
+    }
+    // The block azimuth is a whole hundredth of a degree: its cos and sin are exact table entries.
+    const SinCos block_sc = table[le16(block + 2)];
+    const double rate_rad = rate * kDeg;
     for (std::size_t j = 0; j < kChannels; ++j) {
       const std::byte* c = block + 4 + 3 * j;
       const std::uint16_t raw = le16(c);
@@ -391,20 +481,24 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
         if (le16(other) == raw && other[2] == c[2]) continue;
       }
       const VelodyneLaser& l = calibration_.lasers[laser];
-      const double t = firing_offset(model_, q.group, j, laser);
-      double az = azimuth[b] + rate * (t - t0);  // in [0, 360 + a few degrees)
-      double ca, sa;
+      const double t = firing[j];
+      double az, ca, sa;
       if (nebula) {
-        // nebula rounds the corrected angle (azimuth - rotation) to 0.01 degree: 8 mm at 100 m.
         const NebulaAngles n = nebula_azimuth(nebula_base[b], nebula_diff[b], azimuth[b], j, laser, l.rotation);
         az = n.azimuth;
         const SinCos a = sincos_degrees(table, n.corrected);
         ca = a.c, sa = a.s;
       } else {
-        // alpha = azimuth - rotation correction, by the angle-difference identities.
-        const SinCos a = sincos_degrees(table, az);
-        ca = a.c * l.cos_rotation + a.s * l.sin_rotation;
-        sa = a.s * l.cos_rotation - a.c * l.sin_rotation;
+        // The firing's azimuth is the block's plus e = rate * (t - t0), under half a degree: cos and
+        // sin of e by their series (error < 1e-12), then the sums, then alpha = azimuth - rotation
+        // by the angle-difference identities.
+        const double e = rate_rad * (t - t0);
+        const double e2 = e * e;
+        const double ce = 1.0 - e2 * (0.5 - e2 * (1.0 / 24.0)), se = e * (1.0 - e2 * (1.0 / 6.0));
+        const double cf = block_sc.c * ce - block_sc.s * se, sf = block_sc.s * ce + block_sc.c * se;
+        ca = cf * l.cos_rotation + sf * l.sin_rotation;
+        sa = sf * l.cos_rotation - cf * l.sin_rotation;
+        az = azimuth[b] + e / kDeg;
       }
       if (az >= 360.0) az -= 360.0;
       const double d = raw * res + l.distance_offset;
@@ -426,18 +520,16 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
         const double r = 1.0 - static_cast<double>(raw) / 65535.0;
         intensity = std::clamp(intensity + l.focal_slope * std::abs(focal - 256.0 * r * r), l.min_intensity, l.max_intensity);
       }
-      LidarPoint p;
-      p.x = static_cast<float>(ym);
-      p.y = static_cast<float>(-xm);
-      p.z = static_cast<float>(dy * l.sin_vertical + l.vertical_offset * l.cos_vertical);
-      p.intensity = static_cast<float>(intensity);
-      p.azimuth = static_cast<float>(az);
-      p.distance = static_cast<float>(d);
-      p.ring = l.ring;
-      p.channel = static_cast<std::uint16_t>(laser);
-      p.return_type = q.echo;
-      p.stamp = packet_time + t * 1e-6;
-      out.push_back(p);
+      out.push_back(LidarPoint{.x = static_cast<float>(ym),
+                               .y = static_cast<float>(-xm),
+                               .z = static_cast<float>(dy * l.sin_vertical + l.vertical_offset * l.cos_vertical),
+                               .intensity = static_cast<float>(intensity),
+                               .azimuth = static_cast<float>(az),
+                               .distance = static_cast<float>(d),
+                               .ring = l.ring,
+                               .channel = static_cast<std::uint16_t>(laser),
+                               .return_type = q.echo,
+                               .stamp = packet_time + t * 1e-6});
     }
   }
   return PacketError::kNone;

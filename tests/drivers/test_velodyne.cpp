@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <random>
 #include <unordered_map>
@@ -200,7 +201,9 @@ TEST(VelodyneMrpt, ScanCounts) {
 
 // ---- hand-built packets ---------------------------------------------------------------------------
 
-std::vector<std::byte> packet(std::uint16_t flag_of(std::size_t), std::uint16_t azimuth_of(std::size_t),
+using BlockField = std::function<std::uint16_t(std::size_t)>;  // a block's flag or azimuth by its index
+
+std::vector<std::byte> packet(const BlockField& flag_of, const BlockField& azimuth_of,
                               std::uint8_t mode, std::uint8_t product, std::uint16_t raw = 5000) {
   std::vector<std::byte> p(1206);
   for (std::size_t b = 0; b < 12; ++b) {
@@ -286,6 +289,90 @@ TEST(VelodynePackets, ModelsTimingTables) {
     EXPECT_NEAR((out[32].stamp - out[0].stamp) * 1e6, c.block_us, 1e-6) << to_string(c.m);
     EXPECT_NEAR((out[3].stamp - out[0].stamp) * 1e6, c.channel_us, 1e-6) << to_string(c.m);
     EXPECT_NEAR(out[0].distance, 5000 * c.resolution, 1e-6);
+  }
+}
+
+TEST(VelodynePackets, Vls128TimingTableAndDualLayout) {
+  // Four banks fire together: blocks 4g..4g+3 share firing group g's azimuth.
+  auto flags = [](std::size_t b) -> std::uint16_t { return std::array<std::uint16_t, 4>{0xEEFF, 0xDDFF, 0xCCFF, 0xBBFF}[b % 4]; };
+  auto az = [](std::size_t b) -> std::uint16_t { return static_cast<std::uint16_t>(1000 + 20 * (b / 4)); };
+  drivers::VelodyneCalibration cal;
+  cal.distance_resolution = 0.004;
+  cal.lasers.resize(128);
+  cal.finalize();
+  drivers::VelodyneDecoder dec(VelodyneModel::VLS128, cal, drivers::ReturnSelection::Dual);
+  std::vector<LidarPoint> out;
+  ASSERT_EQ(dec.decode(packet(flags, az, 0x37, 0xA1), 0, out), drivers::PacketError::kNone);
+  ASSERT_EQ(out.size(), 384u);
+  // Laser l of firing group g fires 53.3 g + 2.665 (l / 8 + l / 64) - 8.7 us after the packet stamp
+  // (the manual's table: eight lasers at a time, a pause after the 8th of 16 firings).
+  for (std::size_t i : {0u, 7u, 8u, 31u, 32u, 63u, 64u, 96u, 127u, 128u, 200u, 383u}) {
+    const std::size_t g = i / 128, l = i % 128;
+    EXPECT_EQ(out[i].channel, l);
+    const double us = 53.3 * g + 2.665 * static_cast<double>(l / 8 + l / 64) - 8.7;
+    EXPECT_NEAR((out[i].stamp - 1.0) * 1e6, us, 1e-6) << "point " << i;
+    // Azimuth along the rotation: 0.2 degrees per 53.3 us firing group.
+    EXPECT_NEAR(out[i].azimuth, 10.0 + 0.2 / 53.3 * (us + 8.7), 1e-4) << "point " << i;
+  }
+  EXPECT_NEAR(out[0].distance, 20.0, 1e-6);  // 4 mm counts
+
+  // Dual: blocks 0-3 the last returns of the four banks, 4-7 the strongest, 8-11 unused (any flag).
+  auto dual_flags = [](std::size_t b) -> std::uint16_t {
+    return b >= 8 ? 0 : std::array<std::uint16_t, 4>{0xEEFF, 0xDDFF, 0xCCFF, 0xBBFF}[b % 4];
+  };
+  auto p = packet(dual_flags, [](std::size_t) -> std::uint16_t { return 1000; }, 0x39, 0xA1);
+  const std::uint16_t strongest = 6000;  // bank 2 channel 5's strongest echo differs from its last
+  std::memcpy(&p[100 * 6 + 4 + 3 * 5], &strongest, 2);
+  out.clear();
+  ASSERT_EQ(dec.decode(p, 0, out), drivers::PacketError::kNone);
+  ASSERT_EQ(out.size(), 129u);  // 128 last returns + the one strongest that differs
+  EXPECT_EQ(out.back().channel, 64 + 5);
+  EXPECT_EQ(out.back().return_type, drivers::kReturnStrongest);
+  EXPECT_NEAR(out.back().distance, 24.0, 1e-6);
+  EXPECT_EQ(out.back().stamp, out[64 + 5].stamp);  // the same firing
+  EXPECT_EQ(dec.return_mode(), "dual");
+}
+
+// Calibrations without HDL-64E corrections take a vectorised float path; it must agree with the
+// general double-precision model. A negligible focal slope on one laser forces the general path.
+TEST(VelodynePackets, FastPathMatchesTheGeneralModel) {
+  std::mt19937 rng(7);
+  drivers::VelodyneCalibration cal = *drivers::default_velodyne_calibration(VelodyneModel::VLP32C);
+  for (auto& l : cal.lasers) {
+    l.vertical_offset = std::uniform_real_distribution<double>(-0.02, 0.02)(rng);
+    l.horizontal_offset = std::uniform_real_distribution<double>(-0.05, 0.05)(rng);
+    l.distance_offset = std::uniform_real_distribution<double>(-0.1, 0.1)(rng);
+  }
+  cal.finalize();
+  drivers::VelodyneCalibration general = cal;
+  general.lasers[0].focal_slope = 1e-30;
+  drivers::VelodyneDecoder fast_dec(VelodyneModel::VLP32C, cal, drivers::ReturnSelection::Dual);
+  drivers::VelodyneDecoder general_dec(VelodyneModel::VLP32C, general, drivers::ReturnSelection::Dual);
+  for (std::uint16_t start : {0, 17990, 35900}) {
+    auto p = packet([](std::size_t) -> std::uint16_t { return 0xEEFF; },
+                    [&](std::size_t b) -> std::uint16_t { return static_cast<std::uint16_t>((start + 20 * b) % 36000); },
+                    0x37, 0x28);
+    for (std::size_t b = 0; b < 12; ++b)
+      for (std::size_t j = 0; j < 32; ++j) {
+        const auto d = static_cast<std::uint16_t>(rng() % 4 == 0 ? 0 : 100 + rng() % 50000);
+        std::memcpy(&p[100 * b + 4 + 3 * j], &d, 2);
+      }
+    std::vector<LidarPoint> a, b;
+    ASSERT_EQ(fast_dec.decode(p, 0, a), drivers::PacketError::kNone);
+    ASSERT_EQ(general_dec.decode(p, 0, b), drivers::PacketError::kNone);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      // float geometry: well under a millimetre at 200 m
+      EXPECT_NEAR(a[i].x, b[i].x, 2e-4) << i;
+      EXPECT_NEAR(a[i].y, b[i].y, 2e-4) << i;
+      EXPECT_NEAR(a[i].z, b[i].z, 2e-4) << i;
+      EXPECT_NEAR(a[i].azimuth, b[i].azimuth, 1e-4) << i;
+      EXPECT_EQ(a[i].distance, b[i].distance);
+      EXPECT_EQ(a[i].channel, b[i].channel);
+      EXPECT_EQ(a[i].ring, b[i].ring);
+      EXPECT_NEAR(a[i].intensity, b[i].intensity, 1e-6);
+      EXPECT_EQ(a[i].stamp, b[i].stamp);
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 // Layouts and formulas: docs/packet-formats (Velodyne manuals, ros-drivers/velodyne).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -103,8 +104,29 @@ class VelodyneDecoder {
   NebulaAngles nebula_azimuth(double base, double diff, double block_azimuth, std::size_t j, std::size_t laser,
                               double rotation) const;
 
+  static constexpr std::size_t kFiringGroups = 13, kBanks = 4, kChannels = 32;
+  // The calibration by 32-laser bank and channel, in float columns for the vectorised path (lasers
+  // without HDL-64E two-point or intensity corrections).
+  struct LaserSlots {
+    static constexpr std::size_t kSlots = kBanks * kChannels;
+    std::array<float, kSlots> cos_vertical{}, sin_vertical{}, cos_rotation{}, sin_rotation{};
+    std::array<float, kSlots> vertical_offset{}, horizontal_offset{};
+    std::array<double, kSlots> distance_offset{};
+    std::array<float, kSlots> firing_delay{};  // µs after the firing group's first firing
+    std::array<std::uint16_t, kSlots> laser{}, ring{};
+  };
+  void decode_block_fast(const std::byte* block, std::size_t bank, const std::byte* partner, std::uint8_t echo,
+                         double rate, const double* firing, double packet_time, std::vector<LidarPoint>& out) const;
+  // Firing time (µs after the packet's timestamp) by firing group, 32-laser bank and channel.
+  double firing_us(std::size_t group, std::size_t bank, std::size_t j) const {
+    return firing_us_[(group * kBanks + bank) * kChannels + j];
+  }
+
   VelodyneModel model_;
   VelodyneCalibration calibration_;
+  std::array<double, kFiringGroups * kBanks * kChannels> firing_us_{};
+  LaserSlots slots_;
+  bool fast_ = true;  // no laser needs the HDL-64E corrections
   ReturnSelection returns_;
   AzimuthModel azimuth_model_;
   std::string_view return_mode_ = "strongest";

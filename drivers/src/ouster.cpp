@@ -292,4 +292,11 @@ std::optional<OusterFrame> OusterDecoder::flush() {
   return f;
 }
 
+std::size_t OusterMetadata::destaggered_column(std::size_t u, std::size_t v) const {
+  const auto w = static_cast<std::int64_t>(columns_per_frame);
+  if (u >= pixel_shift_by_row.size() || w == 0) return v;
+  const std::int64_t c = (static_cast<std::int64_t>(v) + pixel_shift_by_row[u]) % w;
+  return static_cast<std::size_t>(c < 0 ? c + w : c);
+}
+
 }  // namespace ndtloc::drivers

@@ -76,6 +76,41 @@ INSTANTIATE_TEST_SUITE_P(Captures, OusterDigest,
                            return n;
                          });
 
+// Destaggered, a column is one direction of view, so a row's neighbour in the same column sees nearly
+// the same surface; staggered (or shifted the wrong way) it looks a few columns aside.
+TEST(OusterDestagger, ColumnsBecomeOneDirectionOfView) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  const std::string base = (data / "ouster/OS-2-128-U1_v2.3.0_1024x10").string();
+  const auto meta = drivers::read_ouster_metadata(base + ".json");
+  const auto frames = decode(base + ".pcap", meta);
+  ASSERT_EQ(frames.size(), 1u);
+  const OusterFrame& f = frames[0];
+  const std::size_t h = f.height, w = f.width;
+  ASSERT_EQ(meta.pixel_shift_by_row.size(), h);
+  EXPECT_EQ(meta.destaggered_column(0, w - 1), (w - 1 + meta.pixel_shift_by_row[0]) % w);
+  // Mean |range difference| between vertical neighbours, with each row placed at column(u, v).
+  auto roughness = [&](auto column) {
+    std::vector<std::uint32_t> image(h * w, 0);
+    for (std::size_t u = 0; u < h; ++u)
+      for (std::size_t v = 0; v < w; ++v) image[u * w + column(u, v)] = f.range[u * w + v];
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t u = 0; u + 1 < h; ++u)
+      for (std::size_t v = 0; v < w; ++v) {
+        const double a = image[u * w + v], b = image[(u + 1) * w + v];
+        if (a > 0 && b > 0) sum += std::abs(a - b), ++n;
+      }
+    return sum / static_cast<double>(n);
+  };
+  const double destaggered = roughness([&](std::size_t u, std::size_t v) { return meta.destaggered_column(u, v); });
+  const double staggered = roughness([](std::size_t, std::size_t v) { return v; });
+  const double inverted = roughness([&](std::size_t u, std::size_t v) {
+    return (v + 2 * w - static_cast<std::size_t>(meta.pixel_shift_by_row[u] % static_cast<int>(w) + w) % w) % w;
+  });
+  EXPECT_LT(destaggered, 0.8 * staggered) << destaggered << " mm vs " << staggered << " mm staggered";
+  EXPECT_LT(destaggered, 0.8 * inverted) << destaggered << " mm vs " << inverted << " mm shifted the other way";
+}
+
 drivers::OusterMetadata two_by_two() {
   const std::string json = R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2,
       "udp_profile_lidar": "RNG19_RFL8_SIG16_NIR16"},

@@ -111,15 +111,10 @@ PointCloud ouster_cloud(const drivers::OusterDecoder& dec, const drivers::Ouster
   std::uint64_t t0 = 0;
   for (std::size_t v = 0; v < w; ++v)
     if (f.timestamp[v] != 0 && (t0 == 0 || f.timestamp[v] < t0)) t0 = f.timestamp[v];
-  const auto& shift = dec.metadata().pixel_shift_by_row;
   for (std::size_t u = 0; u < h; ++u)
     for (std::size_t v = 0; v < w; ++v) {
       const std::size_t src = u * w + v;
-      // Destaggered images put each row's pixel at its shift, so that a column is one instant's view.
-      const std::size_t col = destagger && u < shift.size()
-                                  ? (v + static_cast<std::size_t>((shift[u] % static_cast<int>(w) + static_cast<int>(w)))) % w
-                                  : v;
-      const std::size_t dst = u * w + col;
+      const std::size_t dst = u * w + (destagger ? dec.metadata().destaggered_column(u, v) : v);
       const std::uint32_t r = f.range[src];
       const auto p = dec.xyz(u, v, r);
       const float nan = std::numeric_limits<float>::quiet_NaN();

@@ -34,6 +34,9 @@ struct OusterMetadata {
   std::array<double, 16> lidar_to_sensor{};  // row-major, mm
 
   std::size_t packet_size() const;  // bytes of one lidar packet for this profile and layout
+  // Column of staggered pixel (row u, column v) in the destaggered image, where each column is one
+  // direction of view: (v + pixel_shift_by_row[u]) mod W, the SDK's destagger.
+  std::size_t destaggered_column(std::size_t u, std::size_t v) const;
 };
 
 // Reads the sensor metadata JSON, flat (legacy) or nested form. Throws std::runtime_error naming the

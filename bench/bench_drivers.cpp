@@ -17,9 +17,12 @@ std::vector<std::byte> synthetic_packet(VelodyneModel m) {
   std::vector<std::byte> p(1206);
   std::mt19937 rng(1);
   for (std::size_t b = 0; b < 12; ++b) {
-    const std::uint16_t flag = m == VelodyneModel::VLS128 ? std::array<std::uint16_t, 4>{0xEEFF, 0xDDFF, 0xCCFF, 0xBBFF}[b % 4]
-                                                          : 0xEEFF;
-    const std::uint16_t az = static_cast<std::uint16_t>(10000 + 20 * (m == VelodyneModel::VLS128 ? b / 4 : b));
+    // Banks fired together share a firing group's azimuth: VLS-128 four, HDL-64E two (upper, lower).
+    const bool vls = m == VelodyneModel::VLS128, hdl64 = m == VelodyneModel::HDL64E_S3;
+    const std::uint16_t flag = vls     ? std::array<std::uint16_t, 4>{0xEEFF, 0xDDFF, 0xCCFF, 0xBBFF}[b % 4]
+                               : hdl64 ? std::array<std::uint16_t, 2>{0xEEFF, 0xDDFF}[b % 2]
+                                       : 0xEEFF;
+    const std::uint16_t az = static_cast<std::uint16_t>(10000 + 20 * (vls ? b / 4 : hdl64 ? b / 2 : b));
     std::memcpy(&p[100 * b], &flag, 2);
     std::memcpy(&p[100 * b + 2], &az, 2);
     for (std::size_t j = 0; j < 32; ++j) {
@@ -34,11 +37,20 @@ std::vector<std::byte> synthetic_packet(VelodyneModel m) {
 
 drivers::VelodyneCalibration calibration(VelodyneModel m) {
   if (auto c = drivers::default_velodyne_calibration(m)) return *c;
-  drivers::VelodyneCalibration c;  // VLS-128: a fan of 128 lasers
-  c.distance_resolution = 0.004;
-  for (int i = 0; i < 128; ++i) {
+  // VLS-128: a fan of 128 lasers. HDL-64E: a fan of 64 with the two-point distance and intensity
+  // corrections every S3 calibration file carries (they take the general, double-precision path).
+  const bool hdl64 = m == VelodyneModel::HDL64E_S3;
+  const int lasers = hdl64 ? 64 : 128;
+  drivers::VelodyneCalibration c;
+  c.distance_resolution = hdl64 ? 0.002 : 0.004;
+  for (int i = 0; i < lasers; ++i) {
     drivers::VelodyneLaser l;
-    l.vertical = (-25.0 + 40.0 * i / 127.0) * M_PI / 180.0;
+    l.vertical = (-25.0 + 40.0 * i / (lasers - 1)) * M_PI / 180.0;
+    if (hdl64) {
+      l.distance_offset = 1.2, l.distance_offset_x = 1.25, l.distance_offset_y = 1.22, l.two_point = true;
+      l.vertical_offset = 0.2, l.horizontal_offset = 0.026;
+      l.focal_distance = 1000, l.focal_slope = 1.1;
+    }
     c.lasers.push_back(l);
   }
   c.finalize();
@@ -62,10 +74,11 @@ void decode(benchmark::State& state, VelodyneModel m, double sensor_packets_per_
 }
 
 // Packet rates of the sensors in single-return mode (manuals): VLP-16 754/s, VLP-32C 1,507/s,
-// HDL-32E 1,808/s, VLS-128 about 6,250/s.
+// HDL-32E 1,808/s, HDL-64E S3 about 3,472/s (1.33 M points/s), VLS-128 about 6,250/s.
 BENCHMARK_CAPTURE(decode, vlp16, VelodyneModel::VLP16, 754.0);
 BENCHMARK_CAPTURE(decode, vlp32c, VelodyneModel::VLP32C, 1507.0);
 BENCHMARK_CAPTURE(decode, hdl32e, VelodyneModel::HDL32E, 1808.0);
+BENCHMARK_CAPTURE(decode, hdl64e_s3, VelodyneModel::HDL64E_S3, 3472.0);
 BENCHMARK_CAPTURE(decode, vls128, VelodyneModel::VLS128, 6250.0);
 
 }  // namespace
@@ -87,6 +100,7 @@ drivers::OusterMetadata os128(drivers::OusterProfile profile) {
     m.beam_azimuth_angles.push_back((u % 4) * 1.5 - 2.25);
   }
   m.beam_to_lidar = {1, 0, 0, 15.806, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  if (profile == drivers::OusterProfile::Legacy) m.pixel_shift_by_row.assign(128, 0);
   m.lidar_to_sensor = {-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 36.18, 0, 0, 0, 1};
   return m;
 }
@@ -103,12 +117,17 @@ void ouster_decode(benchmark::State& state, drivers::OusterProfile profile) {
   std::memcpy(packet.data(), &type, 2);
   std::vector<drivers::OusterFrame> done;
   std::uint16_t column = 0, frame_id = 0;
-  const std::size_t column_bytes = (meta.packet_size() - 64) / meta.columns_per_packet;
+  // LEGACY packets have no packet header or footer; the frame id is in every column instead.
+  const bool legacy = profile == drivers::OusterProfile::Legacy;
+  const std::size_t header = legacy ? 0 : 32, column_bytes = (meta.packet_size() - 2 * header) / meta.columns_per_packet;
   for (auto _ : state) {
-    if (column == 0) std::memcpy(packet.data() + 2, &++frame_id, 2);  // a new frame every 64 packets
+    if (column == 0) ++frame_id;  // a new frame every 64 packets
+    if (!legacy) std::memcpy(packet.data() + 2, &frame_id, 2);
     // Columns walk through the frame as the sensor's would.
-    for (std::size_t c = 0; c < meta.columns_per_packet; ++c, column = static_cast<std::uint16_t>((column + 1) % 1024))
-      std::memcpy(packet.data() + 32 + c * column_bytes + 8, &column, 2);
+    for (std::size_t c = 0; c < meta.columns_per_packet; ++c, column = static_cast<std::uint16_t>((column + 1) % 1024)) {
+      std::memcpy(packet.data() + header + c * column_bytes + 8, &column, 2);
+      if (legacy) std::memcpy(packet.data() + c * column_bytes + 10, &frame_id, 2);
+    }
     benchmark::DoNotOptimize(dec.add(packet, done));
     for (auto& f : done) dec.recycle(std::move(f));
     done.clear();
@@ -118,6 +137,8 @@ void ouster_decode(benchmark::State& state, drivers::OusterProfile profile) {
 }
 BENCHMARK_CAPTURE(ouster_decode, os128_rng19, drivers::OusterProfile::Rng19Rfl8Sig16Nir16);
 BENCHMARK_CAPTURE(ouster_decode, os128_rng15, drivers::OusterProfile::Rng15Rfl8Nir8);
+BENCHMARK_CAPTURE(ouster_decode, os128_rng19_dual, drivers::OusterProfile::Rng19Rfl8Sig16Nir16Dual);
+BENCHMARK_CAPTURE(ouster_decode, os128_legacy, drivers::OusterProfile::Legacy);
 
 // The xyz of a whole 128x1024 frame, through the look-up table.
 void ouster_xyz_frame(benchmark::State& state) {

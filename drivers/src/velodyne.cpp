@@ -249,43 +249,91 @@ VelodyneDecoder::VelodyneDecoder(VelodyneModel model, VelodyneCalibration calibr
     slots_.firing_delay[slot] = static_cast<float>(firing_us(0, bank, j) - firing_us(0, 0, 0));
     slots_.laser[slot] = static_cast<std::uint16_t>(laser);
     slots_.ring[slot] = l.ring;
+    if (l.two_point) {
+      slots_.two_point_slope_x[slot] = static_cast<float>((l.distance_offset - l.distance_offset_x) / (25.04 - 2.4));
+      slots_.two_point_slope_y[slot] = static_cast<float>((l.distance_offset - l.distance_offset_y) / (25.04 - 1.93));
+      slots_.two_point_offset_x[slot] = static_cast<float>(l.distance_offset_x - l.distance_offset);
+      slots_.two_point_offset_y[slot] = static_cast<float>(l.distance_offset_y - l.distance_offset);
+    }
+    if (l.focal_slope != 0) {
+      const double f = 1.0 - l.focal_distance / 13100.0;
+      slots_.focal_offset[slot] = static_cast<float>(256.0 * f * f);
+      slots_.focal_slope[slot] = static_cast<float>(l.focal_slope);
+      slots_.min_intensity[slot] = static_cast<float>(l.min_intensity);
+      slots_.max_intensity[slot] = static_cast<float>(l.max_intensity);
+    }
+    corrections_ = corrections_ || l.two_point || l.focal_slope != 0;
   }
-  fast_ = azimuth_model_ == AzimuthModel::PerFiring &&
-          std::none_of(calibration_.lasers.begin(), calibration_.lasers.end(),
-                       [](const VelodyneLaser& l) { return l.two_point || l.focal_slope != 0; });
 }
 
-// One block of a calibration without HDL-64E corrections: the geometry of all 32 channels in float
-// columns (vectorised), then the returns appended. Same model as the general loop below.
-void VelodyneDecoder::decode_block_fast(const std::byte* block, std::size_t bank, const std::byte* partner,
-                                        std::uint8_t echo, double rate, const double* firing, double packet_time,
-                                        std::vector<LidarPoint>& out) const {
-  std::array<std::uint16_t, kChannels> raw;
-  for (std::size_t j = 0; j < kChannels; ++j) raw[j] = le16(block + 4 + 3 * j);
-  const std::size_t s0 = bank * kChannels;
-  const SinCos block_sc = sincos_table()[le16(block + 2)];  // whole hundredths: exact entries
-  const auto bc = static_cast<float>(block_sc.c), bs = static_cast<float>(block_sc.s);
+// The firings' angles of a block whose azimuth is `hundredths`: each firing is the block's azimuth
+// plus e = rate * delay (under a degree), so cos e and sin e go by their series and the sums; alpha =
+// azimuth - rotation correction by the angle-difference identities. Vectorised over the 32 channels.
+void VelodyneDecoder::firing_angles(std::uint16_t hundredths, std::size_t bank, double rate,
+                                    BlockAngles& out) const {
+  const SinCos block = sincos_table()[hundredths];  // whole hundredths: exact entries
+  const auto bc = static_cast<float>(block.c), bs = static_cast<float>(block.s);
   const auto rate_rad = static_cast<float>(rate * kDeg);
-  const double res = calibration_.distance_resolution;
-  const float block_azimuth = static_cast<float>(le16(block + 2)) * 0.01f;
-  alignas(32) std::array<float, kChannels> x, y, z, d, az;
+  const float azimuth = static_cast<float>(hundredths) * 0.01f;
+  const std::size_t s0 = bank * kChannels;
   for (std::size_t j = 0; j < kChannels; ++j) {
     const std::size_t i = s0 + j;
-    // In double, as the general path: the distance is the one output value kept to the float's last bit.
-    const auto dist = static_cast<float>(static_cast<double>(raw[j]) * res + slots_.distance_offset[i]);
-    // The firing's azimuth is the block's plus e (under a degree): cos and sin of e by their series.
     const float e = rate_rad * slots_.firing_delay[i], e2 = e * e;
     const float ce = 1.0f - 0.5f * e2, se = e * (1.0f - e2 * (1.0f / 6.0f));
     const float cf = bc * ce - bs * se, sf = bs * ce + bc * se;
-    // alpha = azimuth - rotation correction.
-    const float ca = cf * slots_.cos_rotation[i] + sf * slots_.sin_rotation[i];
-    const float sa = sf * slots_.cos_rotation[i] - cf * slots_.sin_rotation[i];
-    const float xy = dist * slots_.cos_vertical[i] - slots_.vertical_offset[i] * slots_.sin_vertical[i];
-    x[j] = xy * ca + slots_.horizontal_offset[i] * sa;     // REP-103 x = the manual's y
-    y[j] = -(xy * sa - slots_.horizontal_offset[i] * ca);  // REP-103 y = -(the manual's x)
-    z[j] = dist * slots_.sin_vertical[i] + slots_.vertical_offset[i] * slots_.cos_vertical[i];
+    out.cos_alpha[j] = cf * slots_.cos_rotation[i] + sf * slots_.sin_rotation[i];
+    out.sin_alpha[j] = sf * slots_.cos_rotation[i] - cf * slots_.sin_rotation[i];
+    out.azimuth[j] = azimuth + e * static_cast<float>(180.0 / M_PI);  // may pass 360: wrapped on output
+  }
+}
+
+// One block: the geometry of all 32 channels in float columns (vectorised), then the returns
+// appended in channel order. kHdl64: the calibration has two-point distance or focal intensity
+// corrections (lasers without them carry zero terms); other calibrations skip that arithmetic.
+template <bool kHdl64>
+void VelodyneDecoder::decode_block(const std::byte* block, std::size_t bank, const std::byte* partner,
+                                   std::uint8_t echo, const BlockAngles& angles, const double* firing,
+                                   double packet_time, std::vector<LidarPoint>& out) const {
+  // Unpacked first: strided byte loads would stop the geometry loop from vectorising.
+  std::array<std::uint16_t, kChannels> raw;
+  alignas(32) std::array<float, kChannels> raw_intensity;
+  for (std::size_t j = 0; j < kChannels; ++j) {
+    raw[j] = le16(block + 4 + 3 * j);
+    raw_intensity[j] = static_cast<float>(std::to_integer<unsigned>(block[6 + 3 * j]));
+  }
+  const std::size_t s0 = bank * kChannels;
+  const double res = calibration_.distance_resolution;
+  alignas(32) std::array<float, kChannels> x, y, z, d, intensity;
+  for (std::size_t j = 0; j < kChannels; ++j) {
+    const std::size_t i = s0 + j;
+    const float ca = angles.cos_alpha[j], sa = angles.sin_alpha[j];
+    const float cv = slots_.cos_vertical[i], sv = slots_.sin_vertical[i];
+    const float vo = slots_.vertical_offset[i], ho = slots_.horizontal_offset[i];
+    // In double: the distance is the one output kept to the float's last bit.
+    const auto dist = static_cast<float>(static_cast<double>(raw[j]) * res + slots_.distance_offset[i]);
+    // HDL-64E two-point correction: the distance offset varies linearly with |x| and |y| between the
+    // two calibration distances (the manual's model, as the ROS driver applies it).
+    float dx = dist, dy = dist;
+    if constexpr (kHdl64) {
+      const float xy0 = dist * cv - vo * sv;
+      const float xx = std::abs(xy0 * sa - ho * ca), yy = std::abs(xy0 * ca + ho * sa);
+      dx += slots_.two_point_slope_x[i] * (xx - 2.4f) + slots_.two_point_offset_x[i];
+      dy += slots_.two_point_slope_y[i] * (yy - 1.93f) + slots_.two_point_offset_y[i];
+    }
+    // The manual's frame (y forward), then REP-103: x = y_manual, y = -x_manual.
+    const float xm = (dx * cv - vo * sv) * sa - ho * ca;
+    const float ym = (dy * cv - vo * sv) * ca + ho * sa;
+    x[j] = ym, y[j] = -xm;
+    z[j] = dy * sv + vo * cv;
     d[j] = dist;
-    az[j] = block_azimuth + e * static_cast<float>(180.0 / M_PI);
+    intensity[j] = raw_intensity[j];
+    if constexpr (kHdl64) {
+      // The focal model, clamped to the laser's range (identity for lasers without it).
+      const float r = 1.0f - static_cast<float>(raw[j]) * (1.0f / 65535.0f);
+      const float focal = std::abs(slots_.focal_offset[i] - 256.0f * r * r);
+      intensity[j] = std::clamp(intensity[j] + slots_.focal_slope[i] * focal, slots_.min_intensity[i],
+                                slots_.max_intensity[i]);
+    }
   }
   for (std::size_t j = 0; j < kChannels; ++j) {
     if (raw[j] == 0) continue;  // no return
@@ -295,8 +343,8 @@ void VelodyneDecoder::decode_block_fast(const std::byte* block, std::size_t bank
     out.push_back(LidarPoint{.x = x[j],
                              .y = y[j],
                              .z = z[j],
-                             .intensity = static_cast<float>(std::to_integer<unsigned>(block[6 + 3 * j])),
-                             .azimuth = az[j] >= 360.0f ? az[j] - 360.0f : az[j],
+                             .intensity = intensity[j],
+                             .azimuth = angles.azimuth[j] >= 360.0f ? angles.azimuth[j] - 360.0f : angles.azimuth[j],
                              .distance = d[j],
                              .ring = slots_.ring[i],
                              .channel = slots_.laser[i],
@@ -439,7 +487,6 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
       nebula_base[b] = std::round(base), nebula_diff[b] = diff;
     }
   }
-  const double res = calibration_.distance_resolution;
   out.reserve(out.size() + kBlocks * kChannels);
 
   for (std::size_t b = 0; b < kBlocks; ++b) {
@@ -448,8 +495,6 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
     if (returns_ == ReturnSelection::Strongest && q.echo == kReturnLast) continue;
     if (returns_ == ReturnSelection::Last && q.echo == kReturnStrongest) continue;
     const std::byte* block = payload.data() + b * kBlockSize;
-    const std::size_t first_laser = q.bank * kChannels;
-    const double* firing = &firing_us_[(q.group * kBanks + q.bank) * kChannels];
     // The block azimuth is the firing group's, at its first firing (bank 0 where banks fire together).
     const double t0 = firing_us(q.group, 0, 0);
     // The block's own rate, to the next firing group's azimuth (the last group keeps the packet rate).
@@ -459,78 +504,27 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
       const double dt = firing_us(q.group + 1, 0, 0) - t0;
       if (dt > 0 && span < 5.0) rate = span / dt;
     }
-    if (fast_) {
-      const std::byte* partner = q.partner >= 0 && returns_ == ReturnSelection::Dual
-                                     ? payload.data() + static_cast<std::size_t>(q.partner) * kBlockSize
-                                     : nullptr;
-      decode_block_fast(block, q.bank, partner, q.echo, rate, firing, packet_time, out);
-      continue;
-    }
-    // The block azimuth is a whole hundredth of a degree: its cos and sin are exact table entries.
-    const SinCos block_sc = table[le16(block + 2)];
-    const double rate_rad = rate * kDeg;
-    for (std::size_t j = 0; j < kChannels; ++j) {
-      const std::byte* c = block + 4 + 3 * j;
-      const std::uint16_t raw = le16(c);
-      if (raw == 0) continue;  // no return
-      const std::size_t laser =
-          (model_ == VelodyneModel::VLP16 || model_ == VelodyneModel::VLP16HiRes) ? j % 16 : first_laser + j;
-      // In dual mode a single echo is reported twice; keep one.
-      if (q.partner >= 0 && returns_ == ReturnSelection::Dual) {
-        const std::byte* other = payload.data() + static_cast<std::size_t>(q.partner) * kBlockSize + 4 + 3 * j;
-        if (le16(other) == raw && other[2] == c[2]) continue;
-      }
-      const VelodyneLaser& l = calibration_.lasers[laser];
-      const double t = firing[j];
-      double az, ca, sa;
-      if (nebula) {
-        const NebulaAngles n = nebula_azimuth(nebula_base[b], nebula_diff[b], azimuth[b], j, laser, l.rotation);
-        az = n.azimuth;
+    BlockAngles angles;
+    if (nebula) {
+      for (std::size_t j = 0; j < kChannels; ++j) {
+        const std::size_t laser = slots_.laser[q.bank * kChannels + j];
+        const NebulaAngles n =
+            nebula_azimuth(nebula_base[b], nebula_diff[b], azimuth[b], j, laser, calibration_.lasers[laser].rotation);
         const SinCos a = sincos_degrees(table, n.corrected);
-        ca = a.c, sa = a.s;
-      } else {
-        // The firing's azimuth is the block's plus e = rate * (t - t0), under half a degree: cos and
-        // sin of e by their series (error < 1e-12), then the sums, then alpha = azimuth - rotation
-        // by the angle-difference identities.
-        const double e = rate_rad * (t - t0);
-        const double e2 = e * e;
-        const double ce = 1.0 - e2 * (0.5 - e2 * (1.0 / 24.0)), se = e * (1.0 - e2 * (1.0 / 6.0));
-        const double cf = block_sc.c * ce - block_sc.s * se, sf = block_sc.s * ce + block_sc.c * se;
-        ca = cf * l.cos_rotation + sf * l.sin_rotation;
-        sa = sf * l.cos_rotation - cf * l.sin_rotation;
-        az = azimuth[b] + e / kDeg;
+        angles.cos_alpha[j] = static_cast<float>(a.c), angles.sin_alpha[j] = static_cast<float>(a.s);
+        angles.azimuth[j] = static_cast<float>(n.azimuth);
       }
-      if (az >= 360.0) az -= 360.0;
-      const double d = raw * res + l.distance_offset;
-      double dx = d, dy = d;
-      if (l.two_point) {
-        // HDL-64E two-point correction: the distance offset varies linearly with |x| and |y| between
-        // the two calibration distances (the manual's model, as the ROS driver applies it).
-        const double xy0 = d * l.cos_vertical - l.vertical_offset * l.sin_vertical;
-        const double xx = std::abs(xy0 * sa - l.horizontal_offset * ca), yy = std::abs(xy0 * ca + l.horizontal_offset * sa);
-        dx += (l.distance_offset - l.distance_offset_x) * (xx - 2.4) / (25.04 - 2.4) + l.distance_offset_x - l.distance_offset;
-        dy += (l.distance_offset - l.distance_offset_y) * (yy - 1.93) / (25.04 - 1.93) + l.distance_offset_y - l.distance_offset;
-      }
-      // Sensor frame of the manual (y forward), then REP-103: x = y_manual, y = -x_manual.
-      const double xm = (dx * l.cos_vertical - l.vertical_offset * l.sin_vertical) * sa - l.horizontal_offset * ca;
-      const double ym = (dy * l.cos_vertical - l.vertical_offset * l.sin_vertical) * ca + l.horizontal_offset * sa;
-      double intensity = std::to_integer<unsigned>(c[2]);
-      if (l.focal_slope != 0) {
-        const double focal = 256.0 * (1.0 - l.focal_distance / 13100.0) * (1.0 - l.focal_distance / 13100.0);
-        const double r = 1.0 - static_cast<double>(raw) / 65535.0;
-        intensity = std::clamp(intensity + l.focal_slope * std::abs(focal - 256.0 * r * r), l.min_intensity, l.max_intensity);
-      }
-      out.push_back(LidarPoint{.x = static_cast<float>(ym),
-                               .y = static_cast<float>(-xm),
-                               .z = static_cast<float>(dy * l.sin_vertical + l.vertical_offset * l.cos_vertical),
-                               .intensity = static_cast<float>(intensity),
-                               .azimuth = static_cast<float>(az),
-                               .distance = static_cast<float>(d),
-                               .ring = l.ring,
-                               .channel = static_cast<std::uint16_t>(laser),
-                               .return_type = q.echo,
-                               .stamp = packet_time + t * 1e-6});
+    } else {
+      firing_angles(le16(block + 2), q.bank, rate, angles);
     }
+    const std::byte* partner = q.partner >= 0 && returns_ == ReturnSelection::Dual
+                                   ? payload.data() + static_cast<std::size_t>(q.partner) * kBlockSize
+                                   : nullptr;
+    const double* firing = &firing_us_[(q.group * kBanks + q.bank) * kChannels];
+    if (corrections_)
+      decode_block<true>(block, q.bank, partner, q.echo, angles, firing, packet_time, out);
+    else
+      decode_block<false>(block, q.bank, partner, q.echo, angles, firing, packet_time, out);
   }
   return PacketError::kNone;
 }

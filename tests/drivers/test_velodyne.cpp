@@ -333,45 +333,92 @@ TEST(VelodynePackets, Vls128TimingTableAndDualLayout) {
   EXPECT_EQ(dec.return_mode(), "dual");
 }
 
-// Calibrations without HDL-64E corrections take a vectorised float path; it must agree with the
-// general double-precision model. A negligible focal slope on one laser forces the general path.
-TEST(VelodynePackets, FastPathMatchesTheGeneralModel) {
-  std::mt19937 rng(7);
-  drivers::VelodyneCalibration cal = *drivers::default_velodyne_calibration(VelodyneModel::VLP32C);
-  for (auto& l : cal.lasers) {
-    l.vertical_offset = std::uniform_real_distribution<double>(-0.02, 0.02)(rng);
-    l.horizontal_offset = std::uniform_real_distribution<double>(-0.05, 0.05)(rng);
-    l.distance_offset = std::uniform_real_distribution<double>(-0.1, 0.1)(rng);
+drivers::VelodyneCalibration fan64() {
+  drivers::VelodyneCalibration c;
+  c.distance_resolution = 0.002;
+  for (int i = 0; i < 64; ++i) {
+    drivers::VelodyneLaser l;
+    l.vertical = (-24.0 + 26.0 * i / 63.0) * M_PI / 180.0;
+    c.lasers.push_back(l);
   }
-  cal.finalize();
-  drivers::VelodyneCalibration general = cal;
-  general.lasers[0].focal_slope = 1e-30;
-  drivers::VelodyneDecoder fast_dec(VelodyneModel::VLP32C, cal, drivers::ReturnSelection::Dual);
-  drivers::VelodyneDecoder general_dec(VelodyneModel::VLP32C, general, drivers::ReturnSelection::Dual);
-  for (std::uint16_t start : {0, 17990, 35900}) {
-    auto p = packet([](std::size_t) -> std::uint16_t { return 0xEEFF; },
-                    [&](std::size_t b) -> std::uint16_t { return static_cast<std::uint16_t>((start + 20 * b) % 36000); },
-                    0x37, 0x28);
-    for (std::size_t b = 0; b < 12; ++b)
-      for (std::size_t j = 0; j < 32; ++j) {
-        const auto d = static_cast<std::uint16_t>(rng() % 4 == 0 ? 0 : 100 + rng() % 50000);
-        std::memcpy(&p[100 * b + 4 + 3 * j], &d, 2);
+  c.finalize();
+  return c;
+}
+
+// The decoder's float geometry against the manual's formulas evaluated in double, for random returns
+// and calibrations with every correction (VLP-32C offsets; HDL-64E S3 two-point distances and focal
+// intensities), around the azimuth wrap too. Azimuth and distance come from the point itself (their
+// own tests pin them); this checks the xyz and intensity built from them.
+TEST(VelodynePackets, GeometryMatchesTheManualInDouble) {
+  std::mt19937 rng(7);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  for (const VelodyneModel m : {VelodyneModel::VLP32C, VelodyneModel::HDL64E_S3}) {
+    const bool hdl64 = m == VelodyneModel::HDL64E_S3;
+    drivers::VelodyneCalibration cal = hdl64 ? fan64() : *drivers::default_velodyne_calibration(m);
+    for (auto& l : cal.lasers) {
+      l.rotation = uniform(-0.1, 0.1);
+      l.vertical_offset = uniform(-0.2, 0.2);
+      l.horizontal_offset = uniform(-0.05, 0.05);
+      l.distance_offset = uniform(-0.1, 1.5);
+      if (hdl64) {
+        l.two_point = true;
+        l.distance_offset_x = l.distance_offset + uniform(-0.3, 0.3);  // large, for a sensitive test
+        l.distance_offset_y = l.distance_offset + uniform(-0.3, 0.3);
+        l.focal_distance = uniform(0, 5000), l.focal_slope = uniform(0, 2);
+        l.min_intensity = 5, l.max_intensity = 230;
       }
-    std::vector<LidarPoint> a, b;
-    ASSERT_EQ(fast_dec.decode(p, 0, a), drivers::PacketError::kNone);
-    ASSERT_EQ(general_dec.decode(p, 0, b), drivers::PacketError::kNone);
-    ASSERT_EQ(a.size(), b.size());
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      // float geometry: well under a millimetre at 200 m
-      EXPECT_NEAR(a[i].x, b[i].x, 2e-4) << i;
-      EXPECT_NEAR(a[i].y, b[i].y, 2e-4) << i;
-      EXPECT_NEAR(a[i].z, b[i].z, 2e-4) << i;
-      EXPECT_NEAR(a[i].azimuth, b[i].azimuth, 1e-4) << i;
-      EXPECT_EQ(a[i].distance, b[i].distance);
-      EXPECT_EQ(a[i].channel, b[i].channel);
-      EXPECT_EQ(a[i].ring, b[i].ring);
-      EXPECT_NEAR(a[i].intensity, b[i].intensity, 1e-6);
-      EXPECT_EQ(a[i].stamp, b[i].stamp);
+    }
+    cal.finalize();
+    drivers::VelodyneDecoder dec(m, cal, drivers::ReturnSelection::Dual);
+    for (std::uint16_t start : {0, 4500, 13510, 17990, 29000, 35950}) {
+      auto p = packet([&](std::size_t b) -> std::uint16_t { return hdl64 && b % 2 ? 0xDDFF : 0xEEFF; },
+                      [&](std::size_t b) -> std::uint16_t {
+                        return static_cast<std::uint16_t>((start + 20 * (hdl64 ? b / 2 : b)) % 36000);
+                      },
+                      0x37, 0x28);
+      for (std::size_t b = 0; b < 12; ++b)
+        for (std::size_t j = 0; j < 32; ++j) {
+          const auto d = static_cast<std::uint16_t>(rng() % 4 == 0 ? 0 : 1000 + rng() % 50000);
+          std::memcpy(&p[100 * b + 4 + 3 * j], &d, 2);
+          p[100 * b + 6 + 3 * j] = static_cast<std::byte>(rng());
+        }
+      std::vector<LidarPoint> out;
+      ASSERT_EQ(dec.decode(p, 0, out), drivers::PacketError::kNone);
+      // Points come in block and channel order, without the zero ranges.
+      std::size_t k = 0;
+      for (std::size_t b = 0; b < 12; ++b)
+        for (std::size_t j = 0; j < 32; ++j) {
+          std::uint16_t raw;
+          std::memcpy(&raw, &p[100 * b + 4 + 3 * j], 2);
+          if (raw == 0) continue;
+          ASSERT_LT(k, out.size());
+          const LidarPoint& q = out[k++];
+          ASSERT_EQ(q.channel, (hdl64 ? 32 * (b % 2) : 0) + j);
+          const drivers::VelodyneLaser& l = cal.lasers[q.channel];
+          const double d = raw * cal.distance_resolution + l.distance_offset;
+          EXPECT_EQ(q.distance, static_cast<float>(d));
+          const double alpha = q.azimuth * M_PI / 180.0 - l.rotation;
+          const double cv = std::cos(l.vertical), sv = std::sin(l.vertical), ca = std::cos(alpha), sa = std::sin(alpha);
+          double dx = d, dy = d;
+          if (l.two_point) {
+            const double xy = d * cv - l.vertical_offset * sv;
+            const double xx = std::abs(xy * sa - l.horizontal_offset * ca), yy = std::abs(xy * ca + l.horizontal_offset * sa);
+            dx = d + (l.distance_offset - l.distance_offset_x) * (xx - 2.4) / 22.64 + l.distance_offset_x - l.distance_offset;
+            dy = d + (l.distance_offset - l.distance_offset_y) * (yy - 1.93) / 23.11 + l.distance_offset_y - l.distance_offset;
+          }
+          const double x_manual = (dx * cv - l.vertical_offset * sv) * sa - l.horizontal_offset * ca;
+          const double y_manual = (dy * cv - l.vertical_offset * sv) * ca + l.horizontal_offset * sa;
+          EXPECT_NEAR(q.x, y_manual, 2e-4) << to_string(m) << " channel " << q.channel;
+          EXPECT_NEAR(q.y, -x_manual, 2e-4) << to_string(m) << " channel " << q.channel;
+          EXPECT_NEAR(q.z, dy * sv + l.vertical_offset * cv, 2e-4) << to_string(m) << " channel " << q.channel;
+          double intensity = std::to_integer<unsigned>(p[100 * b + 6 + 3 * j]);
+          if (hdl64) {
+            const double f = 256.0 * std::pow(1.0 - l.focal_distance / 13100.0, 2), r = 1.0 - raw / 65535.0;
+            intensity = std::clamp(intensity + l.focal_slope * std::abs(f - 256.0 * r * r), 5.0, 230.0);
+          }
+          EXPECT_NEAR(q.intensity, intensity, 1e-3) << to_string(m) << " channel " << q.channel;
+        }
+      EXPECT_EQ(k, out.size());
     }
   }
 }
@@ -481,18 +528,6 @@ TEST(VelodynePosition, NmeaChecksumAndFields) {
 
 namespace ndtloc {
 namespace {
-
-drivers::VelodyneCalibration fan64() {
-  drivers::VelodyneCalibration c;
-  c.distance_resolution = 0.002;
-  for (int i = 0; i < 64; ++i) {
-    drivers::VelodyneLaser l;
-    l.vertical = (-24.0 + 26.0 * i / 63.0) * M_PI / 180.0;
-    c.lasers.push_back(l);
-  }
-  c.finalize();
-  return c;
-}
 
 std::vector<std::byte> hdl64_packet(bool dual) {
   std::vector<std::byte> p(1206);

@@ -105,18 +105,28 @@ class VelodyneDecoder {
                               double rotation) const;
 
   static constexpr std::size_t kFiringGroups = 13, kBanks = 4, kChannels = 32;
-  // The calibration by 32-laser bank and channel, in float columns for the vectorised path (lasers
-  // without HDL-64E two-point or intensity corrections).
+  // The calibration by 32-laser bank and channel, in float columns for the vectorised geometry;
+  // lasers without HDL-64E corrections have zero two-point terms and focal slope.
   struct LaserSlots {
     static constexpr std::size_t kSlots = kBanks * kChannels;
     std::array<float, kSlots> cos_vertical{}, sin_vertical{}, cos_rotation{}, sin_rotation{};
     std::array<float, kSlots> vertical_offset{}, horizontal_offset{};
     std::array<double, kSlots> distance_offset{};
+    std::array<float, kSlots> two_point_slope_x{}, two_point_slope_y{}, two_point_offset_x{}, two_point_offset_y{};
+    std::array<float, kSlots> focal_offset{}, focal_slope{}, min_intensity{}, max_intensity{};
     std::array<float, kSlots> firing_delay{};  // µs after the firing group's first firing
     std::array<std::uint16_t, kSlots> laser{}, ring{};
+    LaserSlots() { max_intensity.fill(255.0f); }
   };
-  void decode_block_fast(const std::byte* block, std::size_t bank, const std::byte* partner, std::uint8_t echo,
-                         double rate, const double* firing, double packet_time, std::vector<LidarPoint>& out) const;
+  // One block's firings: alpha = azimuth - laser rotation, and the azimuth (degrees, < 360 + 1).
+  struct BlockAngles {
+    std::array<float, kChannels> cos_alpha, sin_alpha, azimuth;
+  };
+  void firing_angles(std::uint16_t hundredths, std::size_t bank, double rate, BlockAngles& out) const;
+  template <bool kHdl64>
+  void decode_block(const std::byte* block, std::size_t bank, const std::byte* partner, std::uint8_t echo,
+                    const BlockAngles& angles, const double* firing, double packet_time,
+                    std::vector<LidarPoint>& out) const;
   // Firing time (µs after the packet's timestamp) by firing group, 32-laser bank and channel.
   double firing_us(std::size_t group, std::size_t bank, std::size_t j) const {
     return firing_us_[(group * kBanks + bank) * kChannels + j];
@@ -126,7 +136,7 @@ class VelodyneDecoder {
   VelodyneCalibration calibration_;
   std::array<double, kFiringGroups * kBanks * kChannels> firing_us_{};
   LaserSlots slots_;
-  bool fast_ = true;  // no laser needs the HDL-64E corrections
+  bool corrections_ = false;  // some laser has HDL-64E two-point or focal corrections
   ReturnSelection returns_;
   AzimuthModel azimuth_model_;
   std::string_view return_mode_ = "strongest";

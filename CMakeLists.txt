@@ -42,6 +42,7 @@ pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(drivers)
+add_subdirectory(transport)
 add_subdirectory(tools)
 
 if(NDTLOC_BUILD_TESTS OR NDTLOC_BUILD_BENCH)

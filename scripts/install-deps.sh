@@ -13,6 +13,8 @@ packages=(
   libyaml-cpp-dev                             # drivers: Velodyne calibration files (ROS/nebula YAML)
   nlohmann-json3-dev                          # drivers: Ouster sensor metadata (JSON)
   libcli11-dev                                # tools: command line parsing
+  libfastrtps-dev libfastcdr-dev fastddsgen   # transport: Fast DDS, its CDR, the IDL code generator
+  cyclonedds-dev cyclonedds-tools openssl     # tests: an independent DDS peer (idlc), certificates
   libgtest-dev libbenchmark-dev               # tests/, bench/
 )
 if [[ "${1:-}" == "--peers" ]]; then

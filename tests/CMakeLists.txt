@@ -15,8 +15,10 @@ add_executable(ndtloc_tests
   io/test_pcd_fuzz.cpp
   io/test_demo_map.cpp
   tools/test_cli.cpp
+  transport/test_messages.cpp
+  transport/test_dds.cpp
 )
-target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
+target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(ndtloc_tests ndtloc)
 gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

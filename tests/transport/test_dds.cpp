@@ -1,0 +1,249 @@
+// Fast DDS on loopback: every message type through a writer and a reader, latched topics for late
+// joiners, a 2-million-point cloud, a slow best-effort reader, and what the ROS 2 graph sees.
+// Domain ids come from the process id, so that tests run in parallel do not hear each other.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "geometry_msgs/msg/PoseWithCovarianceStampedPubSubTypes.h"
+#include "nav_msgs/msg/OdometryPubSubTypes.h"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+#include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "std_msgs/msg/StringPubSubTypes.h"
+#include "test_support.hpp"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
+
+namespace ndtloc {
+namespace {
+
+using namespace std::chrono_literals;
+using transport::Participant;
+using transport::ParticipantOptions;
+using transport::Qos;
+
+ParticipantOptions loopback(const std::string& node) {
+  ParticipantOptions o;
+  o.node_name = node;
+  o.domain_id = 20 + static_cast<int>(getpid() % 200);
+  o.localhost_only = true;
+  return o;
+}
+
+// Collects what a reader receives; waits for a count.
+template <class M>
+struct Inbox {
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<M> messages;
+  auto callback() {
+    return [this](const M& m, const transport::ReceiveInfo&) {
+      std::lock_guard lock(mutex);
+      messages.push_back(m);
+      cv.notify_all();
+    };
+  }
+  bool wait(std::size_t n, std::chrono::milliseconds timeout = 10s) {
+    std::unique_lock lock(mutex);
+    return cv.wait_for(lock, timeout, [&] { return messages.size() >= n; });
+  }
+};
+
+template <class PubSub, class M>
+std::vector<std::uint8_t> bytes_of(const M& m) {
+  PubSub type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(const_cast<M*>(&m))());
+  type.serialize(const_cast<M*>(&m), &payload);
+  return {payload.data, payload.data + payload.length};
+}
+
+template <class PubSub, class M>
+void round_trip(Participant& a, Participant& b, const std::string& topic, const M& sent) {
+  Inbox<M> inbox;
+  auto reader = b.reader<M>(topic, Qos::system_default(), inbox.callback());
+  auto writer = a.writer<M>(topic, Qos::system_default());
+  ASSERT_TRUE(writer.wait_for_readers(1, 10s)) << topic;
+  ASSERT_TRUE(writer.write(sent));
+  ASSERT_TRUE(inbox.wait(1)) << topic;
+  EXPECT_EQ((bytes_of<PubSub>(inbox.messages[0])), (bytes_of<PubSub>(sent))) << topic;
+}
+
+sensor_msgs::msg::PointCloud2 cloud_message(std::size_t points) {
+  std_msgs::msg::Header h;
+  h.frame_id("velodyne");
+  h.stamp(transport::to_time(1'700'000'000'500'000'000));
+  return transport::to_point_cloud2(testing::make_xyzi_cloud(points, 3), h);
+}
+
+TEST(Dds, EveryMessageTypeRoundTrips) {
+  Participant a(loopback("writer_node")), b(loopback("reader_node"));
+  round_trip<sensor_msgs::msg::PointCloud2PubSubType>(a, b, "/lidar_points", cloud_message(1000));
+
+  geometry_msgs::msg::PoseWithCovarianceStamped pose;
+  pose.header().frame_id("map");
+  pose.header().stamp(transport::to_time(123'456'789'012));
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = Eigen::Vector3d(10, 20, 1);
+  pose.pose().pose(transport::to_pose(p));
+  for (int i = 0; i < 36; ++i) pose.pose().covariance()[i] = i * 0.01;
+  round_trip<geometry_msgs::msg::PoseWithCovarianceStampedPubSubType>(a, b, "/localized_pose", pose);
+
+  tf2_msgs::msg::TFMessage tf;
+  tf.transforms().push_back(transport::to_transform_stamped(p, 5, "map", "base_link"));
+  tf.transforms().push_back(transport::to_transform_stamped(p.inverse(), 6, "base_link", "velodyne"));
+  round_trip<tf2_msgs::msg::TFMessagePubSubType>(a, b, "/tf", tf);
+
+  nav_msgs::msg::Odometry odom;
+  odom.header().frame_id("odom");
+  odom.child_frame_id("base_link");
+  odom.twist().twist().linear().x(3.0);
+  round_trip<nav_msgs::msg::OdometryPubSubType>(a, b, "/odom", odom);
+
+  sensor_msgs::msg::Imu imu;
+  imu.linear_acceleration().z(9.81);
+  imu.orientation().w(1.0);
+  round_trip<sensor_msgs::msg::ImuPubSubType>(a, b, "/imu", imu);
+
+  sensor_msgs::msg::NavSatFix fix;
+  fix.latitude(48.1), fix.longitude(11.5), fix.altitude(520);
+  fix.status().status(0), fix.status().service(1);
+  round_trip<sensor_msgs::msg::NavSatFixPubSubType>(a, b, "/fix", fix);
+
+  std_msgs::msg::String s;
+  s.data("tracking");
+  round_trip<std_msgs::msg::StringPubSubType>(a, b, "/status", s);
+}
+
+TEST(Dds, LatchedTopicReachesALateSubscriber) {
+  Participant a(loopback("map_loader"));
+  auto writer = a.writer<sensor_msgs::msg::PointCloud2>("/map", Qos::latched());
+  ASSERT_TRUE(writer.write(cloud_message(5000)));
+  std::this_thread::sleep_for(200ms);
+  Participant b(loopback("late_viewer"));
+  Inbox<sensor_msgs::msg::PointCloud2> inbox;
+  auto reader = b.reader<sensor_msgs::msg::PointCloud2>("/map", Qos::latched(), inbox.callback());
+  ASSERT_TRUE(inbox.wait(1));
+  EXPECT_EQ(inbox.messages[0].width(), 5000u);
+  // A volatile reader is served by the transient-local writer too (ROS 2 compatibility rules).
+  Inbox<sensor_msgs::msg::PointCloud2> live;
+  auto volatile_reader = b.reader<sensor_msgs::msg::PointCloud2>("/map", Qos::system_default(), live.callback());
+  ASSERT_TRUE(volatile_reader.wait_for_writers(1, 10s));
+}
+
+TEST(Dds, TwoMillionPointCloudArrivesIntact) {
+  Participant a(loopback("big_writer")), b(loopback("big_reader"));
+  const auto sent = cloud_message(2'000'000);  // 32 MB of data
+  Inbox<sensor_msgs::msg::PointCloud2> inbox;
+  auto reader = b.reader<sensor_msgs::msg::PointCloud2>("/big_cloud", Qos::system_default(), inbox.callback());
+  auto writer = a.writer<sensor_msgs::msg::PointCloud2>("/big_cloud", Qos::system_default());
+  ASSERT_TRUE(writer.wait_for_readers(1, 10s));
+  ASSERT_TRUE(writer.write(sent));
+  ASSERT_TRUE(inbox.wait(1, 60s));
+  const auto& got = inbox.messages[0];
+  ASSERT_EQ(got.data().size(), sent.data().size());
+  EXPECT_TRUE(got.data() == sent.data());
+  std::string error;
+  const auto cloud = transport::to_point_cloud(got, error);
+  ASSERT_TRUE(cloud) << error;
+  EXPECT_EQ(cloud->size(), 2'000'000u);
+}
+
+// A best-effort writer never waits for a reader that cannot keep up: the writes return at once and
+// the reader simply misses samples.
+TEST(Dds, SlowBestEffortReaderNeverBlocksTheWriter) {
+  Participant a(loopback("fast_writer")), b(loopback("slow_reader"));
+  std::atomic<int> received{0};
+  auto reader = b.reader<sensor_msgs::msg::PointCloud2>(
+      "/lidar_points", Qos::sensor_data(), [&](const sensor_msgs::msg::PointCloud2&, const transport::ReceiveInfo&) {
+        std::this_thread::sleep_for(50ms);
+        ++received;
+      });
+  auto writer = a.writer<sensor_msgs::msg::PointCloud2>("/lidar_points", Qos::sensor_data());
+  ASSERT_TRUE(writer.wait_for_readers(1, 10s));
+  const auto m = cloud_message(20000);
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < 100; ++i) ASSERT_TRUE(writer.write(m));
+  const auto took = std::chrono::steady_clock::now() - start;
+  // The reader needs 5 s for 100 samples; the writer must not have waited for it.
+  EXPECT_LT(took, 2500ms) << std::chrono::duration_cast<std::chrono::milliseconds>(took).count() << " ms";
+  std::this_thread::sleep_for(300ms);
+  EXPECT_GT(received.load(), 0);
+  EXPECT_LT(received.load(), 100);
+}
+
+// What `ros2 node list` and `ros2 topic list` read: ros_discovery_info names our node and its
+// endpoints' gids; discovery sees our topics under their ROS 2 type names.
+TEST(Dds, TheRosGraphSeesNodeAndTopics) {
+  Participant node(loopback("ndt_scanmatcher"));
+  auto pose_writer = node.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/localized_pose", Qos::system_default());
+  auto cloud_reader = node.reader<sensor_msgs::msg::PointCloud2>(
+      "/downsampled_pointcloud", Qos::sensor_data(), [](const auto&, const auto&) {});
+  Participant observer(loopback("observer"));
+  Inbox<rmw_dds_common::msg::ParticipantEntitiesInfo> inbox;
+  auto info_reader = observer.reader<rmw_dds_common::msg::ParticipantEntitiesInfo>("dds:ros_discovery_info",
+                                                                                  Qos::latched(), inbox.callback());
+  const auto gid = node.gid();
+  bool seen = false;
+  for (int tries = 0; tries < 100 && !seen; ++tries) {
+    inbox.wait(inbox.messages.size() + 1, 200ms);
+    std::lock_guard lock(inbox.mutex);
+    for (const auto& m : inbox.messages)
+      if (std::equal(gid.begin(), gid.end(), m.gid().data().begin()) && !m.node_entities_info_seq().empty()) {
+        const auto& n = m.node_entities_info_seq()[0];
+        seen = n.node_name() == "ndt_scanmatcher" && n.node_namespace() == "/" && n.writer_gid_seq().size() == 1 &&
+               n.reader_gid_seq().size() == 1;
+      }
+  }
+  EXPECT_TRUE(seen);
+  bool topics = false;
+  for (int tries = 0; tries < 100 && !topics; ++tries) {
+    std::this_thread::sleep_for(50ms);
+    bool pose = false, cloud = false;
+    for (const auto& t : observer.topics()) {
+      pose |= t.topic == "rt/localized_pose" && t.type == "geometry_msgs::msg::dds_::PoseWithCovarianceStamped_" && t.writers == 1;
+      cloud |= t.topic == "rt/downsampled_pointcloud" && t.type == "sensor_msgs::msg::dds_::PointCloud2_" && t.readers == 1;
+    }
+    topics = pose && cloud;
+  }
+  EXPECT_TRUE(topics);
+}
+
+TEST(Dds, EnvironmentSettingsAndErrors) {
+  setenv("ROS_DOMAIN_ID", "42", 1);
+  setenv("ROS_LOCALHOST_ONLY", "1", 1);
+  auto o = ParticipantOptions::from_environment("n");
+  EXPECT_EQ(o.domain_id, 42);
+  EXPECT_TRUE(o.localhost_only);
+  setenv("ROS_DOMAIN_ID", "forty", 1);
+  EXPECT_THROW(ParticipantOptions::from_environment("n"), std::invalid_argument);
+  unsetenv("ROS_DOMAIN_ID");
+  unsetenv("ROS_LOCALHOST_ONLY");
+  EXPECT_FALSE(ParticipantOptions::from_environment("n").localhost_only);
+  auto bad = loopback("n");
+  bad.security_enclave = "/nonexistent/enclave";
+  try {
+    Participant p(bad);
+    ADD_FAILURE() << "a missing enclave must fail";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("identity_ca.cert.pem"), std::string::npos) << e.what();
+  }
+  Participant p(loopback("typed"));
+  auto w = p.writer<std_msgs::msg::String>("/status", Qos::system_default());
+  EXPECT_THROW(p.writer<sensor_msgs::msg::PointCloud2>("/status", Qos::system_default()), std::invalid_argument);
+  EXPECT_THROW(p.writer<std_msgs::msg::String>("/bad topic", Qos::system_default()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -1,0 +1,67 @@
+# transport: ROS-2-compatible messages over Fast DDS. Depends on core.
+#
+# The message code is generated at build time by fastddsgen from idl/<pkg>/msg/<Name>.idl (never
+# checked in). fastddsgen writes every included type again, flat, next to the one asked for; each
+# file is generated into a scratch directory and only its own four files are kept, in
+# gen/<pkg>/msg/, which is what the generated #includes expect.
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_program(FASTDDSGEN fastddsgen)
+if(NOT FASTDDSGEN)
+  message(FATAL_ERROR "fastddsgen not found: it generates the DDS message code (Debian: apt install fastddsgen, "
+                      "or run scripts/install-deps.sh)")
+endif()
+
+set(NDTLOC_MESSAGES
+  builtin_interfaces/msg/Time
+  std_msgs/msg/Header std_msgs/msg/String
+  geometry_msgs/msg/Point geometry_msgs/msg/Vector3 geometry_msgs/msg/Quaternion geometry_msgs/msg/Pose
+  geometry_msgs/msg/PoseWithCovariance geometry_msgs/msg/PoseWithCovarianceStamped geometry_msgs/msg/Twist
+  geometry_msgs/msg/TwistWithCovariance geometry_msgs/msg/Transform geometry_msgs/msg/TransformStamped
+  sensor_msgs/msg/PointField sensor_msgs/msg/PointCloud2 sensor_msgs/msg/Imu sensor_msgs/msg/NavSatStatus
+  sensor_msgs/msg/NavSatFix
+  tf2_msgs/msg/TFMessage
+  nav_msgs/msg/Odometry
+  rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo rmw_dds_common/msg/ParticipantEntitiesInfo
+)
+set(idl_dir ${CMAKE_CURRENT_SOURCE_DIR}/idl)
+set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(GLOB_RECURSE all_idl CONFIGURE_DEPENDS ${idl_dir}/*.idl)
+set(generated_sources)
+foreach(msg IN LISTS NDTLOC_MESSAGES)
+  get_filename_component(name ${msg} NAME)
+  get_filename_component(pkg_dir ${msg} DIRECTORY)
+  set(scratch ${CMAKE_CURRENT_BINARY_DIR}/gen_scratch/${msg})
+  file(MAKE_DIRECTORY ${scratch})
+  set(out ${gen_dir}/${pkg_dir})
+  set(files ${out}/${name}.h ${out}/${name}.cxx ${out}/${name}PubSubTypes.h ${out}/${name}PubSubTypes.cxx)
+  add_custom_command(
+    OUTPUT ${files}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+    # -typeros2: the dds_ type names ROS 2 matches on; -cs: identifiers like String are not keywords.
+    # Absolute paths and a directory of its own: parallel runs must not share fastddsgen's temp files.
+    COMMAND ${FASTDDSGEN} -replace -cs -typeros2 -I ${idl_dir} -d ${scratch} ${idl_dir}/${msg}.idl
+    COMMAND ${CMAKE_COMMAND} -E copy ${scratch}/${name}.h ${scratch}/${name}.cxx ${scratch}/${name}PubSubTypes.h
+            ${scratch}/${name}PubSubTypes.cxx ${out}
+    WORKING_DIRECTORY ${scratch}
+    DEPENDS ${all_idl}
+    COMMENT "fastddsgen ${msg}.idl"
+    VERBATIM)
+  list(APPEND generated_sources ${out}/${name}.cxx ${out}/${name}PubSubTypes.cxx)
+endforeach()
+
+# The generated code, compiled once; its warnings are not ours.
+add_library(ndtloc_msgs STATIC ${generated_sources})
+target_include_directories(ndtloc_msgs SYSTEM PUBLIC ${gen_dir})
+target_compile_options(ndtloc_msgs PRIVATE -w)
+target_link_libraries(ndtloc_msgs PUBLIC fastcdr fastrtps)
+
+add_library(ndtloc_transport
+  src/names.cpp
+  src/participant.cpp
+  src/point_cloud2.cpp
+  src/geometry.cpp
+)
+add_library(ndtloc::transport ALIAS ndtloc_transport)
+target_include_directories(ndtloc_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ndtloc_transport PUBLIC ndtloc::core ndtloc_msgs)

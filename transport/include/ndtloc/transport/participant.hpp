@@ -1,0 +1,119 @@
+// A DDS participant that a ROS 2 graph sees as a node: topics by ROS name, ROS 2 QoS, the enclave
+// user data and the ros_discovery_info topic (so `ros2 node list` shows it), optional DDS Security.
+// Fast DDS stays behind this header: writers and readers are typed on the generated messages of
+// messages.hpp and instantiated in participant.cpp for each of them.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ndtloc/transport/qos.hpp"
+
+namespace ndtloc::transport {
+
+enum class TransportMode : std::uint8_t {
+  Default,       // shared memory between processes of one host, UDP otherwise (Fast DDS' default)
+  Udp,           // UDPv4 only: for containers or users that share no IPC namespace
+  SharedMemory,  // shared memory only: this host only
+};
+
+struct ParticipantOptions {
+  std::string node_name = "ndtloc";
+  std::string node_namespace = "/";
+  int domain_id = 0;
+  bool localhost_only = false;  // discovery and data on 127.0.0.1 only
+  TransportMode transport = TransportMode::Default;
+  std::string profiles_file;    // a Fast DDS XML profiles file, loaded before the participant is made
+  std::string profile;          // participant profile name in it ("" = the file's default profile)
+  // DDS Security: an sros2 enclave directory (identity_ca.cert.pem, cert.pem, key.pem,
+  // permissions_ca.cert.pem, governance.p7s, permissions.p7s). Empty: security off.
+  std::string security_enclave;
+
+  // Defaults with ROS_DOMAIN_ID and ROS_LOCALHOST_ONLY=1 honoured, as a ROS 2 node would.
+  // Throws std::invalid_argument for a ROS_DOMAIN_ID that is not an integer in 0..232.
+  static ParticipantOptions from_environment(std::string node_name);
+};
+
+struct TopicInfo {
+  std::string topic;  // DDS name (rt/x for ROS topics)
+  std::string type;   // DDS type name
+  std::size_t writers = 0, readers = 0;
+  friend bool operator==(const TopicInfo&, const TopicInfo&) = default;
+};
+
+struct ReceiveInfo {
+  std::int64_t source_timestamp_ns = 0;
+  std::int64_t reception_timestamp_ns = 0;
+};
+
+class Participant;
+namespace detail {
+struct Domain;
+struct Endpoint;
+}
+
+template <class Message>
+class Writer {
+ public:
+  Writer() = default;
+  // False when the message could not be sent (not when no one listens).
+  bool write(const Message& message);
+  std::size_t matched() const;  // readers matched now
+  // Waits until at least `count` readers matched; false on timeout.
+  bool wait_for_readers(std::size_t count, std::chrono::milliseconds timeout) const;
+  explicit operator bool() const { return endpoint_ != nullptr; }
+
+ private:
+  friend class Participant;
+  explicit Writer(std::shared_ptr<detail::Endpoint> e) : endpoint_(std::move(e)) {}
+  std::shared_ptr<detail::Endpoint> endpoint_;
+};
+
+template <class Message>
+class Reader {
+ public:
+  // Called on the middleware's thread for each valid sample, in order; must not block for long.
+  using Callback = std::function<void(const Message&, const ReceiveInfo&)>;
+  Reader() = default;
+  std::size_t matched() const;  // writers matched now
+  bool wait_for_writers(std::size_t count, std::chrono::milliseconds timeout) const;
+  explicit operator bool() const { return endpoint_ != nullptr; }
+
+ private:
+  friend class Participant;
+  explicit Reader(std::shared_ptr<detail::Endpoint> e) : endpoint_(std::move(e)) {}
+  std::shared_ptr<detail::Endpoint> endpoint_;
+};
+
+class Participant {
+ public:
+  // Throws std::runtime_error naming what failed (profiles file, security files, the participant).
+  explicit Participant(ParticipantOptions options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  const ParticipantOptions& options() const;
+
+  // `topic` is a ROS name (/x -> rt/x), or a raw DDS name when it starts with "dds:".
+  // Writers and readers unregister when the last copy of their handle is gone.
+  template <class Message>
+  Writer<Message> writer(std::string_view topic, const Qos& qos);
+  template <class Message>
+  Reader<Message> reader(std::string_view topic, const Qos& qos, typename Reader<Message>::Callback on_message);
+
+  // Topics seen on the domain (ours included), by discovery so far.
+  std::vector<TopicInfo> topics() const;
+  // 24-byte ROS 2 (Humble) gid of this participant: GUID prefix + entity id, zero padded.
+  std::vector<std::uint8_t> gid() const;
+
+ private:
+  std::shared_ptr<detail::Domain> domain_;  // shared with the endpoints, which may outlive this
+};
+
+}  // namespace ndtloc::transport

@@ -1,0 +1,27 @@
+// sensor_msgs/PointCloud2 <-> core PointCloud, for any field layout a ROS driver produces (offsets,
+// INT8..FLOAT64, count, padding in point_step and row_step, big-endian data, organized clouds).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "ndtloc/core/point_cloud.hpp"
+#include "sensor_msgs/msg/PointCloud2.h"
+
+namespace ndtloc::transport {
+
+// The cloud in a message, or nullopt with `error` saying what does not add up (data shorter than
+// row_step * height, a field outside point_step, an unknown datatype, ...). Never reads out of
+// bounds. Fields keep their scalar type; organized messages give organized clouds.
+std::optional<PointCloud> to_point_cloud(const sensor_msgs::msg::PointCloud2& message, std::string& error);
+
+// A dense little-endian message of the cloud's fields, packed in field order (no padding).
+// Throws std::invalid_argument for 64-bit integer fields, which PointCloud2 cannot carry.
+sensor_msgs::msg::PointCloud2 to_point_cloud2(const PointCloud& cloud, const std_msgs::msg::Header& header);
+
+// PointField datatype of a scalar type (0 for the 64-bit integers), and back (nullopt if unknown).
+std::uint8_t point_field_datatype(ScalarType type);
+std::optional<ScalarType> scalar_type_of_datatype(std::uint8_t datatype);
+
+}  // namespace ndtloc::transport

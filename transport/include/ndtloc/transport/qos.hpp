@@ -1,0 +1,26 @@
+// The QoS profiles ROS 2 uses (rmw/qos_profiles.h, tf2_ros/qos.hpp), as plain values.
+#pragma once
+
+#include <cstdint>
+
+namespace ndtloc::transport {
+
+enum class Reliability : std::uint8_t { BestEffort, Reliable };
+enum class Durability : std::uint8_t { Volatile, TransientLocal };
+
+struct Qos {
+  Reliability reliability = Reliability::Reliable;
+  Durability durability = Durability::Volatile;
+  std::int32_t depth = 10;  // KEEP_LAST
+
+  static Qos sensor_data() { return {Reliability::BestEffort, Durability::Volatile, 5}; }
+  static Qos system_default() { return {Reliability::Reliable, Durability::Volatile, 10}; }
+  // A latched topic (/map): late subscribers get the last message.
+  static Qos latched() { return {Reliability::Reliable, Durability::TransientLocal, 1}; }
+  static Qos tf() { return {Reliability::Reliable, Durability::Volatile, 100}; }
+  // /tf_static: one message holding every static frame, kept for late subscribers.
+  static Qos tf_static() { return {Reliability::Reliable, Durability::TransientLocal, 1}; }
+  friend bool operator==(const Qos&, const Qos&) = default;
+};
+
+}  // namespace ndtloc::transport

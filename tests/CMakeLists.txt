@@ -1,5 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+add_subdirectory(transport/cyclone_peer)
 
 add_executable(ndtloc_tests
   core/test_ndt.cpp
@@ -17,8 +18,10 @@ add_executable(ndtloc_tests
   tools/test_cli.cpp
   transport/test_messages.cpp
   transport/test_dds.cpp
+  transport/test_interop.cpp
 )
 target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
-target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(ndtloc_tests ndtloc)
+target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                          NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
+add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer)
 gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

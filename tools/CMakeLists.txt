@@ -5,5 +5,8 @@ add_executable(ndtloc
   ndtloc/cmd_decode.cpp
   ndtloc/cmd_pcd.cpp
   ndtloc/cmd_replay.cpp
+  ndtloc/cmd_topic.cpp
+  ndtloc/message_json.cpp
 )
-target_link_libraries(ndtloc PRIVATE ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11)
+target_link_libraries(ndtloc PRIVATE ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
+                                     nlohmann_json::nlohmann_json)

@@ -12,7 +12,10 @@
 #include <random>
 #include <stdexcept>
 
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdio>
 
 namespace ndtloc::testing {
 
@@ -209,5 +212,18 @@ PointCloud make_town_block_scan() {
   for (std::size_t i = 0; i < thinned.size(); ++i) sx[i] = thinned[i].x(), sy[i] = thinned[i].y(), sz[i] = thinned[i].z();
   return scan;
 }
+
+CommandResult run_command(const std::string& command) {
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  CommandResult r;
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+int test_domain_id() { return 20 + static_cast<int>(getpid() % 200); }
 
 }  // namespace ndtloc::testing

@@ -46,6 +46,16 @@ PointCloud make_town_block_scan();
 // (x, y, z, roll, pitch, yaw) in metres and radians: where the demo scan was taken.
 std::array<double, 6> demo_scan_pose();
 
+// Runs a shell command; its stdout and stderr together, and its exit status (-1 if it did not exit).
+struct CommandResult {
+  int status = -1;
+  std::string out;
+};
+CommandResult run_command(const std::string& command);
+
+// A DDS domain id of this process (from its pid), so that tests run in parallel do not hear each other.
+int test_domain_id();
+
 }  // namespace ndtloc::testing
 
 #define NDTLOC_SHARED_DATA_OR_SKIP(var)                                                \

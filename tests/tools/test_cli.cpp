@@ -12,20 +12,9 @@
 namespace ndtloc {
 namespace {
 
-struct CliResult {
-  int status;
-  std::string out;
-};
+using CliResult = testing::CommandResult;
 
-CliResult run(const std::string& args) {
-  const std::string cmd = std::string(NDTLOC_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+CliResult run(const std::string& args) { return testing::run_command(std::string(NDTLOC_CLI) + " " + args); }
 
 TEST(Cli, PcdInfoJson) {
   testing::TempDir dir;

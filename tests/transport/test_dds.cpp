@@ -37,7 +37,7 @@ using transport::Qos;
 ParticipantOptions loopback(const std::string& node) {
   ParticipantOptions o;
   o.node_name = node;
-  o.domain_id = 20 + static_cast<int>(getpid() % 200);
+  o.domain_id = testing::test_domain_id();
   o.localhost_only = true;
   return o;
 }

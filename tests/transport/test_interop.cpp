@@ -25,12 +25,10 @@ namespace {
 using namespace std::chrono_literals;
 using transport::Qos;
 
-int test_domain() { return 20 + static_cast<int>(getpid() % 200); }
-
 transport::ParticipantOptions loopback(const std::string& node) {
   transport::ParticipantOptions o;
   o.node_name = node;
-  o.domain_id = test_domain();
+  o.domain_id = testing::test_domain_id();
   o.localhost_only = true;
   return o;
 }
@@ -41,7 +39,7 @@ std::string peer_command(const char* mode, int seconds) {
   return std::string("CYCLONEDDS_URI='<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
                      "<NetworkInterface address=\"127.0.0.1\" multicast=\"true\"/></Interfaces></General>"
                      "</Domain></CycloneDDS>' ") +
-         NDTLOC_CYCLONE_PEER + " " + mode + " " + std::to_string(test_domain()) + " " + std::to_string(seconds);
+         NDTLOC_CYCLONE_PEER + " " + mode + " " + std::to_string(testing::test_domain_id()) + " " + std::to_string(seconds);
 }
 
 TEST(CyclonePeer, ReceivesPoseTfAndALargeCloud) {

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   ndtloc::tools::add_align_command(app);
   ndtloc::tools::add_decode_command(app);
   ndtloc::tools::add_replay_command(app);
+  ndtloc::tools::add_topic_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

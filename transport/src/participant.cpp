@@ -435,7 +435,14 @@ bool Reader<Message>::wait_for_writers(std::size_t count, std::chrono::milliseco
   return endpoint_ && endpoint_->wait_matched(count, timeout);
 }
 
+template <class Message>
+std::size_t serialized_size(const Message& message) {
+  typename PubSubTypeOf<Message>::type type;
+  return type.getSerializedSizeProvider(const_cast<Message*>(&message))();
+}
+
 #define NDTLOC_INSTANTIATE(T, ros)                                                          \
+  template std::size_t serialized_size<T>(const T&);                                        \
   template class Writer<T>;                                                                 \
   template class Reader<T>;                                                                 \
   template Writer<T> Participant::writer<T>(std::string_view, const Qos&);                  \

@@ -116,4 +116,8 @@ class Participant {
   std::shared_ptr<detail::Domain> domain_;  // shared with the endpoints, which may outlive this
 };
 
+// Bytes of the message's CDR encoding (what a topic's bandwidth counts).
+template <class Message>
+std::size_t serialized_size(const Message& message);
+
 }  // namespace ndtloc::transport

@@ -1,0 +1,141 @@
+// `ndtloc topic ...` and `ndtloc static-tf` against participants of the test, on loopback.
+#include <gtest/gtest.h>
+
+#include <future>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "ndtloc/io/pcd.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+using namespace std::chrono_literals;
+using transport::Qos;
+
+std::string cli(const std::string& args) {
+  return std::string(NDTLOC_CLI) + " " + args + " --localhost --domain " + std::to_string(testing::test_domain_id());
+}
+
+transport::ParticipantOptions loopback(const std::string& node) {
+  transport::ParticipantOptions o;
+  o.node_name = node;
+  o.domain_id = testing::test_domain_id();
+  o.localhost_only = true;
+  return o;
+}
+
+TEST(TopicCli, PubPcdPublishesTheFileLatched) {
+  const std::string pcd = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/scan.pcd";
+  auto pub = std::async(std::launch::async, [&] { return testing::run_command(cli("topic pub-pcd /map " + pcd + " --latched --duration 6")); });
+  std::this_thread::sleep_for(1500ms);  // published before we join: latched delivery
+  transport::Participant us(loopback("viewer"));
+  std::promise<sensor_msgs::msg::PointCloud2> got;
+  std::once_flag once;
+  auto reader = us.reader<sensor_msgs::msg::PointCloud2>("/map", Qos::latched(), [&](const auto& m, const auto&) {
+    std::call_once(once, [&] { got.set_value(m); });
+  });
+  auto f = got.get_future();
+  ASSERT_EQ(f.wait_for(10s), std::future_status::ready);
+  const auto m = f.get();
+  EXPECT_EQ(m.header().frame_id(), "map");
+  std::string error;
+  const auto cloud = transport::to_point_cloud(m, error);
+  ASSERT_TRUE(cloud) << error;
+  const PointCloud file = io::read_pcd(pcd);
+  ASSERT_EQ(cloud->size(), file.size());
+  ASSERT_EQ(cloud->fields(), file.fields());
+  for (std::size_t i = 0; i < file.fields().size(); ++i) {
+    const auto a = file.column_bytes(i), b = cloud->column_bytes(i);
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size()));
+  }
+  const auto r = pub.get();
+  EXPECT_EQ(r.status, 0) << r.out;
+}
+
+TEST(TopicCli, EchoJsonListAndHz) {
+  transport::Participant us(loopback("localizer"));
+  auto writer = us.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/localized_pose", Qos::system_default());
+  geometry_msgs::msg::PoseWithCovarianceStamped pose;
+  pose.header().frame_id("map");
+  pose.header().stamp(transport::to_time(12'000'000'345));
+  pose.pose().pose().position().x(4.5);
+  pose.pose().pose().orientation().w(1);
+  pose.pose().covariance()[0] = 0.01;
+  std::atomic<bool> stop{false};
+  std::thread publisher([&] {
+    while (!stop) {
+      writer.write(pose);
+      std::this_thread::sleep_for(50ms);  // 20 Hz
+    }
+  });
+  const auto echo = testing::run_command(cli("topic echo /localized_pose --count 1 --json --timeout 10"));
+  const auto list = testing::run_command(cli("topic list --json --wait 1.5"));
+  const auto hz = testing::run_command(cli("topic hz /localized_pose --duration 3 --json"));
+  stop = true;
+  publisher.join();
+
+  ASSERT_EQ(echo.status, 0) << echo.out;
+  const auto j = nlohmann::json::parse(echo.out);
+  EXPECT_EQ(j["header"]["frame_id"], "map");
+  EXPECT_EQ(j["header"]["stamp"]["sec"], 12);
+  EXPECT_EQ(j["header"]["stamp"]["nanosec"], 345);
+  EXPECT_EQ(j["pose"]["pose"]["position"]["x"], 4.5);
+  EXPECT_EQ(j["pose"]["covariance"][0], 0.01);
+  EXPECT_EQ(j["pose"]["covariance"].size(), 36u);
+  // Field order as in the .msg file.
+  EXPECT_LT(echo.out.find("\"header\""), echo.out.find("\"pose\""));
+
+  ASSERT_EQ(list.status, 0) << list.out;
+  bool listed = false;
+  for (const auto& t : nlohmann::json::parse(list.out))
+    listed |= t["topic"] == "/localized_pose" && t["type"] == "geometry_msgs/msg/PoseWithCovarianceStamped" &&
+              t["publishers"] == 1;
+  EXPECT_TRUE(listed) << list.out;
+
+  ASSERT_EQ(hz.status, 0) << hz.out;
+  const auto h = nlohmann::json::parse(hz.out);
+  EXPECT_NEAR(h["rate_hz"].get<double>(), 20.0, 4.0) << hz.out;
+  EXPECT_GT(h["bandwidth_bytes_per_s"].get<double>(), 0.0);
+}
+
+TEST(TopicCli, StaticTfAndErrors) {
+  auto tf = std::async(std::launch::async, [&] {
+    return testing::run_command(cli("static-tf 1 2 3 0 0 0.7071068 0.7071068 base_link velodyne --duration 5"));
+  });
+  transport::Participant us(loopback("tf_listener"));
+  std::promise<tf2_msgs::msg::TFMessage> got;
+  std::once_flag once;
+  auto reader = us.reader<tf2_msgs::msg::TFMessage>("/tf_static", Qos::tf_static(), [&](const auto& m, const auto&) {
+    std::call_once(once, [&] { got.set_value(m); });
+  });
+  auto f = got.get_future();
+  ASSERT_EQ(f.wait_for(10s), std::future_status::ready);
+  const auto m = f.get();
+  ASSERT_EQ(m.transforms().size(), 1u);
+  const auto& t = m.transforms()[0];
+  EXPECT_EQ(t.header().frame_id(), "base_link");
+  EXPECT_EQ(t.child_frame_id(), "velodyne");
+  EXPECT_EQ(t.transform().translation().z(), 3.0);
+  EXPECT_NEAR(t.transform().rotation().z(), std::sqrt(0.5), 1e-6);
+  EXPECT_EQ(tf.get().status, 0);
+
+  const auto bad_number = testing::run_command(cli("static-tf 1 2 x 0 0 0 1 a b"));
+  EXPECT_NE(bad_number.status, 0);
+  EXPECT_NE(bad_number.out.find("'x' is not a number"), std::string::npos) << bad_number.out;
+  const auto nobody = testing::run_command(cli("topic echo /nobody_publishes --wait 0.5"));
+  EXPECT_NE(nobody.status, 0);
+  EXPECT_NE(nobody.out.find("no publisher of /nobody_publishes"), std::string::npos) << nobody.out;
+  const auto bad_topic = testing::run_command(cli("topic echo '/bad topic' --type std_msgs/msg/String"));
+  EXPECT_NE(bad_topic.status, 0);
+  EXPECT_NE(bad_topic.out.find("not a ROS name"), std::string::npos) << bad_topic.out;
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -1,0 +1,418 @@
+// `ndtloc topic list|echo|hz|pub-pcd` and `ndtloc static-tf`: the ros2 topic tools for users without
+// ROS 2, over the same transport as the daemon.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <thread>
+#include <type_traits>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "message_json.hpp"
+#include "ndtloc/io/pcd.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/names.hpp"
+#include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+#include "ndtloc/transport/static_transforms.hpp"
+
+namespace ndtloc::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+
+// SIGINT/SIGTERM end the command's loop cleanly.
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+// Sleeps until a signal or `seconds` (0: no limit) have passed.
+void run_until_stopped(double seconds) {
+  const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+  while (!g_stop && (seconds <= 0 || Clock::now() < until)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
+struct DomainArgs {
+  int domain = -1;  // -1: ROS_DOMAIN_ID or 0
+  bool localhost = false;
+  std::string transport = "default";
+};
+
+void add_domain_options(CLI::App* cmd, DomainArgs& a) {
+  cmd->add_option("--domain", a.domain, "DDS domain id (default: ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
+  cmd->add_flag("--localhost", a.localhost, "Stay on 127.0.0.1 (also ROS_LOCALHOST_ONLY=1)");
+  cmd->add_option("--transport", a.transport, "default | udp | shm")->check(CLI::IsMember({"default", "udp", "shm"}));
+}
+
+transport::ParticipantOptions participant_options(const DomainArgs& a, const std::string& node) {
+  auto o = transport::ParticipantOptions::from_environment(node);
+  if (a.domain >= 0) o.domain_id = a.domain;
+  o.localhost_only = o.localhost_only || a.localhost;
+  o.transport = a.transport == "udp" ? transport::TransportMode::Udp
+                : a.transport == "shm" ? transport::TransportMode::SharedMemory
+                                       : transport::TransportMode::Default;
+  return o;
+}
+
+// Calls f(std::type_identity<T>{}) with the message type whose DDS name is `dds_type`.
+template <class F>
+bool with_message_type(std::string_view dds_type, F&& f) {
+#define NDTLOC_DISPATCH(T, ros)                 \
+  if (dds_type == *transport::dds_type_name(ros)) { \
+    f(std::type_identity<T>{});                 \
+    return true;                                \
+  }
+  NDTLOC_TOPIC_MESSAGES(NDTLOC_DISPATCH)
+#undef NDTLOC_DISPATCH
+  return false;
+}
+
+// The DDS type of a topic: given (--type pkg/msg/Name) or the first one discovery reports.
+std::string topic_type(transport::Participant& p, const std::string& topic, const std::string& given, double wait) {
+  if (!given.empty()) {
+    auto t = transport::dds_type_name(given);
+    if (!t) throw std::invalid_argument("--type " + given + " is not a ROS type name (pkg/msg/Name)");
+    return *t;
+  }
+  const std::string dds = transport::dds_topic_name(topic);
+  const auto until = Clock::now() + std::chrono::duration<double>(wait);
+  while (!g_stop && Clock::now() < until) {
+    for (const auto& t : p.topics())
+      if (t.topic == dds && t.writers > 0) return t.type;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  throw std::runtime_error("no publisher of " + topic + " seen within " + std::to_string(wait) +
+                           " s (give --type to wait for one)");
+}
+
+std::string ros_type_or_raw(const std::string& dds_type) {
+  auto r = transport::ros_type_name(dds_type);
+  return r ? *r : dds_type;
+}
+
+// ---- list ----------------------------------------------------------------------------------------
+
+struct ListArgs {
+  DomainArgs domain;
+  double wait = 2.0;
+  bool json = false;
+  bool all = false;
+};
+
+void run_list(const ListArgs& a) {
+  transport::Participant p(participant_options(a.domain, "ndtloc_topic_list"));
+  run_until_stopped(a.wait);
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const auto& t : p.topics()) {
+    const auto ros = transport::ros_topic_name(t.topic);
+    if (!ros && !a.all) continue;
+    if (a.json)
+      out.push_back({{"topic", ros ? *ros : t.topic}, {"type", ros_type_or_raw(t.type)}, {"publishers", t.writers},
+                     {"subscribers", t.readers}});
+    else
+      std::printf("%s [%s]\n", (ros ? *ros : t.topic).c_str(), ros_type_or_raw(t.type).c_str());
+  }
+  if (a.json) std::printf("%s\n", out.dump().c_str());
+}
+
+// ---- echo ----------------------------------------------------------------------------------------
+
+struct EchoArgs {
+  DomainArgs domain;
+  std::string topic, type;
+  int count = 0;  // 0: until stopped
+  double timeout = 0, wait = 5.0;
+  bool json = false, latched = false;
+  std::size_t max_array = 64;
+};
+
+// Messages formatted on the middleware thread, printed on the main one.
+struct Lines {
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::deque<std::string> lines;
+  void push(std::string s) {
+    std::lock_guard lock(mutex);
+    lines.push_back(std::move(s));
+    cv.notify_all();
+  }
+};
+
+int run_echo(const EchoArgs& a) {
+  install_stop_handlers();
+  transport::Participant p(participant_options(a.domain, "ndtloc_topic_echo"));
+  const std::string type = topic_type(p, a.topic, a.type, a.wait);
+  // Best effort matches every writer; --latched asks transient-local writers for their history.
+  const transport::Qos qos = a.latched ? transport::Qos::latched() : transport::Qos{transport::Reliability::BestEffort,
+                                                                                      transport::Durability::Volatile, 10};
+  Lines lines;
+  const JsonOptions options{a.max_array};
+  std::shared_ptr<void> reader;
+  const bool known = with_message_type(type, [&]<class T>(std::type_identity<T>) {
+    auto r = p.reader<T>(a.topic, qos, [&](const T& m, const transport::ReceiveInfo&) {
+      const auto tree = to_json(m, options);
+      lines.push(a.json ? tree.dump() + "\n" : to_yaml(tree));
+    });
+    reader = std::make_shared<transport::Reader<T>>(std::move(r));
+  });
+  if (!known) throw std::runtime_error(a.topic + " carries " + ros_type_or_raw(type) + ", which ndtloc cannot decode");
+  int printed = 0;
+  const auto until = Clock::now() + std::chrono::duration<double>(a.timeout);
+  while (!g_stop && (a.count == 0 || printed < a.count)) {
+    std::unique_lock lock(lines.mutex);
+    lines.cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return !lines.lines.empty(); });
+    while (!lines.lines.empty() && (a.count == 0 || printed < a.count)) {
+      std::fputs(lines.lines.front().c_str(), stdout);
+      std::fflush(stdout);
+      lines.lines.pop_front();
+      ++printed;
+    }
+    if (a.timeout > 0 && printed == 0 && Clock::now() > until) {
+      std::fprintf(stderr, "ndtloc: no message on %s within %g s\n", a.topic.c_str(), a.timeout);
+      return 1;
+    }
+  }
+  return 0;
+}
+
+// ---- hz ------------------------------------------------------------------------------------------
+
+struct HzArgs {
+  DomainArgs domain;
+  std::string topic, type;
+  double duration = 0, wait = 5.0;
+  bool json = false;
+};
+
+struct Arrivals {
+  std::mutex mutex;
+  std::vector<double> times;  // seconds since start
+  std::vector<std::size_t> bytes;
+};
+
+int run_hz(const HzArgs& a) {
+  install_stop_handlers();
+  transport::Participant p(participant_options(a.domain, "ndtloc_topic_hz"));
+  const std::string type = topic_type(p, a.topic, a.type, a.wait);
+  const auto start = Clock::now();
+  Arrivals arrivals;
+  std::shared_ptr<void> reader;
+  const transport::Qos qos{transport::Reliability::BestEffort, transport::Durability::Volatile, 100};
+  const bool known = with_message_type(type, [&]<class T>(std::type_identity<T>) {
+    auto r = p.reader<T>(a.topic, qos, [&](const T& m, const transport::ReceiveInfo&) {
+      const double t = std::chrono::duration<double>(Clock::now() - start).count();
+      const std::size_t n = transport::serialized_size(m);
+      std::lock_guard lock(arrivals.mutex);
+      arrivals.times.push_back(t);
+      arrivals.bytes.push_back(n);
+    });
+    reader = std::make_shared<transport::Reader<T>>(std::move(r));
+  });
+  if (!known) throw std::runtime_error(a.topic + " carries " + ros_type_or_raw(type) + ", which ndtloc cannot decode");
+  struct Stats {
+    std::size_t messages = 0;
+    double rate = 0, min = 0, max = 0, stddev = 0, bandwidth = 0;
+  };
+  auto stats = [&] {
+    std::lock_guard lock(arrivals.mutex);
+    Stats s;
+    s.messages = arrivals.times.size();
+    if (s.messages < 2) return s;
+    const double span = arrivals.times.back() - arrivals.times.front();
+    s.rate = static_cast<double>(s.messages - 1) / span;
+    double sum = 0, sum2 = 0;
+    s.min = 1e300;
+    for (std::size_t i = 1; i < s.messages; ++i) {
+      const double d = arrivals.times[i] - arrivals.times[i - 1];
+      s.min = std::min(s.min, d), s.max = std::max(s.max, d), sum += d, sum2 += d * d;
+    }
+    const double n = static_cast<double>(s.messages - 1), mean = sum / n;
+    s.stddev = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+    std::size_t total = 0;
+    for (std::size_t i = 1; i < s.messages; ++i) total += arrivals.bytes[i];
+    s.bandwidth = static_cast<double>(total) / span;
+    return s;
+  };
+  auto next_report = Clock::now() + std::chrono::seconds(1);
+  const auto until = start + std::chrono::duration<double>(a.duration);
+  while (!g_stop && (a.duration <= 0 || Clock::now() < until)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!a.json && Clock::now() >= next_report) {
+      next_report += std::chrono::seconds(1);
+      const Stats s = stats();
+      if (s.messages < 2) {
+        std::printf("no new messages\n");
+      } else {
+        std::printf("average rate: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %zu\n", s.rate, s.min, s.max,
+                    s.stddev, s.messages);
+        std::printf("bandwidth: %.2f KB/s\n", s.bandwidth / 1000.0);
+      }
+      std::fflush(stdout);
+    }
+  }
+  if (a.json) {
+    const Stats s = stats();
+    std::printf("%s\n", nlohmann::ordered_json{{"topic", a.topic},
+                                       {"type", ros_type_or_raw(type)},
+                                       {"messages", s.messages},
+                                       {"rate_hz", s.rate},
+                                       {"min_period_s", s.min},
+                                       {"max_period_s", s.max},
+                                       {"stddev_period_s", s.stddev},
+                                       {"bandwidth_bytes_per_s", s.bandwidth}}
+                            .dump()
+                            .c_str());
+  }
+  return 0;
+}
+
+// ---- pub-pcd -------------------------------------------------------------------------------------
+
+struct PubPcdArgs {
+  DomainArgs domain;
+  std::string topic, file, frame = "map";
+  bool latched = false;
+  double rate = 0, duration = 0;
+};
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+int run_pub_pcd(const PubPcdArgs& a) {
+  install_stop_handlers();
+  const PointCloud cloud = io::read_pcd(a.file);
+  std_msgs::msg::Header header;
+  header.frame_id(a.frame);
+  header.stamp(transport::to_time(now_ns()));
+  auto message = transport::to_point_cloud2(cloud, header);
+  transport::Participant p(participant_options(a.domain, "ndtloc_pub_pcd"));
+  auto writer = p.writer<sensor_msgs::msg::PointCloud2>(
+      a.topic, a.latched ? transport::Qos::latched() : transport::Qos::system_default());
+  if (!writer.write(message)) throw std::runtime_error("could not publish on " + a.topic);
+  std::fprintf(stderr, "ndtloc: published %zu points (%zu bytes) on %s%s\n", cloud.size(), message.data().size(),
+               a.topic.c_str(), a.latched ? ", latched" : "");
+  const auto start = Clock::now();
+  while (!g_stop && (a.duration <= 0 || Clock::now() - start < std::chrono::duration<double>(a.duration))) {
+    if (a.rate > 0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / a.rate));
+      message.header().stamp(transport::to_time(now_ns()));
+      writer.write(message);
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  return 0;
+}
+
+// ---- static-tf -----------------------------------------------------------------------------------
+
+struct StaticTfArgs {
+  DomainArgs domain;
+  std::vector<std::string> args;  // x y z qx qy qz qw parent child
+  double duration = 0;
+};
+
+int run_static_tf(const StaticTfArgs& a) {
+  install_stop_handlers();
+  double v[7];
+  for (int i = 0; i < 7; ++i) {
+    std::size_t used = 0;
+    try {
+      v[i] = std::stod(a.args[i], &used);
+    } catch (const std::exception&) {
+    }
+    if (used == 0 || used != a.args[i].size())
+      throw std::invalid_argument("'" + a.args[i] + "' is not a number (x y z qx qy qz qw come first)");
+  }
+  const std::string& parent = a.args[7];
+  const std::string& child = a.args[8];
+  if (parent == child) throw std::invalid_argument("parent and child frame are both '" + parent + "'");
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (q.norm() < 1e-9) throw std::invalid_argument("the quaternion (qx qy qz qw) is zero");
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = q.normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  transport::Participant p(participant_options(a.domain, "ndtloc_static_tf"));
+  transport::StaticTransformBroadcaster broadcaster(p);
+  broadcaster.send(transport::to_transform_stamped(t, now_ns(), parent, child));
+  std::fprintf(stderr, "ndtloc: publishing %s -> %s on /tf_static\n", parent.c_str(), child.c_str());
+  run_until_stopped(a.duration);
+  return 0;
+}
+
+}  // namespace
+
+void add_topic_commands(CLI::App& app) {
+  CLI::App* topic = app.add_subcommand("topic", "Inspect and publish ROS 2 topics over DDS (no ROS 2 needed)");
+  topic->require_subcommand(1);
+
+  auto list = std::make_shared<ListArgs>();
+  CLI::App* l = topic->add_subcommand("list", "Topics and their types seen on the domain");
+  add_domain_options(l, list->domain);
+  l->add_option("--wait", list->wait, "Seconds of discovery before listing");
+  l->add_flag("--json", list->json, "One JSON array of {topic, type, publishers, subscribers}");
+  l->add_flag("--all", list->all, "Also DDS topics that are not ROS topics");
+  l->callback([list] { run_list(*list); });
+
+  auto echo = std::make_shared<EchoArgs>();
+  CLI::App* e = topic->add_subcommand("echo", "Print the messages of a topic");
+  e->add_option("topic", echo->topic, "ROS topic name")->required();
+  add_domain_options(e, echo->domain);
+  e->add_option("--type", echo->type, "Message type (pkg/msg/Name); default: the publisher's");
+  e->add_option("--count", echo->count, "Exit after this many messages");
+  e->add_option("--timeout", echo->timeout, "Fail if no message came within this many seconds");
+  e->add_option("--wait", echo->wait, "Seconds to wait for a publisher when no --type is given");
+  e->add_option("--max-array", echo->max_array, "Longer arrays print as their type and length");
+  e->add_flag("--json", echo->json, "One JSON object per message and line");
+  e->add_flag("--latched", echo->latched, "Reliable, transient local: get what latched publishers hold");
+  e->callback([echo] {
+    if (const int rc = run_echo(*echo)) std::exit(rc);
+  });
+
+  auto hz = std::make_shared<HzArgs>();
+  CLI::App* h = topic->add_subcommand("hz", "Message rate and bandwidth of a topic");
+  h->add_option("topic", hz->topic, "ROS topic name")->required();
+  add_domain_options(h, hz->domain);
+  h->add_option("--type", hz->type, "Message type (pkg/msg/Name); default: the publisher's");
+  h->add_option("--duration", hz->duration, "Stop after this many seconds (default: on Ctrl-C)");
+  h->add_option("--wait", hz->wait, "Seconds to wait for a publisher when no --type is given");
+  h->add_flag("--json", hz->json, "One JSON object at the end instead of a report every second");
+  h->callback([hz] { run_hz(*hz); });
+
+  auto pub = std::make_shared<PubPcdArgs>();
+  CLI::App* pp = topic->add_subcommand("pub-pcd", "Publish a PCD file as sensor_msgs/PointCloud2");
+  pp->add_option("topic", pub->topic, "ROS topic name")->required();
+  pp->add_option("file", pub->file, "PCD file")->required()->check(CLI::ExistingFile);
+  add_domain_options(pp, pub->domain);
+  pp->add_option("--frame", pub->frame, "header.frame_id");
+  pp->add_flag("--latched", pub->latched, "Reliable, transient local, depth 1 (as a map server)");
+  pp->add_option("--rate", pub->rate, "Publish again at this rate (Hz); default: once");
+  pp->add_option("--duration", pub->duration, "Exit after this many seconds (default: on Ctrl-C)");
+  pp->callback([pub] { run_pub_pcd(*pub); });
+
+  auto tf = std::make_shared<StaticTfArgs>();
+  CLI::App* st = app.add_subcommand("static-tf", "Publish a static transform on /tf_static, as tf2_ros' "
+                                                 "static_transform_publisher");
+  st->add_option("x y z qx qy qz qw parent child", tf->args, "Translation (m), rotation quaternion, frames")
+      ->expected(9)
+      ->required();
+  add_domain_options(st, tf->domain);
+  st->add_option("--duration", tf->duration, "Exit after this many seconds (default: on Ctrl-C)");
+  st->callback([tf] { run_static_tf(*tf); });
+}
+
+}  // namespace ndtloc::tools

@@ -20,6 +20,7 @@ add_executable(ndtloc_tests
   transport/test_dds.cpp
   transport/test_interop.cpp
   transport/test_topic_cli.cpp
+  transport/test_security.cpp
 )
 target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

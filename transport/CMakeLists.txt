@@ -62,6 +62,7 @@ add_library(ndtloc_transport
   src/point_cloud2.cpp
   src/geometry.cpp
   src/static_transforms.cpp
+  src/cloud_subscriber.cpp
 )
 add_library(ndtloc::transport ALIAS ndtloc_transport)
 target_include_directories(ndtloc_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

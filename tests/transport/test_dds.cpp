@@ -15,6 +15,7 @@
 
 #include "geometry_msgs/msg/PoseWithCovarianceStampedPubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
+#include "ndtloc/transport/cloud_subscriber.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/participant.hpp"
@@ -218,6 +219,35 @@ TEST(Dds, TheRosGraphSeesNodeAndTopics) {
     topics = pose && cloud;
   }
   EXPECT_TRUE(topics);
+}
+
+// A message whose sizes do not add up is counted with its reason and skipped; the next one arrives.
+TEST(Dds, MalformedCloudsAreCountedAndTheSubscriberKeepsGoing) {
+  Participant a(loopback("driver")), b(loopback("voxel_filter"));
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<std::size_t> sizes;
+  transport::CloudSubscriber sub(b, "/lidar_points", Qos::system_default(), [&](PointCloud&& c, const auto& header) {
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(header.frame_id(), "velodyne");
+    sizes.push_back(c.size());
+    cv.notify_all();
+  });
+  auto writer = a.writer<sensor_msgs::msg::PointCloud2>("/lidar_points", Qos::system_default());
+  ASSERT_TRUE(writer.wait_for_readers(1, 10s));
+  auto short_data = cloud_message(100);
+  short_data.data().resize(short_data.data().size() / 2);
+  auto bad_type = cloud_message(100);
+  bad_type.fields()[1].datatype(42);
+  ASSERT_TRUE(writer.write(short_data));
+  ASSERT_TRUE(writer.write(bad_type));
+  ASSERT_TRUE(writer.write(cloud_message(300)));
+  std::unique_lock lock(mutex);
+  ASSERT_TRUE(cv.wait_for(lock, 10s, [&] { return !sizes.empty(); }));
+  EXPECT_EQ(sizes, std::vector<std::size_t>{300});
+  EXPECT_EQ(sub.received(), 3u);
+  EXPECT_EQ(sub.rejected(), 2u);
+  EXPECT_NE(sub.last_error().find("unknown datatype 42"), std::string::npos) << sub.last_error();
 }
 
 TEST(Dds, EnvironmentSettingsAndErrors) {

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <fstream>
 #include <mutex>
 #include <thread>
 
@@ -125,6 +126,70 @@ TEST(Dds, EveryMessageTypeRoundTrips) {
   std_msgs::msg::String s;
   s.data("tracking");
   round_trip<std_msgs::msg::StringPubSubType>(a, b, "/status", s);
+}
+
+// Every type of messages.hpp works as a topic type (the nested ones included), under its ROS 2 name.
+template <class M>
+void arrives(Participant& a, Participant& b, const std::string& topic) {
+  Inbox<M> inbox;
+  auto reader = b.reader<M>(topic, Qos::system_default(), inbox.callback());
+  auto writer = a.writer<M>(topic, Qos::system_default());
+  ASSERT_TRUE(writer.wait_for_readers(1, 10s)) << topic;
+  ASSERT_TRUE(writer.write(M{}));
+  EXPECT_TRUE(inbox.wait(1)) << topic;
+}
+
+TEST(Dds, EveryTypeIsATopicType) {
+  Participant a(loopback("all_writer")), b(loopback("all_reader"));
+  int n = 0;
+#define NDTLOC_ARRIVES(T, ros) arrives<T>(a, b, "/all_types_" + std::to_string(n++));
+  NDTLOC_TOPIC_MESSAGES(NDTLOC_ARRIVES)
+#undef NDTLOC_ARRIVES
+  EXPECT_EQ(n, 21);
+}
+
+// UDP only (no shared memory: containers without a shared IPC namespace) and shared memory only.
+TEST(Dds, TransportModes) {
+  for (const auto mode : {transport::TransportMode::Udp, transport::TransportMode::SharedMemory}) {
+    auto oa = loopback("mode_writer"), ob = loopback("mode_reader");
+    oa.transport = ob.transport = mode;
+    if (mode == transport::TransportMode::SharedMemory) oa.localhost_only = ob.localhost_only = false;
+    Participant a(oa), b(ob);
+    round_trip<sensor_msgs::msg::PointCloud2PubSubType>(a, b, "/mode_cloud", cloud_message(50'000));
+  }
+}
+
+// A Fast DDS XML profiles file: loaded, its participant profile used; errors name the file or profile.
+TEST(Dds, ProfilesFile) {
+  testing::TempDir dir;
+  const std::string xml = dir.file("profiles.xml");
+  std::ofstream(xml) << R"(<?xml version="1.0" encoding="UTF-8" ?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <participant profile_name="ndtloc_test_profile">
+    <rtps><name>from_xml</name></rtps>
+  </participant>
+</profiles>
+)";
+  auto o = loopback("profiled");
+  o.profiles_file = xml;
+  o.profile = "ndtloc_test_profile";
+  Participant a(o), b(loopback("plain"));
+  round_trip<std_msgs::msg::StringPubSubType>(a, b, "/profiled", std_msgs::msg::String{});
+  o.profile = "no_such_profile";
+  try {
+    Participant p(o);
+    ADD_FAILURE() << "an unknown profile must fail";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_profile"), std::string::npos) << e.what();
+  }
+  o.profiles_file = dir.file("missing.xml");
+  o.profile.clear();
+  try {
+    Participant p(o);
+    ADD_FAILURE() << "a missing profiles file must fail";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.xml"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Dds, LatchedTopicReachesALateSubscriber) {

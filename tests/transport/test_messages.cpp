@@ -119,6 +119,54 @@ TEST(PointCloud2, ReadsPaddedAndBigEndianLayoutsOfRosDrivers) {
   }
 }
 
+// The layouts other ROS drivers publish (field names, types and offsets as they declare them),
+// including livox's packed 26-byte points with an unaligned float64.
+TEST(PointCloud2, ReadsOusterNebulaAndLivoxLayouts) {
+  struct F {
+    const char* name;
+    std::uint32_t offset;
+    std::uint8_t datatype;
+  };
+  struct Layout {
+    const char* driver;
+    std::uint32_t point_step;
+    std::vector<F> fields;
+  };
+  const Layout layouts[] = {
+      {"ouster-ros", 48, {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}, {"intensity", 16, 7}, {"t", 20, 6},
+                          {"reflectivity", 24, 4}, {"ring", 26, 4}, {"ambient", 28, 4}, {"range", 32, 6}}},
+      {"nebula", 32, {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}, {"intensity", 12, 2}, {"return_type", 13, 2},
+                      {"channel", 14, 4}, {"azimuth", 16, 7}, {"elevation", 20, 7}, {"distance", 24, 7},
+                      {"time_stamp", 28, 6}}},
+      {"livox", 26, {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}, {"intensity", 12, 7}, {"tag", 16, 2}, {"line", 17, 2},
+                     {"timestamp", 18, 8}}},
+  };
+  for (const Layout& l : layouts) {
+    sensor_msgs::msg::PointCloud2 m;
+    const std::uint32_t n = 10;
+    m.width(n), m.height(1), m.point_step(l.point_step), m.row_step(l.point_step * n);
+    for (const F& f : l.fields) m.fields().push_back(field(f.name, f.offset, f.datatype));
+    m.data().assign(static_cast<std::size_t>(l.point_step) * n, 0);
+    // Each field of point p holds p + its index, in its own type.
+    for (std::uint32_t p = 0; p < n; ++p)
+      for (std::size_t k = 0; k < l.fields.size(); ++k) {
+        const F& f = l.fields[k];
+        visit_scalar_type(*transport::scalar_type_of_datatype(f.datatype), [&](auto zero) {
+          const auto v = static_cast<decltype(zero)>(p + k);
+          std::memcpy(m.data().data() + p * l.point_step + f.offset, &v, sizeof v);
+        });
+      }
+    std::string error;
+    const auto cloud = transport::to_point_cloud(m, error);
+    ASSERT_TRUE(cloud) << l.driver << ": " << error;
+    ASSERT_EQ(cloud->fields().size(), l.fields.size()) << l.driver;
+    for (std::size_t k = 0; k < l.fields.size(); ++k) {
+      const auto values = column_as_double(*cloud, l.fields[k].name);
+      for (std::uint32_t p = 0; p < n; ++p) EXPECT_EQ(values[p], double(p + k)) << l.driver << " " << l.fields[k].name;
+    }
+  }
+}
+
 TEST(PointCloud2, RoundTripOfEveryFieldType) {
   PointCloud cloud = testing::make_all_types_cloud(7, 3, 5, true);
   // PointCloud2 has no 64-bit integers: they are refused by name.

@@ -244,9 +244,14 @@ TEST(Dds, SlowBestEffortReaderNeverBlocksTheWriter) {
   const auto took = std::chrono::steady_clock::now() - start;
   // The reader needs 5 s for 100 samples; the writer must not have waited for it.
   EXPECT_LT(took, 2500ms) << std::chrono::duration_cast<std::chrono::milliseconds>(took).count() << " ms";
-  std::this_thread::sleep_for(300ms);
+  // The reader still gets samples (a burst of fragmented clouds may all be lost: trickle a few more).
+  int written = 100;
+  for (int i = 0; i < 50 && received.load() == 0; ++i, ++written) {
+    writer.write(m);
+    std::this_thread::sleep_for(100ms);
+  }
   EXPECT_GT(received.load(), 0);
-  EXPECT_LT(received.load(), 100);
+  EXPECT_LT(received.load(), written);
 }
 
 // What `ros2 node list` and `ros2 topic list` read: ros_discovery_info names our node and its

@@ -25,6 +25,7 @@
 #include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 #include "std_msgs/msg/StringPubSubTypes.h"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 
@@ -32,17 +33,11 @@ namespace ndtloc {
 namespace {
 
 using namespace std::chrono_literals;
+using testing::loopback;
 using transport::Participant;
 using transport::ParticipantOptions;
 using transport::Qos;
 
-ParticipantOptions loopback(const std::string& node) {
-  ParticipantOptions o;
-  o.node_name = node;
-  o.domain_id = testing::test_domain_id();
-  o.localhost_only = true;
-  return o;
-}
 
 // Collects what a reader receives; waits for a count.
 template <class M>

@@ -17,21 +17,16 @@
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/participant.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
 namespace {
 
 using namespace std::chrono_literals;
+using testing::loopback;
 using transport::Qos;
 
-transport::ParticipantOptions loopback(const std::string& node) {
-  transport::ParticipantOptions o;
-  o.node_name = node;
-  o.domain_id = testing::test_domain_id();
-  o.localhost_only = true;
-  return o;
-}
 
 // Cyclone on loopback: lo has no MULTICAST flag, so Cyclone would announce itself by unicast only
 // every ~30 s; tell it multicast works there.

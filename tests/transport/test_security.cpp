@@ -8,6 +8,7 @@
 
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/participant.hpp"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
@@ -17,10 +18,7 @@ using namespace std::chrono_literals;
 using transport::Qos;
 
 transport::ParticipantOptions secured(const std::string& node, const std::string& enclave) {
-  transport::ParticipantOptions o;
-  o.node_name = node;
-  o.domain_id = testing::test_domain_id();
-  o.localhost_only = true;
+  transport::ParticipantOptions o = testing::loopback(node);
   o.security_enclave = enclave;
   return o;
 }

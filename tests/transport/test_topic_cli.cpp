@@ -11,25 +11,20 @@
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/participant.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
 namespace {
 
 using namespace std::chrono_literals;
+using testing::loopback;
 using transport::Qos;
 
 std::string cli(const std::string& args) {
   return std::string(NDTLOC_CLI) + " " + args + " --localhost --domain " + std::to_string(testing::test_domain_id());
 }
 
-transport::ParticipantOptions loopback(const std::string& node) {
-  transport::ParticipantOptions o;
-  o.node_name = node;
-  o.domain_id = testing::test_domain_id();
-  o.localhost_only = true;
-  return o;
-}
 
 TEST(TopicCli, PubPcdPublishesTheFileLatched) {
   const std::string pcd = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/scan.pcd";

@@ -189,34 +189,29 @@ struct Domain : dds::DomainParticipantListener {
   }
 };
 
-dds::DataWriterQos writer_qos(const Qos& q) {
-  dds::DataWriterQos w = dds::DATAWRITER_QOS_DEFAULT;
-  w.reliability().kind =
+// The ROS 2 profile onto a Fast DDS writer or reader QoS (both have the same policies).
+template <class EndpointQos>
+EndpointQos endpoint_qos(EndpointQos e, const Qos& q) {
+  e.reliability().kind =
       q.reliability == Reliability::Reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
-  w.durability().kind =
+  e.durability().kind =
       q.durability == Durability::TransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
-  w.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  w.history().depth = q.depth;
+  e.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  e.history().depth = q.depth;
   // As rmw_fastrtps: messages of any size (the preallocated mode refuses a big PointCloud2).
-  w.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  w.data_sharing().off();
+  e.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  e.data_sharing().off();
+  return e;
+}
+
+dds::DataWriterQos writer_qos(const Qos& q) {
+  dds::DataWriterQos w = endpoint_qos(dds::DATAWRITER_QOS_DEFAULT, q);
   // A reliable writer whose readers fall behind waits at most this long, then drops the oldest.
   w.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100'000'000);
   return w;
 }
 
-dds::DataReaderQos reader_qos(const Qos& q) {
-  dds::DataReaderQos r = dds::DATAREADER_QOS_DEFAULT;
-  r.reliability().kind =
-      q.reliability == Reliability::Reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
-  r.durability().kind =
-      q.durability == Durability::TransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
-  r.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  r.history().depth = q.depth;
-  r.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  r.data_sharing().off();
-  return r;
-}
+dds::DataReaderQos reader_qos(const Qos& q) { return endpoint_qos(dds::DATAREADER_QOS_DEFAULT, q); }
 
 // One writer or reader; unregisters on destruction (the reader before its listener).
 struct Endpoint {

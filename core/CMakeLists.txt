@@ -7,6 +7,7 @@ add_library(ndtloc_core
   src/ndt_score.cpp
   src/point_cloud.cpp
   src/pose.cpp
+  src/trajectory.cpp
   src/voxel_grid.cpp
   src/voxel_sort.cpp
 )

@@ -7,6 +7,7 @@ add_executable(ndtloc_tests
   core/test_ndt_map.cpp
   core/test_voxel_grid.cpp
   core/test_point_cloud.cpp
+  core/test_trajectory.cpp
   drivers/test_ouster.cpp
   drivers/test_udp.cpp
   drivers/test_velodyne.cpp

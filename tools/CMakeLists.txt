@@ -3,6 +3,7 @@ add_executable(ndtloc
   ndtloc/main.cpp
   ndtloc/cmd_align.cpp
   ndtloc/cmd_decode.cpp
+  ndtloc/cmd_eval.cpp
   ndtloc/cmd_pcd.cpp
   ndtloc/cmd_replay.cpp
   ndtloc/cmd_topic.cpp

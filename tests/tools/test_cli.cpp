@@ -4,7 +4,10 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "ndtloc/io/pcd.hpp"
 #include "test_support.hpp"
@@ -102,6 +105,45 @@ TEST(Cli, ReplayRefusesRealNetworks) {
   const CliResult bad = run("decode --pcap " + dir.file("missing.pcap"));
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.out.find("missing.pcap"), std::string::npos) << bad.out;
+}
+
+TEST(Cli, EvalJsonAndPlot) {
+  testing::TempDir dir;
+  {
+    std::ofstream ref(dir.file("ref.tum")), est(dir.file("est.tum"));
+    est << "# t x y z qx qy qz qw latency_ms iterations\n";
+    for (int i = 0; i <= 300; ++i) {
+      ref << i * 0.1 << " " << i * 0.1 << " 0 0 0 0 0 1\n";
+      est << i * 0.1 << " " << i * 0.1 << " 0.02 0 0 0 0 1 " << 5 + i % 3 << " " << 4 << "\n";
+    }
+  }
+  const CliResult r = run("eval --json --estimate " + dir.file("est.tum") + " --reference " + dir.file("ref.tum") +
+                          " --plot " + dir.file("report.svg") + " --map " + std::string(NDTLOC_SOURCE_DIR) +
+                          "/maps/demo/scan.pcd");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["ate_rmse"].get<double>(), 0.02, 1e-6);
+  EXPECT_NEAR(j["ate_median"].get<double>(), 0.02, 1e-6);
+  EXPECT_NEAR(j["ate_max"].get<double>(), 0.02, 1e-6);
+  EXPECT_NEAR(j["yaw_rmse_deg"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(j["rpe_10m"].get<double>(), 0.0, 1e-6);
+  EXPECT_EQ(j["within_0p1m_0p5deg"].get<double>(), 1.0);
+  EXPECT_EQ(j["matched"].get<int>(), 301);
+  EXPECT_EQ(j["latency_ms"]["max"].get<double>(), 7.0);
+  EXPECT_EQ(j["iterations"]["median"].get<double>(), 4.0);
+  std::ifstream svg(dir.file("report.svg"));
+  const std::string text((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("<svg"), std::string::npos);
+  EXPECT_NE(text.find("polyline"), std::string::npos);
+  EXPECT_NE(text.find("ATE RMSE 0.020 m"), std::string::npos);
+
+  {
+    std::ofstream late(dir.file("late.tum"));
+    late << "100 0 0 0 0 0 0 1\n";
+  }
+  const CliResult none = run("eval --estimate " + dir.file("late.tum") + " --reference " + dir.file("ref.tum"));
+  EXPECT_NE(none.status, 0);
+  EXPECT_NE(none.out.find("no estimated pose falls within the reference"), std::string::npos) << none.out;
 }
 
 }  // namespace

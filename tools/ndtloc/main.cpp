@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   ndtloc::tools::add_decode_command(app);
   ndtloc::tools::add_replay_command(app);
   ndtloc::tools::add_topic_commands(app);
+  ndtloc::tools::add_eval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,58 @@
+// Timestamped poses, and how far an estimated trajectory is from a reference one: absolute
+// trajectory error (translation and yaw) at the estimate's stamps, relative pose error over a
+// travelled distance, and the share of poses within a bound. No alignment is applied: a localizer's
+// poses are in the map frame, so the error is absolute.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace ndtloc {
+
+struct StampedPose {
+  double t = 0;                                        // seconds
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  std::vector<double> extra;                           // values of Trajectory::extra_names
+};
+
+struct Trajectory {
+  std::vector<std::string> extra_names;  // e.g. latency_ms, iterations
+  std::vector<StampedPose> poses;        // in time order
+};
+
+// The pose at time t, interpolated (linear translation, slerp rotation) between the two poses around
+// it when they are at most max_gap seconds apart; nullopt outside the trajectory or across a gap.
+std::optional<Eigen::Isometry3d> pose_at(const Trajectory& trajectory, double t, double max_gap);
+
+// Yaw (rotation about z, radians) of a pose, and the wrapped difference a - b in (-pi, pi].
+double yaw_of(const Eigen::Isometry3d& pose);
+double angle_difference(double a, double b);
+
+struct EvalOptions {
+  double max_gap = 0.2;        // seconds between reference poses an estimate may fall into
+  double rpe_distance = 10.0;  // metres travelled (on the reference) per relative pose error
+  double bound_translation = 0.1, bound_yaw_deg = 0.5;
+};
+
+struct Statistics {
+  std::size_t count = 0;
+  double rmse = 0, mean = 0, median = 0, max = 0, p99 = 0;
+};
+Statistics statistics(std::vector<double> values);
+
+struct TrajectoryErrors {
+  std::size_t estimated = 0, matched = 0;  // estimate poses, and those with a reference pose
+  Statistics translation;                  // metres, per matched pose
+  Statistics yaw_deg;                      // |yaw error|, degrees
+  Statistics rpe;                          // metres, translation error of motion over rpe_distance
+  double within_bound = 0;                 // fraction of matched poses within both bounds
+  std::vector<double> times, translation_errors, yaw_errors_deg;  // per matched pose, for plots
+  std::vector<std::pair<std::string, Statistics>> extras;         // of the estimate's extra columns
+};
+
+TrajectoryErrors evaluate(const Trajectory& estimate, const Trajectory& reference, const EvalOptions& options = {});
+
+}  // namespace ndtloc

@@ -1,0 +1,95 @@
+#include "ndtloc/core/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ndtloc {
+
+std::optional<Eigen::Isometry3d> pose_at(const Trajectory& trajectory, double t, double max_gap) {
+  const auto& p = trajectory.poses;
+  if (p.empty() || t < p.front().t || t > p.back().t) return std::nullopt;
+  const auto after = std::lower_bound(p.begin(), p.end(), t, [](const StampedPose& s, double x) { return s.t < x; });
+  if (after->t == t) return after->pose;
+  const auto before = after - 1;  // t > p.front().t, so after > begin
+  const double span = after->t - before->t;
+  if (span > max_gap) return std::nullopt;
+  const double f = (t - before->t) / span;
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.translation() = (1 - f) * before->pose.translation() + f * after->pose.translation();
+  out.linear() =
+      Eigen::Quaterniond(before->pose.linear()).slerp(f, Eigen::Quaterniond(after->pose.linear())).toRotationMatrix();
+  return out;
+}
+
+double yaw_of(const Eigen::Isometry3d& pose) { return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0)); }
+
+double angle_difference(double a, double b) {
+  double d = std::remainder(a - b, 2 * M_PI);
+  if (d <= -M_PI) d += 2 * M_PI;
+  return d;
+}
+
+Statistics statistics(std::vector<double> v) {
+  Statistics s;
+  s.count = v.size();
+  if (v.empty()) return s;
+  double sum = 0, sum2 = 0;
+  for (double x : v) sum += x, sum2 += x * x;
+  const double n = static_cast<double>(v.size());
+  s.mean = sum / n;
+  s.rmse = std::sqrt(sum2 / n);
+  std::sort(v.begin(), v.end());
+  s.max = v.back();
+  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  s.p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * n)) - 1)];
+  return s;
+}
+
+TrajectoryErrors evaluate(const Trajectory& estimate, const Trajectory& reference, const EvalOptions& o) {
+  TrajectoryErrors e;
+  e.estimated = estimate.poses.size();
+  std::vector<Eigen::Isometry3d> est, ref;  // matched pairs, in time order
+  std::size_t within = 0;
+  for (const StampedPose& s : estimate.poses) {
+    const auto r = pose_at(reference, s.t, o.max_gap);
+    if (!r) continue;
+    const double dt = (s.pose.translation() - r->translation()).norm();
+    const double dyaw = std::abs(angle_difference(yaw_of(s.pose), yaw_of(*r))) * 180.0 / M_PI;
+    e.times.push_back(s.t);
+    e.translation_errors.push_back(dt);
+    e.yaw_errors_deg.push_back(dyaw);
+    within += dt <= o.bound_translation && dyaw <= o.bound_yaw_deg;
+    est.push_back(s.pose);
+    ref.push_back(*r);
+  }
+  e.matched = est.size();
+  e.translation = statistics(e.translation_errors);
+  e.yaw_deg = statistics(e.yaw_errors_deg);
+  e.within_bound = e.matched ? static_cast<double>(within) / static_cast<double>(e.matched) : 0.0;
+
+  // Relative pose error: from each matched pose i to the first j at least rpe_distance further along
+  // the reference path, the translation of (ref_i^-1 ref_j)^-1 (est_i^-1 est_j).
+  std::vector<double> along(ref.size(), 0.0);
+  for (std::size_t k = 1; k < ref.size(); ++k)
+    along[k] = along[k - 1] + (ref[k].translation() - ref[k - 1].translation()).norm();
+  std::vector<double> rpe;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    j = std::max(j, i + 1);
+    while (j < ref.size() && along[j] - along[i] < o.rpe_distance * (1 - 1e-9)) ++j;  // not fooled by rounding
+    if (j >= ref.size()) break;
+    const Eigen::Isometry3d delta = (ref[i].inverse() * ref[j]).inverse() * (est[i].inverse() * est[j]);
+    rpe.push_back(delta.translation().norm());
+  }
+  e.rpe = statistics(std::move(rpe));
+
+  for (std::size_t c = 0; c < estimate.extra_names.size(); ++c) {
+    std::vector<double> v;
+    for (const StampedPose& s : estimate.poses)
+      if (c < s.extra.size() && std::isfinite(s.extra[c])) v.push_back(s.extra[c]);
+    e.extras.emplace_back(estimate.extra_names[c], statistics(std::move(v)));
+  }
+  return e;
+}
+
+}  // namespace ndtloc

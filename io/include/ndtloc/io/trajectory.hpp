@@ -1,0 +1,23 @@
+// Trajectory files in the TUM format: one pose a line, "t x y z qx qy qz qw" (seconds, metres, unit
+// quaternion), '#' comments. Extra columns (latency, iterations, ...) follow qw; a header comment
+// "# t x y z qx qy qz qw name..." names them.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "ndtloc/core/trajectory.hpp"
+
+namespace ndtloc::io {
+
+struct TrajectoryError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Throws TrajectoryError naming the file, the line and what is wrong (too few columns, a column that
+// is not a number, a zero quaternion, rows of different widths, time going backwards).
+Trajectory read_tum(const std::string& path);
+// Writes with a header naming the extra columns; 9 significant digits for times, 6 decimals for poses.
+void write_tum(const std::string& path, const Trajectory& trajectory);
+
+}  // namespace ndtloc::io

@@ -1,0 +1,101 @@
+#include "ndtloc/io/trajectory.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+namespace ndtloc::io {
+namespace {
+
+std::vector<std::string_view> tokens(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == ',' || line[i] == '\r')) ++i;
+    std::size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != ',' && line[j] != '\r') ++j;
+    if (j > i) out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace
+
+Trajectory read_tum(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw TrajectoryError(path + ": cannot open");
+  Trajectory t;
+  std::string line;
+  std::size_t number = 0, columns = 0;
+  bool named = false;
+  auto fail = [&](const std::string& why) { throw TrajectoryError(path + ":" + std::to_string(number) + ": " + why); };
+  while (std::getline(in, line)) {
+    ++number;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) {
+      // "# t x y z qx qy qz qw a b": names the extra columns (once, before the first pose).
+      const auto header = tokens(std::string_view(line).substr(hash + 1));
+      if (!named && t.poses.empty() && header.size() >= 8 && header[0] == "t" && header[7] == "qw") {
+        for (std::size_t k = 8; k < header.size(); ++k) t.extra_names.emplace_back(header[k]);
+        named = true;
+      }
+      line.resize(hash);
+    }
+    const auto cols = tokens(line);
+    if (cols.empty()) continue;
+    if (cols.size() < 8) fail(std::to_string(cols.size()) + " columns, a pose needs 8 (t x y z qx qy qz qw)");
+    if (columns == 0) {
+      columns = cols.size();
+      if (!named)
+        for (std::size_t k = 8; k < columns; ++k) t.extra_names.push_back("column_" + std::to_string(k + 1));
+      else if (t.extra_names.size() != columns - 8)
+        fail(std::to_string(columns) + " columns, but the header names " + std::to_string(8 + t.extra_names.size()));
+    } else if (cols.size() != columns) {
+      fail(std::to_string(cols.size()) + " columns, the lines before have " + std::to_string(columns));
+    }
+    std::vector<double> v(cols.size());
+    for (std::size_t k = 0; k < cols.size(); ++k) {
+      const auto [end, ec] = std::from_chars(cols[k].data(), cols[k].data() + cols[k].size(), v[k]);
+      if (ec != std::errc() || end != cols[k].data() + cols[k].size())
+        fail("column " + std::to_string(k + 1) + " '" + std::string(cols[k]) + "' is not a number");
+    }
+    Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+    if (!(q.norm() > 1e-9)) fail("the quaternion is zero");
+    StampedPose s;
+    s.t = v[0];
+    if (!t.poses.empty() && s.t < t.poses.back().t)
+      fail("time " + std::string(cols[0]) + " comes before the previous line's");
+    s.pose.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+    s.pose.linear() = q.normalized().toRotationMatrix();
+    s.extra.assign(v.begin() + 8, v.end());
+    t.poses.push_back(std::move(s));
+  }
+  return t;
+}
+
+void write_tum(const std::string& path, const Trajectory& t) {
+  std::ofstream out(path);
+  if (!out) throw TrajectoryError(path + ": cannot write");
+  out << "# t x y z qx qy qz qw";
+  for (const auto& n : t.extra_names) out << ' ' << n;
+  out << '\n';
+  char buf[256];
+  for (const StampedPose& s : t.poses) {
+    const Eigen::Quaterniond q(s.pose.linear());
+    const Eigen::Vector3d p = s.pose.translation();
+    std::snprintf(buf, sizeof buf, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f", s.t, p.x(), p.y(), p.z(), q.x(), q.y(),
+                  q.z(), q.w());
+    out << buf;
+    for (double x : s.extra) {
+      std::snprintf(buf, sizeof buf, " %.6g", x);
+      out << buf;
+    }
+    out << '\n';
+  }
+  if (!out) throw TrajectoryError(path + ": write failed");
+}
+
+}  // namespace ndtloc::io

@@ -1,0 +1,131 @@
+// Trajectory evaluation on hand-made trajectories whose errors are known in closed form, and the TUM
+// reader/writer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "ndtloc/core/trajectory.hpp"
+#include "ndtloc/io/trajectory.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+Eigen::Isometry3d pose(double x, double y, double z, double yaw_deg) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+// Along x at 1 m/s for 100 s, 10 poses a second.
+Trajectory straight_line() {
+  Trajectory t;
+  for (int i = 0; i <= 1000; ++i) t.poses.push_back({i * 0.1, pose(i * 0.1, 0, 0, 0), {}});
+  return t;
+}
+
+TEST(TrajectoryEval, ConstantOffsetIsTheAteAndLeavesNoRelativeError) {
+  const Trajectory ref = straight_line();
+  Trajectory est = ref;
+  for (auto& s : est.poses) s.pose.translation() += Eigen::Vector3d(0.03, 0.04, 0);
+  const auto e = evaluate(est, ref);
+  EXPECT_EQ(e.matched, 1001u);
+  EXPECT_NEAR(e.translation.rmse, 0.05, 1e-12);
+  EXPECT_NEAR(e.translation.median, 0.05, 1e-12);
+  EXPECT_NEAR(e.translation.max, 0.05, 1e-12);
+  EXPECT_NEAR(e.yaw_deg.max, 0.0, 1e-12);
+  EXPECT_NEAR(e.rpe.max, 0.0, 1e-9);
+  EXPECT_EQ(e.rpe.count, 901u);  // pairs 10 m apart: i = 0..900
+  EXPECT_EQ(e.within_bound, 1.0);
+}
+
+TEST(TrajectoryEval, ConstantYawErrorShowsInYawAndInTheRelativeError) {
+  const Trajectory ref = straight_line();
+  Trajectory est = ref;
+  for (auto& s : est.poses) s.pose.linear() = pose(0, 0, 0, 1.0).linear();
+  const auto e = evaluate(est, ref);
+  EXPECT_NEAR(e.yaw_deg.rmse, 1.0, 1e-9);
+  EXPECT_NEAR(e.translation.max, 0.0, 1e-12);
+  EXPECT_EQ(e.within_bound, 0.0);  // 1 degree > 0.5
+  // 10 m of motion seen rotated by 1 degree: off by the chord 2 * 10 * sin(0.5 degrees).
+  EXPECT_NEAR(e.rpe.rmse, 20 * std::sin(0.5 * M_PI / 180), 1e-9);
+}
+
+TEST(TrajectoryEval, InterpolationGapsAndExtras) {
+  Trajectory ref = straight_line();
+  // A 2 s hole in the reference (t in (50, 52)): estimates there have nothing to compare with.
+  ref.poses.erase(ref.poses.begin() + 501, ref.poses.begin() + 520);
+  Trajectory est;
+  est.extra_names = {"latency_ms"};
+  for (int i = 0; i < 1000; ++i) {
+    const double t = i * 0.1 + 0.05;  // halfway between reference poses
+    est.poses.push_back({t, pose(t, 0.1 * std::sin(t), 0, 0), {double(i % 10)}});
+  }
+  est.poses.push_back({200.0, pose(0, 0, 0, 0), {0}});  // after the reference ends
+  const auto e = evaluate(est, ref);
+  EXPECT_EQ(e.estimated, 1001u);
+  EXPECT_EQ(e.matched, 1000u - 20u);  // the 20 estimates in the hole, and the one after the end
+  double max = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const double t = i * 0.1 + 0.05;
+    if (t > 50 && t < 52) continue;
+    max = std::max(max, std::abs(0.1 * std::sin(t)));
+  }
+  EXPECT_NEAR(e.translation.max, max, 1e-9);  // linear interpolation is exact on a straight line
+  ASSERT_EQ(e.extras.size(), 1u);
+  EXPECT_EQ(e.extras[0].first, "latency_ms");
+  EXPECT_EQ(e.extras[0].second.max, 9.0);
+  EXPECT_EQ(e.extras[0].second.median, 4.0);  // 1001 values: 101 zeros, 100 of each of 1..9
+}
+
+TEST(TrajectoryEval, YawWrapsAroundTheHalfTurn) {
+  EXPECT_NEAR(angle_difference(179 * M_PI / 180, -179 * M_PI / 180) * 180 / M_PI, -2.0, 1e-9);
+  EXPECT_NEAR(yaw_of(pose(0, 0, 0, -179)) * 180 / M_PI, -179.0, 1e-9);
+  Trajectory ref, est;
+  for (int i = 0; i < 10; ++i) {
+    ref.poses.push_back({double(i), pose(i, 0, 0, 179.9), {}});
+    est.poses.push_back({double(i), pose(i, 0, 0, -179.9), {}});
+  }
+  EXPECT_NEAR(evaluate(est, ref).yaw_deg.max, 0.2, 1e-9);
+}
+
+TEST(Tum, RoundTripWithExtraColumnsAndErrors) {
+  testing::TempDir dir;
+  Trajectory t;
+  t.extra_names = {"latency_ms", "iterations"};
+  for (int i = 0; i < 5; ++i) t.poses.push_back({1e9 + i * 0.1, pose(i, -i, 0.5, 10 * i), {1.5 * i, double(i)}});
+  io::write_tum(dir.file("t.tum"), t);
+  const Trajectory back = io::read_tum(dir.file("t.tum"));
+  ASSERT_EQ(back.poses.size(), 5u);
+  EXPECT_EQ(back.extra_names, t.extra_names);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(back.poses[i].t, t.poses[i].t, 1e-6);
+    EXPECT_TRUE(back.poses[i].pose.isApprox(t.poses[i].pose, 1e-6));
+    EXPECT_EQ(back.poses[i].extra, t.poses[i].extra);
+  }
+  struct Case {
+    const char* text;
+    const char* error;
+  };
+  for (const Case& c : {Case{"0 1 2 3 0 0 0\n", ":1: 7 columns, a pose needs 8"},
+                        Case{"# a comment\n0 1 2 3 0 0 0 1\n1 1 2 x 0 0 0 1\n", ":3: column 4 'x' is not a number"},
+                        Case{"0 0 0 0 0 0 0 0\n", ":1: the quaternion is zero"},
+                        Case{"0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1 5\n", ":2: 9 columns, the lines before have 8"},
+                        Case{"2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", ":2: time 1 comes before the previous line's"}}) {
+    {
+      std::ofstream(dir.file("bad.tum")) << c.text;
+    }
+    try {
+      io::read_tum(dir.file("bad.tum"));
+      ADD_FAILURE() << c.text;
+    } catch (const io::TrajectoryError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.error), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.tum"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -43,6 +43,7 @@ add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(drivers)
 add_subdirectory(transport)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 if(NDTLOC_BUILD_TESTS OR NDTLOC_BUILD_BENCH)

@@ -16,6 +16,7 @@ add_executable(ndtloc_tests
   io/test_pcap.cpp
   io/test_pcd_fuzz.cpp
   io/test_demo_map.cpp
+  sim/test_sim.cpp
   tools/test_cli.cpp
   transport/test_messages.cpp
   transport/test_dds.cpp
@@ -23,7 +24,7 @@ add_executable(ndtloc_tests
   transport/test_topic_cli.cpp
   transport/test_security.cpp
 )
-target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
+target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
 add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer)

@@ -1,0 +1,9 @@
+# sim: a LiDAR world simulator with ground truth (worlds, ray casting, map sampling). Depends on core.
+add_library(ndtloc_sim
+  src/map_sampling.cpp
+  src/raycast.cpp
+  src/world.cpp
+)
+add_library(ndtloc::sim ALIAS ndtloc_sim)
+target_include_directories(ndtloc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ndtloc_sim PUBLIC ndtloc::core PRIVATE yaml-cpp)

@@ -1,0 +1,174 @@
+// The simulator's geometry against hand-computed ranges (a plane, a slope, boxes, a pole, foliage),
+// the world description's errors, and the map sampler's determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "ndtloc/sim/map_sampling.hpp"
+#include "ndtloc/sim/raycast.hpp"
+
+namespace ndtloc {
+namespace {
+
+using Eigen::Vector3d;
+using sim::RayCaster;
+
+sim::World flat() {
+  sim::World w;
+  w.ground.min = {-50, -50}, w.ground.max = {50, 50};
+  return w;
+}
+
+TEST(RayCast, PlaneAndSlope) {
+  sim::World w = flat();
+  RayCaster flat_caster(w);
+  // From 2 m up, 45 degrees down: 2 sqrt 2.
+  auto h = flat_caster.cast(Vector3d(0, 0, 2), Vector3d(1, 0, -1).normalized(), 100);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 2 * std::sqrt(2.0), 1e-6);
+  EXPECT_EQ(h->surface, sim::Hit::Ground);
+  EXPECT_FALSE(flat_caster.cast(Vector3d(0, 0, 2), Vector3d(1, 0, 0), 100));  // level: never meets it
+  EXPECT_FALSE(flat_caster.cast(Vector3d(0, 0, 2), Vector3d(0, 0, -1), 1.5));   // beyond max range
+
+  w.ground.slope_x = 0.1;  // z = 0.1 x: a level ray at 1 m meets it at x = 10
+  RayCaster slope(w);
+  h = slope.cast(Vector3d(0, 0, 1), Vector3d(1, 0, 0), 100);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 10.0, 1e-6);
+  w.ground.amplitude = 0.5, w.ground.wavelength = 40;  // undulating: straight down lands on z(x, y)
+  RayCaster wavy(w);
+  h = wavy.cast(Vector3d(7, 3, 10), Vector3d(0, 0, -1), 100);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 10 - w.ground.height(7, 3), 1e-6);
+}
+
+TEST(RayCast, BoxesPolesAndMovingObjects) {
+  sim::World w = flat();
+  w.boxes.push_back({"building", {10, 0}, {2, 2, 3}, 0, 0, false});
+  w.boxes.push_back({"building", {-10, 0}, {2, 2, 3}, M_PI / 4, 0, false});
+  w.boxes.push_back({"car", {0, 10}, {4, 2, 1.5}, 0, 0, true});
+  w.cylinders.push_back({"pole", {0, -5}, 0.5, 6});
+  RayCaster c(w);
+  auto h = c.cast(Vector3d(0, 0, 1), Vector3d(1, 0, 0), 100);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 9.0, 1e-9);
+  EXPECT_EQ(h->surface, sim::Hit::Box);
+  h = c.cast(Vector3d(0, 0, 1), Vector3d(-1, 0, 0), 100);  // the rotated one: its corner first
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 10 - std::sqrt(2.0), 1e-9);
+  EXPECT_FALSE(c.cast(Vector3d(0, 0, 3.5), Vector3d(1, 0, 0), 100));  // over the roof
+  h = c.cast(Vector3d(10, 0, 10), Vector3d(0, 0, -1), 100);           // onto the roof
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 7.0, 1e-9);
+  h = c.cast(Vector3d(0, 0, 1), Vector3d(0, -1, 0), 100);  // the pole's side
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 4.5, 1e-9);
+  EXPECT_EQ(h->surface, sim::Hit::Cylinder);
+  h = c.cast(Vector3d(0, 0, 1), Vector3d(0, 1, 0), 100);  // the moving car is there in drives...
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 9.0, 1e-9);
+  RayCaster static_only(w, false);  // ...and not in maps
+  EXPECT_FALSE(static_only.cast(Vector3d(0, 0, 1), Vector3d(0, 1, 0), 100));
+  // Through many grid cells: a box 40 m away.
+  w.boxes.push_back({"wall", {0, -40}, {10, 1, 4}, 0, 0, false});
+  RayCaster far(w);
+  h = far.cast(Vector3d(3, 0, 2), Vector3d(0, -1, 0), 100);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->range, 39.5, 1e-9);
+}
+
+// Foliage stops a ray after an exponential depth: through a crown's centre (chord 2 r) a ray gets
+// across with probability exp(-2 r density). The same ray id always stops at the same place.
+TEST(RayCast, CrownsAreNoisyVolumes) {
+  sim::World w = flat();
+  w.crowns.push_back({{20, 0}, 1.0, 2.0, 4.0, 1.5});  // a sphere of radius 1 centred 3 m up
+  RayCaster c(w);
+  int through = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const auto h = c.cast(Vector3d(0, 0, 3), Vector3d(1, 0, 0), 100, static_cast<std::uint64_t>(i));
+    if (!h) {
+      ++through;
+      continue;
+    }
+    EXPECT_GE(h->range, 19.0 - 1e-9);
+    EXPECT_LE(h->range, 21.0 + 1e-9);
+    EXPECT_EQ(h->range, c.cast(Vector3d(0, 0, 3), Vector3d(1, 0, 0), 100, static_cast<std::uint64_t>(i))->range);
+  }
+  const double p = std::exp(-3.0);
+  EXPECT_NEAR(static_cast<double>(through) / n, p, 4 * std::sqrt(p * (1 - p) / n));
+}
+
+TEST(World, YamlWithRepeatsAndErrors) {
+  const auto w = sim::parse_world(R"(
+name: test street
+seed: 3
+ground: {slope: [0.01, 0], amplitude: 0.2, wavelength: 50, extent: [-100, -20, 100, 20]}
+boxes:
+  - {kind: building, center: [-80, 12], size: [12, 8, 10], yaw_deg: 5, repeat: {count: 8, step: [20, 0]}}
+  - {kind: car, center: [0, -3], size: [4.5, 1.8, 1.5], moving: true}
+cylinders:
+  - {kind: pole, center: [-90, 6], radius: 0.12, height: 7, repeat: {count: 10, step: [20, 0]}}
+crowns:
+  - {center: [-85, -8], radius: 2.5, base: 2.5, top: 7.5}
+)", "street.yaml");
+  EXPECT_EQ(w.name, "test street");
+  EXPECT_EQ(w.seed, 3u);
+  ASSERT_EQ(w.boxes.size(), 9u);
+  EXPECT_EQ(w.boxes[7].center.x(), 60.0);
+  EXPECT_NEAR(w.boxes[0].yaw, 5 * M_PI / 180, 1e-12);
+  EXPECT_TRUE(w.boxes[8].moving);
+  EXPECT_EQ(w.cylinders.size(), 10u);
+  EXPECT_EQ(w.crowns[0].density, 1.5);
+  struct Case {
+    const char* yaml;
+    const char* error;
+  };
+  for (const Case& c : {Case{"boxes:\n  - {center: [0, 0]}\n", "boxes[0]: missing 'size'"},
+                        Case{"boxes:\n  - {center: [0], size: [1, 1, 1]}\n", "boxes[0]: 'center' must be a list of 2"},
+                        Case{"cylinders:\n  - {center: [0, 0], radius: -1, height: 2}\n", "cylinders[0]: radius and height"},
+                        Case{"ground: {extent: [1, 1, 0, 0]}\n", "ground: extent is [xmin, ymin, xmax, ymax]"},
+                        Case{"- a list\n", "a world is a mapping"}}) {
+    try {
+      sim::parse_world(c.yaml, "bad.yaml");
+      ADD_FAILURE() << c.yaml;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(c.error), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(SimMap, DeterministicAndOnTheSurfaces) {
+  sim::World w = flat();
+  w.ground.min = {-20, -20}, w.ground.max = {20, 20};
+  w.boxes.push_back({"building", {5, 5}, {4, 6, 8}, 0.3, 0, false});
+  w.boxes.push_back({"car", {-5, -5}, {4, 2, 1.5}, 0, 0, true});
+  w.cylinders.push_back({"pole", {-8, 8}, 0.15, 5});
+  w.crowns.push_back({{10, -10}, 2, 2, 6, 1.5});
+  const PointCloud a = sim::sample_map(w, 0.25, 9), b = sim::sample_map(w, 0.25, 9), c = sim::sample_map(w, 0.25, 10);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_EQ(0, std::memcmp(a.column_bytes(i).data(), b.column_bytes(i).data(), a.column_bytes(i).size()));
+  EXPECT_NE(0, std::memcmp(a.column_bytes(0).data(), c.column_bytes(0).data(), std::min(a.column_bytes(0).size(), c.column_bytes(0).size())));
+  // About (40 / 0.25)^2 ground points, less the building's footprint, plus the surfaces.
+  EXPECT_GT(a.size(), 25000u);
+  EXPECT_LT(a.size(), 40000u);
+  // Every point lies on a surface: a ray cast down from just above it (static world) lands on it.
+  RayCaster caster(w, false);
+  const auto x = a.column<float>("x"), y = a.column<float>("y"), z = a.column<float>("z");
+  std::size_t on = 0, moving_car = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::abs(x[i] + 5) < 2 && std::abs(y[i] + 5) < 1 && z[i] > 0.05) ++moving_car;
+    const auto h = caster.cast(Vector3d(x[i], y[i], z[i] + 0.01), Vector3d(0, 0, -1), 0.05);
+    on += h.has_value();
+  }
+  EXPECT_EQ(moving_car, 0u);  // not in the map
+  // Points on vertical faces and foliage are not "below" a ray; ground and roofs are most points.
+  EXPECT_GT(static_cast<double>(on) / static_cast<double>(a.size()), 0.8);
+  EXPECT_THROW(sim::sample_map(w, 0, 1), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -6,8 +6,9 @@ add_executable(ndtloc
   ndtloc/cmd_eval.cpp
   ndtloc/cmd_pcd.cpp
   ndtloc/cmd_replay.cpp
+  ndtloc/cmd_sim.cpp
   ndtloc/cmd_topic.cpp
   ndtloc/message_json.cpp
 )
-target_link_libraries(ndtloc PRIVATE ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
+target_link_libraries(ndtloc PRIVATE ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
                                      nlohmann_json::nlohmann_json)

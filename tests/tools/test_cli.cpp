@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "test_support.hpp"
 
@@ -144,6 +145,30 @@ TEST(Cli, EvalJsonAndPlot) {
   const CliResult none = run("eval --estimate " + dir.file("late.tum") + " --reference " + dir.file("ref.tum"));
   EXPECT_NE(none.status, 0);
   EXPECT_NE(none.out.find("no estimated pose falls within the reference"), std::string::npos) << none.out;
+}
+
+TEST(Cli, SimMapOfTheDemoWorldIsDeterministic) {
+  testing::TempDir dir;
+  const std::string world = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/world.yaml";
+  const CliResult a = run("sim map --world " + world + " --spacing 1.0 --out " + dir.file("a.pcd"));
+  const CliResult b = run("sim map --world " + world + " --spacing 1.0 --out " + dir.file("b.pcd"));
+  ASSERT_EQ(a.status, 0) << a.out;
+  ASSERT_EQ(b.status, 0) << b.out;
+  std::ifstream fa(dir.file("a.pcd"), std::ios::binary), fb(dir.file("b.pcd"), std::ios::binary);
+  const std::string sa((std::istreambuf_iterator<char>(fa)), {}), sb((std::istreambuf_iterator<char>(fb)), {});
+  EXPECT_EQ(sa, sb);
+  const PointCloud map = io::read_pcd(dir.file("a.pcd"));
+  EXPECT_GT(map.size(), 90000u);  // 300 m x 300 m of ground at 1 m, less the buildings, plus the surfaces
+  const auto bounds = finite_bounds(map);
+  EXPECT_NEAR(bounds.min[0], -150, 1.0);
+  EXPECT_NEAR(bounds.max[1], 150, 1.0);
+  EXPECT_GT(bounds.max[2], 40);  // the 42 m tower
+  {
+    std::ofstream(dir.file("bad.yaml")) << "boxes:\n  - {center: [0, 0], size: [1, 1]}\n";
+  }
+  const CliResult bad = run("sim map --world " + dir.file("bad.yaml") + " --out " + dir.file("c.pcd"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("boxes[0]: 'size' must be a list of 3 numbers"), std::string::npos) << bad.out;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@ void add_align_command(CLI::App& app);
 void add_decode_command(CLI::App& app);
 void add_replay_command(CLI::App& app);
 void add_topic_commands(CLI::App& app);
-void add_eval_command(CLI::App& app);  // topic list|echo|hz|pub-pcd, static-tf
+void add_eval_command(CLI::App& app);
+void add_sim_commands(CLI::App& app);  // sim map  // topic list|echo|hz|pub-pcd, static-tf
 
 }  // namespace ndtloc::tools

@@ -5,6 +5,7 @@ add_library(ndtloc_drivers
   src/scan_assembler.cpp
   src/udp.cpp
   src/velodyne.cpp
+  src/velodyne_encoder.cpp
   src/velodyne_calibration.cpp
   src/velodyne_position.cpp
 )

@@ -2,6 +2,7 @@
 add_library(ndtloc_io
   src/mapped_file.cpp
   src/pcap.cpp
+  src/pcap_writer.cpp
   src/trajectory.cpp
   src/pcd_header.cpp
   src/pcd_read.cpp

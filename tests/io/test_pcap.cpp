@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "ndtloc/io/pcap.hpp"
+#include "ndtloc/io/pcap_writer.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
@@ -145,6 +146,38 @@ TEST(Pcap, RealOusterCaptureReassemblesItsFragments) {
     ++n;
   }
   EXPECT_EQ(n, 64u);  // SOURCES.md: one frame of 64 lidar packets
+}
+
+// What PcapWriter writes, PcapReader reads back: payloads, ports, addresses, nanosecond stamps, and
+// datagrams larger than a frame fragmented and reassembled.
+TEST(PcapWriter, RoundTripWithFragments) {
+  testing::TempDir dir;
+  std::vector<std::vector<std::byte>> sent;
+  for (std::size_t size : {100u, 1206u, 1472u, 1473u, 24832u}) {
+    std::vector<std::byte> p(size);
+    for (std::size_t k = 0; k < size; ++k) p[k] = static_cast<std::byte>((k * 7 + size) & 0xFF);
+    sent.push_back(std::move(p));
+  }
+  {
+    io::PcapWriter w(dir.file("w.pcap"));
+    for (std::size_t i = 0; i < sent.size(); ++i)
+      w.write(1'700'000'000'000'000'123 + static_cast<std::int64_t>(i), 0xC0A801C9, 2368, 0xFFFFFFFF,
+              static_cast<std::uint16_t>(2368 + i), sent[i]);
+    EXPECT_EQ(w.frames(), 1u + 1u + 1u + 2u + 17u);  // 24,840 UDP bytes in 1,480-byte fragments
+  }
+  io::PcapReader r(dir.file("w.pcap"));
+  io::UdpDatagram d;
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    ASSERT_TRUE(r.next(d)) << i;
+    EXPECT_EQ(d.stamp_ns, 1'700'000'000'000'000'123 + static_cast<std::int64_t>(i));
+    EXPECT_EQ(d.src_ip, 0xC0A801C9u);
+    EXPECT_EQ(d.dst_port, 2368 + i);
+    ASSERT_EQ(d.payload.size(), sent[i].size());
+    EXPECT_TRUE(std::equal(d.payload.begin(), d.payload.end(), sent[i].begin()));
+  }
+  EXPECT_FALSE(r.next(d));
+  EXPECT_EQ(r.stats().malformed, 0u);
+  EXPECT_EQ(r.stats().fragments, 19u);
 }
 
 }  // namespace

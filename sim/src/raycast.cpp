@@ -93,7 +93,8 @@ std::optional<double> RayCaster::hit_ground(const Eigen::Vector3d& o, const Eige
   };
   const double plane0 = o.z() - g.slope_x * o.x() - g.slope_y * o.y();
   const double rate = d.z() - g.slope_x * d.x() - g.slope_y * d.y();  // of the height above the plane
-  const double a = std::abs(g.amplitude);
+  // (A hair wider than the undulation, so that a flat ground's band is not an empty interval.)
+  const double a = std::abs(g.amplitude) + 1e-6;
   double t_lo = 0, t_hi = max_range;
   if (std::abs(rate) > kEps) {
     double ta = (a - plane0) / rate, tb = (-a - plane0) / rate;

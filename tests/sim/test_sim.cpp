@@ -7,6 +7,8 @@
 
 #include "ndtloc/sim/map_sampling.hpp"
 #include "ndtloc/sim/raycast.hpp"
+#include "ndtloc/sim/route.hpp"
+#include "ndtloc/sim/velodyne_sim.hpp"
 
 namespace ndtloc {
 namespace {
@@ -168,6 +170,77 @@ TEST(SimMap, DeterministicAndOnTheSurfaces) {
   // Points on vertical faces and foliage are not "below" a ray; ground and roofs are most points.
   EXPECT_GT(static_cast<double>(on) / static_cast<double>(a.size()), 0.8);
   EXPECT_THROW(sim::sample_map(w, 0, 1), std::invalid_argument);
+}
+
+TEST(Route, AcceleratesTurnsWithinLimitsAndStaysOnTheGround) {
+  sim::World w = flat();
+  w.ground.slope_x = 0.02;
+  sim::RouteOptions o;
+  o.speed = 10, o.acceleration = 1.5, o.lateral_acceleration = 2.0;
+  const auto t = sim::drive_route(w, {{-40, -40}, {30, -40}, {30, 30}}, o);
+  ASSERT_GT(t.poses.size(), 100u);
+  // Speed and acceleration by differences over 0.1 s (20 poses): the path is a polyline of 0.1 m
+  // pieces, whose vertices would dominate differences over single samples.
+  double vmax = 0, amax = 0;
+  const std::size_t k = 20;
+  for (std::size_t i = k; i + k < t.poses.size(); ++i) {
+    const double dt = t.poses[i + k].t - t.poses[i].t;
+    const Eigen::Vector3d v0 = (t.poses[i].pose.translation() - t.poses[i - k].pose.translation()) / dt;
+    const Eigen::Vector3d v1 = (t.poses[i + k].pose.translation() - t.poses[i].pose.translation()) / dt;
+    vmax = std::max(vmax, v1.norm());
+    amax = std::max(amax, (v1 - v0).norm() / dt);
+    const Eigen::Vector3d p = t.poses[i].pose.translation();
+    EXPECT_NEAR(p.z(), w.ground.height(p.x(), p.y()), 1e-9);
+  }
+  EXPECT_NEAR(vmax, 10.0, 0.3);
+  EXPECT_LT(amax, 3.0);  // within the longitudinal and lateral limits (with sampling jitter)
+  // Uphill along +x: the nose points up (negative pitch about y in REP-103).
+  const Eigen::Vector3d forward = t.poses[t.poses.size() / 4].pose.linear() * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR(forward.z(), std::sin(std::atan(0.02)), 1e-3);
+  EXPECT_NEAR(t.poses.back().pose.translation().y(), 30, 0.1);
+  EXPECT_THROW(sim::drive_route(w, {{0, 0}}, o), std::invalid_argument);
+}
+
+// A simulated drive decodes, through the real decoder, to points that lie on the world's surfaces
+// when placed with the ground truth pose at each point's own firing time; the same seed gives the
+// same packets on any number of threads.
+TEST(VelodyneSim, DecodedPointsLieOnTheWorld) {
+  sim::World w = flat();
+  w.boxes.push_back({"building", {15, 8}, {10, 6, 8}, 0.2, 0, false});
+  w.boxes.push_back({"building", {-5, -10}, {8, 8, 5}, 0, 0, false});
+  w.cylinders.push_back({"pole", {5, -3}, 0.2, 6});
+  sim::RouteOptions ro;
+  ro.speed = 6, ro.start_time = 1'700'000'000.0;
+  const auto base = sim::drive_route(w, {{-20, 0}, {30, 0}}, ro);
+  sim::VelodyneSimOptions o;
+  o.model = drivers::VelodyneModel::VLP32C;
+  o.base_from_sensor.translation() = Eigen::Vector3d(0.5, 0, 1.8);
+  const sim::RayCaster caster(w);
+  std::vector<std::pair<drivers::VelodynePacket, std::int64_t>> packets, again;
+  const double t0 = ro.start_time + 3.0, t1 = t0 + 0.3;
+  sim::simulate_velodyne(caster, base, o, t0, t1, [&](const auto& p, std::int64_t ns) { packets.emplace_back(p, ns); });
+  sim::simulate_velodyne(caster, base, o, t0, t1, [&](const auto& p, std::int64_t ns) { again.emplace_back(p, ns); });
+  ASSERT_GT(packets.size(), 400u);  // 0.3 s of 1,507 packets a second
+  EXPECT_TRUE(packets == again);
+
+  drivers::VelodyneDecoder dec(o.model, *drivers::default_velodyne_calibration(o.model), drivers::ReturnSelection::Strongest);
+  std::vector<drivers::LidarPoint> points;
+  for (const auto& [p, ns] : packets) {
+    const auto info = drivers::VelodyneDecoder::info(p);
+    ASSERT_EQ(info->product_id, 0x28);
+    ASSERT_EQ(dec.decode(p, drivers::velodyne_hour_base(ns * 1e-9, info->top_of_hour_us), points), drivers::PacketError::kNone);
+  }
+  ASSERT_GT(points.size(), 80000u);  // three rotations at 10 Hz, 32 lasers, ~1800 firings each
+  std::size_t close = 0;
+  for (const auto& q : points) {
+    const auto pose = ndtloc::pose_at(base, q.stamp, 1.0);
+    ASSERT_TRUE(pose);
+    const Eigen::Isometry3d sensor = *pose * o.base_from_sensor;
+    const Eigen::Vector3d dir = sensor.linear() * Eigen::Vector3d(q.x, q.y, q.z).normalized();
+    const auto h = caster.cast(sensor.translation(), dir, o.max_range + 1);
+    close += h && std::abs(h->range - q.distance) < 0.03;
+  }
+  EXPECT_GT(static_cast<double>(close) / static_cast<double>(points.size()), 0.995) << close << " of " << points.size();
 }
 
 }  // namespace

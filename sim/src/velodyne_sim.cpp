@@ -1,0 +1,107 @@
+#include "ndtloc/sim/velodyne_sim.hpp"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include <tbb/parallel_for.h>
+
+namespace ndtloc::sim {
+namespace {
+
+// SplitMix64 over a key: deterministic per (seed, firing, laser), whatever thread fires it.
+std::uint64_t mix(std::uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+double unit(std::uint64_t key) { return (static_cast<double>(mix(key) >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
+
+std::uint8_t intensity_of(const Hit& h, std::uint64_t key) {
+  static constexpr int base[] = {25, 70, 140, 35};  // ground, boxes, poles, foliage
+  const int v = base[h.surface] + static_cast<int>(unit(key) * 20) - 10;
+  return static_cast<std::uint8_t>(std::clamp(v, 1, 255));
+}
+
+}  // namespace
+
+double velodyne_sequence_us(drivers::VelodyneModel m) {
+  return m == drivers::VelodyneModel::HDL32E ? 46.080 : 55.296;
+}
+
+double velodyne_laser_delay_us(drivers::VelodyneModel m, std::size_t laser) {
+  switch (m) {
+    case drivers::VelodyneModel::VLP16:
+    case drivers::VelodyneModel::VLP16HiRes: return 2.304 * static_cast<double>(laser);
+    case drivers::VelodyneModel::VLP32C: return 2.304 * static_cast<double>(laser / 2);  // fired in pairs
+    case drivers::VelodyneModel::HDL32E: return 1.152 * static_cast<double>(laser);
+    default: break;
+  }
+  throw std::invalid_argument("velodyne simulation: no timing for " + std::string(drivers::to_string(m)));
+}
+
+void simulate_velodyne(const RayCaster& world, const Trajectory& base, const VelodyneSimOptions& o, double t0, double t1,
+                       const std::function<void(const drivers::VelodynePacket&, std::int64_t)>& on_packet) {
+  const auto calibration = drivers::default_velodyne_calibration(o.model);
+  if (!calibration || o.model == drivers::VelodyneModel::HDL64E_S2 || o.model == drivers::VelodyneModel::HDL64E_S3 ||
+      o.model == drivers::VelodyneModel::VLS128)
+    throw std::invalid_argument("velodyne simulation: " + std::string(drivers::to_string(o.model)) + " is not simulated");
+  if (base.poses.empty() || t0 < base.poses.front().t || t1 > base.poses.back().t || !(t1 > t0))
+    throw std::invalid_argument("velodyne simulation: the trajectory does not cover the drive");
+  const std::size_t lasers = calibration->lasers.size();
+  drivers::VelodyneEncoder encoder(o.model);
+  const std::size_t per_packet = encoder.firings_per_packet();
+  const double period_us = velodyne_sequence_us(o.model);
+  const double deg_per_us = o.rpm * 360.0 / 60.0 * 1e-6;
+  const auto firings = static_cast<std::size_t>((t1 - t0) * 1e6 / period_us);
+  const std::size_t packets = firings / per_packet;
+  // Firings are computed a batch of packets at a time, in parallel; packets are handed over in order.
+  constexpr std::size_t kBatch = 64;
+  std::vector<drivers::VelodyneFiring> batch(kBatch * per_packet);
+  for (std::size_t first = 0; first < packets; first += kBatch) {
+    const std::size_t count = std::min(kBatch, packets - first);
+    tbb::parallel_for(std::size_t{0}, count * per_packet, [&](std::size_t i) {
+      const std::size_t k = first * per_packet + i;  // firing index since t0
+      const double t_us = static_cast<double>(k) * period_us;
+      drivers::VelodyneFiring& f = batch[i];
+      const double t = t0 + t_us * 1e-6;
+      f.azimuth_deg = std::fmod(deg_per_us * t_us, 360.0);
+      const double hour = std::floor(t / 3600.0) * 3600.0;
+      f.top_of_hour_us = static_cast<std::uint32_t>(std::llround((t - hour) * 1e6));
+      for (std::size_t j = 0; j < lasers; ++j) {
+        const drivers::VelodyneLaser& l = calibration->lasers[j];
+        const double delay = velodyne_laser_delay_us(o.model, j);
+        const double tj = t + delay * 1e-6;
+        // The sensor's pose when this laser fires, and its beam: azimuth (clockwise) less the laser's
+        // rotation correction, in REP-103 axes (x forward, y left).
+        const auto pose = pose_at(base, tj, 1.0);
+        const std::uint64_t key = mix(o.seed ^ (std::uint64_t{k} << 8) ^ j);
+        f.range[j] = 0, f.intensity[j] = 0;
+        if (!pose || (o.dropout > 0 && unit(key) < o.dropout)) continue;
+        const Eigen::Isometry3d sensor = *pose * o.base_from_sensor;
+        const double alpha = (deg_per_us * (t_us + delay)) * M_PI / 180.0 - l.rotation;
+        const Eigen::Vector3d beam(l.cos_vertical * std::cos(alpha), -l.cos_vertical * std::sin(alpha), l.sin_vertical);
+        const auto hit = world.cast(sensor.translation(), sensor.linear() * beam, o.max_range, key);
+        if (!hit) continue;
+        double range = hit->range;
+        if (o.range_noise > 0) {
+          // Box-Muller from two keyed uniforms.
+          const double u1 = unit(key + 1), u2 = unit(key + 2);
+          range += o.range_noise * std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+        }
+        f.range[j] = range;
+        f.intensity[j] = intensity_of(*hit, key + 3);
+      }
+    });
+    for (std::size_t p = 0; p < count; ++p)
+      for (std::size_t i = 0; i < per_packet; ++i)
+        if (auto packet = encoder.add(batch[p * per_packet + i])) {
+          // Captured when the packet's last firing is done, plus a little stack latency.
+          const double last = t0 + (static_cast<double>((first + p + 1) * per_packet) * period_us + 100.0) * 1e-6;
+          on_packet(*packet, static_cast<std::int64_t>(std::llround(last * 1e9)));
+        }
+  }
+}
+
+}  // namespace ndtloc::sim

@@ -11,4 +11,4 @@ add_executable(ndtloc
   ndtloc/message_json.cpp
 )
 target_link_libraries(ndtloc PRIVATE ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
-                                     nlohmann_json::nlohmann_json)
+                                     nlohmann_json::nlohmann_json yaml-cpp)

@@ -1,6 +1,7 @@
 // The ndtloc command line as a user runs it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -169,6 +170,36 @@ TEST(Cli, SimMapOfTheDemoWorldIsDeterministic) {
   const CliResult bad = run("sim map --world " + dir.file("bad.yaml") + " --out " + dir.file("c.pcd"));
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.out.find("boxes[0]: 'size' must be a list of 3 numbers"), std::string::npos) << bad.out;
+}
+
+TEST(Cli, SimDriveWritesPacketsTheDecoderReadsAndTheGroundTruth) {
+  testing::TempDir dir;
+  const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
+  const std::string args = "sim drive --world " + demo + "world.yaml --route " + demo + "route.yaml --sensor vlp16 " +
+                           "--duration 1.5 --seed 4 --out ";
+  const CliResult a = run(args + dir.file("a")), b = run(args + dir.file("b"));
+  ASSERT_EQ(a.status, 0) << a.out;
+  ASSERT_EQ(b.status, 0) << b.out;
+  auto slurp = [](const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(f)), {});
+  };
+  const std::string pcap = slurp(dir.file("a/packets.pcap"));
+  EXPECT_EQ(pcap, slurp(dir.file("b/packets.pcap")));  // same seed, same bytes
+  EXPECT_GT(pcap.size(), 1000u * 1206u);                // 1.5 s of 754 packets a second
+  const CliResult d = run("decode --pcap " + dir.file("a/packets.pcap") + " --sensor auto --json");
+  ASSERT_EQ(d.status, 0) << d.out;
+  const auto j = nlohmann::json::parse(d.out);
+  EXPECT_EQ(j["sensor"], "vlp16");
+  EXPECT_EQ(j["skipped_packets"].size(), 0u);
+  EXPECT_GE(j["frames"].get<int>(), 15);
+  EXPECT_LE(j["frames"].get<int>(), 17);
+  const std::string truth = slurp(dir.file("a/ground_truth.tum"));
+  EXPECT_EQ(std::count(truth.begin(), truth.end(), '\n'), 1 + 151);  // header + 1.5 s at 100 Hz
+  EXPECT_NE(slurp(dir.file("a/extrinsics.yaml")).find("child_frame: velodyne"), std::string::npos);
+  const CliResult none = run("sim drive --world " + demo + "world.yaml --out " + dir.file("c"));
+  EXPECT_NE(none.status, 0);
+  EXPECT_NE(none.out.find("give --route or --trajectory"), std::string::npos) << none.out;
 }
 
 }  // namespace

@@ -1,12 +1,21 @@
-// `ndtloc sim map`: a survey-quality map of a simulated world.
+// `ndtloc sim map`: a survey-quality map of a simulated world; `ndtloc sim drive`: a drive through
+// it in the sensor's own packets, with the ground truth.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 
 #include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
+#include "ndtloc/core/pose.hpp"
+#include "ndtloc/io/pcap_writer.hpp"
 #include "ndtloc/io/pcd.hpp"
+#include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
+#include "ndtloc/sim/route.hpp"
+#include "ndtloc/sim/velodyne_sim.hpp"
 
 namespace ndtloc::tools {
 namespace {
@@ -31,6 +40,86 @@ void run_sim_map(const SimMapArgs& a) {
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
+struct SimDriveArgs {
+  std::string world, sensor = "vlp32c", route, trajectory, out;
+  double duration = 60, noise = 0.01, dropout = 0, max_range = 100, speed = 0, start_time = 1'700'000'000.0;
+  std::vector<double> mount{0.0, 0.0, 1.9, 0.0, 0.0, 0.0};  // base_link -> sensor: x y z roll pitch yaw
+  std::uint64_t seed = 1;
+};
+
+std::vector<Eigen::Vector2d> read_route(const std::string& path, sim::RouteOptions& o) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  const YAML::Node w = root["waypoints"];
+  if (!w || !w.IsSequence()) throw std::runtime_error(path + ": a route has 'waypoints: [[x, y], ...]'");
+  std::vector<Eigen::Vector2d> points;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (!w[i].IsSequence() || w[i].size() != 2)
+      throw std::runtime_error(path + ": waypoints[" + std::to_string(i) + "] is not [x, y]");
+    points.emplace_back(w[i][0].as<double>(), w[i][1].as<double>());
+  }
+  if (root["speed"]) o.speed = root["speed"].as<double>();
+  if (root["acceleration"]) o.acceleration = root["acceleration"].as<double>();
+  if (root["lateral_acceleration"]) o.lateral_acceleration = root["lateral_acceleration"].as<double>();
+  return points;
+}
+
+void run_sim_drive(const SimDriveArgs& a) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto model = drivers::parse_velodyne_model(a.sensor);
+  if (!model) throw std::invalid_argument("--sensor " + a.sensor + ": simulated are vlp16, vlp32c, hdl32e");
+  const sim::World world = sim::read_world(a.world);
+  Trajectory base;
+  if (!a.trajectory.empty()) {
+    base = io::read_tum(a.trajectory);
+  } else {
+    sim::RouteOptions ro;
+    ro.start_time = a.start_time;
+    const auto waypoints = read_route(a.route, ro);
+    if (a.speed > 0) ro.speed = a.speed;
+    base = sim::drive_route(world, waypoints, ro, a.duration + 1.0);
+  }
+  if (base.poses.size() < 2) throw std::runtime_error("the trajectory has fewer than two poses");
+  const double t0 = base.poses.front().t, t1 = std::min(base.poses.back().t, t0 + a.duration);
+
+  sim::VelodyneSimOptions o;
+  o.model = *model;
+  o.base_from_sensor = pose_from_vector((Vector6d() << a.mount[0], a.mount[1], a.mount[2], a.mount[3] * M_PI / 180,
+                                         a.mount[4] * M_PI / 180, a.mount[5] * M_PI / 180)
+                                            .finished());
+  o.max_range = a.max_range, o.range_noise = a.noise, o.dropout = a.dropout, o.seed = a.seed;
+  std::filesystem::create_directories(a.out);
+  const std::filesystem::path dir(a.out);
+  std::size_t packets = 0;
+  {
+    io::PcapWriter pcap((dir / "packets.pcap").string());
+    const sim::RayCaster caster(world);
+    sim::simulate_velodyne(caster, base, o, t0, t1, [&](const drivers::VelodynePacket& p, std::int64_t ns) {
+      pcap.write(ns, 0xC0A801C9, 2368, 0xFFFFFFFF, 2368, p);  // 192.168.1.201 -> broadcast, as the sensor sends
+      ++packets;
+    });
+  }
+  // Ground truth at 100 Hz over the drive, and the mount.
+  Trajectory truth;
+  for (std::int64_t i = 0; t0 + static_cast<double>(i) * 0.01 <= t1 + 1e-9; ++i) {
+    const double t = t0 + static_cast<double>(i) * 0.01;
+    if (auto p = pose_at(base, t, 1.0)) truth.poses.push_back({t, *p, {}});
+  }
+  io::write_tum((dir / "ground_truth.tum").string(), truth);
+  std::ofstream ext(dir / "extrinsics.yaml");
+  ext << "# base_link -> sensor, metres and degrees (roll, pitch, yaw about x, y, z, applied z y x)\n"
+      << "sensor: " << a.sensor << "\nparent_frame: base_link\nchild_frame: velodyne\n"
+      << "x: " << a.mount[0] << "\ny: " << a.mount[1] << "\nz: " << a.mount[2] << "\nroll: " << a.mount[3]
+      << "\npitch: " << a.mount[4] << "\nyaw: " << a.mount[5] << "\n";
+  std::fprintf(stderr, "ndtloc: %s drive of %.1f s in %s: %zu packets, ground truth at 100 Hz, in %s (%.1f s)\n",
+               a.sensor.c_str(), t1 - t0, world.name.c_str(), packets, a.out.c_str(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
 }  // namespace
 
 void add_sim_commands(CLI::App& app) {
@@ -46,6 +135,29 @@ void add_sim_commands(CLI::App& app) {
   map->add_option("--seed", a->seed, "Seed of the sampling jitter (with the world's own seed)");
   map->add_option("--data", a->data, "PCD encoding")->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}));
   map->callback([a] { run_sim_map(*a); });
+
+  auto d = std::make_shared<SimDriveArgs>();
+  CLI::App* drive = simulate->add_subcommand("drive", "A drive through a world: the sensor's packets and the ground truth");
+  drive->add_option("--world", d->world, "World description (YAML)")->required()->check(CLI::ExistingFile);
+  drive->add_option("--sensor", d->sensor, "vlp16 | vlp32c | hdl32e");
+  auto* route = drive->add_option("--route", d->route, "Route (YAML: waypoints: [[x, y], ...], speed: m/s)")
+                    ->check(CLI::ExistingFile);
+  auto* traj = drive->add_option("--trajectory", d->trajectory, "Follow this base_link trajectory (TUM) instead")
+                   ->check(CLI::ExistingFile);
+  route->excludes(traj);
+  drive->add_option("--duration", d->duration, "Seconds to drive")->check(CLI::PositiveNumber);
+  drive->add_option("--out", d->out, "Output directory (packets.pcap, ground_truth.tum, extrinsics.yaml)")->required();
+  drive->add_option("--seed", d->seed, "Seed of the noise and dropouts");
+  drive->add_option("--noise", d->noise, "Range noise, standard deviation (m)");
+  drive->add_option("--dropout", d->dropout, "Probability that a return is lost")->check(CLI::Range(0.0, 1.0));
+  drive->add_option("--max-range", d->max_range, "Metres")->check(CLI::PositiveNumber);
+  drive->add_option("--speed", d->speed, "Cruising speed (m/s), overriding the route's");
+  drive->add_option("--mount", d->mount, "base_link -> sensor: x y z (m) roll pitch yaw (degrees)")->expected(6);
+  drive->add_option("--start-time", d->start_time, "Seconds since the epoch at the start of the drive");
+  drive->callback([d] {
+    if (d->route.empty() && d->trajectory.empty()) throw std::invalid_argument("give --route or --trajectory");
+    run_sim_drive(*d);
+  });
 }
 
 }  // namespace ndtloc::tools

@@ -1,6 +1,7 @@
 # sim: a LiDAR world simulator with ground truth (worlds, ray casting, map sampling, drives and
 # sensors). Depends on core and drivers (the packet encoders).
 add_library(ndtloc_sim
+  src/inertial.cpp
   src/map_sampling.cpp
   src/raycast.cpp
   src/route.cpp

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "ndtloc/sim/inertial.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
 #include "ndtloc/sim/raycast.hpp"
 #include "ndtloc/sim/route.hpp"
@@ -241,6 +242,36 @@ TEST(VelodyneSim, DecodedPointsLieOnTheWorld) {
     close += h && std::abs(h->range - q.distance) < 0.03;
   }
   EXPECT_GT(static_cast<double>(close) / static_cast<double>(points.size()), 0.995) << close << " of " << points.size();
+}
+
+// Without noise the IMU and odometry are the trajectory's own motion: gravity at rest and cruising
+// straight, the heading change integrated from the gyro, the speed profile from the odometry.
+TEST(Inertial, NoiseFreeStreamsAreTheTrajectorysMotion) {
+  sim::World w = flat();
+  sim::RouteOptions o;
+  o.speed = 8;
+  const auto base = sim::drive_route(w, {{-40, -40}, {30, -40}, {30, 30}}, o);
+  const auto imu = sim::simulate_imu(base, 200, {0, 0, 0, 0, 0, 0}, 1);
+  const auto odom = sim::simulate_odometry(base, 50, {0, 0, 0}, 1);
+  ASSERT_GT(imu.size(), 1000u);
+  double heading = 0, max_speed = 0;
+  for (std::size_t i = 1; i < imu.size(); ++i) heading += imu[i].angular_velocity.z() * (imu[i].t - imu[i - 1].t);
+  EXPECT_NEAR(heading * 180 / M_PI, 90.0, 1.0);  // one left turn
+  for (const auto& s : imu) {
+    EXPECT_NEAR(s.linear_acceleration.z(), 9.80665, 0.2);
+    EXPECT_LT(std::abs(s.linear_acceleration.x()), 2.5);  // within the acceleration limits (+ sampling)
+  }
+  for (const auto& s : odom) max_speed = std::max(max_speed, s.speed);
+  EXPECT_NEAR(max_speed, 8.0, 0.1);
+  // With noise: deterministic for a seed, and close to the truth on average.
+  const auto noisy = sim::simulate_imu(base, 200, {}, 7), again = sim::simulate_imu(base, 200, {}, 7);
+  ASSERT_EQ(noisy.size(), imu.size());
+  double mean_dz = 0;
+  for (std::size_t i = 0; i < imu.size(); ++i) {
+    EXPECT_EQ(noisy[i].linear_acceleration, again[i].linear_acceleration);
+    mean_dz += (noisy[i].linear_acceleration.z() - imu[i].linear_acceleration.z()) / static_cast<double>(imu.size());
+  }
+  EXPECT_LT(std::abs(mean_dz), 0.1);  // the bias: +-0.05 m/s^2 and a slow walk
 }
 
 }  // namespace

@@ -197,6 +197,10 @@ TEST(Cli, SimDriveWritesPacketsTheDecoderReadsAndTheGroundTruth) {
   const std::string truth = slurp(dir.file("a/ground_truth.tum"));
   EXPECT_EQ(std::count(truth.begin(), truth.end(), '\n'), 1 + 151);  // header + 1.5 s at 100 Hz
   EXPECT_NE(slurp(dir.file("a/extrinsics.yaml")).find("child_frame: velodyne"), std::string::npos);
+  const std::string imu = slurp(dir.file("a/imu.csv")), odom = slurp(dir.file("a/odom.csv"));
+  EXPECT_EQ(imu.rfind("t,angular_velocity_x,", 0), 0u);
+  EXPECT_NEAR(static_cast<double>(std::count(imu.begin(), imu.end(), '\n')), 1 + 1.5 * 200, 6);
+  EXPECT_NEAR(static_cast<double>(std::count(odom.begin(), odom.end(), '\n')), 1 + 1.5 * 50, 3);
   const CliResult none = run("sim drive --world " + demo + "world.yaml --out " + dir.file("c"));
   EXPECT_NE(none.status, 0);
   EXPECT_NE(none.out.find("give --route or --trajectory"), std::string::npos) << none.out;

@@ -13,6 +13,7 @@
 #include "ndtloc/io/pcap_writer.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/sim/inertial.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
 #include "ndtloc/sim/route.hpp"
 #include "ndtloc/sim/velodyne_sim.hpp"
@@ -45,6 +46,7 @@ struct SimDriveArgs {
   double duration = 60, noise = 0.01, dropout = 0, max_range = 100, speed = 0, start_time = 1'700'000'000.0;
   std::vector<double> mount{0.0, 0.0, 1.9, 0.0, 0.0, 0.0};  // base_link -> sensor: x y z roll pitch yaw
   std::uint64_t seed = 1;
+  double imu_rate = 200, odom_rate = 50;
 };
 
 std::vector<Eigen::Vector2d> read_route(const std::string& path, sim::RouteOptions& o) {
@@ -110,12 +112,31 @@ void run_sim_drive(const SimDriveArgs& a) {
     if (auto p = pose_at(base, t, 1.0)) truth.poses.push_back({t, *p, {}});
   }
   io::write_tum((dir / "ground_truth.tum").string(), truth);
+  // IMU (at base_link) and wheel odometry, with noise and wandering biases.
+  {
+    std::ofstream imu(dir / "imu.csv");
+    imu << "t,angular_velocity_x,angular_velocity_y,angular_velocity_z,linear_acceleration_x,linear_acceleration_y,"
+           "linear_acceleration_z\n";
+    char line[256];
+    for (const auto& m : sim::simulate_imu(truth, a.imu_rate, {}, a.seed)) {
+      std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f\n", m.t, m.angular_velocity.x(),
+                    m.angular_velocity.y(), m.angular_velocity.z(), m.linear_acceleration.x(), m.linear_acceleration.y(),
+                    m.linear_acceleration.z());
+      imu << line;
+    }
+    std::ofstream odom(dir / "odom.csv");
+    odom << "t,speed,yaw_rate\n";
+    for (const auto& m : sim::simulate_odometry(truth, a.odom_rate, {}, a.seed)) {
+      std::snprintf(line, sizeof line, "%.6f,%.5f,%.6f\n", m.t, m.speed, m.yaw_rate);
+      odom << line;
+    }
+  }
   std::ofstream ext(dir / "extrinsics.yaml");
   ext << "# base_link -> sensor, metres and degrees (roll, pitch, yaw about x, y, z, applied z y x)\n"
       << "sensor: " << a.sensor << "\nparent_frame: base_link\nchild_frame: velodyne\n"
       << "x: " << a.mount[0] << "\ny: " << a.mount[1] << "\nz: " << a.mount[2] << "\nroll: " << a.mount[3]
       << "\npitch: " << a.mount[4] << "\nyaw: " << a.mount[5] << "\n";
-  std::fprintf(stderr, "ndtloc: %s drive of %.1f s in %s: %zu packets, ground truth at 100 Hz, in %s (%.1f s)\n",
+  std::fprintf(stderr, "ndtloc: %s drive of %.1f s in %s: %zu packets, ground truth, IMU and odometry in %s (%.1f s)\n",
                a.sensor.c_str(), t1 - t0, world.name.c_str(), packets, a.out.c_str(),
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
@@ -146,7 +167,9 @@ void add_sim_commands(CLI::App& app) {
                    ->check(CLI::ExistingFile);
   route->excludes(traj);
   drive->add_option("--duration", d->duration, "Seconds to drive")->check(CLI::PositiveNumber);
-  drive->add_option("--out", d->out, "Output directory (packets.pcap, ground_truth.tum, extrinsics.yaml)")->required();
+  drive->add_option("--out", d->out, "Output directory (packets.pcap, ground_truth.tum, extrinsics.yaml, imu.csv, "
+                                     "odom.csv)")
+      ->required();
   drive->add_option("--seed", d->seed, "Seed of the noise and dropouts");
   drive->add_option("--noise", d->noise, "Range noise, standard deviation (m)");
   drive->add_option("--dropout", d->dropout, "Probability that a return is lost")->check(CLI::Range(0.0, 1.0));
@@ -154,6 +177,8 @@ void add_sim_commands(CLI::App& app) {
   drive->add_option("--speed", d->speed, "Cruising speed (m/s), overriding the route's");
   drive->add_option("--mount", d->mount, "base_link -> sensor: x y z (m) roll pitch yaw (degrees)")->expected(6);
   drive->add_option("--start-time", d->start_time, "Seconds since the epoch at the start of the drive");
+  drive->add_option("--imu-rate", d->imu_rate, "imu.csv samples a second")->check(CLI::PositiveNumber);
+  drive->add_option("--odom-rate", d->odom_rate, "odom.csv samples a second")->check(CLI::PositiveNumber);
   drive->callback([d] {
     if (d->route.empty() && d->trajectory.empty()) throw std::invalid_argument("give --route or --trajectory");
     run_sim_drive(*d);

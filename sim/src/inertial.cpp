@@ -28,6 +28,14 @@ std::optional<Motion> motion_at(const Trajectory& base, double t, double h) {
   return m;
 }
 
+// The differencing step: at least the trajectory's own spacing. Between its poses the trajectory is
+// interpolated linearly, and a second difference over less than one spacing reads that straight line
+// (zero acceleration) at some stamps and the whole bend at others.
+double difference_step(const Trajectory& base, double wanted) {
+  const double spacing = (base.poses.back().t - base.poses.front().t) / static_cast<double>(base.poses.size() - 1);
+  return std::max(wanted, spacing);
+}
+
 }  // namespace
 
 std::vector<ImuSample> simulate_imu(const Trajectory& base, double rate, const ImuNoise& n, std::uint64_t seed) {
@@ -38,7 +46,7 @@ std::vector<ImuSample> simulate_imu(const Trajectory& base, double rate, const I
   std::uniform_real_distribution<double> uniform(-1, 1);
   Eigen::Vector3d gyro_bias(uniform(rng), uniform(rng), uniform(rng)), accel_bias(uniform(rng), uniform(rng), uniform(rng));
   gyro_bias *= n.gyro_bias, accel_bias *= n.accel_bias;
-  const double dt = 1.0 / rate, h = dt;
+  const double dt = 1.0 / rate, h = difference_step(base, dt);
   for (std::int64_t i = 2;; ++i) {
     const double t = base.poses.front().t + static_cast<double>(i) * dt;
     if (t + 2 * h > base.poses.back().t) break;
@@ -66,7 +74,7 @@ std::vector<OdometrySample> simulate_odometry(const Trajectory& base, double rat
   if (base.poses.size() < 2 || rate <= 0) return out;
   std::mt19937_64 rng(seed ^ 0x0D0Full);
   std::normal_distribution<double> gauss;
-  const double dt = 1.0 / rate, h = 0.005;
+  const double dt = 1.0 / rate, h = difference_step(base, 0.005);
   for (std::int64_t i = 1;; ++i) {
     const double t = base.poses.front().t + static_cast<double>(i) * dt;
     if (t + 2 * h > base.poses.back().t) break;

@@ -179,6 +179,18 @@ void VelodyneCalibration::finalize() {
 
 double velodyne_distance_resolution(VelodyneModel model) { return info_of(model).resolution; }
 
+double velodyne_laser_delay_us(VelodyneModel model, std::size_t laser) {
+  // Channel laser % 32 (32 a block) of the first firing group; banks that fire together share it.
+  return firing_offset(model, 0, laser % 32, laser) - firing_offset(model, 0, 0, 0);
+}
+
+double velodyne_firing_period_us(VelodyneModel model) {
+  // VLP-16 holds two firing sequences a block: the second starts at channel 16.
+  if (model == VelodyneModel::VLP16 || model == VelodyneModel::VLP16HiRes)
+    return firing_offset(model, 0, 16, 0) - firing_offset(model, 0, 0, 0);
+  return firing_offset(model, 1, 0, 0) - firing_offset(model, 0, 0, 0);
+}
+
 std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel model) {
   VelodyneCalibration c;
   c.distance_resolution = info_of(model).resolution;

@@ -26,21 +26,6 @@ std::uint8_t intensity_of(const Hit& h, std::uint64_t key) {
 
 }  // namespace
 
-double velodyne_sequence_us(drivers::VelodyneModel m) {
-  return m == drivers::VelodyneModel::HDL32E ? 46.080 : 55.296;
-}
-
-double velodyne_laser_delay_us(drivers::VelodyneModel m, std::size_t laser) {
-  switch (m) {
-    case drivers::VelodyneModel::VLP16:
-    case drivers::VelodyneModel::VLP16HiRes: return 2.304 * static_cast<double>(laser);
-    case drivers::VelodyneModel::VLP32C: return 2.304 * static_cast<double>(laser / 2);  // fired in pairs
-    case drivers::VelodyneModel::HDL32E: return 1.152 * static_cast<double>(laser);
-    default: break;
-  }
-  throw std::invalid_argument("velodyne simulation: no timing for " + std::string(drivers::to_string(m)));
-}
-
 void simulate_velodyne(const RayCaster& world, const Trajectory& base, const VelodyneSimOptions& o, double t0, double t1,
                        const std::function<void(const drivers::VelodynePacket&, std::int64_t)>& on_packet) {
   const auto calibration = drivers::default_velodyne_calibration(o.model);
@@ -52,7 +37,7 @@ void simulate_velodyne(const RayCaster& world, const Trajectory& base, const Vel
   const std::size_t lasers = calibration->lasers.size();
   drivers::VelodyneEncoder encoder(o.model);
   const std::size_t per_packet = encoder.firings_per_packet();
-  const double period_us = velodyne_sequence_us(o.model);
+  const double period_us = drivers::velodyne_firing_period_us(o.model);
   const double deg_per_us = o.rpm * 360.0 / 60.0 * 1e-6;
   const auto firings = static_cast<std::size_t>((t1 - t0) * 1e6 / period_us);
   const std::size_t packets = firings / per_packet;
@@ -71,7 +56,7 @@ void simulate_velodyne(const RayCaster& world, const Trajectory& base, const Vel
       f.top_of_hour_us = static_cast<std::uint32_t>(std::llround((t - hour) * 1e6));
       for (std::size_t j = 0; j < lasers; ++j) {
         const drivers::VelodyneLaser& l = calibration->lasers[j];
-        const double delay = velodyne_laser_delay_us(o.model, j);
+        const double delay = drivers::velodyne_laser_delay_us(o.model, j);
         const double tj = t + delay * 1e-6;
         // The sensor's pose when this laser fires, and its beam: azimuth (clockwise) less the laser's
         // rotation correction, in REP-103 axes (x forward, y left).

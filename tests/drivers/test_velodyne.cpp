@@ -423,6 +423,22 @@ TEST(VelodynePackets, GeometryMatchesTheManualInDouble) {
   }
 }
 
+// The timing the simulator fires by is the decoder's, and the manuals' figures.
+TEST(VelodynePackets, FiringTimingOfEachModel) {
+  using drivers::velodyne_firing_period_us;
+  using drivers::velodyne_laser_delay_us;
+  EXPECT_NEAR(velodyne_firing_period_us(VelodyneModel::VLP16), 55.296, 1e-9);
+  EXPECT_NEAR(velodyne_laser_delay_us(VelodyneModel::VLP16, 15), 15 * 2.304, 1e-9);
+  EXPECT_NEAR(velodyne_firing_period_us(VelodyneModel::VLP32C), 55.296, 1e-9);
+  EXPECT_NEAR(velodyne_laser_delay_us(VelodyneModel::VLP32C, 5), 2 * 2.304, 1e-9);  // fired in pairs
+  EXPECT_NEAR(velodyne_firing_period_us(VelodyneModel::HDL32E), 46.080, 1e-9);
+  EXPECT_NEAR(velodyne_laser_delay_us(VelodyneModel::HDL32E, 3), 3 * 1.152, 1e-9);
+  EXPECT_NEAR(velodyne_firing_period_us(VelodyneModel::HDL64E_S3), 57.6, 1e-9);
+  EXPECT_NEAR(velodyne_laser_delay_us(VelodyneModel::HDL64E_S3, 32 + 5), 7.2 + 1.3, 1e-9);  // lower bank
+  EXPECT_NEAR(velodyne_firing_period_us(VelodyneModel::VLS128), 53.3, 1e-9);
+  EXPECT_NEAR(velodyne_laser_delay_us(VelodyneModel::VLS128, 64), 9 * 2.665, 1e-9);  // the pause after 8
+}
+
 TEST(VelodynePackets, MalformedPacketsAreRejectedWhole) {
   drivers::VelodyneDecoder dec(VelodyneModel::VLP16, *drivers::default_velodyne_calibration(VelodyneModel::VLP16),
                                drivers::ReturnSelection::Dual);

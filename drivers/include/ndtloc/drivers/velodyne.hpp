@@ -48,6 +48,11 @@ struct VelodyneCalibration {
 // Metres per distance count: 2 mm (VLP-16, HDL-32E), 4 mm (VLP-32C, VLS-128).
 double velodyne_distance_resolution(VelodyneModel model);
 
+// The manuals' firing timing, as the decoder uses it: when a laser fires after its firing sequence
+// starts (µs), and the time between two firings of the same laser (µs).
+double velodyne_laser_delay_us(VelodyneModel model, std::size_t laser);
+double velodyne_firing_period_us(VelodyneModel model);
+
 // Built-in calibration for the models whose angles are fixed (VLP-16, VLP-16 Hi-Res, VLP-32C,
 // HDL-32E); nullopt for HDL-64E and VLS-128, which need their files.
 std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel model);

@@ -1,6 +1,6 @@
-// A Velodyne (VLP-16, VLP-32C, HDL-32E) driven through a World: every laser fired at its own time,
-// from the sensor pose at that time (true motion skew), at the model's beam angles and rotation rate,
-// and the returns packed into the sensor's own data packets.
+// A Velodyne (VLP-16, VLP-32C, HDL-32E) driven through a World: every laser fired at its own time
+// (the decoder's timing table) from the sensor pose at that time (true motion skew), at the model's
+// beam angles and rotation rate, and the returns packed into the sensor's own data packets.
 #pragma once
 
 #include <cstdint>
@@ -24,11 +24,6 @@ struct VelodyneSimOptions {
   double dropout = 0.0;       // probability that a return is lost
   std::uint64_t seed = 1;
 };
-
-// Firing times (microseconds after a firing sequence starts) of the model's lasers, from the manuals,
-// and the period of a firing sequence.
-double velodyne_laser_delay_us(drivers::VelodyneModel model, std::size_t laser);
-double velodyne_sequence_us(drivers::VelodyneModel model);
 
 // Fires from t0 to t1 (seconds, within `base`, the base_link trajectory in the map) and calls
 // `on_packet(packet, capture_time_ns)` for each packet, in order. Deterministic for a seed; runs

@@ -268,8 +268,9 @@ TEST(Inertial, NoiseFreeStreamsAreTheTrajectorysMotion) {
   Trajectory coarse;
   for (std::size_t i = 0; i < base.poses.size(); i += 2) coarse.poses.push_back(base.poses[i]);
   for (const auto& s : sim::simulate_imu(coarse, 200, {0, 0, 0, 0, 0, 0}, 1))
-    if (s.t > base.poses.front().t + 0.2 && s.t < base.poses.front().t + 1.0)
+    if (s.t > base.poses.front().t + 0.2 && s.t < base.poses.front().t + 1.0) {
       EXPECT_NEAR(s.linear_acceleration.x(), o.acceleration, 0.1) << s.t;
+    }
   // With noise: deterministic for a seed, and close to the truth on average.
   const auto noisy = sim::simulate_imu(base, 200, {}, 7), again = sim::simulate_imu(base, 200, {}, 7);
   ASSERT_EQ(noisy.size(), imu.size());

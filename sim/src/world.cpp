@@ -35,6 +35,23 @@ double number(const YAML::Node& n, const char* key, double fallback, const Conte
   }
 }
 
+std::string text(const YAML::Node& n, const char* key, const std::string& fallback, const Context& c) {
+  const YAML::Node v = n[key];
+  if (!v) return fallback;
+  if (!v.IsScalar()) c.fail(std::string("'") + key + "' is not a string");
+  return v.as<std::string>();
+}
+
+bool flag(const YAML::Node& n, const char* key, const Context& c) {
+  const YAML::Node v = n[key];
+  if (!v) return false;
+  try {
+    return v.as<bool>();
+  } catch (const YAML::Exception&) {
+    c.fail(std::string("'") + key + "' is not true or false");
+  }
+}
+
 std::vector<double> numbers(const YAML::Node& n, const char* key, std::size_t count, const Context& c) {
   const YAML::Node v = n[key];
   if (!v) c.fail(std::string("missing '") + key + "'");
@@ -86,7 +103,7 @@ World parse_world(const std::string& yaml, const std::string& name) {
   }
   if (!root.IsMap()) c.fail("a world is a mapping (name, seed, ground, boxes, cylinders, crowns)");
   World w;
-  w.name = root["name"] ? root["name"].as<std::string>() : name;
+  w.name = text(root, "name", name, c);
   w.seed = static_cast<std::uint32_t>(number(root, "seed", 1, c));
   if (const YAML::Node g = root["ground"]) {
     c.where = "ground";
@@ -106,19 +123,19 @@ World parse_world(const std::string& yaml, const std::string& name) {
   }
   read_list(root, "boxes", w.boxes, c, [](const YAML::Node& n, const Context& c) {
     Box b;
-    b.kind = n["kind"] ? n["kind"].as<std::string>() : "box";
+    b.kind = text(n, "kind", "box", c);
     const auto p = numbers(n, "center", 2, c), s = numbers(n, "size", 3, c);
     b.center = Eigen::Vector2d(p[0], p[1]);
     b.size = Eigen::Vector3d(s[0], s[1], s[2]);
     if (!(b.size.array() > 0).all()) c.fail("size must be positive");
     b.yaw = number(n, "yaw_deg", 0, c) * M_PI / 180;
     b.lift = number(n, "lift", 0, c);
-    b.moving = n["moving"] && n["moving"].as<bool>();
+    b.moving = flag(n, "moving", c);
     return b;
   });
   read_list(root, "cylinders", w.cylinders, c, [](const YAML::Node& n, const Context& c) {
     Cylinder y;
-    y.kind = n["kind"] ? n["kind"].as<std::string>() : "pole";
+    y.kind = text(n, "kind", "pole", c);
     const auto p = numbers(n, "center", 2, c);
     y.center = Eigen::Vector2d(p[0], p[1]);
     y.radius = number(n, "radius", 0, c, true);

@@ -132,7 +132,10 @@ crowns:
                         Case{"boxes:\n  - {center: [0], size: [1, 1, 1]}\n", "boxes[0]: 'center' must be a list of 2"},
                         Case{"cylinders:\n  - {center: [0, 0], radius: -1, height: 2}\n", "cylinders[0]: radius and height"},
                         Case{"ground: {extent: [1, 1, 0, 0]}\n", "ground: extent is [xmin, ymin, xmax, ymax]"},
-                        Case{"- a list\n", "a world is a mapping"}}) {
+                        Case{"- a list\n", "a world is a mapping"},
+                        Case{"boxes:\n  - {center: [0, 0], size: [1, 1, 1], moving: maybe}\n",
+                             "boxes[0]: 'moving' is not true or false"},
+                        Case{"name: [1, 2]\n", "top level: 'name' is not a string"}}) {
     try {
       sim::parse_world(c.yaml, "bad.yaml");
       ADD_FAILURE() << c.yaml;

@@ -204,6 +204,13 @@ TEST(Cli, SimDriveWritesPacketsTheDecoderReadsAndTheGroundTruth) {
   const CliResult none = run("sim drive --world " + demo + "world.yaml --out " + dir.file("c"));
   EXPECT_NE(none.status, 0);
   EXPECT_NE(none.out.find("give --route or --trajectory"), std::string::npos) << none.out;
+  {
+    std::ofstream(dir.file("bad_route.yaml")) << "waypoints:\n  - [0, a]\n  - [1, 1]\n";
+  }
+  const CliResult bad = run("sim drive --world " + demo + "world.yaml --route " + dir.file("bad_route.yaml") +
+                            " --out " + dir.file("d"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("bad_route.yaml: waypoints[0] is not a number"), std::string::npos) << bad.out;
 }
 
 }  // namespace

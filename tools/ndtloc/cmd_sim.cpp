@@ -59,14 +59,21 @@ std::vector<Eigen::Vector2d> read_route(const std::string& path, sim::RouteOptio
   const YAML::Node w = root["waypoints"];
   if (!w || !w.IsSequence()) throw std::runtime_error(path + ": a route has 'waypoints: [[x, y], ...]'");
   std::vector<Eigen::Vector2d> points;
-  for (std::size_t i = 0; i < w.size(); ++i) {
-    if (!w[i].IsSequence() || w[i].size() != 2)
-      throw std::runtime_error(path + ": waypoints[" + std::to_string(i) + "] is not [x, y]");
-    points.emplace_back(w[i][0].as<double>(), w[i][1].as<double>());
+  std::string where;
+  try {
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      where = "waypoints[" + std::to_string(i) + "]";
+      if (!w[i].IsSequence() || w[i].size() != 2) throw std::runtime_error(path + ": " + where + " is not [x, y]");
+      points.emplace_back(w[i][0].as<double>(), w[i][1].as<double>());
+    }
+    for (auto [key, value] : {std::pair{"speed", &o.speed}, std::pair{"acceleration", &o.acceleration},
+                              std::pair{"lateral_acceleration", &o.lateral_acceleration}}) {
+      where = key;
+      if (root[key]) *value = root[key].as<double>();
+    }
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error(path + ": " + where + " is not a number");
   }
-  if (root["speed"]) o.speed = root["speed"].as<double>();
-  if (root["acceleration"]) o.acceleration = root["acceleration"].as<double>();
-  if (root["lateral_acceleration"]) o.lateral_acceleration = root["lateral_acceleration"].as<double>();
   return points;
 }
 

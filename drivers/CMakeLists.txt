@@ -1,6 +1,7 @@
 # drivers: native LiDAR decoders and scan assembly. Depends on core (and io for captures).
 add_library(ndtloc_drivers
   src/ouster.cpp
+  src/ouster_encoder.cpp
   src/ouster_metadata.cpp
   src/scan_assembler.cpp
   src/udp.cpp

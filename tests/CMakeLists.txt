@@ -11,6 +11,7 @@ add_executable(ndtloc_tests
   drivers/test_ouster.cpp
   drivers/test_udp.cpp
   drivers/test_velodyne.cpp
+  drivers/test_ouster_encoder.cpp
   drivers/test_velodyne_encoder.cpp
   io/test_pcd_generated.cpp
   io/test_pcd_real.cpp

@@ -196,6 +196,23 @@ std::array<double, 3> OusterDecoder::xyz(std::size_t u, std::size_t v, std::uint
   return s;
 }
 
+OusterDecoder::Beam OusterDecoder::beam(std::size_t u, std::size_t v) const {
+  const std::size_t i = u * meta_.columns_per_frame + v;
+  const double b03 = meta_.beam_to_lidar[3], b23 = meta_.beam_to_lidar[11];
+  const double n = std::sqrt(b03 * b03 + b23 * b23);
+  const auto& t = meta_.lidar_to_sensor;
+  const auto& d = direction_[i];
+  // The beam origin in the lidar frame is offset_ + n d (the decoder folded -n d into offset_).
+  const double o[3] = {offset_[i][0] + n * d[0], offset_[i][1] + n * d[1], offset_[i][2] + n * d[2]};
+  Beam b{};
+  for (int k = 0; k < 3; ++k) {
+    b.origin[k] = (t[4 * k] * o[0] + t[4 * k + 1] * o[1] + t[4 * k + 2] * o[2] + t[4 * k + 3]) * 0.001;
+    b.direction[k] = t[4 * k] * d[0] + t[4 * k + 1] * d[1] + t[4 * k + 2] * d[2];
+  }
+  b.range_offset_mm = n;
+  return b;
+}
+
 void OusterDecoder::start_frame(std::uint16_t id) {
   const std::size_t h = meta_.pixels_per_column, w = meta_.columns_per_frame;
   OusterFrame f;

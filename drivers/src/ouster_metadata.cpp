@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ndtloc/drivers/ouster.hpp"
+#include "ndtloc/drivers/ouster_encoder.hpp"
 
 namespace ndtloc::drivers {
 namespace {
@@ -83,6 +84,16 @@ OusterMetadata parse_ouster_metadata(std::string_view text, std::string_view nam
   m.pixels_per_column = get<std::size_t>(root, name, {"data_format/pixels_per_column", "lidar_data_format/pixels_per_column"});
   m.columns_per_packet = get<std::size_t>(root, name, {"data_format/columns_per_packet", "lidar_data_format/columns_per_packet"});
   m.columns_per_frame = get<std::size_t>(root, name, {"data_format/columns_per_frame", "lidar_data_format/columns_per_frame"});
+  if (const json* mode = find(root, {"lidar_mode", "config_params/lidar_mode"}); mode && mode->is_string()) {
+    const std::string text = *mode;
+    if (const auto x = text.find('x'); x != std::string::npos) {
+      try {
+        m.frame_rate_hz = std::stoi(text.substr(x + 1));
+      } catch (const std::exception&) {
+        fail(name, "lidar_mode '" + text + "' is not WxR");
+      }
+    }
+  }
   m.column_window = {0, m.columns_per_frame ? m.columns_per_frame - 1 : 0};
   if (const json* w = find(root, {"data_format/column_window", "lidar_data_format/column_window"}))
     m.column_window = w->get<std::array<std::size_t, 2>>();
@@ -120,6 +131,34 @@ OusterMetadata read_ouster_metadata(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return parse_ouster_metadata(s.str(), path);
+}
+
+std::string ouster_metadata_json(const OusterMetadata& m) {
+  const std::string mode = std::to_string(m.columns_per_frame) + "x" + std::to_string(m.frame_rate_hz);
+  const std::string profile(to_string(m.profile));
+  json root;
+  root["sensor_info"] = {{"prod_line", m.prod_line}, {"build_rev", m.firmware}, {"image_rev", "ouster-" + m.firmware},
+                         {"prod_sn", "122201000"}, {"status", "RUNNING"}};
+  root["config_params"] = {{"lidar_mode", mode},
+                           {"udp_port_lidar", m.udp_port_lidar},
+                           {"udp_port_imu", m.udp_port_imu},
+                           {"udp_profile_lidar", profile},
+                           {"udp_profile_imu", "LEGACY"}};
+  root["lidar_data_format"] = {{"pixels_per_column", m.pixels_per_column},
+                               {"columns_per_packet", m.columns_per_packet},
+                               {"columns_per_frame", m.columns_per_frame},
+                               {"column_window", m.column_window},
+                               {"pixel_shift_by_row", m.pixel_shift_by_row},
+                               {"udp_profile_lidar", profile},
+                               {"udp_profile_imu", "LEGACY"}};
+  root["beam_intrinsics"] = {{"beam_altitude_angles", m.beam_altitude_angles},
+                             {"beam_azimuth_angles", m.beam_azimuth_angles},
+                             {"beam_to_lidar_transform", m.beam_to_lidar},
+                             {"lidar_origin_to_beam_origin_mm", m.beam_to_lidar[3]}};
+  root["lidar_intrinsics"] = {{"lidar_to_sensor_transform", m.lidar_to_sensor}};
+  root["imu_intrinsics"] = {{"imu_to_sensor_transform",
+                             std::array<double, 16>{1, 0, 0, 6.253, 0, 1, 0, -11.775, 0, 0, 1, 7.645, 0, 0, 0, 1}}};
+  return root.dump(2) + "\n";
 }
 
 }  // namespace ndtloc::drivers

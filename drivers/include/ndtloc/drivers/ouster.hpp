@@ -28,6 +28,7 @@ struct OusterMetadata {
   std::size_t columns_per_packet = 0;
   std::size_t columns_per_frame = 0;   // W
   std::array<std::size_t, 2> column_window{0, 0};
+  int frame_rate_hz = 10;              // from lidar_mode "WxR" (10 when absent)
   std::vector<int> pixel_shift_by_row;
   std::vector<double> beam_altitude_angles, beam_azimuth_angles;  // degrees
   std::array<double, 16> beam_to_lidar{};    // row-major, mm
@@ -74,6 +75,14 @@ class OusterDecoder {
 
   // Sensor-frame points (metres) of pixel (u, v) at range r (mm): the SDK's xyz formula.
   std::array<double, 3> xyz(std::size_t u, std::size_t v, std::uint32_t range_mm) const;
+
+  // The ray pixel (u, v) measures along, in the sensor frame: the point at range r (mm) is
+  // origin + (r - range_offset_mm) / 1000 * direction (metres; direction of unit length).
+  struct Beam {
+    std::array<double, 3> origin, direction;
+    double range_offset_mm;
+  };
+  Beam beam(std::size_t u, std::size_t v) const;
 
  private:
   void start_frame(std::uint16_t id);

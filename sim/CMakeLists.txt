@@ -3,6 +3,7 @@
 add_library(ndtloc_sim
   src/inertial.cpp
   src/map_sampling.cpp
+  src/ouster_sim.cpp
   src/raycast.cpp
   src/route.cpp
   src/velodyne_sim.cpp

@@ -1,30 +1,14 @@
 #include "ndtloc/sim/velodyne_sim.hpp"
 
 #include <cmath>
-#include <random>
 #include <stdexcept>
 
 #include <tbb/parallel_for.h>
 
+#include "measurement.hpp"
+
 namespace ndtloc::sim {
-namespace {
-
-// SplitMix64 over a key: deterministic per (seed, firing, laser), whatever thread fires it.
-std::uint64_t mix(std::uint64_t z) {
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-double unit(std::uint64_t key) { return (static_cast<double>(mix(key) >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
-
-std::uint8_t intensity_of(const Hit& h, std::uint64_t key) {
-  static constexpr int base[] = {25, 70, 140, 35};  // ground, boxes, poles, foliage
-  const int v = base[h.surface] + static_cast<int>(unit(key) * 20) - 10;
-  return static_cast<std::uint8_t>(std::clamp(v, 1, 255));
-}
-
-}  // namespace
+using detail::mix;
 
 void simulate_velodyne(const RayCaster& world, const Trajectory& base, const VelodyneSimOptions& o, double t0, double t1,
                        const std::function<void(const drivers::VelodynePacket&, std::int64_t)>& on_packet) {
@@ -41,6 +25,7 @@ void simulate_velodyne(const RayCaster& world, const Trajectory& base, const Vel
   const double deg_per_us = o.rpm * 360.0 / 60.0 * 1e-6;
   const auto firings = static_cast<std::size_t>((t1 - t0) * 1e6 / period_us);
   const std::size_t packets = firings / per_packet;
+  const detail::ReturnModel returns{o.max_range, o.range_noise, o.dropout};
   // Firings are computed a batch of packets at a time, in parallel; packets are handed over in order.
   constexpr std::size_t kBatch = 64;
   std::vector<drivers::VelodyneFiring> batch(kBatch * per_packet);
@@ -63,20 +48,14 @@ void simulate_velodyne(const RayCaster& world, const Trajectory& base, const Vel
         const auto pose = pose_at(base, tj, 1.0);
         const std::uint64_t key = mix(o.seed ^ (std::uint64_t{k} << 8) ^ j);
         f.range[j] = 0, f.intensity[j] = 0;
-        if (!pose || (o.dropout > 0 && unit(key) < o.dropout)) continue;
+        if (!pose) continue;
         const Eigen::Isometry3d sensor = *pose * o.base_from_sensor;
         const double alpha = (deg_per_us * (t_us + delay)) * M_PI / 180.0 - l.rotation;
         const Eigen::Vector3d beam(l.cos_vertical * std::cos(alpha), -l.cos_vertical * std::sin(alpha), l.sin_vertical);
-        const auto hit = world.cast(sensor.translation(), sensor.linear() * beam, o.max_range, key);
-        if (!hit) continue;
-        double range = hit->range;
-        if (o.range_noise > 0) {
-          // Box-Muller from two keyed uniforms.
-          const double u1 = unit(key + 1), u2 = unit(key + 2);
-          range += o.range_noise * std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+        if (const auto r = detail::measure(world, sensor.translation(), sensor.linear() * beam, returns, key)) {
+          f.range[j] = r->range;
+          f.intensity[j] = r->intensity;
         }
-        f.range[j] = range;
-        f.intensity[j] = intensity_of(*hit, key + 3);
       }
     });
     for (std::size_t p = 0; p < count; ++p)

@@ -6,7 +6,9 @@
 #include <cstring>
 
 #include "ndtloc/sim/inertial.hpp"
+#include "ndtloc/drivers/ouster_encoder.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
+#include "ndtloc/sim/ouster_sim.hpp"
 #include "ndtloc/sim/raycast.hpp"
 #include "ndtloc/sim/route.hpp"
 #include "ndtloc/sim/velodyne_sim.hpp"
@@ -245,6 +247,61 @@ TEST(VelodyneSim, DecodedPointsLieOnTheWorld) {
     close += h && std::abs(h->range - q.distance) < 0.03;
   }
   EXPECT_GT(static_cast<double>(close) / static_cast<double>(points.size()), 0.995) << close << " of " << points.size();
+}
+
+// The same for an OS1-64: whole frames, each column stamped at its own time, every pixel's range on
+// the world along the decoder's own ray from the pose of its column's time.
+TEST(OusterSim, DecodedFramesLieOnTheWorld) {
+  sim::World w = flat();
+  w.boxes.push_back({"building", {15, 8}, {10, 6, 8}, 0.2, 0, false});
+  w.cylinders.push_back({"pole", {5, -3}, 0.2, 6});
+  sim::RouteOptions ro;
+  ro.speed = 6, ro.start_time = 1'700'000'000.0;
+  const auto base = sim::drive_route(w, {{-20, 0}, {30, 0}}, ro);
+  sim::OusterSimOptions o;
+  o.metadata = drivers::simulated_ouster_metadata("os1-64", 512, 10);
+  o.base_from_sensor.translation() = Eigen::Vector3d(0.3, 0, 1.9);
+  o.range_noise = 0.005;
+  const sim::RayCaster caster(w);
+  using Packets = std::vector<std::pair<std::vector<std::byte>, std::int64_t>>;
+  Packets packets, again;
+  const double t0 = ro.start_time + 3.0, t1 = t0 + 0.25;  // two whole frames and a part one, dropped
+  for (Packets* out : {&packets, &again})
+    sim::simulate_ouster(caster, base, o, t0, t1, [&](std::span<const std::byte> p, std::int64_t ns) {
+      out->emplace_back(std::vector<std::byte>(p.begin(), p.end()), ns);
+    });
+  ASSERT_EQ(packets.size(), 2u * 512 / 16);
+  EXPECT_TRUE(packets == again);
+
+  drivers::OusterDecoder dec(drivers::parse_ouster_metadata(drivers::ouster_metadata_json(o.metadata), "sim.json"));
+  std::vector<drivers::OusterFrame> frames;
+  for (const auto& [p, ns] : packets) {
+    ASSERT_EQ(dec.add(p, frames), drivers::OusterPacketError::kNone);
+    ASSERT_GE(ns * 1e-9, t0);
+  }
+  if (auto f = dec.flush()) frames.push_back(std::move(*f));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_NEAR(frames[0].timestamp.front() * 1e-9, t0, 1e-6);
+  EXPECT_NEAR(frames[1].timestamp.back() * 1e-9, t0 + 0.2 - 0.1 / 512, 1e-6);
+  std::size_t returns = 0, close = 0;
+  for (const auto& f : frames)
+    for (std::size_t u = 0; u < f.height; ++u)
+      for (std::size_t v = 0; v < f.width; ++v) {
+        const std::uint32_t r = f.range[u * f.width + v];
+        if (r == 0) continue;
+        ++returns;
+        const auto pose = ndtloc::pose_at(base, f.timestamp[v] * 1e-9, 1.0);
+        ASSERT_TRUE(pose);
+        const Eigen::Isometry3d sensor = *pose * o.base_from_sensor;
+        const auto b = dec.beam(u, v);
+        const auto x = dec.xyz(u, v, r);
+        const Eigen::Vector3d origin = sensor * Eigen::Vector3d(b.origin[0], b.origin[1], b.origin[2]);
+        const Eigen::Vector3d point = sensor * Eigen::Vector3d(x[0], x[1], x[2]);
+        const auto h = caster.cast(origin, (point - origin).normalized(), o.max_range + 1);
+        close += h && std::abs(h->range - (point - origin).norm()) < 0.03;
+      }
+  EXPECT_GT(returns, 2u * 512 * 64 / 3);  // the lower half of the beams sees the ground
+  EXPECT_GT(static_cast<double>(close) / static_cast<double>(returns), 0.995) << close << " of " << returns;
 }
 
 // Without noise the IMU and odometry are the trajectory's own motion: gravity at rest and cruising

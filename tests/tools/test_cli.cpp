@@ -213,5 +213,27 @@ TEST(Cli, SimDriveWritesPacketsTheDecoderReadsAndTheGroundTruth) {
   EXPECT_NE(bad.out.find("bad_route.yaml: waypoints[0] is not a number"), std::string::npos) << bad.out;
 }
 
+// An Ouster drive writes its metadata next to the packets; the decoder reads both as whole frames.
+TEST(Cli, SimDriveOusterWritesMetadataTheDecoderReads) {
+  testing::TempDir dir;
+  const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
+  for (const std::string profile : {"rng19", "legacy"}) {
+    const std::string out = dir.file(profile);
+    const CliResult a = run("sim drive --world " + demo + "world.yaml --route " + demo + "route.yaml --sensor os1-64 " +
+                            "--ouster-mode 512x20 --ouster-profile " + profile + " --duration 0.5 --out " + out);
+    ASSERT_EQ(a.status, 0) << a.out;
+    const CliResult d = run("decode --pcap " + out + "/packets.pcap --metadata " + out + "/metadata.json --json");
+    ASSERT_EQ(d.status, 0) << d.out;
+    const auto j = nlohmann::json::parse(d.out);
+    EXPECT_EQ(j["sensor"], "ouster");
+    EXPECT_EQ(j["skipped_packets"].size(), 0u) << d.out;
+    EXPECT_EQ(j["frames"].get<int>(), 10);  // 0.5 s at 20 Hz
+    const CliResult m = run("sim drive --world " + demo + "world.yaml --route " + demo + "route.yaml --sensor os1-64 " +
+                            "--ouster-mode 2048x20 --duration 0.5 --out " + out);
+    EXPECT_NE(m.status, 0);
+    EXPECT_NE(m.out.find("2048 columns run at 10 Hz only"), std::string::npos) << m.out;
+  }
+}
+
 }  // namespace
 }  // namespace ndtloc

@@ -1,0 +1,54 @@
+// What a simulated LiDAR return is, shared by the sensor models: a keyed random stream (the same
+// ray gets the same noise whichever thread casts it), dropouts, range noise and an intensity per
+// kind of surface. Private to sim/.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+
+#include "ndtloc/sim/raycast.hpp"
+
+namespace ndtloc::sim::detail {
+
+// SplitMix64 of a key.
+inline std::uint64_t mix(std::uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+// Uniform in (0, 1) from a key.
+inline double unit(std::uint64_t key) {
+  return (static_cast<double>(mix(key) >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+
+struct ReturnModel {
+  double max_range = 100;    // metres
+  double range_noise = 0;    // metres, standard deviation
+  double dropout = 0;        // probability that a return is lost
+};
+
+struct Return {
+  double range;              // metres from the ray's origin
+  std::uint8_t intensity;    // 1..255, by surface
+};
+
+// The return of one ray (unit direction), or none (nothing within range, or dropped).
+inline std::optional<Return> measure(const RayCaster& world, const Eigen::Vector3d& origin,
+                                     const Eigen::Vector3d& direction, const ReturnModel& m, std::uint64_t key) {
+  if (m.dropout > 0 && unit(key) < m.dropout) return std::nullopt;
+  const auto hit = world.cast(origin, direction, m.max_range, key);
+  if (!hit) return std::nullopt;
+  double range = hit->range;
+  if (m.range_noise > 0) {  // Box-Muller from two keyed uniforms
+    const double u1 = unit(key + 1), u2 = unit(key + 2);
+    range += m.range_noise * std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+  }
+  static constexpr int kBase[] = {25, 70, 140, 35};  // ground, boxes, poles, foliage
+  const int v = kBase[hit->surface] + static_cast<int>(unit(key + 3) * 20) - 10;
+  return Return{range, static_cast<std::uint8_t>(std::clamp(v, 1, 255))};
+}
+
+}  // namespace ndtloc::sim::detail

@@ -14,7 +14,9 @@
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/sim/inertial.hpp"
+#include "ndtloc/drivers/ouster_encoder.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
+#include "ndtloc/sim/ouster_sim.hpp"
 #include "ndtloc/sim/route.hpp"
 #include "ndtloc/sim/velodyne_sim.hpp"
 
@@ -42,7 +44,7 @@ void run_sim_map(const SimMapArgs& a) {
 }
 
 struct SimDriveArgs {
-  std::string world, sensor = "vlp32c", route, trajectory, out;
+  std::string world, sensor = "vlp32c", route, trajectory, out, ouster_mode = "1024x10", ouster_profile = "rng19";
   double duration = 60, noise = 0.01, dropout = 0, max_range = 100, speed = 0, start_time = 1'700'000'000.0;
   std::vector<double> mount{0.0, 0.0, 1.9, 0.0, 0.0, 0.0};  // base_link -> sensor: x y z roll pitch yaw
   std::uint64_t seed = 1;
@@ -79,8 +81,10 @@ std::vector<Eigen::Vector2d> read_route(const std::string& path, sim::RouteOptio
 
 void run_sim_drive(const SimDriveArgs& a) {
   const auto start = std::chrono::steady_clock::now();
+  const bool ouster = a.sensor.rfind("os1-", 0) == 0;
   const auto model = drivers::parse_velodyne_model(a.sensor);
-  if (!model) throw std::invalid_argument("--sensor " + a.sensor + ": simulated are vlp16, vlp32c, hdl32e");
+  if (!ouster && !model)
+    throw std::invalid_argument("--sensor " + a.sensor + ": simulated are vlp16, vlp32c, hdl32e, os1-64, os1-128");
   const sim::World world = sim::read_world(a.world);
   Trajectory base;
   if (!a.trajectory.empty()) {
@@ -95,22 +99,41 @@ void run_sim_drive(const SimDriveArgs& a) {
   if (base.poses.size() < 2) throw std::runtime_error("the trajectory has fewer than two poses");
   const double t0 = base.poses.front().t, t1 = std::min(base.poses.back().t, t0 + a.duration);
 
-  sim::VelodyneSimOptions o;
-  o.model = *model;
-  o.base_from_sensor = pose_from_vector((Vector6d() << a.mount[0], a.mount[1], a.mount[2], a.mount[3] * M_PI / 180,
-                                         a.mount[4] * M_PI / 180, a.mount[5] * M_PI / 180)
-                                            .finished());
-  o.max_range = a.max_range, o.range_noise = a.noise, o.dropout = a.dropout, o.seed = a.seed;
+  const Eigen::Isometry3d base_from_sensor = pose_from_vector(
+      (Vector6d() << a.mount[0], a.mount[1], a.mount[2], a.mount[3] * M_PI / 180, a.mount[4] * M_PI / 180,
+       a.mount[5] * M_PI / 180)
+          .finished());
   std::filesystem::create_directories(a.out);
   const std::filesystem::path dir(a.out);
   std::size_t packets = 0;
   {
     io::PcapWriter pcap((dir / "packets.pcap").string());
     const sim::RayCaster caster(world);
-    sim::simulate_velodyne(caster, base, o, t0, t1, [&](const drivers::VelodynePacket& p, std::int64_t ns) {
-      pcap.write(ns, 0xC0A801C9, 2368, 0xFFFFFFFF, 2368, p);  // 192.168.1.201 -> broadcast, as the sensor sends
-      ++packets;
-    });
+    if (ouster) {
+      sim::OusterSimOptions o;
+      const auto x = a.ouster_mode.find('x');
+      if (x == std::string::npos) throw std::invalid_argument("--ouster-mode " + a.ouster_mode + " is not WxR (1024x10)");
+      o.metadata = drivers::simulated_ouster_metadata(a.sensor, std::stoul(a.ouster_mode.substr(0, x)),
+                                                      std::stoi(a.ouster_mode.substr(x + 1)),
+                                                      a.ouster_profile == "legacy" ? drivers::OusterProfile::Legacy
+                                                                                   : drivers::OusterProfile::Rng19Rfl8Sig16Nir16);
+      o.base_from_sensor = base_from_sensor;
+      o.max_range = a.max_range, o.range_noise = a.noise, o.dropout = a.dropout, o.seed = a.seed;
+      std::ofstream(dir / "metadata.json") << drivers::ouster_metadata_json(o.metadata);
+      sim::simulate_ouster(caster, base, o, t0, t1, [&](std::span<const std::byte> p, std::int64_t ns) {
+        pcap.write(ns, 0xC0A80164, 7502, 0xC0A80101, o.metadata.udp_port_lidar, p);  // 192.168.1.100 -> host
+        ++packets;
+      });
+    } else {
+      sim::VelodyneSimOptions o;
+      o.model = *model;
+      o.base_from_sensor = base_from_sensor;
+      o.max_range = a.max_range, o.range_noise = a.noise, o.dropout = a.dropout, o.seed = a.seed;
+      sim::simulate_velodyne(caster, base, o, t0, t1, [&](const drivers::VelodynePacket& p, std::int64_t ns) {
+        pcap.write(ns, 0xC0A801C9, 2368, 0xFFFFFFFF, 2368, p);  // 192.168.1.201 -> broadcast, as the sensor sends
+        ++packets;
+      });
+    }
   }
   // Ground truth at 100 Hz over the drive, and the mount.
   Trajectory truth;
@@ -140,7 +163,7 @@ void run_sim_drive(const SimDriveArgs& a) {
   }
   std::ofstream ext(dir / "extrinsics.yaml");
   ext << "# base_link -> sensor, metres and degrees (roll, pitch, yaw about x, y, z, applied z y x)\n"
-      << "sensor: " << a.sensor << "\nparent_frame: base_link\nchild_frame: velodyne\n"
+      << "sensor: " << a.sensor << "\nparent_frame: base_link\nchild_frame: " << (ouster ? "os_sensor" : "velodyne") << "\n"
       << "x: " << a.mount[0] << "\ny: " << a.mount[1] << "\nz: " << a.mount[2] << "\nroll: " << a.mount[3]
       << "\npitch: " << a.mount[4] << "\nyaw: " << a.mount[5] << "\n";
   std::fprintf(stderr, "ndtloc: %s drive of %.1f s in %s: %zu packets, ground truth, IMU and odometry in %s (%.1f s)\n",
@@ -167,7 +190,11 @@ void add_sim_commands(CLI::App& app) {
   auto d = std::make_shared<SimDriveArgs>();
   CLI::App* drive = simulate->add_subcommand("drive", "A drive through a world: the sensor's packets and the ground truth");
   drive->add_option("--world", d->world, "World description (YAML)")->required()->check(CLI::ExistingFile);
-  drive->add_option("--sensor", d->sensor, "vlp16 | vlp32c | hdl32e");
+  drive->add_option("--sensor", d->sensor, "vlp16 | vlp32c | hdl32e | os1-64 | os1-128")
+      ->check(CLI::IsMember({"vlp16", "vlp32c", "hdl32e", "os1-64", "os1-128"}));
+  drive->add_option("--ouster-mode", d->ouster_mode, "Ouster columns x rate: 512x10, 512x20, 1024x10, 1024x20, 2048x10");
+  drive->add_option("--ouster-profile", d->ouster_profile, "Ouster lidar packets: rng19 (RNG19_RFL8_SIG16_NIR16) or legacy")
+      ->check(CLI::IsMember({"rng19", "legacy"}));
   auto* route = drive->add_option("--route", d->route, "Route (YAML: waypoints: [[x, y], ...], speed: m/s)")
                     ->check(CLI::ExistingFile);
   auto* traj = drive->add_option("--trajectory", d->trajectory, "Follow this base_link trajectory (TUM) instead")
@@ -175,7 +202,7 @@ void add_sim_commands(CLI::App& app) {
   route->excludes(traj);
   drive->add_option("--duration", d->duration, "Seconds to drive")->check(CLI::PositiveNumber);
   drive->add_option("--out", d->out, "Output directory (packets.pcap, ground_truth.tum, extrinsics.yaml, imu.csv, "
-                                     "odom.csv)")
+                                     "odom.csv; metadata.json for Ouster)")
       ->required();
   drive->add_option("--seed", d->seed, "Seed of the noise and dropouts");
   drive->add_option("--noise", d->noise, "Range noise, standard deviation (m)");

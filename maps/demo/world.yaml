@@ -62,9 +62,10 @@ boxes:
   - {kind: sign, center: [-84, -84], size: [0.1, 0.8, 0.8], lift: 2.2, yaw_deg: 0, repeat: {count: 4, step: [60, 0]}}
   - {kind: sign, center: [-84, 36], size: [0.1, 0.8, 0.8], lift: 2.2, yaw_deg: 0, repeat: {count: 3, step: [60, 0]}}
   # --- Moving cars (not in the map; drives see them) -------------------------------------------------
-  - {kind: car, center: [-40, -88], size: [4.5, 1.8, 1.5], yaw_deg: 0, moving: true}
-  - {kind: car, center: [32, -28], size: [1.8, 4.5, 1.5], yaw_deg: 0, moving: true}
-  - {kind: car, center: [-88, 60], size: [1.8, 4.5, 1.5], yaw_deg: 0, moving: true}
+  # (velocity in m/s; each drives to and fro over `travel` metres of its street)
+  - {kind: car, center: [-40, -88], size: [4.5, 1.8, 1.5], yaw_deg: 0, moving: true, velocity: [8, 0], travel: 80}
+  - {kind: car, center: [32, -28], size: [1.8, 4.5, 1.5], yaw_deg: 0, moving: true, velocity: [0, 6], travel: 50}
+  - {kind: car, center: [-88, 60], size: [1.8, 4.5, 1.5], yaw_deg: 0, moving: true, velocity: [0, -7], travel: 100}
   # The south-east (x 30..150, y -150..-30) is the open field: no boxes at all.
 
 cylinders:

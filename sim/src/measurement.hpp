@@ -35,11 +35,13 @@ struct Return {
   std::uint8_t intensity;    // 1..255, by surface
 };
 
-// The return of one ray (unit direction), or none (nothing within range, or dropped).
+// The return of one ray (unit direction) at `time` since the trajectory began, or none (nothing within
+// range, or dropped).
 inline std::optional<Return> measure(const RayCaster& world, const Eigen::Vector3d& origin,
-                                     const Eigen::Vector3d& direction, const ReturnModel& m, std::uint64_t key) {
+                                     const Eigen::Vector3d& direction, const ReturnModel& m, std::uint64_t key,
+                                     double time) {
   if (m.dropout > 0 && unit(key) < m.dropout) return std::nullopt;
-  const auto hit = world.cast(origin, direction, m.max_range, key);
+  const auto hit = world.cast(origin, direction, m.max_range, key, time);
   if (!hit) return std::nullopt;
   double range = hit->range;
   if (m.range_noise > 0) {  // Box-Muller from two keyed uniforms

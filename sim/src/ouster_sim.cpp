@@ -44,7 +44,7 @@ void simulate_ouster(const RayCaster& world, const Trajectory& base, const Ouste
         const Eigen::Vector3d dir = sensor.linear() * Eigen::Vector3d(beam.direction[0], beam.direction[1], beam.direction[2]);
         const std::uint64_t key = detail::mix(o.seed ^ (std::uint64_t{k} << 8) ^ u);
         near_ir[p] = static_cast<std::uint16_t>(200 + detail::unit(key + 4) * 50);  // ambient light
-        const auto r = detail::measure(world, origin, dir, returns, key);
+        const auto r = detail::measure(world, origin, dir, returns, key, t - base.poses.front().t);
         if (!r || r->range <= 0) continue;
         range[p] = static_cast<std::uint32_t>(std::lround(r->range * 1000.0 + beam.range_offset_mm));
         reflectivity[p] = r->intensity;

@@ -69,6 +69,10 @@ RayCaster::RayCaster(const World& world, bool include_moving, double cell)
     const Box& b = world_.boxes[i];
     box_base_.push_back(g.height(b.center.x(), b.center.y()) + b.lift);
     if (b.moving && !include_moving_) continue;
+    if (b.velocity.squaredNorm() > 0) {
+      movers_.push_back(i);
+      continue;
+    }
     add(footprint(b), {Hit::Box, i});
   }
   for (std::uint32_t i = 0; i < world_.cylinders.size(); ++i) {
@@ -123,18 +127,23 @@ std::optional<double> RayCaster::hit_ground(const Eigen::Vector3d& o, const Eige
   }
 }
 
+std::optional<double> RayCaster::hit_box(const Box& b, const Eigen::Vector2d& center, double base,
+                                         const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+  // Into the box's frame: rotate by -yaw about its centre.
+  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+  const Eigen::Vector3d rel(o.x() - center.x(), o.y() - center.y(), o.z() - base);
+  const Eigen::Vector3d lo(c * rel.x() + s * rel.y(), -s * rel.x() + c * rel.y(), rel.z());
+  const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  const Eigen::Vector3d half = 0.5 * b.size;
+  return slab(lo, ld, Eigen::Vector3d(-half.x(), -half.y(), 0), Eigen::Vector3d(half.x(), half.y(), b.size.z()));
+}
+
 std::optional<double> RayCaster::hit_item(const Item& item, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                           std::uint64_t ray_id) const {
   switch (item.surface) {
     case Hit::Box: {
       const Box& b = world_.boxes[item.index];
-      // Into the box's frame: rotate by -yaw about its centre.
-      const double c = std::cos(b.yaw), s = std::sin(b.yaw);
-      const Eigen::Vector3d rel(o.x() - b.center.x(), o.y() - b.center.y(), o.z() - box_base_[item.index]);
-      const Eigen::Vector3d lo(c * rel.x() + s * rel.y(), -s * rel.x() + c * rel.y(), rel.z());
-      const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
-      const Eigen::Vector3d half = 0.5 * b.size;
-      return slab(lo, ld, Eigen::Vector3d(-half.x(), -half.y(), 0), Eigen::Vector3d(half.x(), half.y(), b.size.z()));
+      return hit_box(b, b.center, box_base_[item.index], o, d);
     }
     case Hit::Cylinder: {
       const Cylinder& y = world_.cylinders[item.index];
@@ -181,10 +190,16 @@ std::optional<double> RayCaster::hit_item(const Item& item, const Eigen::Vector3
 }
 
 std::optional<Hit> RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range,
-                                   std::uint64_t ray_id) const {
+                                   std::uint64_t ray_id, double time) const {
   std::optional<Hit> best;
   double best_t = max_range;
   if (auto t = hit_ground(o, d, max_range)) best = Hit{*t, Hit::Ground, 0}, best_t = *t;
+  for (const std::uint32_t i : movers_) {  // a few cars: each where it is at `time`, on the ground there
+    const Box& b = world_.boxes[i];
+    const Eigen::Vector2d at = b.center + b.offset(time);
+    if (auto t = hit_box(b, at, world_.ground.height(at.x(), at.y()) + b.lift, o, d); t && *t < best_t)
+      best = Hit{*t, Hit::Box, i}, best_t = *t;
+  }
   // 2D DDA through the grid, nearest cell first; stop once the next cell starts beyond the best hit.
   const double gx = (o.x() - origin_.x()) / cell_, gy = (o.y() - origin_.y()) / cell_;
   int cx = static_cast<int>(std::floor(gx)), cy = static_cast<int>(std::floor(gy));

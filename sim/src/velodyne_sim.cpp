@@ -52,7 +52,8 @@ void simulate_velodyne(const RayCaster& world, const Trajectory& base, const Vel
         const Eigen::Isometry3d sensor = *pose * o.base_from_sensor;
         const double alpha = (deg_per_us * (t_us + delay)) * M_PI / 180.0 - l.rotation;
         const Eigen::Vector3d beam(l.cos_vertical * std::cos(alpha), -l.cos_vertical * std::sin(alpha), l.sin_vertical);
-        if (const auto r = detail::measure(world, sensor.translation(), sensor.linear() * beam, returns, key)) {
+        const double since_start = tj - base.poses.front().t;  // places the moving boxes
+        if (const auto r = detail::measure(world, sensor.translation(), sensor.linear() * beam, returns, key, since_start)) {
           f.range[j] = r->range;
           f.intensity[j] = r->intensity;
         }

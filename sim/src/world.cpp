@@ -93,6 +93,18 @@ void read_list(const YAML::Node& root, const char* key, std::vector<T>& out, Con
 
 }  // namespace
 
+Eigen::Vector2d Box::offset(double t) const {
+  const double speed = velocity.norm();
+  if (speed == 0) return {0, 0};
+  double s = speed * t;  // distance driven
+  if (travel > 0) {      // to and fro: a triangle wave of period 2 travel
+    s = std::fmod(s, 2 * travel);
+    if (s < 0) s += 2 * travel;
+    if (s > travel) s = 2 * travel - s;
+  }
+  return velocity / speed * s;
+}
+
 World parse_world(const std::string& yaml, const std::string& name) {
   Context c{name, "top level"};
   YAML::Node root;
@@ -131,6 +143,13 @@ World parse_world(const std::string& yaml, const std::string& name) {
     b.yaw = number(n, "yaw_deg", 0, c) * M_PI / 180;
     b.lift = number(n, "lift", 0, c);
     b.moving = flag(n, "moving", c);
+    if (n["velocity"]) {
+      const auto v = numbers(n, "velocity", 2, c);
+      b.velocity = Eigen::Vector2d(v[0], v[1]);
+      if (!b.moving) c.fail("a box with a velocity must be 'moving: true' (the map cannot hold it)");
+    }
+    b.travel = number(n, "travel", 0, c);
+    if (b.travel < 0) c.fail("travel must not be negative");
     return b;
   });
   read_list(root, "cylinders", w.cylinders, c, [](const YAML::Node& n, const Context& c) {

@@ -75,6 +75,19 @@ TEST(RayCast, BoxesPolesAndMovingObjects) {
   EXPECT_NEAR(h->range, 9.0, 1e-9);
   RayCaster static_only(w, false);  // ...and not in maps
   EXPECT_FALSE(static_only.cast(Vector3d(0, 0, 1), Vector3d(0, 1, 0), 100));
+  // A car that drives: 5 m/s along x, to and fro over 20 m. Cast along x at y = 10 (its lane) from
+  // x = -20: its rear face is at 2 + 5 t - 20 ... until it turns back at t = 4.
+  sim::World traffic = flat();
+  sim::Box car{"car", {0, 10}, {4, 2, 1.5}, 0, 0, true};
+  car.velocity = {5, 0}, car.travel = 20;
+  traffic.boxes.push_back(car);
+  RayCaster moving(traffic);
+  for (const auto& [t, x] : {std::pair{0.0, 0.0}, {1.0, 5.0}, {3.0, 15.0}, {4.0, 20.0}, {6.0, 10.0}, {9.0, 5.0}}) {
+    h = moving.cast(Vector3d(-20, 10, 1), Vector3d(1, 0, 0), 100, 0, t);
+    ASSERT_TRUE(h) << t;
+    EXPECT_NEAR(h->range, 20 + x - 2, 1e-9) << t;
+  }
+  EXPECT_FALSE(RayCaster(traffic, false).cast(Vector3d(-20, 10, 1), Vector3d(1, 0, 0), 100, 0, 1.0));
   // Through many grid cells: a box 40 m away.
   w.boxes.push_back({"wall", {0, -40}, {10, 1, 4}, 0, 0, false});
   RayCaster far(w);
@@ -112,7 +125,7 @@ seed: 3
 ground: {slope: [0.01, 0], amplitude: 0.2, wavelength: 50, extent: [-100, -20, 100, 20]}
 boxes:
   - {kind: building, center: [-80, 12], size: [12, 8, 10], yaw_deg: 5, repeat: {count: 8, step: [20, 0]}}
-  - {kind: car, center: [0, -3], size: [4.5, 1.8, 1.5], moving: true}
+  - {kind: car, center: [0, -3], size: [4.5, 1.8, 1.5], moving: true, velocity: [-8, 0], travel: 60}
 cylinders:
   - {kind: pole, center: [-90, 6], radius: 0.12, height: 7, repeat: {count: 10, step: [20, 0]}}
 crowns:
@@ -124,6 +137,8 @@ crowns:
   EXPECT_EQ(w.boxes[7].center.x(), 60.0);
   EXPECT_NEAR(w.boxes[0].yaw, 5 * M_PI / 180, 1e-12);
   EXPECT_TRUE(w.boxes[8].moving);
+  EXPECT_EQ(w.boxes[8].velocity, Eigen::Vector2d(-8, 0));
+  EXPECT_EQ(w.boxes[8].travel, 60.0);
   EXPECT_EQ(w.cylinders.size(), 10u);
   EXPECT_EQ(w.crowns[0].density, 1.5);
   struct Case {
@@ -137,6 +152,8 @@ crowns:
                         Case{"- a list\n", "a world is a mapping"},
                         Case{"boxes:\n  - {center: [0, 0], size: [1, 1, 1], moving: maybe}\n",
                              "boxes[0]: 'moving' is not true or false"},
+                        Case{"boxes:\n  - {center: [0, 0], size: [1, 1, 1], velocity: [1, 0]}\n",
+                             "boxes[0]: a box with a velocity must be 'moving: true'"},
                         Case{"name: [1, 2]\n", "top level: 'name' is not a string"}}) {
     try {
       sim::parse_world(c.yaml, "bad.yaml");

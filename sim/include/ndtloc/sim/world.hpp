@@ -26,6 +26,12 @@ struct Box {
   double yaw = 0;                 // radians
   double lift = 0;                // metres above the ground (a sign's panel on its pole)
   bool moving = false;            // not in the map (another car): drives see it, sim map does not
+  // A moving box with a velocity drives to and fro: from its centre along the velocity for `travel`
+  // metres and back, forever (travel 0: straight on). Its position at time t (seconds since the
+  // trajectory of the drive began) is offset(t) from the centre.
+  Eigen::Vector2d velocity{0, 0};  // m/s
+  double travel = 0;               // metres
+  Eigen::Vector2d offset(double t) const;
 };
 
 struct Cylinder {

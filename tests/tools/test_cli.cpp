@@ -201,6 +201,21 @@ TEST(Cli, SimDriveWritesPacketsTheDecoderReadsAndTheGroundTruth) {
   EXPECT_EQ(imu.rfind("t,angular_velocity_x,", 0), 0u);
   EXPECT_NEAR(static_cast<double>(std::count(imu.begin(), imu.end(), '\n')), 1 + 1.5 * 200, 6);
   EXPECT_NEAR(static_cast<double>(std::count(odom.begin(), odom.end(), '\n')), 1 + 1.5 * 50, 3);
+  // The odometry's error model is the command line's: a wheel twice too large reads twice the speed.
+  const CliResult exact = run(args + dir.file("e") + " --wheel-scale 0 --speed-noise 0");
+  const CliResult twice = run(args + dir.file("f") + " --wheel-scale 1 --speed-noise 0");
+  ASSERT_EQ(exact.status, 0) << exact.out;
+  ASSERT_EQ(twice.status, 0) << twice.out;
+  std::ifstream e(dir.file("e/odom.csv")), f(dir.file("f/odom.csv"));
+  std::string le, lf;
+  std::getline(e, le), std::getline(f, lf);
+  int rows = 0;
+  while (std::getline(e, le) && std::getline(f, lf)) {
+    const double se = std::stod(le.substr(le.find(',') + 1)), sf = std::stod(lf.substr(lf.find(',') + 1));
+    EXPECT_NEAR(sf, 2 * se, 2e-5) << le << " / " << lf;
+    ++rows;
+  }
+  EXPECT_GT(rows, 60);
   const CliResult none = run("sim drive --world " + demo + "world.yaml --out " + dir.file("c"));
   EXPECT_NE(none.status, 0);
   EXPECT_NE(none.out.find("give --route or --trajectory"), std::string::npos) << none.out;

@@ -49,6 +49,8 @@ struct SimDriveArgs {
   std::vector<double> mount{0.0, 0.0, 1.9, 0.0, 0.0, 0.0};  // base_link -> sensor: x y z roll pitch yaw
   std::uint64_t seed = 1;
   double imu_rate = 200, odom_rate = 50;
+  sim::ImuNoise imu;
+  sim::OdometryNoise odom;
 };
 
 std::vector<Eigen::Vector2d> read_route(const std::string& path, sim::RouteOptions& o) {
@@ -148,7 +150,7 @@ void run_sim_drive(const SimDriveArgs& a) {
     imu << "t,angular_velocity_x,angular_velocity_y,angular_velocity_z,linear_acceleration_x,linear_acceleration_y,"
            "linear_acceleration_z\n";
     char line[256];
-    for (const auto& m : sim::simulate_imu(truth, a.imu_rate, {}, a.seed)) {
+    for (const auto& m : sim::simulate_imu(truth, a.imu_rate, a.imu, a.seed)) {
       std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f\n", m.t, m.angular_velocity.x(),
                     m.angular_velocity.y(), m.angular_velocity.z(), m.linear_acceleration.x(), m.linear_acceleration.y(),
                     m.linear_acceleration.z());
@@ -156,7 +158,7 @@ void run_sim_drive(const SimDriveArgs& a) {
     }
     std::ofstream odom(dir / "odom.csv");
     odom << "t,speed,yaw_rate\n";
-    for (const auto& m : sim::simulate_odometry(truth, a.odom_rate, {}, a.seed)) {
+    for (const auto& m : sim::simulate_odometry(truth, a.odom_rate, a.odom, a.seed)) {
       std::snprintf(line, sizeof line, "%.6f,%.5f,%.6f\n", m.t, m.speed, m.yaw_rate);
       odom << line;
     }
@@ -213,6 +215,15 @@ void add_sim_commands(CLI::App& app) {
   drive->add_option("--start-time", d->start_time, "Seconds since the epoch at the start of the drive");
   drive->add_option("--imu-rate", d->imu_rate, "imu.csv samples a second")->check(CLI::PositiveNumber);
   drive->add_option("--odom-rate", d->odom_rate, "odom.csv samples a second")->check(CLI::PositiveNumber);
+  drive->add_option("--gyro-noise", d->imu.gyro_noise, "IMU: gyro white noise per sample (rad/s)");
+  drive->add_option("--gyro-bias", d->imu.gyro_bias, "IMU: initial gyro bias, up to (rad/s, per axis)");
+  drive->add_option("--gyro-bias-walk", d->imu.gyro_bias_walk, "IMU: gyro bias random walk (rad/s per sqrt s)");
+  drive->add_option("--accel-noise", d->imu.accel_noise, "IMU: accelerometer white noise per sample (m/s^2)");
+  drive->add_option("--accel-bias", d->imu.accel_bias, "IMU: initial accelerometer bias, up to (m/s^2, per axis)");
+  drive->add_option("--accel-bias-walk", d->imu.accel_bias_walk, "IMU: accelerometer bias random walk (m/s^2 per sqrt s)");
+  drive->add_option("--wheel-scale", d->odom.speed_scale, "Odometry: wheel-radius error (speed x (1 + scale))");
+  drive->add_option("--speed-noise", d->odom.speed_noise, "Odometry: speed white noise (m/s)");
+  drive->add_option("--yaw-rate-noise", d->odom.yaw_rate_noise, "Odometry: yaw-rate white noise (rad/s)");
   drive->callback([d] {
     if (d->route.empty() && d->trajectory.empty()) throw std::invalid_argument("give --route or --trajectory");
     run_sim_drive(*d);

@@ -499,7 +499,9 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
       nebula_base[b] = std::round(base), nebula_diff[b] = diff;
     }
   }
-  out.reserve(out.size() + kBlocks * kChannels);
+  // Grow geometrically: callers append a whole scan packet by packet, and an exact reserve here
+  // would reallocate (and copy the scan so far) on every packet.
+  if (out.capacity() < out.size() + kBlocks * kChannels) out.reserve(std::max(2 * out.capacity(), out.size() + kBlocks * kChannels));
 
   for (std::size_t b = 0; b < kBlocks; ++b) {
     const BlockPlan& q = plan[b];

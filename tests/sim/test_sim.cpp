@@ -2,6 +2,7 @@
 // the world description's errors, and the map sampler's determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -254,6 +255,12 @@ TEST(VelodyneSim, DecodedPointsLieOnTheWorld) {
     ASSERT_EQ(dec.decode(p, drivers::velodyne_hour_base(ns * 1e-9, info->top_of_hour_us), points), drivers::PacketError::kNone);
   }
   ASSERT_GT(points.size(), 80000u);  // three rotations at 10 Hz, 32 lasers, ~1800 firings each
+  // The stamps are the ground truth's clock: the first firing at t0, the last before t1.
+  const auto [first, last] = std::minmax_element(points.begin(), points.end(),
+                                                 [](const auto& a, const auto& b) { return a.stamp < b.stamp; });
+  EXPECT_NEAR(first->stamp, t0, 60e-6);
+  EXPECT_LT(last->stamp, t1);
+  EXPECT_GT(last->stamp, t1 - 0.001);
   std::size_t close = 0;
   for (const auto& q : points) {
     const auto pose = ndtloc::pose_at(base, q.stamp, 1.0);

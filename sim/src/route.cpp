@@ -77,6 +77,12 @@ Trajectory drive_route(const World& world, const std::vector<Eigen::Vector2d>& w
   for (std::size_t i = 1; i < n; ++i) t[i] = t[i - 1] + 2 * (s[i] - s[i - 1]) / std::max(vmax[i] + vmax[i - 1], 1e-3);
   const double end = duration > 0 ? std::min(duration, t.back()) : t.back();
 
+  // Tangent at each vertex: the direction from its neighbour behind to its neighbour ahead.
+  std::vector<double> heading(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d d = path[std::min(i + 1, n - 1)] - path[i > 0 ? i - 1 : 0];
+    heading[i] = std::atan2(d.y(), d.x());
+  }
   Trajectory out;
   const Ground& g = world.ground;
   std::size_t k = 0;
@@ -87,8 +93,10 @@ Trajectory drive_route(const World& world, const std::vector<Eigen::Vector2d>& w
     const double a = (vmax[k + 1] - vmax[k]) / span, ds = std::max(s[k + 1] - s[k], 1e-12);
     const double f = std::clamp((vmax[k] * tau + 0.5 * a * tau * tau) / ds, 0.0, 1.0);
     const Eigen::Vector2d p = path[k] + f * (path[k + 1] - path[k]);
-    const Eigen::Vector2d dir = (path[k + 1] - path[k]).normalized();
-    const double yaw = std::atan2(dir.y(), dir.x());
+    // The heading turns smoothly along the piece, from one vertex's tangent to the next (the
+    // pieces' own directions step by up to half a degree on an arc).
+    const double yaw = heading[k] + f * std::remainder(heading[k + 1] - heading[k], 2 * M_PI);
+    const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
     // The ground's slope along and across the heading: pitch (nose up is negative about y) and roll.
     const double h = 0.5;
     const Eigen::Vector2d left(-dir.y(), dir.x());

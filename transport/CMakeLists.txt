@@ -23,6 +23,7 @@ set(NDTLOC_MESSAGES
   tf2_msgs/msg/TFMessage
   nav_msgs/msg/Odometry
   rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo rmw_dds_common/msg/ParticipantEntitiesInfo
+  diagnostic_msgs/msg/KeyValue diagnostic_msgs/msg/DiagnosticStatus diagnostic_msgs/msg/DiagnosticArray
 )
 set(idl_dir ${CMAKE_CURRENT_SOURCE_DIR}/idl)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)

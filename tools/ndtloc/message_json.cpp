@@ -97,6 +97,16 @@ json to_json(const sensor_msgs::msg::NavSatFix& m, const JsonOptions& o) {
 json to_json(const tf2_msgs::msg::TFMessage& m, const JsonOptions& o) {
   return {{"transforms", message_array(m.transforms(), o)}};
 }
+json to_json(const diagnostic_msgs::msg::KeyValue& m, const JsonOptions&) {
+  return {{"key", m.key()}, {"value", m.value()}};
+}
+json to_json(const diagnostic_msgs::msg::DiagnosticStatus& m, const JsonOptions& o) {
+  return {{"level", m.level()}, {"name", m.name()}, {"message", m.message()}, {"hardware_id", m.hardware_id()},
+          {"values", message_array(m.values(), o)}};
+}
+json to_json(const diagnostic_msgs::msg::DiagnosticArray& m, const JsonOptions& o) {
+  return {{"header", to_json(m.header(), o)}, {"status", message_array(m.status(), o)}};
+}
 json to_json(const nav_msgs::msg::Odometry& m, const JsonOptions& o) {
   return {{"header", to_json(m.header(), o)},
           {"child_frame_id", m.child_frame_id()},

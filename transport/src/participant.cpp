@@ -25,6 +25,9 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "builtin_interfaces/msg/TimePubSubTypes.h"
+#include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
+#include "diagnostic_msgs/msg/DiagnosticStatusPubSubTypes.h"
+#include "diagnostic_msgs/msg/KeyValuePubSubTypes.h"
 #include "geometry_msgs/msg/PointPubSubTypes.h"
 #include "geometry_msgs/msg/PosePubSubTypes.h"
 #include "geometry_msgs/msg/PoseWithCovariancePubSubTypes.h"

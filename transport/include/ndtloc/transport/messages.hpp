@@ -5,6 +5,7 @@
 #pragma once
 
 #include "builtin_interfaces/msg/Time.h"
+#include "diagnostic_msgs/msg/DiagnosticArray.h"
 #include "geometry_msgs/msg/PoseWithCovarianceStamped.h"
 #include "geometry_msgs/msg/TransformStamped.h"
 #include "geometry_msgs/msg/TwistWithCovariance.h"
@@ -38,4 +39,7 @@
   X(sensor_msgs::msg::NavSatFix, "sensor_msgs/msg/NavSatFix")                   \
   X(tf2_msgs::msg::TFMessage, "tf2_msgs/msg/TFMessage")                         \
   X(nav_msgs::msg::Odometry, "nav_msgs/msg/Odometry")                           \
+  X(diagnostic_msgs::msg::KeyValue, "diagnostic_msgs/msg/KeyValue")             \
+  X(diagnostic_msgs::msg::DiagnosticStatus, "diagnostic_msgs/msg/DiagnosticStatus") \
+  X(diagnostic_msgs::msg::DiagnosticArray, "diagnostic_msgs/msg/DiagnosticArray") \
   X(rmw_dds_common::msg::ParticipantEntitiesInfo, "rmw_dds_common/msg/ParticipantEntitiesInfo")

@@ -6,6 +6,10 @@
 #include <optional>
 #include <string>
 
+#include <span>
+
+#include <Eigen/Core>
+
 #include "ndtloc/core/point_cloud.hpp"
 #include "sensor_msgs/msg/PointCloud2.h"
 
@@ -19,6 +23,10 @@ std::optional<PointCloud> to_point_cloud(const sensor_msgs::msg::PointCloud2& me
 // A dense little-endian message of the cloud's fields, packed in field order (no padding).
 // Throws std::invalid_argument for 64-bit integer fields, which PointCloud2 cannot carry.
 sensor_msgs::msg::PointCloud2 to_point_cloud2(const PointCloud& cloud, const std_msgs::msg::Header& header);
+
+// x, y, z (float32) points, optionally moved by `transform` on the way: what the pipeline publishes.
+sensor_msgs::msg::PointCloud2 to_point_cloud2(std::span<const Eigen::Vector3f> points, const std_msgs::msg::Header& header,
+                                              const Eigen::Matrix4f& transform = Eigen::Matrix4f::Identity());
 
 // PointField datatype of a scalar type (0 for the 64-bit integers), and back (nullopt if unknown).
 std::uint8_t point_field_datatype(ScalarType type);

@@ -1,8 +1,11 @@
 # core: point clouds, downsampling, NDT map and registration. Knows nothing of files, sockets or DDS.
 add_library(ndtloc_core
   src/byte_buffer.cpp
+  src/deskew.cpp
   src/line_search.cpp
+  src/localizer.cpp
   src/ndt_map.cpp
+  src/odometry.cpp
   src/ndt_registration.cpp
   src/ndt_score.cpp
   src/point_cloud.cpp

@@ -1,0 +1,112 @@
+// Scan-to-map localization over time: a constant-velocity prediction, the NDT match at it, and the
+// checks that keep a wrong pose from being reported as good (Autoware's ndt_scan_matcher does the
+// same with its transform-probability / NVTL thresholds). States:
+//   Initializing - no good match yet since the initial pose (or a re-initialisation);
+//   Tracking     - the last match passed every check;
+//   Lost         - a match failed: the pose is the prediction, its covariance grows, and the next
+//                  scans re-localize with a multi-start search around it.
+// Each scan is deskewed with the predicted motion, downsampled and matched; when the match shows
+// that the motion changed (a turn begins or ends), the scan is deskewed again with the corrected
+// motion and matched once more - a constant-velocity deskew that lags a turn's onset otherwise
+// distorts the scan by degrees and the error feeds back into the next prediction.
+// Knows nothing of sensors, files or DDS: scans come in as base_link points with their times.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "ndtloc/core/deskew.hpp"
+#include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/ndt_registration.hpp"
+#include "ndtloc/core/voxel_grid.hpp"
+
+namespace ndtloc {
+
+enum class TrackingState : std::uint8_t { Initializing, Tracking, Lost };
+std::string_view to_string(TrackingState state);  // "initializing", "tracking", "lost"
+
+struct LocalizerOptions {
+  NdtOptions ndt;
+  VoxelGridOptions filter;                // downsampling of each (deskewed) scan; no range crop here
+  bool deskew = true;
+  double refine_angular = 0.03;           // rad/s: a corrected twist this far off the predicted one ...
+  double refine_linear = 0.3;             // m/s: ... or this: deskew and match again
+  double min_nvtl = 1.1;                  // a match below this is not believed (1.5 is typical at 1 m voxels)
+  double max_jump = 1.0;                  // metres a tracked match may move off the prediction
+  double max_jump_deg = 5.0;              // ... degrees likewise
+  // Re-localization: a grid of starts around the guess (x, y in its frame; yaw), best NVTL wins.
+  double search_radius = 2.0;             // metres: starts at -r, 0, +r in x and y
+  double search_yaw_deg = 10.0;           // starts at -a, 0, +a
+  int search_scans = 5;                   // lost this many scans in a row: widen the search by 2x
+  // Covariance of a reported pose that is not a good match: grows with the time since the last one.
+  double lost_sigma = 0.5;                // metres (and 0.1 rad) at once ...
+  double lost_sigma_per_s = 1.0;          // ... plus this much a second
+  double max_speed = 40;                  // m/s: a prediction faster than this is not believed
+};
+
+struct Localization {
+  double stamp = 0;
+  TrackingState state = TrackingState::Initializing;
+  bool good = false;                      // this scan's match passed every check
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();        // base_link in the map
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+  Eigen::Isometry3d prediction = Eigen::Isometry3d::Identity();  // where the match started
+  NdtResult ndt;                          // the match (the best start's when re-localizing)
+  int starts = 1;                         // alignments run for this scan
+  bool refined = false;                   // deskewed and matched a second time
+  std::string_view reason;                // why not good ("", "no map", "low nvtl", "jump", ...)
+};
+
+class Localizer {
+ public:
+  explicit Localizer(LocalizerOptions options = {});
+
+  const LocalizerOptions& options() const { return options_; }
+  void set_map(NdtMap map) { map_ = std::move(map); }
+  const NdtMap& map() const { return map_; }
+  // A pose to start from (configuration, /initialpose, a GNSS fix): the state goes to Initializing.
+  void set_initial_pose(double stamp, const Eigen::Isometry3d& pose);
+  bool initialized() const { return has_pose_; }
+  double stamp() const { return stamp_; }  // of the last pose reported
+  TrackingState state() const { return state_; }
+
+  // Where base_link will be at `stamp`, and the body twist to deskew a scan with (zero until two
+  // good matches), from the last good poses at constant velocity.
+  Eigen::Isometry3d predict(double stamp) const;
+  Twist twist() const { return twist_; }
+
+  // Matches one scan: base_link points measured at `stamp` + dt[i] (dt <= 0; empty: no deskew).
+  // `measured`: the body twist since the last scan from odometry, when there is one: it predicts
+  // and deskews in place of the constant-velocity model.
+  Localization process(double stamp, std::span<const Eigen::Vector3f> points, std::span<const float> dt = {},
+                       const std::optional<Twist>& measured = std::nullopt);
+  // The scan as last matched: deskewed and downsampled, in base_link.
+  const std::vector<Eigen::Vector3f>& matched_points() const { return filtered_; }
+
+ private:
+  NdtResult search(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess, double scale, int& starts) const;
+  bool believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump, std::string_view& why) const;
+
+  void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
+
+  LocalizerOptions options_;
+  NdtRegistration ndt_;
+  VoxelGrid voxel_grid_;
+  std::vector<Eigen::Vector3f> deskewed_, filtered_;
+  NdtMap map_;
+  TrackingState state_ = TrackingState::Initializing;
+  bool has_pose_ = false;
+  double stamp_ = 0;                       // of pose_
+  Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();  // last reported
+  double good_stamp_ = 0;                  // of the last good match
+  Twist twist_;
+  int good_in_a_row_ = 0, bad_in_a_row_ = 0;
+};
+
+}  // namespace ndtloc

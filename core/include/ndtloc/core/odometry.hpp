@@ -1,0 +1,35 @@
+// Wheel odometry (forward speed and yaw rate) kept for the motion between scans: the prediction and
+// deskew a constant-velocity model cannot give at a turn's onset or end.
+#pragma once
+
+#include <cstddef>
+#include <deque>
+#include <optional>
+
+#include "ndtloc/core/deskew.hpp"
+
+namespace ndtloc {
+
+struct OdometrySample {
+  double t = 0;         // seconds
+  double speed = 0;     // m/s along base_link x
+  double yaw_rate = 0;  // rad/s about base_link z
+};
+
+class OdometryBuffer {
+ public:
+  explicit OdometryBuffer(double keep_seconds = 5.0) : keep_(keep_seconds) {}
+
+  // Samples in time order; an older one than the newest is ignored. Keeps the last keep_seconds.
+  void add(const OdometrySample& sample);
+  // The mean body twist over [t0, t1] (trapezoids between samples), when samples cover it to within
+  // max_gap seconds at both ends; nullopt otherwise.
+  std::optional<Twist> mean_twist(double t0, double t1, double max_gap = 0.1) const;
+  std::size_t size() const { return samples_.size(); }
+
+ private:
+  double keep_;
+  std::deque<OdometrySample> samples_;
+};
+
+}  // namespace ndtloc

@@ -1,0 +1,162 @@
+#include "ndtloc/core/localizer.hpp"
+
+#include <cmath>
+
+namespace ndtloc {
+
+std::string_view to_string(TrackingState state) {
+  switch (state) {
+    case TrackingState::Initializing: return "initializing";
+    case TrackingState::Tracking: return "tracking";
+    case TrackingState::Lost: return "lost";
+  }
+  return "?";
+}
+
+Localizer::Localizer(LocalizerOptions options) : options_(options), ndt_(options.ndt), voxel_grid_(options.filter) {}
+
+void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist) {
+  if (options_.deskew && dt.size() == points.size() && !points.empty()) {
+    deskewed_.resize(points.size());
+    deskew(points, dt, twist, deskewed_);
+    filtered_ = voxel_grid_.filter(deskewed_);
+  } else {
+    filtered_ = voxel_grid_.filter(points);
+  }
+}
+
+void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
+  stamp_ = good_stamp_ = stamp;
+  pose_ = pose;
+  has_pose_ = true;
+  state_ = TrackingState::Initializing;
+  twist_ = {};
+  good_in_a_row_ = bad_in_a_row_ = 0;
+}
+
+Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, stamp - stamp_); }
+
+bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump,
+                           std::string_view& why) const {
+  if (r.reason != StopReason::Converged && r.reason != StopReason::MaxIterations && r.reason != StopReason::Oscillation) {
+    why = to_string(r.reason);
+    return false;
+  }
+  if (!(r.nvtl >= options_.min_nvtl)) {
+    why = "low nvtl";
+    return false;
+  }
+  if (check_jump) {
+    const Eigen::Isometry3d d = prediction.inverse() * r.pose;
+    if (d.translation().norm() > options_.max_jump ||
+        Eigen::AngleAxisd(d.linear()).angle() > options_.max_jump_deg * M_PI / 180) {
+      why = "jump beyond the motion bound";
+      return false;
+    }
+  }
+  why = "";
+  return true;
+}
+
+NdtResult Localizer::search(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess, double scale,
+                            int& starts) const {
+  const double r = options_.search_radius * scale, a = options_.search_yaw_deg * scale * M_PI / 180;
+  NdtResult best;
+  bool have = false;
+  starts = 0;
+  // The guess itself first: when it is good the others rarely beat it.
+  for (const double yaw : {0.0, -a, a})
+    for (const double dx : {0.0, -r, r})
+      for (const double dy : {0.0, -r, r}) {
+        Eigen::Isometry3d start = guess;
+        start.translate(Eigen::Vector3d(dx, dy, 0));
+        start.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+        NdtResult m = ndt_.align(map_, points, start);
+        ++starts;
+        const bool usable = m.reason == StopReason::Converged || m.reason == StopReason::MaxIterations ||
+                            m.reason == StopReason::Oscillation;
+        if (!have || (usable && m.nvtl > best.nvtl)) best = m, have = usable || have;
+      }
+  return best;
+}
+
+Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> raw, std::span<const float> dt,
+                                const std::optional<Twist>& measured) {
+  const Twist motion = measured ? *measured : twist_;
+  prepare(raw, dt, motion);
+  const std::span<const Eigen::Vector3f> points = filtered_;
+  Localization out;
+  out.stamp = stamp;
+  out.prediction = !has_pose_ ? Eigen::Isometry3d::Identity()
+                   : measured ? pose_ * integrate(*measured, stamp - stamp_)
+                              : predict(stamp);
+  std::string_view why;
+  bool good = false;
+  if (!has_pose_) {
+    why = "no initial pose";
+  } else if (map_.empty()) {
+    why = "no map";
+  } else if (state_ == TrackingState::Tracking) {
+    out.ndt = ndt_.align(map_, points, out.prediction);
+    good = believable(out.ndt, out.prediction, true, why);
+    const double dt_pose = stamp - stamp_;
+    if (good && !measured && options_.deskew && !dt.empty() && dt_pose > 1e-3 && dt_pose < 1.0) {
+      // Did the motion change? Then the scan was deskewed with the wrong one: again, corrected.
+      const Twist corrected = twist_between(pose_, out.ndt.pose, dt_pose);
+      if ((corrected.angular - motion.angular).norm() > options_.refine_angular ||
+          (corrected.linear - motion.linear).norm() > options_.refine_linear) {
+        prepare(raw, dt, corrected);
+        NdtResult again = ndt_.align(map_, filtered_, out.ndt.pose);
+        std::string_view why_again;
+        if (believable(again, out.prediction, true, why_again)) {
+          again.iterations += out.ndt.iterations;
+          out.ndt = again;
+          out.refined = true;
+          ++out.starts;
+        }
+      }
+    }
+  } else {
+    // Initializing or lost: a multi-start search around the prediction, wider after a while.
+    const double scale = bad_in_a_row_ >= options_.search_scans ? 2.0 : 1.0;
+    out.ndt = search(points, out.prediction, scale, out.starts);
+    good = believable(out.ndt, out.prediction, false, why);
+  }
+  out.good = good;
+  out.reason = why;
+  if (good) {
+    const Eigen::Isometry3d pose = out.ndt.pose;
+    const double dt = stamp - stamp_;
+    // The velocity of two good matches in a row. After a loss the last one stands (the vehicle
+    // has not stopped because we lost it); anything implausible restarts from rest.
+    if (state_ == TrackingState::Tracking && dt > 1e-3 && dt < 1.0) {
+      twist_ = twist_between(pose_, pose, dt);
+      if (twist_.linear.norm() > options_.max_speed) twist_ = {};
+    }
+    pose_ = pose;
+    stamp_ = good_stamp_ = stamp;
+    state_ = TrackingState::Tracking;
+    bad_in_a_row_ = 0;
+    ++good_in_a_row_;
+    out.pose = pose;
+    out.covariance = out.ndt.covariance_valid ? out.ndt.covariance : Eigen::Matrix<double, 6, 6>::Identity() * 0.01;
+  } else {
+    // Report the prediction, never the failed match, with an uncertainty that grows.
+    if (has_pose_) {
+      pose_ = out.prediction;
+      stamp_ = stamp;
+    }
+    if (state_ == TrackingState::Tracking) state_ = TrackingState::Lost;
+    ++bad_in_a_row_;
+    good_in_a_row_ = 0;
+    out.pose = pose_;
+    const double sigma = options_.lost_sigma + options_.lost_sigma_per_s * std::max(0.0, stamp - good_stamp_);
+    out.covariance.setZero();
+    out.covariance.diagonal() << sigma * sigma, sigma * sigma, sigma * sigma, 0.04 * sigma * sigma,
+        0.04 * sigma * sigma, 0.04 * sigma * sigma;
+  }
+  out.state = state_;
+  return out;
+}
+
+}  // namespace ndtloc

@@ -1,4 +1,6 @@
-# tools: the `ndtloc` command line (and later the pipeline processes).
+# tools: the `ndtloc` command line and the pipeline (the daemon's stages, in pipeline/).
+add_subdirectory(pipeline)
+
 add_executable(ndtloc
   ndtloc/main.cpp
   ndtloc/cmd_align.cpp
@@ -6,9 +8,11 @@ add_executable(ndtloc
   ndtloc/cmd_eval.cpp
   ndtloc/cmd_pcd.cpp
   ndtloc/cmd_replay.cpp
+  ndtloc/cmd_run.cpp
   ndtloc/cmd_sim.cpp
   ndtloc/cmd_topic.cpp
   ndtloc/message_json.cpp
+  ndtloc/stop_signal.cpp
 )
-target_link_libraries(ndtloc PRIVATE ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
+target_link_libraries(ndtloc PRIVATE ndtloc::pipeline ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
                                      nlohmann_json::nlohmann_json yaml-cpp)

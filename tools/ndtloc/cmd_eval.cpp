@@ -107,37 +107,44 @@ void write_plot(const std::string& path, const Trajectory& estimate, const Traje
 int run_eval(const EvalArgs& a) {
   const Trajectory estimate = io::read_tum(a.estimate), reference = io::read_tum(a.reference);
   const TrajectoryErrors e = evaluate(estimate, reference, a.options);
-  if (a.json) {
-    nlohmann::ordered_json j{{"ate_rmse", e.translation.rmse},
-                             {"ate_mean", e.translation.mean},
-                             {"ate_median", e.translation.median},
-                             {"ate_max", e.translation.max},
-                             {"yaw_rmse_deg", e.yaw_deg.rmse},
-                             {"yaw_max_deg", e.yaw_deg.max},
-                             {"rpe_10m", e.rpe.rmse},
-                             {"rpe_distance_m", a.options.rpe_distance},
-                             {"rpe_pairs", e.rpe.count},
-                             {"within_0p1m_0p5deg", e.within_bound},
-                             {"matched", e.matched},
-                             {"estimated", e.estimated}};
-    for (const auto& [name, s] : e.extras) j[name] = stats_json(s);
-    std::printf("%s\n", j.dump().c_str());
-  } else {
-    std::printf("matched %zu of %zu estimated poses\n", e.matched, e.estimated);
-    std::printf("ATE translation: rmse %.4f m, mean %.4f, median %.4f, max %.4f\n", e.translation.rmse,
-                e.translation.mean, e.translation.median, e.translation.max);
-    std::printf("ATE yaw: rmse %.4f deg, max %.4f deg\n", e.yaw_deg.rmse, e.yaw_deg.max);
-    std::printf("RPE over %g m: rmse %.4f m (%zu pairs)\n", a.options.rpe_distance, e.rpe.rmse, e.rpe.count);
-    std::printf("within %g m and %g deg: %.1f %%\n", a.options.bound_translation, a.options.bound_yaw_deg,
-                100.0 * e.within_bound);
-    for (const auto& [name, s] : e.extras)
-      std::printf("%s: median %.4g, p99 %.4g, max %.4g\n", name.c_str(), s.median, s.p99, s.max);
-  }
+  if (a.json)
+    std::printf("%s\n", evaluation_json(e, a.options).dump().c_str());
+  else
+    print_evaluation(e, a.options);
   if (!a.plot.empty()) write_plot(a.plot, estimate, reference, e, a.map);
   return e.matched == 0 ? 2 : 0;
 }
 
 }  // namespace
+
+nlohmann::ordered_json evaluation_json(const TrajectoryErrors& e, const EvalOptions& options) {
+  nlohmann::ordered_json j{{"ate_rmse", e.translation.rmse},
+                           {"ate_mean", e.translation.mean},
+                           {"ate_median", e.translation.median},
+                           {"ate_max", e.translation.max},
+                           {"yaw_rmse_deg", e.yaw_deg.rmse},
+                           {"yaw_max_deg", e.yaw_deg.max},
+                           {"rpe_10m", e.rpe.rmse},
+                           {"rpe_distance_m", options.rpe_distance},
+                           {"rpe_pairs", e.rpe.count},
+                           {"within_0p1m_0p5deg", e.within_bound},
+                           {"matched", e.matched},
+                           {"estimated", e.estimated}};
+  for (const auto& [name, s] : e.extras) j[name] = stats_json(s);
+  return j;
+}
+
+void print_evaluation(const TrajectoryErrors& e, const EvalOptions& options) {
+  std::printf("matched %zu of %zu estimated poses\n", e.matched, e.estimated);
+  std::printf("ATE translation: rmse %.4f m, mean %.4f, median %.4f, max %.4f\n", e.translation.rmse,
+              e.translation.mean, e.translation.median, e.translation.max);
+  std::printf("ATE yaw: rmse %.4f deg, max %.4f deg\n", e.yaw_deg.rmse, e.yaw_deg.max);
+  std::printf("RPE over %g m: rmse %.4f m (%zu pairs)\n", options.rpe_distance, e.rpe.rmse, e.rpe.count);
+  std::printf("within %g m and %g deg: %.1f %%\n", options.bound_translation, options.bound_yaw_deg,
+              100.0 * e.within_bound);
+  for (const auto& [name, s] : e.extras)
+    std::printf("%s: median %.4g, p99 %.4g, max %.4g\n", name.c_str(), s.median, s.p99, s.max);
+}
 
 void add_eval_command(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();

@@ -175,6 +175,19 @@ void run_sim_drive(const SimDriveArgs& a) {
 
 }  // namespace
 
+void simulate_map(const std::string& world, double spacing, const std::string& out) {
+  SimMapArgs a;
+  a.world = world, a.spacing = spacing, a.out = out;
+  run_sim_map(a);
+}
+
+void simulate_drive(const std::string& world, const std::string& route, const std::string& sensor, double duration,
+                    std::uint64_t seed, const std::string& out_dir) {
+  SimDriveArgs a;
+  a.world = world, a.route = route, a.sensor = sensor, a.duration = duration, a.seed = seed, a.out = out_dir;
+  run_sim_drive(a);
+}
+
 void add_sim_commands(CLI::App& app) {
   CLI::App* simulate = app.add_subcommand("sim", "Simulated worlds: maps (and, with the simulator, drives)");
   simulate->require_subcommand(1);

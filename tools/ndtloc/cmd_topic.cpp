@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "stop_signal.hpp"
 #include "message_json.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -27,21 +28,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop = true; }
-
-// SIGINT/SIGTERM end the command's loop cleanly.
-void install_stop_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
 // Sleeps until a signal or `seconds` (0: no limit) have passed.
 void run_until_stopped(double seconds) {
   const auto until = Clock::now() + std::chrono::duration<double>(seconds);
-  while (!g_stop && (seconds <= 0 || Clock::now() < until)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (!stop_requested() && (seconds <= 0 || Clock::now() < until)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
 struct DomainArgs {
@@ -88,7 +78,7 @@ std::string topic_type(transport::Participant& p, const std::string& topic, cons
   }
   const std::string dds = transport::dds_topic_name(topic);
   const auto until = Clock::now() + std::chrono::duration<double>(wait);
-  while (!g_stop && Clock::now() < until) {
+  while (!stop_requested() && Clock::now() < until) {
     for (const auto& t : p.topics())
       if (t.topic == dds && t.writers > 0) return t.type;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -170,7 +160,7 @@ int run_echo(const EchoArgs& a) {
   if (!known) throw std::runtime_error(a.topic + " carries " + ros_type_or_raw(type) + ", which ndtloc cannot decode");
   int printed = 0;
   const auto until = Clock::now() + std::chrono::duration<double>(a.timeout);
-  while (!g_stop && (a.count == 0 || printed < a.count)) {
+  while (!stop_requested() && (a.count == 0 || printed < a.count)) {
     std::unique_lock lock(lines.mutex);
     lines.cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return !lines.lines.empty(); });
     while (!lines.lines.empty() && (a.count == 0 || printed < a.count)) {
@@ -247,7 +237,7 @@ int run_hz(const HzArgs& a) {
   };
   auto next_report = Clock::now() + std::chrono::seconds(1);
   const auto until = start + std::chrono::duration<double>(a.duration);
-  while (!g_stop && (a.duration <= 0 || Clock::now() < until)) {
+  while (!stop_requested() && (a.duration <= 0 || Clock::now() < until)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     if (!a.json && Clock::now() >= next_report) {
       next_report += std::chrono::seconds(1);
@@ -306,7 +296,7 @@ int run_pub_pcd(const PubPcdArgs& a) {
   std::fprintf(stderr, "ndtloc: published %zu points (%zu bytes) on %s%s\n", cloud.size(), message.data().size(),
                a.topic.c_str(), a.latched ? ", latched" : "");
   const auto start = Clock::now();
-  while (!g_stop && (a.duration <= 0 || Clock::now() - start < std::chrono::duration<double>(a.duration))) {
+  while (!stop_requested() && (a.duration <= 0 || Clock::now() - start < std::chrono::duration<double>(a.duration))) {
     if (a.rate > 0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / a.rate));
       message.header().stamp(transport::to_time(now_ns()));

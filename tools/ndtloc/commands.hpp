@@ -1,6 +1,13 @@
 // Subcommands of the `ndtloc` command line; each registers itself on the app.
 #pragma once
 
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ndtloc/core/trajectory.hpp"
+
 namespace CLI {
 class App;
 }
@@ -13,6 +20,17 @@ void add_decode_command(CLI::App& app);
 void add_replay_command(CLI::App& app);
 void add_topic_commands(CLI::App& app);
 void add_eval_command(CLI::App& app);
-void add_sim_commands(CLI::App& app);  // sim map  // topic list|echo|hz|pub-pcd, static-tf
+void add_sim_commands(CLI::App& app);  // sim map|drive
+void add_run_command(CLI::App& app);   // the daemon
+
+// `ndtloc eval`'s report, for the daemon's final report too.
+nlohmann::ordered_json evaluation_json(const TrajectoryErrors& errors, const EvalOptions& options);
+void print_evaluation(const TrajectoryErrors& errors, const EvalOptions& options);
+
+// `ndtloc sim map` and `ndtloc sim drive` with their defaults, for a configuration that asks for a
+// simulated drive it does not have yet.
+void simulate_map(const std::string& world, double spacing, const std::string& out);
+void simulate_drive(const std::string& world, const std::string& route, const std::string& sensor, double duration,
+                    std::uint64_t seed, const std::string& out_dir);
 
 }  // namespace ndtloc::tools

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   ndtloc::tools::add_topic_commands(app);
   ndtloc::tools::add_eval_command(app);
   ndtloc::tools::add_sim_commands(app);
+  ndtloc::tools::add_run_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,61 @@
+# The demo: `ndtloc run --config maps/demo/config.yaml` localizes a simulated 60 s VLP-32C drive
+# through the demo town (world.yaml, route.yaml) in its survey map, replayed at real time through
+# the native Velodyne driver, publishing over DDS on the default domain (ROS_DOMAIN_ID honoured).
+# The map and the drive are simulated into build/demo/ the first time (about 25 s).
+# Relative paths are relative to this file.
+
+map:
+  pcd: ../../build/demo/map.pcd
+  resolution: 1.0          # NDT voxel edge, metres
+  display_leaf: 0.5        # /map is published at this spacing
+
+generate:                  # made when map.pcd or the capture is missing
+  world: world.yaml
+  route: route.yaml
+  sensor: vlp32c
+  duration: 60
+  map_spacing: 0.2
+  seed: 1
+  drive_dir: ../../build/demo/drive
+
+source:
+  type: pcap               # pcap | udp (live sensor) | topic (PointCloud2 with per-point time)
+  pcap: ../../build/demo/drive/packets.pcap
+  sensor: auto             # Velodyne model by the packets' product id
+  speed: 1.0               # 1 = real time; 0 = as fast as possible (nothing dropped)
+
+frames:
+  map: map
+  base_link: base_link
+  extrinsics: ../../build/demo/drive/extrinsics.yaml   # base_link -> sensor (the drive's mount)
+
+ground_truth: ../../build/demo/drive/ground_truth.tum  # per-scan errors and the final report
+initial_pose: ground_truth  # a GNSS-like start; or [x, y, z, roll, pitch, yaw] (m, degrees)
+
+odometry:                  # wheel odometry predicts and deskews (1 % scale error and noise in the demo)
+  csv: ../../build/demo/drive/odom.csv   # or topic: /odom (nav_msgs/Odometry)
+
+filter:
+  leaf: 1.0                # downsampling of each scan, metres
+  min_range: 2.0           # the car itself
+  max_range: 80.0
+  deskew: true
+
+ndt:
+  step_size: 0.1
+  trans_epsilon: 0.01
+  max_iterations: 30
+  threads: 2
+
+localizer:
+  min_nvtl: 1.1
+  max_jump: 1.0
+  max_jump_deg: 5.0
+
+realtime:
+  queue: 2
+  deadline_ms: 100
+
+output:
+  trajectory: ../../build/demo/estimate.tum
+  report_json: ../../build/demo/report.json

@@ -1,0 +1,118 @@
+// `ndtloc run --config FILE`: the real-time localization daemon, a line per scan and a report at the
+// end (with `ndtloc eval`'s metrics when the configuration names a ground truth).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/pipeline/daemon.hpp"
+#include "stop_signal.hpp"
+
+namespace ndtloc::tools {
+namespace {
+
+struct RunArgs {
+  std::string config, trajectory, report_json;
+  double speed = -1;
+  bool quiet = false, no_dds = false;
+};
+
+// The configuration's simulated drive, made once when its map or capture is missing.
+void generate_if_missing(const pipeline::RunConfig& c) {
+  if (!c.generate.enabled) return;
+  const auto& g = c.generate;
+  if (!std::filesystem::exists(c.map_pcd)) {
+    std::fprintf(stderr, "ndtloc: %s not there yet: simulating the map of %s\n", c.map_pcd.c_str(), g.world.c_str());
+    std::filesystem::create_directories(std::filesystem::path(c.map_pcd).parent_path());
+    simulate_map(g.world, g.map_spacing, c.map_pcd);
+  }
+  if (c.source == "pcap" && !std::filesystem::exists(c.pcap)) {
+    std::fprintf(stderr, "ndtloc: %s not there yet: simulating %.0f s of %s along %s\n", c.pcap.c_str(), g.duration,
+                 g.sensor.c_str(), g.route.c_str());
+    simulate_drive(g.world, g.route, g.sensor, g.duration, g.seed, g.drive_dir);
+  }
+}
+
+void print_scan(const pipeline::ScanRecord& r) {
+  const Eigen::Vector3d t = r.pose.translation();
+  const double yaw = std::atan2(r.pose.linear()(1, 0), r.pose.linear()(0, 0)) * 180 / M_PI;
+  char error[64] = "";
+  if (r.error_m) std::snprintf(error, sizeof error, "  err %6.3f m %5.2f deg", *r.error_m, *r.error_deg);
+  std::printf("%.3f  %-12s x %9.3f y %9.3f z %7.3f yaw %7.2f%s  nvtl %5.2f it %2d  latency %6.2f ms%s%s\n", r.stamp,
+              std::string(to_string(r.state)).c_str(), t.x(), t.y(), t.z(), yaw, error, r.nvtl, r.iterations,
+              r.latency_ms, r.reason.empty() ? "" : "  ", std::string(r.reason).c_str());
+}
+
+int run(const RunArgs& a) {
+  install_stop_handlers();
+  pipeline::RunConfig c = pipeline::read_run_config(a.config);
+  if (a.speed >= 0) c.speed = a.speed;
+  if (a.no_dds) c.dds = false;
+  if (!a.trajectory.empty()) c.trajectory_out = a.trajectory;
+  if (!a.report_json.empty()) c.report_json = a.report_json;
+  if (a.quiet) c.print_scans = false;
+  generate_if_missing(c);
+  pipeline::Daemon daemon(c);
+  std::fprintf(stderr, "ndtloc: localizing %s in %s at %s real time%s\n", c.source == "pcap" ? c.pcap.c_str() : c.source.c_str(),
+               c.map_pcd.c_str(), c.speed == 0 ? "as fast as possible, not" : (std::to_string(c.speed) + "x").c_str(),
+               c.dds ? ", publishing over DDS" : "");
+  const auto summary = daemon.run(stop_requested(), [&](const pipeline::ScanRecord& r) {
+    if (c.print_scans) print_scan(r);
+  });
+  std::fflush(stdout);
+  if (!c.trajectory_out.empty()) io::write_tum(c.trajectory_out, daemon.estimate());
+
+  std::printf("\n== ndtloc run: %llu scans in %.1f s of data, %.1f s of wall time\n",
+              static_cast<unsigned long long>(summary.scans), summary.data_s, summary.wall_s);
+  std::printf("processed %llu, dropped %llu (queue full), late %llu (> %.0f ms)\n",
+              static_cast<unsigned long long>(summary.processed), static_cast<unsigned long long>(summary.dropped),
+              static_cast<unsigned long long>(summary.late), c.deadline_ms);
+  std::printf("tracking %llu, lost %llu, initializing %llu\n", static_cast<unsigned long long>(summary.good),
+              static_cast<unsigned long long>(summary.lost), static_cast<unsigned long long>(summary.initializing));
+  std::printf("latency: median %.2f ms, p99 %.2f ms, max %.2f ms\n", summary.latency_ms.median, summary.latency_ms.p99,
+              summary.latency_ms.max);
+  for (const auto& [reason, n] : summary.skipped_packets)
+    std::printf("skipped packets: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
+  if (summary.rejected_clouds) std::printf("skipped clouds: %llu\n", static_cast<unsigned long long>(summary.rejected_clouds));
+  if (!c.ground_truth.empty() && !daemon.estimate().poses.empty()) {
+    const Trajectory truth = io::read_tum(c.ground_truth);
+    const EvalOptions options;
+    const TrajectoryErrors e = evaluate(daemon.estimate(), truth, options);
+    std::printf("\n== against the ground truth (%s)\n", c.ground_truth.c_str());
+    print_evaluation(e, options);
+    if (!c.report_json.empty()) {
+      auto j = evaluation_json(e, options);
+      j["scans"] = summary.scans, j["processed"] = summary.processed, j["dropped"] = summary.dropped;
+      j["late"] = summary.late, j["tracking"] = summary.good, j["lost"] = summary.lost;
+      j["initializing"] = summary.initializing;
+      j["latency_median_ms"] = summary.latency_ms.median, j["latency_p99_ms"] = summary.latency_ms.p99;
+      j["latency_max_ms"] = summary.latency_ms.max, j["wall_s"] = summary.wall_s, j["data_s"] = summary.data_s;
+      double worst_tracked = 0;
+      for (const auto& r : summary.records)
+        if (r.good && r.error_m) worst_tracked = std::max(worst_tracked, *r.error_m);
+      j["max_tracked_error_m"] = worst_tracked;
+      std::ofstream(c.report_json) << j.dump(2) << "\n";
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "The real-time localization daemon (see maps/demo/config.yaml)");
+  cmd->add_option("--config", a->config, "Configuration (YAML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--speed", a->speed, "Replay at this factor of real time (0: as fast as possible), over the file's");
+  cmd->add_option("--trajectory", a->trajectory, "Write the estimate here (TUM), over the file's output.trajectory");
+  cmd->add_option("--report-json", a->report_json, "Write the final report here (JSON)");
+  cmd->add_flag("--quiet", a->quiet, "No line per scan");
+  cmd->add_flag("--no-dds", a->no_dds, "Do not publish (no participant)");
+  cmd->callback([a] { std::exit(run(*a)); });
+}
+
+}  // namespace ndtloc::tools

@@ -1,0 +1,70 @@
+// The real-time localization daemon (`ndtloc run`): packet source -> scan assembly -> deskew ->
+// downsample -> predict -> NDT match -> publish, in one process without serialization between the
+// stages. A receive thread feeds whole scans through a bounded queue to the matcher (this thread);
+// results go out over DDS as a ROS 2 graph expects them (/localized_pose, /tf, /tf_static, /map,
+// /downsampled_pointcloud, /scan_matched_pointcloud, /ndt_status).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ndtloc/core/localizer.hpp"
+#include "ndtloc/core/trajectory.hpp"
+#include "ndtloc/pipeline/run_config.hpp"
+
+namespace ndtloc::pipeline {
+
+struct ScanRecord {
+  std::uint64_t sequence = 0;
+  double stamp = 0;                 // the scan's last firing: the pose's time
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  TrackingState state = TrackingState::Initializing;
+  bool good = false;
+  std::string_view reason;
+  double nvtl = 0, transform_probability = 0;
+  int iterations = 0, starts = 0;
+  std::size_t points = 0, filtered = 0;
+  double latency_ms = 0;            // from the scan's last packet to its pose being published
+  double match_ms = 0;
+  std::optional<double> error_m, error_deg;  // against the ground truth, when there is one
+};
+
+struct DaemonSummary {
+  std::uint64_t scans = 0;          // complete scans from the source
+  std::uint64_t processed = 0, dropped = 0, late = 0;
+  std::uint64_t good = 0, lost = 0, initializing = 0;
+  std::uint64_t rejected_clouds = 0;  // topic source: clouds that did not convert or had no points
+  std::map<std::string, std::uint64_t> skipped_packets;
+  Statistics latency_ms;
+  double wall_s = 0, data_s = 0;    // time taken, and the span of the data
+  std::vector<ScanRecord> records;
+};
+
+class Daemon {
+ public:
+  // Loads the map and opens DDS. Throws std::runtime_error naming what could not be set up (the
+  // map file, the capture, the participant); bad data later is counted, never thrown.
+  explicit Daemon(RunConfig config);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  // Runs until the source ends (a capture) or `stop` becomes true. `on_scan` sees every processed
+  // scan on the matcher's thread, after its results went out.
+  DaemonSummary run(const std::atomic<bool>& stop, const std::function<void(const ScanRecord&)>& on_scan = {});
+
+  // The estimate so far (base_link in the map, at each processed scan), TUM extras latency_ms,
+  // iterations, nvtl, state (0 initializing, 1 tracking, 2 lost).
+  const Trajectory& estimate() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ndtloc::pipeline

@@ -1,0 +1,430 @@
+#include "ndtloc/pipeline/daemon.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <optional>
+#include <thread>
+
+#include "ndtloc/core/odometry.hpp"
+#include "ndtloc/core/voxel_grid.hpp"
+#include "ndtloc/drivers/udp.hpp"
+#include "ndtloc/io/pcap.hpp"
+#include "ndtloc/io/pcd.hpp"
+#include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/pipeline/scan_queue.hpp"
+#include "ndtloc/transport/cloud_subscriber.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/names.hpp"
+#include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+#include "ndtloc/transport/static_transforms.hpp"
+
+namespace ndtloc::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+std::int64_t to_ns(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
+
+// A cloud from /lidar_points as a scan: x, y, z and a per-point time field (offset from the header
+// stamp, seconds as float or double, or nanoseconds as an integer, as the ROS drivers write it).
+std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, std::string& error) {
+  std::vector<Eigen::Vector3f> xyz = finite_points(cloud);
+  if (xyz.empty()) {
+    error = "a cloud without finite x, y, z points";
+    return std::nullopt;
+  }
+  SensorScan s;
+  std::vector<double> offset(cloud.size(), 0.0);
+  for (const char* name : {"time", "t", "timestamp", "time_stamp"}) {
+    const int i = cloud.field_index(name);
+    if (i < 0) continue;
+    const ScalarType type = cloud.fields()[static_cast<std::size_t>(i)].type;
+    visit_scalar_type(type, [&](auto tag) {
+      using T = decltype(tag);
+      const auto column = cloud.column<T>(name);
+      const double scale = std::is_floating_point_v<T> ? 1.0 : 1e-9;
+      for (std::size_t k = 0; k < cloud.size(); ++k) offset[k] = static_cast<double>(column[k]) * scale;
+    });
+    break;
+  }
+  // Keep the times of the finite points only, in the same order as finite_points.
+  const auto x = cloud.column<float>("x"), y = cloud.column<float>("y"), z = cloud.column<float>("z");
+  std::vector<double> t;
+  t.reserve(xyz.size());
+  if (!x.empty()) {
+    for (std::size_t k = 0; k < cloud.size(); ++k)
+      if (std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k])) t.push_back(offset[k]);
+  } else {
+    t.assign(xyz.size(), 0.0);
+  }
+  if (t.size() != xyz.size()) t.assign(xyz.size(), 0.0);
+  double last = 0, first = 0;
+  for (const double v : t) last = std::max(last, v), first = std::min(first, v);
+  if (last > 1e6) {  // absolute stamps: relative to the header
+    for (double& v : t) v -= stamp;
+    last -= stamp, first = *std::min_element(t.begin(), t.end());
+  }
+  s.points = std::move(xyz);
+  s.dt.resize(t.size());
+  for (std::size_t k = 0; k < t.size(); ++k) s.dt[k] = static_cast<float>(t[k] - last);
+  s.start = stamp + first, s.end = stamp + last;
+  s.completed = Clock::now();
+  return s;
+}
+
+// t,speed,yaw_rate rows after a header line.
+OdometryBuffer read_odometry_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  OdometryBuffer buffer(std::numeric_limits<double>::infinity());
+  std::string line;
+  std::getline(in, line);
+  for (std::size_t row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    OdometrySample s;
+    char c1 = 0, c2 = 0;
+    std::istringstream f(line);
+    if (!(f >> s.t >> c1 >> s.speed >> c2 >> s.yaw_rate) || c1 != ',' || c2 != ',')
+      throw std::runtime_error(path + ": line " + std::to_string(row) + " is not t,speed,yaw_rate");
+    buffer.add(s);
+  }
+  return buffer;
+}
+
+}  // namespace
+
+struct Daemon::Impl {
+  RunConfig config;
+  NdtMap map;
+  PointCloud map_cloud;
+  Localizer localizer;
+  Trajectory ground_truth;
+  Trajectory estimate;
+  std::unique_ptr<transport::Participant> participant;
+  transport::Writer<geometry_msgs::msg::PoseWithCovarianceStamped> pose_writer;
+  transport::Writer<tf2_msgs::msg::TFMessage> tf_writer;
+  transport::Writer<sensor_msgs::msg::PointCloud2> map_writer, downsampled_writer, matched_writer;
+  transport::Writer<diagnostic_msgs::msg::DiagnosticArray> status_writer;
+  transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped> initialpose_reader;
+  std::unique_ptr<transport::StaticTransformBroadcaster> static_tf;
+  std::mutex odometry_mutex;
+  std::optional<OdometryBuffer> odometry;
+  transport::Reader<nav_msgs::msg::Odometry> odometry_reader;
+  std::mutex pending_mutex;
+  std::optional<Eigen::Isometry3d> pending_initial_pose;  // from /initialpose
+
+  // Matcher scratch, kept between scans.
+  std::vector<Eigen::Vector3f> base_points;
+  std::vector<float> base_dt;
+
+  explicit Impl(RunConfig c) : config(std::move(c)), localizer([&] {
+                                  LocalizerOptions o = config.localizer;
+                                  o.filter = config.filter;  // the crop is done before, in the sensor frame
+                                  o.filter.min_range = 0, o.filter.max_range = std::numeric_limits<double>::infinity();
+                                  o.deskew = config.deskew;
+                                  return o;
+                                }()) {}
+
+  void publish_map();
+  void publish_status(const ScanRecord& r, const Localization& l);
+  ScanRecord process(const SensorScan& scan);
+};
+
+Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {
+  Impl& d = *impl_;
+  const RunConfig& c = d.config;
+  if (!c.extrinsics_file.empty()) d.config.base_from_sensor = read_extrinsics(c.extrinsics_file, &d.config.sensor_frame);
+  if (!c.ground_truth.empty()) d.ground_truth = io::read_tum(c.ground_truth);
+  d.estimate.extra_names = {"latency_ms", "iterations", "nvtl", "state"};
+  if (!c.odometry_csv.empty()) d.odometry = read_odometry_csv(c.odometry_csv);
+  if (!c.odometry_topic.empty()) d.odometry.emplace(10.0);
+  // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
+  d.map_cloud = io::read_pcd(c.map_pcd);
+  const auto points = finite_points(d.map_cloud);
+  if (points.empty()) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
+  d.localizer.set_map(NdtMap::build(points, c.map));
+  if (d.localizer.map().empty())
+    throw std::runtime_error(c.map_pcd + ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points");
+  if (c.dds) {
+    d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));
+    auto& p = *d.participant;
+    d.pose_writer = p.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/localized_pose", transport::Qos::system_default());
+    d.tf_writer = p.writer<tf2_msgs::msg::TFMessage>("/tf", transport::Qos::tf());
+    d.map_writer = p.writer<sensor_msgs::msg::PointCloud2>("/map", transport::Qos::latched());
+    d.downsampled_writer = p.writer<sensor_msgs::msg::PointCloud2>("/downsampled_pointcloud", transport::Qos::sensor_data());
+    d.matched_writer = p.writer<sensor_msgs::msg::PointCloud2>("/scan_matched_pointcloud", transport::Qos::sensor_data());
+    d.status_writer = p.writer<diagnostic_msgs::msg::DiagnosticArray>("/ndt_status", transport::Qos::system_default());
+    d.initialpose_reader = p.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+        "/initialpose", transport::Qos::system_default(),
+        [impl = impl_.get()](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
+          std::lock_guard lock(impl->pending_mutex);
+          impl->pending_initial_pose = transport::to_isometry(m.pose().pose());
+        });
+    if (!c.odometry_topic.empty())
+      d.odometry_reader = p.reader<nav_msgs::msg::Odometry>(
+          c.odometry_topic, transport::Qos::system_default(),
+          [impl = impl_.get()](const nav_msgs::msg::Odometry& m, const transport::ReceiveInfo&) {
+            std::lock_guard lock(impl->odometry_mutex);
+            impl->odometry->add({static_cast<double>(transport::to_nanoseconds(m.header().stamp())) * 1e-9,
+                                 m.twist().twist().linear().x(), m.twist().twist().angular().z()});
+          });
+    d.static_tf = std::make_unique<transport::StaticTransformBroadcaster>(p);
+    d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
+    d.publish_map();
+  }
+}
+
+Daemon::~Daemon() = default;
+
+const Trajectory& Daemon::estimate() const { return impl_->estimate; }
+
+void Daemon::Impl::publish_map() {
+  std::vector<Eigen::Vector3f> points = finite_points(map_cloud);
+  if (config.map_display_leaf > 0) {
+    VoxelGridOptions o;
+    o.leaf = Eigen::Vector3d::Constant(config.map_display_leaf);
+    points = ndtloc::voxel_grid(points, o);
+  }
+  std_msgs::msg::Header h;
+  h.frame_id(config.map_frame);
+  h.stamp(transport::to_time(to_ns(
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count())));
+  map_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(points), h));
+}
+
+void Daemon::Impl::publish_status(const ScanRecord& r, const Localization& l) {
+  diagnostic_msgs::msg::DiagnosticArray a;
+  a.header().stamp(transport::to_time(to_ns(r.stamp)));
+  diagnostic_msgs::msg::DiagnosticStatus s;
+  s.level(r.good ? 0 : r.state == TrackingState::Lost ? 2 : 1);
+  s.name(config.node_name + ": ndt_scan_matcher");
+  s.message(std::string(to_string(r.state)) + (r.reason.empty() ? "" : ": " + std::string(r.reason)));
+  s.hardware_id(config.sensor_frame);
+  auto kv = [&](const char* key, const std::string& value) {
+    diagnostic_msgs::msg::KeyValue k;
+    k.key(key);
+    k.value(value);
+    s.values().push_back(std::move(k));
+  };
+  char buf[64];
+  auto num = [&](const char* key, double v) {
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    kv(key, buf);
+  };
+  kv("state", std::string(to_string(r.state)));
+  num("transform_probability", r.transform_probability);
+  num("nvtl", r.nvtl);
+  num("iterations", r.iterations);
+  num("execution_time_ms", r.match_ms);
+  num("latency_ms", r.latency_ms);
+  num("points", static_cast<double>(r.filtered));
+  num("matched_points", static_cast<double>(l.ndt.matched_points));
+  num("starts", r.starts);
+  a.status().push_back(std::move(s));
+  status_writer.write(a);
+}
+
+ScanRecord Daemon::Impl::process(const SensorScan& scan) {
+  ScanRecord r;
+  r.sequence = scan.sequence;
+  r.stamp = scan.end;
+  r.points = scan.points.size();
+  // Range crop in the sensor frame, then into base_link.
+  const Eigen::Isometry3f extrinsic = config.base_from_sensor.cast<float>();
+  const double min2 = config.filter.min_range * config.filter.min_range;
+  const double max2 = config.filter.max_range * config.filter.max_range;
+  base_points.clear();
+  base_dt.clear();
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const double r2 = scan.points[i].squaredNorm();
+    if (r2 < min2 || r2 > max2) continue;
+    base_points.push_back(extrinsic * scan.points[i]);
+    base_dt.push_back(scan.dt[i]);
+  }
+  {
+    std::lock_guard lock(pending_mutex);
+    if (pending_initial_pose) {
+      localizer.set_initial_pose(scan.end, *pending_initial_pose);
+      pending_initial_pose.reset();
+    }
+  }
+  if (!localizer.initialized()) {
+    if (config.initial_pose) {
+      localizer.set_initial_pose(scan.end, pose_from_vector(*config.initial_pose));
+    } else if (config.initial_pose_from_ground_truth) {
+      if (const auto p = pose_at(ground_truth, scan.end, 0.5)) localizer.set_initial_pose(scan.end, *p);
+    }
+  }
+  // Deskew (to the scan's last firing), downsample and match: the localizer's.
+  const auto match_start = Clock::now();
+  std::optional<Twist> measured;
+  if (odometry && localizer.initialized()) {
+    std::lock_guard lock(odometry_mutex);
+    measured = odometry->mean_twist(std::min(localizer.stamp(), scan.start), scan.end);
+  }
+  const Localization l = localizer.process(scan.end, base_points, base_dt, measured);
+  const std::vector<Eigen::Vector3f>& filtered = localizer.matched_points();
+  r.filtered = filtered.size();
+  r.match_ms = ms_between(match_start, Clock::now());
+  r.pose = l.pose;
+  r.state = l.state;
+  r.good = l.good;
+  r.reason = l.reason;
+  r.nvtl = l.ndt.nvtl;
+  r.transform_probability = l.ndt.transform_probability;
+  r.iterations = l.ndt.iterations;
+  r.starts = l.starts;
+
+  if (participant && localizer.initialized()) {
+    const std::int64_t stamp = to_ns(scan.end);
+    geometry_msgs::msg::PoseWithCovarianceStamped pose;
+    pose.header().stamp(transport::to_time(stamp));
+    pose.header().frame_id(config.map_frame);
+    pose.pose().pose(transport::to_pose(l.pose));
+    pose.pose().covariance(transport::to_covariance(l.covariance));
+    pose_writer.write(pose);
+    // TF carries only poses that passed the checks: a consumer of map -> base_link never gets a
+    // failed match (the pose topic has it, with its grown covariance and the status says lost).
+    if (l.good) {
+      tf2_msgs::msg::TFMessage tf;
+      tf.transforms().push_back(transport::to_transform_stamped(l.pose, stamp, config.map_frame, config.base_frame));
+      tf_writer.write(tf);
+    }
+    // The clouds cost a conversion: only for someone listening.
+    std_msgs::msg::Header h;
+    h.stamp(transport::to_time(stamp));
+    if (downsampled_writer.matched() > 0) {
+      h.frame_id(config.base_frame);
+      downsampled_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(filtered), h));
+    }
+    if (matched_writer.matched() > 0) {
+      h.frame_id(config.map_frame);
+      matched_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(filtered), h,
+                                                      l.pose.matrix().cast<float>()));
+    }
+  }
+  r.latency_ms = ms_between(scan.completed, Clock::now());
+  if (participant) publish_status(r, l);
+  if (!ground_truth.poses.empty())
+    if (const auto truth = pose_at(ground_truth, scan.end, 0.5)) {
+      r.error_m = (truth->translation() - l.pose.translation()).norm();
+      r.error_deg = Eigen::AngleAxisd(truth->linear().transpose() * l.pose.linear()).angle() * 180 / M_PI;
+    }
+  if (localizer.initialized())
+    estimate.poses.push_back({scan.end, l.pose,
+                              {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)}});
+  return r;
+}
+
+DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<void(const ScanRecord&)>& on_scan) {
+  Impl& d = *impl_;
+  const RunConfig& c = d.config;
+  DaemonSummary summary;
+  const bool pausable = c.source == "pcap" && c.speed == 0;
+  BoundedQueue<SensorScan> queue(c.queue, !pausable);
+  std::atomic<std::uint64_t> scans{0}, dropped{0}, rejected{0};
+  std::mutex skipped_mutex;
+  auto offer = [&](SensorScan&& s) {
+    ++scans;
+    dropped += queue.push(std::move(s));
+  };
+  const auto wall_start = Clock::now();
+
+  // The receive side: a thread of its own that never waits on the matcher (unless pausable).
+  std::thread receiver;
+  std::unique_ptr<transport::CloudSubscriber> cloud_subscriber;
+  if (c.source == "topic") {
+    if (!d.participant) throw std::runtime_error(c.file + ": source.type topic needs dds.enabled");
+    cloud_subscriber = std::make_unique<transport::CloudSubscriber>(
+        *d.participant, c.lidar_topic, transport::Qos::sensor_data(),
+        [&](PointCloud&& cloud, const std_msgs::msg::Header& h) {
+          std::string error;
+          auto s = scan_of_cloud(cloud, static_cast<double>(transport::to_nanoseconds(h.stamp())) * 1e-9, error);
+          if (!s) {
+            ++rejected;
+            std::fprintf(stderr, "ndtloc: %s: skipped a cloud: %s\n", c.lidar_topic.c_str(), error.c_str());
+            return;
+          }
+          s->sequence = scans;
+          offer(std::move(*s));
+        });
+  } else {
+    receiver = std::thread([&] {
+      ScanDecoder decoder(c.decoder);
+      std::vector<SensorScan> done;
+      auto deliver = [&] {
+        for (auto& s : done) offer(std::move(s));
+        done.clear();
+      };
+      try {
+        if (c.source == "pcap") {
+          io::PcapReader pcap(c.pcap);
+          pcap.set_port_filter(std::vector<std::uint16_t>{decoder.lidar_port()});
+          drivers::ReplayClock clock(c.speed);
+          io::UdpDatagram dg;
+          while (!stop && pcap.next(dg)) {
+            clock.wait(dg.stamp_ns);
+            decoder.add(dg.payload, dg.stamp_ns, done);
+            deliver();
+          }
+        } else {
+          drivers::UdpReceiverOptions uo;
+          uo.port = c.port ? c.port : decoder.lidar_port();
+          drivers::UdpReceiver udp(uo);
+          drivers::ReceivedDatagram dg;
+          while (!stop)
+            if (udp.pop(dg, std::chrono::milliseconds(100))) {
+              decoder.add(dg.payload, dg.stamp_ns, done);
+              deliver();
+            }
+        }
+        if (auto last = decoder.flush()) offer(std::move(*last));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "ndtloc: source stopped: %s\n", e.what());
+      }
+      std::lock_guard lock(skipped_mutex);
+      summary.skipped_packets = decoder.skipped();
+      queue.close();
+    });
+  }
+
+  // The matcher: this thread.
+  std::vector<double> latencies;
+  while (!stop) {
+    auto scan = queue.pop(std::chrono::milliseconds(100));
+    if (!scan) {
+      if (queue.closed_and_empty()) break;
+      continue;
+    }
+    // A paused source handed the scan over when there was room: its latency starts now.
+    if (pausable) scan->completed = std::max(scan->completed, Clock::now());
+    ScanRecord r = d.process(*scan);
+    ++summary.processed;
+    if (r.latency_ms > c.deadline_ms) ++summary.late;
+    if (r.good) ++summary.good;
+    if (r.state == TrackingState::Lost && !r.good) ++summary.lost;
+    if (r.state == TrackingState::Initializing) ++summary.initializing;
+    latencies.push_back(r.latency_ms);
+    if (on_scan) on_scan(r);
+    summary.records.push_back(r);
+  }
+  queue.close();
+  if (receiver.joinable()) receiver.join();
+  summary.scans = scans, summary.dropped = dropped;
+  summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0);
+  summary.latency_ms = statistics(latencies);
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  if (summary.records.size() > 1) summary.data_s = summary.records.back().stamp - summary.records.front().stamp;
+  return summary;
+}
+
+}  // namespace ndtloc::pipeline

@@ -1,6 +1,8 @@
 #include "ndtloc/core/localizer.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace ndtloc {
 
@@ -38,11 +40,13 @@ Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integr
 
 bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump,
                            std::string_view& why) const {
+  // Tracking checks the jump; a search has none to check, so it must score higher instead.
+  const double min_nvtl = check_jump ? options_.min_nvtl : options_.min_nvtl + options_.relocalize_margin;
   if (r.reason != StopReason::Converged && r.reason != StopReason::MaxIterations && r.reason != StopReason::Oscillation) {
     why = to_string(r.reason);
     return false;
   }
-  if (!(r.nvtl >= options_.min_nvtl)) {
+  if (!(r.nvtl >= min_nvtl)) {
     why = "low nvtl";
     return false;
   }
@@ -60,12 +64,17 @@ bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& predicti
 
 NdtResult Localizer::search(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess, double scale,
                             int& starts) const {
-  const double r = options_.search_radius * scale, a = options_.search_yaw_deg * scale * M_PI / 180;
+  // x, y at 0 and +-radius * scale; yaw every search_yaw_deg out to +-search_yaw_deg * scale (the
+  // basin of a match is a few degrees wide in yaw, but metres in x and y).
+  const double r = options_.search_radius * scale, a = options_.search_yaw_deg * M_PI / 180;
+  const int yaw_steps = static_cast<int>(std::ceil(scale));
+  std::vector<double> yaws{0.0};
+  for (int k = 1; k <= yaw_steps; ++k) yaws.push_back(-k * a), yaws.push_back(k * a);
   NdtResult best;
   bool have = false;
   starts = 0;
   // The guess itself first: when it is good the others rarely beat it.
-  for (const double yaw : {0.0, -a, a})
+  for (const double yaw : yaws)
     for (const double dx : {0.0, -r, r})
       for (const double dy : {0.0, -r, r}) {
         Eigen::Isometry3d start = guess;
@@ -118,7 +127,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     }
   } else {
     // Initializing or lost: a multi-start search around the prediction, wider after a while.
-    const double scale = bad_in_a_row_ >= options_.search_scans ? 2.0 : 1.0;
+    const double scale = std::min(3.0, 1.0 + static_cast<double>(bad_in_a_row_ / options_.search_scans));
     out.ndt = search(points, out.prediction, scale, out.starts);
     good = believable(out.ndt, out.prediction, false, why);
   }

@@ -48,7 +48,7 @@ ndt:
   threads: 2
 
 localizer:
-  min_nvtl: 1.1
+  min_nvtl: 1.2
   max_jump: 1.0
   max_jump_deg: 5.0
 

@@ -37,13 +37,15 @@ struct LocalizerOptions {
   bool deskew = true;
   double refine_angular = 0.03;           // rad/s: a corrected twist this far off the predicted one ...
   double refine_linear = 0.3;             // m/s: ... or this: deskew and match again
-  double min_nvtl = 1.1;                  // a match below this is not believed (1.5 is typical at 1 m voxels)
+  double min_nvtl = 1.2;                  // a match below this is not believed (1.5 is typical at 1 m voxels)
+  double relocalize_margin = 0.15;        // a re-localization must beat min_nvtl by this (hysteresis)
   double max_jump = 1.0;                  // metres a tracked match may move off the prediction
   double max_jump_deg = 5.0;              // ... degrees likewise
   // Re-localization: a grid of starts around the guess (x, y in its frame; yaw), best NVTL wins.
   double search_radius = 2.0;             // metres: starts at -r, 0, +r in x and y
   double search_yaw_deg = 10.0;           // starts at -a, 0, +a
-  int search_scans = 5;                   // lost this many scans in a row: widen the search by 2x
+  int search_scans = 5;                   // every this many bad scans in a row, the search widens
+                                          // (x, y to 2 r and 3 r; yaw to +-2 a and +-3 a)
   // Covariance of a reported pose that is not a good match: grows with the time since the last one.
   double lost_sigma = 0.5;                // metres (and 0.1 rad) at once ...
   double lost_sigma_per_s = 1.0;          // ... plus this much a second

@@ -85,6 +85,9 @@ NdtResult Localizer::search(std::span<const Eigen::Vector3f> points, const Eigen
         const bool usable = m.reason == StopReason::Converged || m.reason == StopReason::MaxIterations ||
                             m.reason == StopReason::Oscillation;
         if (!have || (usable && m.nvtl > best.nvtl)) best = m, have = usable || have;
+        // The guess alone convinced: no need for the grid (the usual case after a short loss).
+        std::string_view why;
+        if (starts == 1 && believable(best, guess, false, why)) return best;
       }
   return best;
 }

@@ -8,6 +8,7 @@ add_executable(ndtloc_tests
   core/test_voxel_grid.cpp
   core/test_point_cloud.cpp
   core/test_trajectory.cpp
+  core/test_localizer.cpp
   drivers/test_ouster.cpp
   drivers/test_udp.cpp
   drivers/test_velodyne.cpp
@@ -18,6 +19,7 @@ add_executable(ndtloc_tests
   io/test_pcap.cpp
   io/test_pcd_fuzz.cpp
   io/test_demo_map.cpp
+  pipeline/test_run_config.cpp
   sim/test_sim.cpp
   tools/test_cli.cpp
   transport/test_messages.cpp
@@ -26,7 +28,7 @@ add_executable(ndtloc_tests
   transport/test_topic_cli.cpp
   transport/test_security.cpp
 )
-target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
+target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::pipeline ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
 add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer)

@@ -1,0 +1,133 @@
+// Deskew, the odometry buffer and the Localizer's states on a synthetic town block.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ndtloc/core/deskew.hpp"
+#include "ndtloc/core/localizer.hpp"
+#include "ndtloc/core/odometry.hpp"
+#include "ndtloc/core/pose.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+TEST(Deskew, IntegrateAndTwistBetweenAreInverse) {
+  Twist w;
+  w.linear = {8, 0.3, -0.1}, w.angular = {0.02, -0.05, 0.5};
+  const Eigen::Isometry3d from = pose_from_vector((Vector6d() << 3, -2, 1, 0.1, -0.05, 1.2).finished());
+  const Eigen::Isometry3d to = from * integrate(w, 0.1);
+  const Twist back = twist_between(from, to, 0.1);
+  EXPECT_LT((back.linear - w.linear).norm(), 1e-9);
+  EXPECT_LT((back.angular - w.angular).norm(), 1e-9);
+  // A quarter turn at 1 rad/s and 1 m/s is an arc of radius 1: (1, 1) after pi/2 s.
+  Twist arc;
+  arc.linear = {1, 0, 0}, arc.angular = {0, 0, 1};
+  const Eigen::Isometry3d q = integrate(arc, M_PI / 2);
+  EXPECT_NEAR(q.translation().x(), 1, 1e-12);
+  EXPECT_NEAR(q.translation().y(), 1, 1e-12);
+}
+
+// Points of a static world seen from a moving, turning body at their own times come out where the
+// body at the reference time sees them.
+TEST(Deskew, UndoesTheMotionOfAScan) {
+  Twist w;
+  w.linear = {10, 0, 0}, w.angular = {0, 0, 0.5};  // 10 m/s, 29 deg/s
+  std::vector<Eigen::Vector3f> measured, expected;
+  std::vector<float> dt;
+  for (int i = 0; i < 100; ++i) {
+    const double t = -0.1 + 0.001 * i;  // the last 0.1 s before the reference time
+    const Eigen::Vector3d world(20 * std::cos(i * 0.3), 20 * std::sin(i * 0.3), 1.0 + 0.01 * i);
+    // The body at t, relative to the body at the reference: integrate(w, t).
+    measured.push_back((integrate(w, t).inverse() * world).cast<float>());
+    expected.push_back(world.cast<float>());
+    dt.push_back(static_cast<float>(t));
+  }
+  std::vector<Eigen::Vector3f> out(measured.size());
+  deskew(measured, dt, w, out);
+  for (std::size_t i = 0; i < out.size(); ++i) EXPECT_LT((out[i] - expected[i]).norm(), 2e-4) << i;
+  EXPECT_THROW(deskew(measured, std::span(dt).first(3), w, out), std::invalid_argument);
+}
+
+TEST(Odometry, MeanTwistOverAnInterval) {
+  OdometryBuffer b(10);
+  for (int i = 0; i <= 100; ++i) b.add({i * 0.02, 0.1 * i, 0.01 * i});  // speed 5 t, yaw rate 0.5 t
+  b.add({1.0, 99, 99});  // out of order: ignored
+  const auto w = b.mean_twist(0.4, 0.6);
+  ASSERT_TRUE(w);
+  EXPECT_NEAR(w->linear.x(), 2.5, 1e-9);  // the mean of 5 t over [0.4, 0.6]
+  EXPECT_NEAR(w->angular.z(), 0.25, 1e-9);
+  EXPECT_FALSE(b.mean_twist(2.5, 2.6));   // beyond the samples
+  EXPECT_FALSE(b.mean_twist(0.6, 0.4));
+}
+
+class LocalizerOnATownBlock : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const PointCloud town = testing::make_town_block_cloud();
+    world_ = finite_points(town);
+    LocalizerOptions o;
+    o.filter.leaf = Eigen::Vector3d::Constant(0.5);
+    o.ndt.threads = 2;
+    o.min_nvtl = 1.0;  // NVTL depends on the scene and voxel size: this block scores 1.32 when right
+    localizer_ = Localizer(o);
+    NdtMapOptions m;
+    m.resolution = 1.0;
+    localizer_.set_map(NdtMap::build(world_, m));
+  }
+  // What a body at `pose` sees of the world within 30 m (no motion within the scan).
+  std::vector<Eigen::Vector3f> scan_from(const Eigen::Isometry3d& pose) const {
+    std::vector<Eigen::Vector3f> s;
+    const Eigen::Isometry3f inv = pose.inverse().cast<float>();
+    for (std::size_t i = 0; i < world_.size(); i += 7) {
+      const Eigen::Vector3f p = inv * world_[i];
+      if (p.head<2>().norm() < 30) s.push_back(p);
+    }
+    return s;
+  }
+  std::vector<Eigen::Vector3f> world_;
+  Localizer localizer_;
+};
+
+TEST_F(LocalizerOnATownBlock, TracksAndSaysLostWhenTheScanDoesNotFit) {
+  auto truth = [](double t) { return pose_from_vector((Vector6d() << 2 + 5 * t, -6, 0.1, 0, 0, 0.3).finished()); };
+  EXPECT_EQ(localizer_.process(0, scan_from(truth(0))).reason, "no initial pose");
+  localizer_.set_initial_pose(0, truth(0) * pose_from_vector((Vector6d() << 0.4, -0.3, 0, 0, 0, 0.03).finished()));
+  EXPECT_EQ(localizer_.state(), TrackingState::Initializing);
+  for (int k = 0; k < 6; ++k) {
+    const double t = 0.1 * k;
+    const Localization l = localizer_.process(t, scan_from(truth(t)));
+    EXPECT_TRUE(l.good) << k << " " << l.reason << " nvtl " << l.ndt.nvtl << " " << to_string(l.ndt.reason) << " pts " << l.ndt.source_points;
+    EXPECT_EQ(l.state, TrackingState::Tracking);
+    EXPECT_LT((l.pose.translation() - truth(t).translation()).norm(), 0.05) << k;
+  }
+  // Constant velocity learnt: the prediction runs ahead at 5 m/s.
+  EXPECT_NEAR(localizer_.twist().linear.norm(), 5.0, 0.2);
+  // A scan of somewhere else entirely: not believed, the prediction is reported, covariance grows.
+  std::vector<Eigen::Vector3f> elsewhere = scan_from(truth(0.6));
+  for (auto& p : elsewhere) p = Eigen::Vector3f(p.y() * 1.7f, -p.x() * 0.6f, p.z() + 3.0f);
+  const Localization bad = localizer_.process(0.6, elsewhere);
+  EXPECT_FALSE(bad.good);
+  EXPECT_EQ(bad.state, TrackingState::Lost);
+  EXPECT_LT((bad.pose.translation() - bad.prediction.translation()).norm(), 1e-9);
+  EXPECT_GT(bad.covariance(0, 0), 0.25);
+  // The real scan again: re-localized.
+  const Localization back = localizer_.process(0.7, scan_from(truth(0.7)));
+  EXPECT_TRUE(back.good) << back.reason;
+  EXPECT_EQ(back.state, TrackingState::Tracking);
+  EXPECT_LT((back.pose.translation() - truth(0.7).translation()).norm(), 0.05);
+  // An empty scan is no match, never an exception.
+  const Localization empty = localizer_.process(0.8, {});
+  EXPECT_FALSE(empty.good);
+}
+
+TEST_F(LocalizerOnATownBlock, NoMapIsReportedNotMatched) {
+  Localizer bare;
+  bare.set_initial_pose(0, Eigen::Isometry3d::Identity());
+  const Localization l = bare.process(0.1, scan_from(Eigen::Isometry3d::Identity()));
+  EXPECT_FALSE(l.good);
+  EXPECT_EQ(l.reason, "no map");
+}
+
+}  // namespace
+}  // namespace ndtloc

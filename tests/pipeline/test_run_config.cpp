@@ -1,0 +1,58 @@
+// The daemon's configuration: the demo file reads, relative paths resolve against the file, and a
+// wrong entry is named with its file and key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "ndtloc/pipeline/run_config.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+TEST(RunConfig, TheDemoConfigurationReads) {
+  const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
+  const auto c = pipeline::read_run_config(demo + "config.yaml");
+  EXPECT_EQ(c.source, "pcap");
+  EXPECT_EQ(c.speed, 1.0);
+  EXPECT_EQ(c.map.resolution, 1.0);
+  EXPECT_TRUE(c.generate.enabled);
+  EXPECT_EQ(c.generate.world, demo + "world.yaml");
+  EXPECT_TRUE(c.initial_pose_from_ground_truth);
+  EXPECT_FALSE(c.odometry_csv.empty());
+  EXPECT_EQ(c.filter.leaf, Eigen::Vector3d::Constant(1.0));
+  EXPECT_EQ(c.filter.max_range, 80.0);
+  EXPECT_EQ(c.localizer.min_nvtl, 1.2);
+}
+
+TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
+  testing::TempDir dir;
+  struct Case {
+    const char* yaml;
+    const char* error;
+  };
+  const std::string base = "map: {pcd: m.pcd}\nsource: {type: pcap, pcap: p.pcap}\n";
+  for (const Case& c : {Case{"source: {type: pcap, pcap: p.pcap}\n", "map: missing"},
+                        Case{"map: {pcd: m.pcd}\nsource: {type: serial}\n", "source.type: pcap, udp or topic"},
+                        Case{"map: {pcd: m.pcd, resolution: -1}\nsource: {pcap: p.pcap}\n", "map.resolution: must be positive"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap, speed: fast}\n", "source.speed: 'fast' is not a valid value"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nfilter: {leaf: [1, 2]}\n", "filter.leaf: needs 3 numbers"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ninitial_pose: [1, 2]\n", "initial_pose: is [x, y, z"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nodometry: {}\n", "odometry: give one of csv or topic"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nmapp: {}\n", "mapp: unknown section"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nrealtime: {queue: 0}\n", "realtime.queue: must hold"}}) {
+    std::ofstream(dir.file("bad.yaml")) << c.yaml;
+    try {
+      pipeline::read_run_config(dir.file("bad.yaml"));
+      ADD_FAILURE() << c.yaml;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(c.error), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    }
+  }
+  std::ofstream(dir.file("ok.yaml")) << base;
+  EXPECT_EQ(pipeline::read_run_config(dir.file("ok.yaml")).map_pcd, dir.file("m.pcd"));
+}
+
+}  // namespace
+}  // namespace ndtloc

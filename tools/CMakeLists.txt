@@ -1,5 +1,6 @@
 # tools: the `ndtloc` command line and the pipeline (the daemon's stages, in pipeline/).
 add_subdirectory(pipeline)
+add_subdirectory(nodes)
 
 add_executable(ndtloc
   ndtloc/main.cpp
@@ -12,7 +13,6 @@ add_executable(ndtloc
   ndtloc/cmd_sim.cpp
   ndtloc/cmd_topic.cpp
   ndtloc/message_json.cpp
-  ndtloc/stop_signal.cpp
 )
 target_link_libraries(ndtloc PRIVATE ndtloc::pipeline ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
                                      nlohmann_json::nlohmann_json yaml-cpp)

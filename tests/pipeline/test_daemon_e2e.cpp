@@ -6,11 +6,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "ndtloc/core/pose.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
@@ -97,6 +101,96 @@ TEST_F(DaemonEndToEnd, ConstantVelocityWithoutOdometryNeverReportsAWrongPoseAsGo
   EXPECT_EQ(j["processed"], 600);
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
   EXPECT_GE(j["tracking"].get<int>(), 200);  // the first 24 s
+}
+
+// The same drive through the separate processes (lidar_driver -> voxel_filter -> ndt_scanmatcher,
+// pointcloud_map_loader for /map) gives the daemon's poses; the map loader restarted mid-run changes
+// nothing; an empty and a malformed cloud on /lidar_points are skipped and the filter carries on.
+TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
+  const std::string bin = std::filesystem::path(NDTLOC_CLI).parent_path().string() + "/";
+  const std::string params = dir_->file("nodes.param.yaml");
+  {
+    std::ofstream f(params);
+    f << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 2.0\n    duration: 20\n"
+      << "    odometry_csv: drive/odom.csv\n    wait_for_subscribers: 1\n    wait_for_odometry_subscribers: 2\n    reliable: true\n"
+      << "pointcloud_map_loader:\n  ros__parameters:\n    pcd_paths: [map.pcd]\n"
+      << "voxel_filter:\n  ros__parameters:\n    leaf_size: [1.0, 1.0, 1.0]\n    min_range: 2.0\n    max_range: 80.0\n"
+      << "    extrinsics: drive/extrinsics.yaml\n    odometry_topic: /odom\n    odometry_wait_ms: 5000\n    reliable: true\n    queue_size: 300\n"
+      << "ndt_scanmatcher:\n  ros__parameters:\n    resolution: 1.0\n    leaf_size: 1.0\n    threads: 2\n"
+      << "    odometry_topic: /odom\n    odometry_wait_ms: 5000\n    ground_truth: drive/ground_truth.tum\n    reliable: true\n"
+      << "    trajectory_out: nodes.tum\n    queue_size: 300\n";
+  }
+  const std::string domain = "ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
+  auto start = [&](const std::string& node) {
+    const std::string pid = dir_->file(node + ".pid");
+    std::system((domain + bin + node + " --params-file " + params + " 2>" + dir_->file(node + ".log") + " & echo $! > " + pid).c_str());
+    std::ifstream f(pid);
+    int n = 0;
+    f >> n;
+    return n;
+  };
+  auto stop = [&](int pid) { std::system(("kill -INT " + std::to_string(pid) + "; while kill -0 " + std::to_string(pid) + " 2>/dev/null; do sleep 0.1; done").c_str()); };
+  int map_pid = start("pointcloud_map_loader");
+  const int filter_pid = start("voxel_filter"), matcher_pid = start("ndt_scanmatcher");
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  // Halfway through the drive, the map loader goes and comes back.
+  std::thread restart([&] {
+    std::this_thread::sleep_for(std::chrono::seconds(5));
+    stop(map_pid);
+    map_pid = start("pointcloud_map_loader");
+  });
+  const auto driver = testing::run_command(domain + bin + "lidar_driver --params-file " + params);
+  restart.join();
+  EXPECT_EQ(driver.status, 0) << driver.out;
+  {  // Bad input for the filter.
+    transport::ParticipantOptions o = transport::ParticipantOptions::from_environment("bad_cloud_publisher");
+    o.domain_id = testing::test_domain_id();
+    transport::Participant bad(o);
+    auto w = bad.writer<sensor_msgs::msg::PointCloud2>("/lidar_points", transport::Qos::system_default());
+    ASSERT_TRUE(w.wait_for_readers(1, std::chrono::seconds(10)));
+    std_msgs::msg::Header h;
+    h.frame_id("velodyne");
+    w.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(), h));  // empty
+    auto malformed = transport::to_point_cloud2(std::vector<Eigen::Vector3f>{{1, 2, 3}, {4, 5, 6}}, h);
+    malformed.data().resize(5);  // shorter than width * point_step
+    w.write(malformed);
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(5));  // the matcher works through its queue
+  stop(filter_pid), stop(matcher_pid), stop(map_pid);
+  std::ifstream log(dir_->file("voxel_filter.log"));
+  const std::string filter_log((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(filter_log.find("2 skipped: 1 did not convert, 1 without points"), std::string::npos) << filter_log;
+
+  const Trajectory nodes = io::read_tum(dir_->file("nodes.tum"));
+  run(config("reference", "ground_truth"));
+  const Trajectory daemon = io::read_tum(dir_->file("reference.tum"));
+  std::ifstream matcher_log(dir_->file("ndt_scanmatcher.log"));
+  ASSERT_GE(nodes.poses.size(), 190u) << std::string((std::istreambuf_iterator<char>(matcher_log)), {});  // 20 s at 10 Hz
+  std::size_t compared = 0;
+  double worst_m = 0, worst_deg = 0;
+  for (const auto& n : nodes.poses)
+    for (const auto& d : daemon.poses)
+      if (std::abs(d.t - n.t) < 1e-6) {
+        ++compared;
+        worst_m = std::max(worst_m, (d.pose.translation() - n.pose.translation()).norm());
+        worst_deg = std::max(worst_deg, Eigen::AngleAxisd(d.pose.linear().transpose() * n.pose.linear()).angle() * 180 / M_PI);
+      }
+  EXPECT_EQ(compared, nodes.poses.size());
+  EXPECT_LE(worst_m, 0.001);
+  EXPECT_LE(worst_deg, 0.01);
+  std::cout << compared << " poses compared: worst " << worst_m << " m, " << worst_deg << " deg\n";
+  for (const char* node : {"ndt_scanmatcher", "pointcloud_map_loader"}) {
+    std::ifstream l(dir_->file(std::string(node) + ".log"));
+    std::cout << std::string((std::istreambuf_iterator<char>(l)), {});
+  }
+  std::cout << filter_log;
+  for (const auto& n : nodes.poses)
+    for (const auto& d : daemon.poses)
+      if (std::abs(d.t - n.t) < 1e-6 && (d.pose.translation() - n.pose.translation()).norm() > 1e-4) {
+        std::printf("first difference at %.3f: %.4f m\n", n.t, (d.pose.translation() - n.pose.translation()).norm());
+        return;
+      }
 }
 
 }  // namespace

@@ -10,7 +10,7 @@
 #include "commands.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/pipeline/daemon.hpp"
-#include "stop_signal.hpp"
+#include "ndtloc/pipeline/stop_signal.hpp"
 
 namespace ndtloc::tools {
 namespace {
@@ -48,7 +48,7 @@ void print_scan(const pipeline::ScanRecord& r) {
 }
 
 int run(const RunArgs& a) {
-  install_stop_handlers();
+  pipeline::install_stop_handlers();
   pipeline::RunConfig c = pipeline::read_run_config(a.config);
   if (a.speed >= 0) c.speed = a.speed;
   if (a.no_dds) c.dds = false;
@@ -60,7 +60,7 @@ int run(const RunArgs& a) {
   std::fprintf(stderr, "ndtloc: localizing %s in %s at %s real time%s\n", c.source == "pcap" ? c.pcap.c_str() : c.source.c_str(),
                c.map_pcd.c_str(), c.speed == 0 ? "as fast as possible, not" : (std::to_string(c.speed) + "x").c_str(),
                c.dds ? ", publishing over DDS" : "");
-  const auto summary = daemon.run(stop_requested(), [&](const pipeline::ScanRecord& r) {
+  const auto summary = daemon.run(pipeline::stop_requested(), [&](const pipeline::ScanRecord& r) {
     if (c.print_scans) print_scan(r);
   });
   std::fflush(stdout);

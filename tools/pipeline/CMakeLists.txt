@@ -2,8 +2,12 @@
 # DDS outputs). Uses every layer; used by the `ndtloc run` command and the node processes.
 add_library(ndtloc_pipeline
   src/daemon.cpp
+  src/node_main.cpp
+  src/odometry_csv.cpp
+  src/ros_parameters.cpp
   src/run_config.cpp
   src/sensor_scan.cpp
+  src/stop_signal.cpp
 )
 add_library(ndtloc::pipeline ALIAS ndtloc_pipeline)
 target_include_directories(ndtloc_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

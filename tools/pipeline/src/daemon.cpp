@@ -16,6 +16,7 @@
 #include "ndtloc/io/pcap.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/pipeline/odometry_csv.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/transport/cloud_subscriber.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -32,73 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
-std::int64_t to_ns(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
-
-// A cloud from /lidar_points as a scan: x, y, z and a per-point time field (offset from the header
-// stamp, seconds as float or double, or nanoseconds as an integer, as the ROS drivers write it).
-std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, std::string& error) {
-  std::vector<Eigen::Vector3f> xyz = finite_points(cloud);
-  if (xyz.empty()) {
-    error = "a cloud without finite x, y, z points";
-    return std::nullopt;
-  }
-  SensorScan s;
-  std::vector<double> offset(cloud.size(), 0.0);
-  for (const char* name : {"time", "t", "timestamp", "time_stamp"}) {
-    const int i = cloud.field_index(name);
-    if (i < 0) continue;
-    const ScalarType type = cloud.fields()[static_cast<std::size_t>(i)].type;
-    visit_scalar_type(type, [&](auto tag) {
-      using T = decltype(tag);
-      const auto column = cloud.column<T>(name);
-      const double scale = std::is_floating_point_v<T> ? 1.0 : 1e-9;
-      for (std::size_t k = 0; k < cloud.size(); ++k) offset[k] = static_cast<double>(column[k]) * scale;
-    });
-    break;
-  }
-  // Keep the times of the finite points only, in the same order as finite_points.
-  const auto x = cloud.column<float>("x"), y = cloud.column<float>("y"), z = cloud.column<float>("z");
-  std::vector<double> t;
-  t.reserve(xyz.size());
-  if (!x.empty()) {
-    for (std::size_t k = 0; k < cloud.size(); ++k)
-      if (std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k])) t.push_back(offset[k]);
-  } else {
-    t.assign(xyz.size(), 0.0);
-  }
-  if (t.size() != xyz.size()) t.assign(xyz.size(), 0.0);
-  double last = 0, first = 0;
-  for (const double v : t) last = std::max(last, v), first = std::min(first, v);
-  if (last > 1e6) {  // absolute stamps: relative to the header
-    for (double& v : t) v -= stamp;
-    last -= stamp, first = *std::min_element(t.begin(), t.end());
-  }
-  s.points = std::move(xyz);
-  s.dt.resize(t.size());
-  for (std::size_t k = 0; k < t.size(); ++k) s.dt[k] = static_cast<float>(t[k] - last);
-  s.start = stamp + first, s.end = stamp + last;
-  s.completed = Clock::now();
-  return s;
-}
-
-// t,speed,yaw_rate rows after a header line.
-OdometryBuffer read_odometry_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  OdometryBuffer buffer(std::numeric_limits<double>::infinity());
-  std::string line;
-  std::getline(in, line);
-  for (std::size_t row = 2; std::getline(in, line); ++row) {
-    if (line.empty()) continue;
-    OdometrySample s;
-    char c1 = 0, c2 = 0;
-    std::istringstream f(line);
-    if (!(f >> s.t >> c1 >> s.speed >> c2 >> s.yaw_rate) || c1 != ',' || c2 != ',')
-      throw std::runtime_error(path + ": line " + std::to_string(row) + " is not t,speed,yaw_rate");
-    buffer.add(s);
-  }
-  return buffer;
-}
 
 }  // namespace
 
@@ -171,10 +105,10 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
         });
     if (!c.odometry_topic.empty())
       d.odometry_reader = p.reader<nav_msgs::msg::Odometry>(
-          c.odometry_topic, transport::Qos::system_default(),
+          c.odometry_topic, transport::Qos::odometry(),
           [impl = impl_.get()](const nav_msgs::msg::Odometry& m, const transport::ReceiveInfo&) {
             std::lock_guard lock(impl->odometry_mutex);
-            impl->odometry->add({static_cast<double>(transport::to_nanoseconds(m.header().stamp())) * 1e-9,
+            impl->odometry->add({from_ns(transport::to_nanoseconds(m.header().stamp())),
                                  m.twist().twist().linear().x(), m.twist().twist().angular().z()});
           });
     d.static_tf = std::make_unique<transport::StaticTransformBroadcaster>(p);
@@ -233,35 +167,31 @@ void Daemon::Impl::publish_status(const ScanRecord& r, const Localization& l) {
   status_writer.write(a);
 }
 
-ScanRecord Daemon::Impl::process(const SensorScan& scan) {
+ScanRecord Daemon::Impl::process(const SensorScan& input) {
+  // The stamp as a message carries it: the node processes compute with exactly these numbers.
+  const SensorScan& scan = input;
+  const double end = as_message_time(scan.end);
+  double first = 0;
+  for (const float t : scan.dt) first = std::min(first, static_cast<double>(t));
+  const double start = end + first;
   ScanRecord r;
   r.sequence = scan.sequence;
-  r.stamp = scan.end;
+  r.stamp = end;
   r.points = scan.points.size();
   // Range crop in the sensor frame, then into base_link.
-  const Eigen::Isometry3f extrinsic = config.base_from_sensor.cast<float>();
-  const double min2 = config.filter.min_range * config.filter.min_range;
-  const double max2 = config.filter.max_range * config.filter.max_range;
-  base_points.clear();
-  base_dt.clear();
-  for (std::size_t i = 0; i < scan.points.size(); ++i) {
-    const double r2 = scan.points[i].squaredNorm();
-    if (r2 < min2 || r2 > max2) continue;
-    base_points.push_back(extrinsic * scan.points[i]);
-    base_dt.push_back(scan.dt[i]);
-  }
+  to_base_frame(scan, config.base_from_sensor, config.filter.min_range, config.filter.max_range, base_points, base_dt);
   {
     std::lock_guard lock(pending_mutex);
     if (pending_initial_pose) {
-      localizer.set_initial_pose(scan.end, *pending_initial_pose);
+      localizer.set_initial_pose(end, *pending_initial_pose);
       pending_initial_pose.reset();
     }
   }
   if (!localizer.initialized()) {
     if (config.initial_pose) {
-      localizer.set_initial_pose(scan.end, pose_from_vector(*config.initial_pose));
+      localizer.set_initial_pose(end, pose_from_vector(*config.initial_pose));
     } else if (config.initial_pose_from_ground_truth) {
-      if (const auto p = pose_at(ground_truth, scan.end, 0.5)) localizer.set_initial_pose(scan.end, *p);
+      if (const auto p = pose_at(ground_truth, end, 0.5)) localizer.set_initial_pose(end, *p);
     }
   }
   // Deskew (to the scan's last firing), downsample and match: the localizer's.
@@ -269,9 +199,9 @@ ScanRecord Daemon::Impl::process(const SensorScan& scan) {
   std::optional<Twist> measured;
   if (odometry && localizer.initialized()) {
     std::lock_guard lock(odometry_mutex);
-    measured = odometry->mean_twist(std::min(localizer.stamp(), scan.start), scan.end);
+    measured = odometry->mean_twist(std::min(localizer.stamp(), start), end);
   }
-  const Localization l = localizer.process(scan.end, base_points, base_dt, measured);
+  const Localization l = localizer.process(end, base_points, base_dt, measured);
   const std::vector<Eigen::Vector3f>& filtered = localizer.matched_points();
   r.filtered = filtered.size();
   r.match_ms = ms_between(match_start, Clock::now());
@@ -285,7 +215,7 @@ ScanRecord Daemon::Impl::process(const SensorScan& scan) {
   r.starts = l.starts;
 
   if (participant && localizer.initialized()) {
-    const std::int64_t stamp = to_ns(scan.end);
+    const std::int64_t stamp = to_ns(end);
     geometry_msgs::msg::PoseWithCovarianceStamped pose;
     pose.header().stamp(transport::to_time(stamp));
     pose.header().frame_id(config.map_frame);
@@ -315,12 +245,12 @@ ScanRecord Daemon::Impl::process(const SensorScan& scan) {
   r.latency_ms = ms_between(scan.completed, Clock::now());
   if (participant) publish_status(r, l);
   if (!ground_truth.poses.empty())
-    if (const auto truth = pose_at(ground_truth, scan.end, 0.5)) {
+    if (const auto truth = pose_at(ground_truth, end, 0.5)) {
       r.error_m = (truth->translation() - l.pose.translation()).norm();
       r.error_deg = Eigen::AngleAxisd(truth->linear().transpose() * l.pose.linear()).angle() * 180 / M_PI;
     }
   if (localizer.initialized())
-    estimate.poses.push_back({scan.end, l.pose,
+    estimate.poses.push_back({end, l.pose,
                               {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)}});
   return r;
 }

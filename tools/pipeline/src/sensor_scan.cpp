@@ -1,10 +1,85 @@
 #include "ndtloc/pipeline/sensor_scan.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
+#include "ndtloc/core/voxel_grid.hpp"
+
 namespace ndtloc::pipeline {
+
+// A cloud from /lidar_points as a scan: x, y, z and a per-point time field (offset from the header
+// stamp, seconds as float or double, or nanoseconds as an integer, as the ROS drivers write it).
+std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, std::string& error) {
+  std::vector<Eigen::Vector3f> xyz = finite_points(cloud);
+  if (xyz.empty()) {
+    error = "a cloud without finite x, y, z points";
+    return std::nullopt;
+  }
+  SensorScan s;
+  std::vector<double> offset(cloud.size(), 0.0);
+  for (const char* name : {"time", "t", "timestamp", "time_stamp"}) {
+    const int i = cloud.field_index(name);
+    if (i < 0) continue;
+    const ScalarType type = cloud.fields()[static_cast<std::size_t>(i)].type;
+    visit_scalar_type(type, [&](auto tag) {
+      using T = decltype(tag);
+      const auto column = cloud.column<T>(name);
+      const double scale = std::is_floating_point_v<T> ? 1.0 : 1e-9;
+      for (std::size_t k = 0; k < cloud.size(); ++k) offset[k] = static_cast<double>(column[k]) * scale;
+    });
+    break;
+  }
+  // Keep the times of the finite points only, in the same order as finite_points.
+  const auto x = cloud.column<float>("x"), y = cloud.column<float>("y"), z = cloud.column<float>("z");
+  std::vector<double> t;
+  t.reserve(xyz.size());
+  if (!x.empty()) {
+    for (std::size_t k = 0; k < cloud.size(); ++k)
+      if (std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k])) t.push_back(offset[k]);
+  } else {
+    t.assign(xyz.size(), 0.0);
+  }
+  if (t.size() != xyz.size()) t.assign(xyz.size(), 0.0);
+  double last = 0, first = 0;
+  for (const double v : t) last = std::max(last, v), first = std::min(first, v);
+  if (last > 1e6) {  // absolute stamps: relative to the header
+    for (double& v : t) v -= stamp;
+    last -= stamp, first = *std::min_element(t.begin(), t.end());
+  }
+  s.points = std::move(xyz);
+  s.dt.resize(t.size());
+  for (std::size_t k = 0; k < t.size(); ++k) s.dt[k] = static_cast<float>(t[k] - last);
+  s.start = stamp + first, s.end = stamp + last;
+  s.completed = std::chrono::steady_clock::now();
+  return s;
+}
+
+void to_base_frame(const SensorScan& scan, const Eigen::Isometry3d& base_from_sensor, double min_range, double max_range,
+                   std::vector<Eigen::Vector3f>& points, std::vector<float>& dt) {
+  const Eigen::Isometry3f extrinsic = base_from_sensor.cast<float>();
+  const double min2 = min_range * min_range, max2 = max_range * max_range;
+  points.clear();
+  dt.clear();
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const double r2 = scan.points[i].squaredNorm();
+    if (r2 < min2 || r2 > max2) continue;
+    points.push_back(extrinsic * scan.points[i]);
+    dt.push_back(scan.dt[i]);
+  }
+}
+
+PointCloud cloud_of_scan(const SensorScan& scan) {
+  PointCloud c({{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1},
+                {"time", ScalarType::Float32, 1}},
+               scan.points.size());
+  auto x = c.column<float>("x"), y = c.column<float>("y"), z = c.column<float>("z"), t = c.column<float>("time");
+  for (std::size_t i = 0; i < scan.points.size(); ++i)
+    x[i] = scan.points[i].x(), y[i] = scan.points[i].y(), z[i] = scan.points[i].z(), t[i] = scan.dt[i];
+  return c;
+}
+
 
 ScanDecoder::ScanDecoder(ScanDecoderOptions options) : options_(std::move(options)), assembler_(options_.cut_azimuth) {
   if (options_.sensor == "ouster" || !options_.metadata.empty()) {

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <deque>
+#include <limits>
 #include <optional>
 
 #include "ndtloc/core/deskew.hpp"
@@ -26,6 +27,8 @@ class OdometryBuffer {
   // max_gap seconds at both ends; nullopt otherwise.
   std::optional<Twist> mean_twist(double t0, double t1, double max_gap = 0.1) const;
   std::size_t size() const { return samples_.size(); }
+  // The newest sample's time (-infinity when empty).
+  double latest() const { return samples_.empty() ? -std::numeric_limits<double>::infinity() : samples_.back().t; }
 
  private:
   double keep_;

@@ -18,6 +18,9 @@ struct Qos {
   // A latched topic (/map): late subscribers get the last message.
   static Qos latched() { return {Reliability::Reliable, Durability::TransientLocal, 1}; }
   static Qos tf() { return {Reliability::Reliable, Durability::Volatile, 100}; }
+  // A fast reliable stream every sample of which counts (odometry at 50-100 Hz integrated between
+  // scans): history for a few seconds of samples, so a busy moment of the receiving side loses none.
+  static Qos odometry() { return {Reliability::Reliable, Durability::Volatile, 500}; }
   // /tf_static: one message holding every static frame, kept for late subscribers.
   static Qos tf_static() { return {Reliability::Reliable, Durability::TransientLocal, 1}; }
   friend bool operator==(const Qos&, const Qos&) = default;

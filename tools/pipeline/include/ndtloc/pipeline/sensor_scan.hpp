@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -12,12 +13,21 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
+#include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/drivers/ouster.hpp"
 #include "ndtloc/drivers/scan_assembler.hpp"
 #include "ndtloc/drivers/velodyne.hpp"
 
 namespace ndtloc::pipeline {
+
+// Stamps as messages carry them (integer nanoseconds) and as the pipeline computes with them
+// (seconds). The daemon rounds its own stamps through these as a message would, so that the same
+// data through the node processes gives the same numbers bit for bit.
+inline std::int64_t to_ns(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
+inline double from_ns(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+inline double as_message_time(double seconds) { return from_ns(to_ns(seconds)); }
 
 struct SensorScan {
   std::vector<Eigen::Vector3f> points;  // sensor frame, finite
@@ -26,6 +36,19 @@ struct SensorScan {
   std::uint64_t sequence = 0;           // scans made by the source so far
   std::chrono::steady_clock::time_point completed;  // when the last packet of it was in
 };
+
+// A cloud (from /lidar_points) as a scan: x, y, z and a per-point time field ("time", "t",
+// "timestamp": offsets from `stamp` in seconds as float or double, or nanoseconds as an integer, as
+// the ROS drivers write them; absolute seconds are recognised). nullopt and `error` for a cloud
+// without finite points.
+std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, std::string& error);
+// The scan as a cloud of x, y, z and "time" (float32 seconds from `end`, <= 0), for /lidar_points
+// stamped at the scan's end.
+PointCloud cloud_of_scan(const SensorScan& scan);
+
+// The scan's points within [min_range, max_range] of the sensor, in the base frame, with their times.
+void to_base_frame(const SensorScan& scan, const Eigen::Isometry3d& base_from_sensor, double min_range, double max_range,
+                   std::vector<Eigen::Vector3f>& points, std::vector<float>& dt);
 
 struct ScanDecoderOptions {
   std::string sensor = "auto";     // auto (Velodyne by product id), vlp16, vlp32c, ..., ouster

@@ -1,8 +1,8 @@
-#include "stop_signal.hpp"
+#include "ndtloc/pipeline/stop_signal.hpp"
 
 #include <csignal>
 
-namespace ndtloc::tools {
+namespace ndtloc::pipeline {
 namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop = true; }
@@ -17,4 +17,4 @@ void install_stop_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-}  // namespace ndtloc::tools
+}  // namespace ndtloc::pipeline

@@ -4,9 +4,9 @@
 
 #include <atomic>
 
-namespace ndtloc::tools {
+namespace ndtloc::pipeline {
 
 std::atomic<bool>& stop_requested();
 void install_stop_handlers();
 
-}  // namespace ndtloc::tools
+}  // namespace ndtloc::pipeline

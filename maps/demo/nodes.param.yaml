@@ -1,0 +1,47 @@
+# The demo as separate processes (ROS 2 parameter file: each node reads its own section; relative
+# paths are relative to this file). scripts/run-nodes.sh starts them; the daemon (config.yaml) is
+# the same pipeline in one process, and with these settings gives the same poses.
+lidar_driver:
+  ros__parameters:
+    pcap: ../../build/demo/drive/packets.pcap
+    sensor: auto
+    speed: 1.0
+    frame_id: velodyne
+    odometry_csv: ../../build/demo/drive/odom.csv   # replayed on /odom
+    wait_for_subscribers: 1          # the voxel_filter
+    wait_for_odometry_subscribers: 2 # the voxel_filter and the ndt_scanmatcher
+
+pointcloud_map_loader:
+  ros__parameters:
+    pcd_paths: [../../build/demo/map.pcd]
+    frame_id: map
+    display_leaf: 0.0        # /map as loaded: the scan matcher builds its NDT map from it
+
+voxel_filter:
+  ros__parameters:
+    input_topic: /lidar_points
+    output_topic: /downsampled_pointcloud
+    leaf_size: [1.0, 1.0, 1.0]
+    min_range: 2.0
+    max_range: 80.0
+    base_frame: base_link
+    extrinsics: ../../build/demo/drive/extrinsics.yaml
+    odometry_topic: /odom    # deskew with the wheels' motion
+
+ndt_scanmatcher:
+  ros__parameters:
+    resolution: 1.0
+    leaf_size: 1.0
+    step_size: 0.1
+    trans_epsilon: 0.01
+    max_iterations: 30
+    threads: 2
+    min_nvtl: 1.2
+    max_jump: 1.0
+    max_jump_deg: 5.0
+    map_frame: map
+    base_frame: base_link
+    odometry_topic: /odom
+    ground_truth: ../../build/demo/drive/ground_truth.tum   # the initial pose (or initial_pose: [...])
+    max_rate_hz: 0.0
+    trajectory_out: ../../build/demo/nodes_estimate.tum

@@ -1,0 +1,106 @@
+// lidar_driver: a sensor (pcap replay paced by its capture stamps, or live UDP) through the native
+// drivers -> /lidar_points (PointCloud2 in the sensor frame: x, y, z and a per-point "time", seconds
+// before the header stamp, which is the scan's last firing). With odometry_csv it also replays the
+// wheel odometry on /odom (nav_msgs/Odometry), each sample sent a little before the scans it covers,
+// as a real odometry stream would have arrived by then.
+#include <cstdio>
+
+#include "ndtloc/drivers/udp.hpp"
+#include "ndtloc/io/pcap.hpp"
+#include "ndtloc/pipeline/node_main.hpp"
+#include "ndtloc/pipeline/odometry_csv.hpp"
+#include "ndtloc/pipeline/sensor_scan.hpp"
+#include "ndtloc/pipeline/stop_signal.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+
+namespace {
+
+using namespace ndtloc;
+
+void run(const pipeline::RosParameters& p, transport::Participant& participant) {
+  pipeline::ScanDecoderOptions d;
+  d.sensor = p.text("sensor", "auto");
+  d.metadata = p.path("metadata");
+  d.calibration = p.path("calibration");
+  d.cut_azimuth = p.number("cut_azimuth", 0.0);
+  pipeline::ScanDecoder decoder(d);
+  const std::string pcap_path = p.path("pcap");
+  const double speed = p.number("speed", 1.0), duration = p.number("duration", 0.0);
+  const std::string frame = p.text("frame_id", decoder.ouster() ? "os_sensor" : "velodyne");
+  const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::system_default() : transport::Qos::sensor_data();
+  auto writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("output_topic", "/lidar_points"), qos);
+  std::vector<OdometrySample> odometry;
+  if (const std::string o = p.path("odometry_csv"); !o.empty()) odometry = pipeline::read_odometry_samples(o);
+  auto odom_writer = odometry.empty() ? transport::Writer<nav_msgs::msg::Odometry>{}
+                                      : participant.writer<nav_msgs::msg::Odometry>("/odom", transport::Qos::odometry());
+  const double lead = p.number("odometry_lead_s", 0.05);
+  // A replay can wait for its subscribers to match before data flows (none of it is then lost to
+  // discovery): this many readers of the clouds, and of the odometry.
+  writer.wait_for_readers(static_cast<std::size_t>(p.integer("wait_for_subscribers", 0)), std::chrono::seconds(10));
+  if (odom_writer)
+    odom_writer.wait_for_readers(static_cast<std::size_t>(p.integer("wait_for_odometry_subscribers", 0)),
+                                 std::chrono::seconds(10));
+  std::size_t next_odometry = 0, scans = 0;
+  double first_end = -1;
+  auto publish_odometry_until = [&](double t) {
+    for (; next_odometry < odometry.size() && odometry[next_odometry].t <= t; ++next_odometry) {
+      nav_msgs::msg::Odometry m;
+      const auto& s = odometry[next_odometry];
+      m.header().stamp(transport::to_time(pipeline::to_ns(s.t)));
+      m.header().frame_id("odom");
+      m.child_frame_id("base_link");
+      m.twist().twist().linear().x(s.speed);
+      m.twist().twist().angular().z(s.yaw_rate);
+      odom_writer.write(m);
+    }
+  };
+  auto publish = [&](const pipeline::SensorScan& s) {
+    if (first_end < 0) first_end = s.end;
+    publish_odometry_until(s.end + lead);
+    std_msgs::msg::Header h;
+    h.stamp(transport::to_time(pipeline::to_ns(s.end)));
+    h.frame_id(frame);
+    writer.write(transport::to_point_cloud2(pipeline::cloud_of_scan(s), h));
+    ++scans;
+  };
+  std::vector<pipeline::SensorScan> done;
+  auto past_duration = [&] { return duration > 0 && first_end >= 0 && !done.empty() && done.back().end - first_end > duration; };
+  if (!pcap_path.empty()) {
+    io::PcapReader pcap(pcap_path);
+    pcap.set_port_filter(std::vector<std::uint16_t>{decoder.lidar_port()});
+    drivers::ReplayClock clock(speed);
+    io::UdpDatagram dg;
+    while (!pipeline::stop_requested() && pcap.next(dg)) {
+      clock.wait(dg.stamp_ns);
+      publish_odometry_until(static_cast<double>(dg.stamp_ns) * 1e-9 + lead);
+      done.clear();
+      decoder.add(dg.payload, dg.stamp_ns, done);
+      if (past_duration()) break;
+      for (const auto& s : done) publish(s);
+    }
+  } else {
+    drivers::UdpReceiverOptions uo;
+    uo.port = static_cast<std::uint16_t>(p.integer("port", decoder.lidar_port()));
+    drivers::UdpReceiver udp(uo);
+    drivers::ReceivedDatagram dg;
+    while (!pipeline::stop_requested())
+      if (udp.pop(dg, std::chrono::milliseconds(100))) {
+        done.clear();
+        decoder.add(dg.payload, dg.stamp_ns, done);
+        for (const auto& s : done) publish(s);
+      }
+  }
+  std::fprintf(stderr, "lidar_driver: %zu scans published on %s from %llu packets\n", scans,
+               p.text("output_topic", "/lidar_points").c_str(), static_cast<unsigned long long>(decoder.packets()));
+  for (const auto& [reason, n] : decoder.skipped())
+    std::fprintf(stderr, "lidar_driver: skipped %llu packets: %s\n", static_cast<unsigned long long>(n), reason.c_str());
+  pipeline::spin(p.number("linger_s", 1.0));  // reliable odometry and the last scans drain
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return ndtloc::pipeline::node_main(argc, argv, "lidar_driver", "pcap replay or live UDP -> /lidar_points", run);
+}

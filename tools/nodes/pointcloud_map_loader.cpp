@@ -1,0 +1,52 @@
+// pointcloud_map_loader: loads a PCD map (or several tiles) and publishes it once, latched, on /map
+// (sensor_msgs/PointCloud2, frame `map`), optionally downsampled for display. Runs until stopped so
+// late subscribers get the map.
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+
+#include "ndtloc/core/voxel_grid.hpp"
+#include "ndtloc/io/pcd.hpp"
+#include "ndtloc/pipeline/node_main.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+
+namespace {
+
+void run(const ndtloc::pipeline::RosParameters& p, ndtloc::transport::Participant& participant) {
+  using namespace ndtloc;
+  std::vector<std::string> files = p.paths("pcd_paths");
+  if (files.empty() && !p.path("pcd_path").empty()) files.push_back(p.path("pcd_path"));
+  if (files.empty()) throw std::runtime_error("no map: set pcd_paths (a list of PCD files) or pcd_path");
+  std::vector<Eigen::Vector3f> points;
+  for (const auto& f : files) {
+    const PointCloud tile = io::read_pcd(f);
+    const auto xyz = finite_points(tile);
+    points.insert(points.end(), xyz.begin(), xyz.end());
+    std::fprintf(stderr, "pointcloud_map_loader: %s: %zu points\n", f.c_str(), xyz.size());
+  }
+  const double leaf = p.number("display_leaf", 0.0);
+  if (leaf > 0) {
+    VoxelGridOptions o;
+    o.leaf = Eigen::Vector3d::Constant(leaf);
+    points = voxel_grid(points, o);
+  }
+  std_msgs::msg::Header h;
+  h.frame_id(p.text("frame_id", "map"));
+  h.stamp(transport::to_time(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 std::chrono::system_clock::now().time_since_epoch())
+                                 .count()));
+  auto writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("topic", "/map"), transport::Qos::latched());
+  if (!writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(points), h)))
+    throw std::runtime_error("could not publish the map");
+  std::fprintf(stderr, "pointcloud_map_loader: published %zu points on %s (latched)\n", points.size(),
+               p.text("topic", "/map").c_str());
+  ndtloc::pipeline::spin();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return ndtloc::pipeline::node_main(argc, argv, "pointcloud_map_loader", "PCD map -> latched /map", run);
+}

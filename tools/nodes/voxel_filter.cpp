@@ -1,0 +1,131 @@
+// voxel_filter: /lidar_points -> /downsampled_pointcloud. Crops by range in the sensor frame, moves
+// the points into base_link, deskews them to the scan's last firing when wheel odometry is given
+// (per-point times from the cloud's time field), and keeps one centroid per voxel of leaf_size.
+// Clouds that do not convert or hold no points are counted and skipped.
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "ndtloc/core/deskew.hpp"
+#include "ndtloc/core/odometry.hpp"
+#include "ndtloc/core/voxel_grid.hpp"
+#include "ndtloc/pipeline/node_main.hpp"
+#include "ndtloc/pipeline/run_config.hpp"
+#include "ndtloc/pipeline/scan_queue.hpp"
+#include "ndtloc/pipeline/stop_signal.hpp"
+#include "ndtloc/pipeline/sensor_scan.hpp"
+#include "ndtloc/transport/cloud_subscriber.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+
+namespace {
+
+using namespace ndtloc;
+
+void run(const pipeline::RosParameters& p, transport::Participant& participant) {
+  std::vector<double> leaf = p.numbers("leaf_size", {1.0, 1.0, 1.0});
+  if (leaf.size() == 1) leaf.assign(3, leaf[0]);
+  if (leaf.size() != 3) throw std::runtime_error("leaf_size is one number or three");
+  VoxelGridOptions vo;
+  vo.leaf = Eigen::Vector3d(leaf[0], leaf[1], leaf[2]);
+  vo.intensity = false;
+  VoxelGrid grid(vo);
+  const double min_range = p.number("min_range", 0.0), max_range = p.number("max_range", 200.0);
+  const std::string base_frame = p.text("base_frame", "base_link");
+  Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
+  if (const std::string e = p.path("extrinsics"); !e.empty()) base_from_sensor = pipeline::read_extrinsics(e);
+  const auto mount = p.numbers("base_to_sensor", {}, 0);
+  if (!mount.empty()) {
+    if (mount.size() != 6) throw std::runtime_error("base_to_sensor is [x, y, z, roll, pitch, yaw] (m, degrees)");
+    base_from_sensor = pose_from_vector((Vector6d() << mount[0], mount[1], mount[2], mount[3] * M_PI / 180,
+                                        mount[4] * M_PI / 180, mount[5] * M_PI / 180)
+                                           .finished());
+  }
+  const std::string odometry_topic = p.text("odometry_topic", "");
+  const double odometry_wait_ms = p.number("odometry_wait_ms", 50.0);
+
+  std::mutex mutex;
+  std::condition_variable odometry_arrived;
+  OdometryBuffer odometry(10.0);
+  transport::Reader<nav_msgs::msg::Odometry> odometry_reader;
+  if (!odometry_topic.empty())
+    odometry_reader = participant.reader<nav_msgs::msg::Odometry>(
+        odometry_topic, transport::Qos::odometry(), [&](const nav_msgs::msg::Odometry& m, const transport::ReceiveInfo&) {
+          std::lock_guard lock(mutex);
+          odometry.add({pipeline::from_ns(transport::to_nanoseconds(m.header().stamp())),
+                        m.twist().twist().linear().x(), m.twist().twist().angular().z()});
+          odometry_arrived.notify_all();
+        });
+  // reliable: for replays that must lose nothing (the default is the sensor-data QoS, best effort).
+  const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::system_default() : transport::Qos::sensor_data();
+  auto writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("output_topic", "/downsampled_pointcloud"), qos);
+  // The middleware's thread only queues the clouds; a worker filters them (it may wait for odometry,
+  // which that same thread delivers).
+  struct Input {
+    PointCloud cloud;
+    std_msgs::msg::Header header;
+  };
+  pipeline::BoundedQueue<Input> queue(static_cast<std::size_t>(std::max(1, p.integer("queue_size", 2))), true);
+  std::atomic<std::uint64_t> dropped{0};
+  std::uint64_t skipped = 0, published = 0;
+  transport::CloudSubscriber input(participant, p.text("input_topic", "/lidar_points"), qos,
+                                   [&](PointCloud&& cloud, const std_msgs::msg::Header& header) {
+                                     dropped += queue.push({std::move(cloud), header});
+                                   });
+  std::thread worker([&] {
+    std::vector<Eigen::Vector3f> points;
+    std::vector<float> dt;
+    double previous_end = -1;
+    while (!pipeline::stop_requested()) {
+      auto in = queue.pop(std::chrono::milliseconds(100));
+      if (!in) continue;
+      std::string error;
+      const double stamp = pipeline::from_ns(transport::to_nanoseconds(in->header.stamp()));
+      const auto scan = pipeline::scan_of_cloud(in->cloud, stamp, error);
+      if (!scan) {
+        ++skipped;
+        std::fprintf(stderr, "voxel_filter: skipped a cloud: %s\n", error.c_str());
+        continue;
+      }
+      pipeline::to_base_frame(*scan, base_from_sensor, min_range, max_range, points, dt);
+      if (!odometry_topic.empty()) {
+        // Deskew with the wheels' motion since the last scan; wait a little for it to cover this one.
+        std::unique_lock lock(mutex);
+        odometry_arrived.wait_for(lock, std::chrono::duration<double, std::milli>(odometry_wait_ms),
+                                  [&] { return odometry.latest() > scan->end; });
+        Twist twist;
+        const double from = previous_end >= 0 ? std::min(previous_end, scan->start) : scan->start;
+        if (const auto w = odometry.mean_twist(from, scan->end)) twist = *w;
+        lock.unlock();
+        deskew(points, dt, twist, points);
+      }
+      previous_end = scan->end;
+      const std::vector<Eigen::Vector3f> filtered = grid.filter(points);
+      std_msgs::msg::Header out;
+      out.stamp(in->header.stamp());  // the scan's last firing, as it came
+      out.frame_id(base_frame);
+      writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(filtered), out));
+      ++published;
+    }
+  });
+  std::fprintf(stderr, "voxel_filter: %s -> %s, leaf %g %g %g m%s\n", p.text("input_topic", "/lidar_points").c_str(),
+               p.text("output_topic", "/downsampled_pointcloud").c_str(), leaf[0], leaf[1], leaf[2],
+               odometry_topic.empty() ? "" : (", deskewed with " + odometry_topic).c_str());
+  pipeline::spin();
+  queue.close();
+  worker.join();
+  if (dropped) std::fprintf(stderr, "voxel_filter: %llu clouds dropped (queue full)\n", static_cast<unsigned long long>(dropped.load()));
+  std::fprintf(stderr, "voxel_filter: %llu clouds published, %llu skipped: %llu did not convert, %llu without points\n",
+               static_cast<unsigned long long>(published), static_cast<unsigned long long>(skipped + input.rejected()),
+               static_cast<unsigned long long>(input.rejected()), static_cast<unsigned long long>(skipped));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return ndtloc::pipeline::node_main(argc, argv, "voxel_filter", "/lidar_points -> /downsampled_pointcloud", run);
+}

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -103,6 +104,32 @@ TEST_F(DaemonEndToEnd, ConstantVelocityWithoutOdometryNeverReportsAWrongPoseAsGo
   EXPECT_GE(j["tracking"].get<int>(), 200);  // the first 24 s
 }
 
+// A replay sped up beyond what the machine can match: the queue drops the oldest scans and counts
+// them, the daemon keeps pace with the replay instead of falling behind, and what it does publish as
+// tracking is still right.
+TEST_F(DaemonEndToEnd, OverloadDropsScansCountedWithoutFallingBehind) {
+  const std::string path = config("overload", "ground_truth");
+  {
+    std::ofstream f(path, std::ios::app);
+    f << "realtime: {queue: 2}\n";
+  }
+  std::string yaml;
+  {
+    std::ifstream in(path);
+    yaml.assign((std::istreambuf_iterator<char>(in)), {});
+  }
+  const auto at = yaml.find("speed: 0");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 8, "speed: 200");  // 60 s of scans in 0.3 s: 2,000 a second
+  std::ofstream(path) << yaml;
+  const auto j = run(path);
+  EXPECT_EQ(j["scans"], 600);
+  EXPECT_GT(j["dropped"].get<int>(), 100);
+  EXPECT_EQ(j["processed"].get<int>() + j["dropped"].get<int>(), 600);
+  EXPECT_LT(j["wall_s"].get<double>(), 5.0);  // the replay's 0.3 s, the first match and the start
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+}
+
 // The same drive through the separate processes (lidar_driver -> voxel_filter -> ndt_scanmatcher,
 // pointcloud_map_loader for /map) gives the daemon's poses; the map loader restarted mid-run changes
 // nothing; an empty and a malformed cloud on /lidar_points are skipped and the filter carries on.
@@ -111,7 +138,7 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
   const std::string params = dir_->file("nodes.param.yaml");
   {
     std::ofstream f(params);
-    f << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 2.0\n    duration: 20\n"
+    f << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 1.0\n    duration: 15\n"
       << "    odometry_csv: drive/odom.csv\n    wait_for_subscribers: 1\n    wait_for_odometry_subscribers: 2\n    reliable: true\n"
       << "pointcloud_map_loader:\n  ros__parameters:\n    pcd_paths: [map.pcd]\n"
       << "voxel_filter:\n  ros__parameters:\n    leaf_size: [1.0, 1.0, 1.0]\n    min_range: 2.0\n    max_range: 80.0\n"
@@ -139,8 +166,17 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
     stop(map_pid);
     map_pid = start("pointcloud_map_loader");
   });
+  // The test listens to the poses, to stop the matcher once it has answered every scan.
+  transport::ParticipantOptions listener_options = transport::ParticipantOptions::from_environment("pose_listener");
+  listener_options.domain_id = testing::test_domain_id();
+  transport::Participant listener(listener_options);
+  std::atomic<int> poses{0};
+  auto pose_reader = listener.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+      "/localized_pose", transport::Qos::system_default(),
+      [&](const geometry_msgs::msg::PoseWithCovarianceStamped&, const transport::ReceiveInfo&) { ++poses; });
   const auto driver = testing::run_command(domain + bin + "lidar_driver --params-file " + params);
   restart.join();
+  for (int i = 0; i < 300 && poses < 150; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_EQ(driver.status, 0) << driver.out;
   {  // Bad input for the filter.
     transport::ParticipantOptions o = transport::ParticipantOptions::from_environment("bad_cloud_publisher");
@@ -156,7 +192,6 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
     w.write(malformed);
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
-  std::this_thread::sleep_for(std::chrono::seconds(5));  // the matcher works through its queue
   stop(filter_pid), stop(matcher_pid), stop(map_pid);
   std::ifstream log(dir_->file("voxel_filter.log"));
   const std::string filter_log((std::istreambuf_iterator<char>(log)), {});
@@ -166,7 +201,7 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
   run(config("reference", "ground_truth"));
   const Trajectory daemon = io::read_tum(dir_->file("reference.tum"));
   std::ifstream matcher_log(dir_->file("ndt_scanmatcher.log"));
-  ASSERT_GE(nodes.poses.size(), 190u) << std::string((std::istreambuf_iterator<char>(matcher_log)), {});  // 20 s at 10 Hz
+  ASSERT_GE(nodes.poses.size(), 150u) << std::string((std::istreambuf_iterator<char>(matcher_log)), {});  // 15 s at 10 Hz
   std::size_t compared = 0;
   double worst_m = 0, worst_deg = 0;
   for (const auto& n : nodes.poses)

@@ -29,7 +29,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   const std::string pcap_path = p.path("pcap");
   const double speed = p.number("speed", 1.0), duration = p.number("duration", 0.0);
   const std::string frame = p.text("frame_id", decoder.ouster() ? "os_sensor" : "velodyne");
-  const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::system_default() : transport::Qos::sensor_data();
+  const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::lossless() : transport::Qos::sensor_data();
   auto writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("output_topic", "/lidar_points"), qos);
   std::vector<OdometrySample> odometry;
   if (const std::string o = p.path("odometry_csv"); !o.empty()) odometry = pipeline::read_odometry_samples(o);

@@ -14,6 +14,7 @@
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/pipeline/node_main.hpp"
+#include "ndtloc/pipeline/odometry_subscription.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/pipeline/sensor_scan.hpp"
 #include "ndtloc/pipeline/stop_signal.hpp"
@@ -62,13 +63,13 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   const std::string trajectory_out = p.path("trajectory_out");
   const std::string odometry_topic = p.text("odometry_topic", "");
 
-  std::mutex mutex;  // guards pending_map, pending_pose, odometry
-  std::condition_variable odometry_arrived;
+  std::mutex mutex;  // guards pending_map, pending_pose
   const double odometry_wait_ms = p.number("odometry_wait_ms", 50.0);
-  const transport::Qos scan_qos = p.flag("reliable", false) ? transport::Qos::system_default() : transport::Qos::sensor_data();
+  const transport::Qos scan_qos = p.flag("reliable", false) ? transport::Qos::lossless() : transport::Qos::sensor_data();
   std::optional<NdtMap> pending_map;
   std::optional<Eigen::Isometry3d> pending_pose;
-  OdometryBuffer odometry(10.0);
+  std::optional<pipeline::OdometrySubscription> odometry;
+  if (!odometry_topic.empty()) odometry.emplace(participant, odometry_topic);
   // Under overload the oldest scan goes (counted). A replay that must lose nothing gives a longer
   // queue_size; the middleware's thread never waits here (it also delivers the odometry we wait for).
   pipeline::BoundedQueue<Scan> queue(static_cast<std::size_t>(std::max(1, p.integer("queue_size", 2))), true);
@@ -119,15 +120,6 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
       [&](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo& info) {
         if (!have_pose) pose_callback(m, info);
       });
-  transport::Reader<nav_msgs::msg::Odometry> odometry_reader;
-  if (!odometry_topic.empty())
-    odometry_reader = participant.reader<nav_msgs::msg::Odometry>(
-        odometry_topic, transport::Qos::odometry(), [&](const nav_msgs::msg::Odometry& m, const transport::ReceiveInfo&) {
-          std::lock_guard lock(mutex);
-          odometry.add({pipeline::from_ns(transport::to_nanoseconds(m.header().stamp())),
-                        m.twist().twist().linear().x(), m.twist().twist().angular().z()});
-          odometry_arrived.notify_all();
-        });
   auto scan_reader = participant.reader<sensor_msgs::msg::PointCloud2>(
       p.text("input_topic", "/downsampled_pointcloud"), scan_qos,
       [&](const sensor_msgs::msg::PointCloud2& m, const transport::ReceiveInfo&) {
@@ -160,16 +152,14 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
     if (!scan) continue;
     if (max_rate > 0 && scan->stamp - last_processed < 1.0 / max_rate - 1e-6) continue;
     std::optional<Twist> measured;
+    // The prediction wants the wheels' motion up to this scan: wait a little for it.
+    if (odometry) odometry->wait_past(scan->stamp, std::chrono::duration<double, std::milli>(odometry_wait_ms));
     {
-      std::unique_lock lock(mutex);
-      // The prediction wants the wheels' motion up to this scan: wait a little for it.
-      if (!odometry_topic.empty())
-        odometry_arrived.wait_for(lock, std::chrono::duration<double, std::milli>(odometry_wait_ms),
-                                  [&] { return odometry.latest() > scan->stamp; });
+      std::lock_guard lock(mutex);
       if (pending_map) localizer.set_map(std::move(*pending_map)), pending_map.reset();
       if (pending_pose) localizer.set_initial_pose(scan->stamp, *pending_pose), pending_pose.reset();
-      if (!odometry_topic.empty() && localizer.initialized()) measured = odometry.mean_twist(localizer.stamp(), scan->stamp);
     }
+    if (odometry && localizer.initialized()) measured = odometry->mean_twist(localizer.stamp(), scan->stamp);
     if (!localizer.initialized()) {
       if (initial) localizer.set_initial_pose(scan->stamp, *initial);
       else if (const auto g = pose_at(ground_truth, scan->stamp, 0.5)) localizer.set_initial_pose(scan->stamp, *g);

@@ -4,15 +4,14 @@
 // Clouds that do not convert or hold no points are counted and skipped.
 #include <algorithm>
 #include <atomic>
-#include <condition_variable>
 #include <cstdio>
 #include <mutex>
 #include <thread>
 
 #include "ndtloc/core/deskew.hpp"
-#include "ndtloc/core/odometry.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/pipeline/node_main.hpp"
+#include "ndtloc/pipeline/odometry_subscription.hpp"
 #include "ndtloc/pipeline/run_config.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/pipeline/stop_signal.hpp"
@@ -48,20 +47,10 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   const std::string odometry_topic = p.text("odometry_topic", "");
   const double odometry_wait_ms = p.number("odometry_wait_ms", 50.0);
 
-  std::mutex mutex;
-  std::condition_variable odometry_arrived;
-  OdometryBuffer odometry(10.0);
-  transport::Reader<nav_msgs::msg::Odometry> odometry_reader;
-  if (!odometry_topic.empty())
-    odometry_reader = participant.reader<nav_msgs::msg::Odometry>(
-        odometry_topic, transport::Qos::odometry(), [&](const nav_msgs::msg::Odometry& m, const transport::ReceiveInfo&) {
-          std::lock_guard lock(mutex);
-          odometry.add({pipeline::from_ns(transport::to_nanoseconds(m.header().stamp())),
-                        m.twist().twist().linear().x(), m.twist().twist().angular().z()});
-          odometry_arrived.notify_all();
-        });
+  std::optional<pipeline::OdometrySubscription> odometry;
+  if (!odometry_topic.empty()) odometry.emplace(participant, odometry_topic);
   // reliable: for replays that must lose nothing (the default is the sensor-data QoS, best effort).
-  const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::system_default() : transport::Qos::sensor_data();
+  const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::lossless() : transport::Qos::sensor_data();
   auto writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("output_topic", "/downsampled_pointcloud"), qos);
   // The middleware's thread only queues the clouds; a worker filters them (it may wait for odometry,
   // which that same thread delivers).
@@ -92,15 +81,12 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
         continue;
       }
       pipeline::to_base_frame(*scan, base_from_sensor, min_range, max_range, points, dt);
-      if (!odometry_topic.empty()) {
+      if (odometry) {
         // Deskew with the wheels' motion since the last scan; wait a little for it to cover this one.
-        std::unique_lock lock(mutex);
-        odometry_arrived.wait_for(lock, std::chrono::duration<double, std::milli>(odometry_wait_ms),
-                                  [&] { return odometry.latest() > scan->end; });
+        odometry->wait_past(scan->end, std::chrono::duration<double, std::milli>(odometry_wait_ms));
         Twist twist;
         const double from = previous_end >= 0 ? std::min(previous_end, scan->start) : scan->start;
-        if (const auto w = odometry.mean_twist(from, scan->end)) twist = *w;
-        lock.unlock();
+        if (const auto w = odometry->mean_twist(from, scan->end)) twist = *w;
         deskew(points, dt, twist, points);
       }
       previous_end = scan->end;

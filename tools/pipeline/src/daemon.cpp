@@ -17,6 +17,7 @@
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/pipeline/odometry_csv.hpp"
+#include "ndtloc/pipeline/odometry_subscription.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/transport/cloud_subscriber.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -50,9 +51,8 @@ struct Daemon::Impl {
   transport::Writer<diagnostic_msgs::msg::DiagnosticArray> status_writer;
   transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped> initialpose_reader;
   std::unique_ptr<transport::StaticTransformBroadcaster> static_tf;
-  std::mutex odometry_mutex;
-  std::optional<OdometryBuffer> odometry;
-  transport::Reader<nav_msgs::msg::Odometry> odometry_reader;
+  std::optional<OdometryBuffer> odometry_replay;           // from a CSV
+  std::optional<OdometrySubscription> odometry_live;       // from a topic
   std::mutex pending_mutex;
   std::optional<Eigen::Isometry3d> pending_initial_pose;  // from /initialpose
 
@@ -79,8 +79,7 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   if (!c.extrinsics_file.empty()) d.config.base_from_sensor = read_extrinsics(c.extrinsics_file, &d.config.sensor_frame);
   if (!c.ground_truth.empty()) d.ground_truth = io::read_tum(c.ground_truth);
   d.estimate.extra_names = {"latency_ms", "iterations", "nvtl", "state"};
-  if (!c.odometry_csv.empty()) d.odometry = read_odometry_csv(c.odometry_csv);
-  if (!c.odometry_topic.empty()) d.odometry.emplace(10.0);
+  if (!c.odometry_csv.empty()) d.odometry_replay = read_odometry_csv(c.odometry_csv);
   // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
   d.map_cloud = io::read_pcd(c.map_pcd);
   const auto points = finite_points(d.map_cloud);
@@ -103,14 +102,7 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
           std::lock_guard lock(impl->pending_mutex);
           impl->pending_initial_pose = transport::to_isometry(m.pose().pose());
         });
-    if (!c.odometry_topic.empty())
-      d.odometry_reader = p.reader<nav_msgs::msg::Odometry>(
-          c.odometry_topic, transport::Qos::odometry(),
-          [impl = impl_.get()](const nav_msgs::msg::Odometry& m, const transport::ReceiveInfo&) {
-            std::lock_guard lock(impl->odometry_mutex);
-            impl->odometry->add({from_ns(transport::to_nanoseconds(m.header().stamp())),
-                                 m.twist().twist().linear().x(), m.twist().twist().angular().z()});
-          });
+    if (!c.odometry_topic.empty()) d.odometry_live.emplace(p, c.odometry_topic);
     d.static_tf = std::make_unique<transport::StaticTransformBroadcaster>(p);
     d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
     d.publish_map();
@@ -197,9 +189,13 @@ ScanRecord Daemon::Impl::process(const SensorScan& input) {
   // Deskew (to the scan's last firing), downsample and match: the localizer's.
   const auto match_start = Clock::now();
   std::optional<Twist> measured;
-  if (odometry && localizer.initialized()) {
-    std::lock_guard lock(odometry_mutex);
-    measured = odometry->mean_twist(std::min(localizer.stamp(), start), end);
+  if (localizer.initialized()) {
+    const double from = std::min(localizer.stamp(), start);
+    if (odometry_replay) measured = odometry_replay->mean_twist(from, end);
+    if (odometry_live) {
+      odometry_live->wait_past(end, std::chrono::milliseconds(50));
+      measured = odometry_live->mean_twist(from, end);
+    }
   }
   const Localization l = localizer.process(end, base_points, base_dt, measured);
   const std::vector<Eigen::Vector3f>& filtered = localizer.matched_points();

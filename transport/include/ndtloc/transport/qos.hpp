@@ -21,6 +21,9 @@ struct Qos {
   // A fast reliable stream every sample of which counts (odometry at 50-100 Hz integrated between
   // scans): history for a few seconds of samples, so a busy moment of the receiving side loses none.
   static Qos odometry() { return {Reliability::Reliable, Durability::Volatile, 500}; }
+  // A replay's stream that must lose nothing to a receiver that falls behind for a while (reliable,
+  // 200 samples of history: KEEP_LAST overwrites what a slow reader has not acknowledged).
+  static Qos lossless() { return {Reliability::Reliable, Durability::Volatile, 200}; }
   // /tf_static: one message holding every static frame, kept for late subscribers.
   static Qos tf_static() { return {Reliability::Reliable, Durability::TransientLocal, 1}; }
   friend bool operator==(const Qos&, const Qos&) = default;

@@ -130,7 +130,6 @@ RunConfig read_run_config(const std::string& file) {
       c.base_from_sensor = pose_from_vector(pose_of(v));
     }
     r.path(f, "frames", "extrinsics", c.extrinsics_file);
-    r.get(f, "frames", "extrinsics_from_tf", c.extrinsics_from_tf);
   }
 
   r.path(root, "", "ground_truth", c.ground_truth);

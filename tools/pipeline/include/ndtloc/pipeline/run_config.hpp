@@ -44,7 +44,6 @@ struct RunConfig {
   std::string map_frame = "map", base_frame = "base_link", sensor_frame = "velodyne";
   Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
   std::string extrinsics_file;      // read when the daemon starts (it may be generated first)
-  bool extrinsics_from_tf = false;  // base_link -> sensor from /tf_static (a robot_state_publisher)
 
   std::string odometry_csv;              // t,speed,yaw_rate (as `ndtloc sim drive` writes): replayed
   std::string odometry_topic;            // nav_msgs/Odometry (twist in base_link): live

@@ -117,6 +117,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
       const Twist corrected = twist_between(pose_, out.ndt.pose, dt_pose);
       if ((corrected.angular - motion.angular).norm() > options_.refine_angular ||
           (corrected.linear - motion.linear).norm() > options_.refine_linear) {
+        std::vector<Eigen::Vector3f> first_pass = std::move(filtered_);
         prepare(raw, dt, corrected);
         NdtResult again = ndt_.align(map_, filtered_, out.ndt.pose);
         std::string_view why_again;
@@ -125,6 +126,8 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
           out.ndt = again;
           out.refined = true;
           ++out.starts;
+        } else {
+          filtered_ = std::move(first_pass);  // matched_points() stays the scan the pose belongs to
         }
       }
     }

@@ -13,7 +13,9 @@
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/pipeline/localization_publisher.hpp"
 #include "ndtloc/pipeline/node_main.hpp"
+#include "ndtloc/pipeline/run_config.hpp"
 #include "ndtloc/pipeline/odometry_subscription.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/pipeline/sensor_scan.hpp"
@@ -58,7 +60,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   std::optional<Eigen::Isometry3d> initial;
   if (const auto v = p.numbers("initial_pose", {}); !v.empty()) {
     if (v.size() != 6) throw std::runtime_error("initial_pose is [x, y, z, roll, pitch, yaw] (m, degrees)");
-    initial = pose_from_vector((Vector6d() << v[0], v[1], v[2], v[3] * M_PI / 180, v[4] * M_PI / 180, v[5] * M_PI / 180).finished());
+    initial = pose_from_vector(pipeline::pose_vector_from_degrees(v));
   }
   const std::string trajectory_out = p.path("trajectory_out");
   const std::string odometry_topic = p.text("odometry_topic", "");
@@ -137,10 +139,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
         dropped += queue.push(std::move(s));
       });
 
-  auto pose_writer = participant.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/localized_pose", transport::Qos::system_default());
-  auto tf_writer = participant.writer<tf2_msgs::msg::TFMessage>("/tf", transport::Qos::tf());
-  auto matched_writer = participant.writer<sensor_msgs::msg::PointCloud2>("/scan_matched_pointcloud", transport::Qos::sensor_data());
-  auto status_writer = participant.writer<diagnostic_msgs::msg::DiagnosticArray>("/ndt_status", transport::Qos::system_default());
+  pipeline::LocalizationPublisher publisher(participant, map_frame, base_frame, "ndt_scanmatcher");
 
   Trajectory estimate;
   estimate.extra_names = {"latency_ms", "iterations", "nvtl", "state"};
@@ -170,48 +169,9 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
     const Localization l = localizer.process(scan->stamp, scan->points, {}, measured);
     last_processed = scan->stamp;
     ++processed;
-    const std::int64_t ns = pipeline::to_ns(scan->stamp);
-    geometry_msgs::msg::PoseWithCovarianceStamped pose;
-    pose.header().stamp(transport::to_time(ns));
-    pose.header().frame_id(map_frame);
-    pose.pose().pose(transport::to_pose(l.pose));
-    pose.pose().covariance(transport::to_covariance(l.covariance));
-    pose_writer.write(pose);
-    if (l.good) {
-      tf2_msgs::msg::TFMessage tf;
-      tf.transforms().push_back(transport::to_transform_stamped(l.pose, ns, map_frame, base_frame));
-      tf_writer.write(tf);
-    }
-    if (matched_writer.matched() > 0) {
-      std_msgs::msg::Header h;
-      h.stamp(transport::to_time(ns));
-      h.frame_id(map_frame);
-      matched_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(localizer.matched_points()), h,
-                                                      l.pose.matrix().cast<float>()));
-    }
+    publisher.publish(scan->stamp, l, localizer.matched_points());
     const double latency = std::chrono::duration<double, std::milli>(Clock::now() - scan->received).count();
-    diagnostic_msgs::msg::DiagnosticArray a;
-    a.header().stamp(transport::to_time(ns));
-    diagnostic_msgs::msg::DiagnosticStatus st;
-    st.level(l.good ? 0 : l.state == TrackingState::Lost ? 2 : 1);
-    st.name("ndt_scanmatcher");
-    st.message(std::string(to_string(l.state)) + (l.reason.empty() ? "" : ": " + std::string(l.reason)));
-    for (const auto& [k, v] : {std::pair<const char*, double>{"transform_probability", l.ndt.transform_probability},
-                               {"nvtl", l.ndt.nvtl},
-                               {"iterations", l.ndt.iterations},
-                               {"execution_time_ms", l.ndt.time_ms},
-                               {"latency_ms", latency}}) {
-      diagnostic_msgs::msg::KeyValue kv;
-      kv.key(k);
-      kv.value(std::to_string(v));
-      st.values().push_back(kv);
-    }
-    diagnostic_msgs::msg::KeyValue state;
-    state.key("state");
-    state.value(std::string(to_string(l.state)));
-    st.values().push_back(state);
-    a.status().push_back(st);
-    status_writer.write(a);
+    publisher.publish_status(scan->stamp, l, localizer.matched_points().size(), l.ndt.time_ms, latency);
     estimate.poses.push_back({scan->stamp, l.pose, {latency, static_cast<double>(l.ndt.iterations), l.ndt.nvtl,
                                                     static_cast<double>(l.state)}});
   }

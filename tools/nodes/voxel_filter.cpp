@@ -40,9 +40,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   const auto mount = p.numbers("base_to_sensor", {}, 0);
   if (!mount.empty()) {
     if (mount.size() != 6) throw std::runtime_error("base_to_sensor is [x, y, z, roll, pitch, yaw] (m, degrees)");
-    base_from_sensor = pose_from_vector((Vector6d() << mount[0], mount[1], mount[2], mount[3] * M_PI / 180,
-                                        mount[4] * M_PI / 180, mount[5] * M_PI / 180)
-                                           .finished());
+    base_from_sensor = pose_from_vector(pipeline::pose_vector_from_degrees(mount));
   }
   const std::string odometry_topic = p.text("odometry_topic", "");
   const double odometry_wait_ms = p.number("odometry_wait_ms", 50.0);

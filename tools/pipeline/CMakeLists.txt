@@ -2,6 +2,7 @@
 # DDS outputs). Uses every layer; used by the `ndtloc run` command and the node processes.
 add_library(ndtloc_pipeline
   src/daemon.cpp
+  src/localization_publisher.cpp
   src/node_main.cpp
   src/odometry_csv.cpp
   src/odometry_subscription.cpp

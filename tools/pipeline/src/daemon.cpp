@@ -16,6 +16,7 @@
 #include "ndtloc/io/pcap.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/pipeline/localization_publisher.hpp"
 #include "ndtloc/pipeline/odometry_csv.hpp"
 #include "ndtloc/pipeline/odometry_subscription.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
@@ -40,15 +41,12 @@ double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono
 struct Daemon::Impl {
   RunConfig config;
   NdtMap map;
-  PointCloud map_cloud;
   Localizer localizer;
   Trajectory ground_truth;
   Trajectory estimate;
   std::unique_ptr<transport::Participant> participant;
-  transport::Writer<geometry_msgs::msg::PoseWithCovarianceStamped> pose_writer;
-  transport::Writer<tf2_msgs::msg::TFMessage> tf_writer;
-  transport::Writer<sensor_msgs::msg::PointCloud2> map_writer, downsampled_writer, matched_writer;
-  transport::Writer<diagnostic_msgs::msg::DiagnosticArray> status_writer;
+  std::optional<LocalizationPublisher> publisher;
+  transport::Writer<sensor_msgs::msg::PointCloud2> map_writer, downsampled_writer;
   transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped> initialpose_reader;
   std::unique_ptr<transport::StaticTransformBroadcaster> static_tf;
   std::optional<OdometryBuffer> odometry_replay;           // from a CSV
@@ -68,8 +66,7 @@ struct Daemon::Impl {
                                   return o;
                                 }()) {}
 
-  void publish_map();
-  void publish_status(const ScanRecord& r, const Localization& l);
+  void publish_map(std::vector<Eigen::Vector3f> points);
   ScanRecord process(const SensorScan& scan);
 };
 
@@ -81,8 +78,7 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   d.estimate.extra_names = {"latency_ms", "iterations", "nvtl", "state"};
   if (!c.odometry_csv.empty()) d.odometry_replay = read_odometry_csv(c.odometry_csv);
   // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
-  d.map_cloud = io::read_pcd(c.map_pcd);
-  const auto points = finite_points(d.map_cloud);
+  std::vector<Eigen::Vector3f> points = finite_points(io::read_pcd(c.map_pcd));
   if (points.empty()) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
   d.localizer.set_map(NdtMap::build(points, c.map));
   if (d.localizer.map().empty())
@@ -90,12 +86,9 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   if (c.dds) {
     d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));
     auto& p = *d.participant;
-    d.pose_writer = p.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/localized_pose", transport::Qos::system_default());
-    d.tf_writer = p.writer<tf2_msgs::msg::TFMessage>("/tf", transport::Qos::tf());
+    d.publisher.emplace(p, c.map_frame, c.base_frame, c.node_name + ": ndt_scan_matcher", d.config.sensor_frame);
     d.map_writer = p.writer<sensor_msgs::msg::PointCloud2>("/map", transport::Qos::latched());
     d.downsampled_writer = p.writer<sensor_msgs::msg::PointCloud2>("/downsampled_pointcloud", transport::Qos::sensor_data());
-    d.matched_writer = p.writer<sensor_msgs::msg::PointCloud2>("/scan_matched_pointcloud", transport::Qos::sensor_data());
-    d.status_writer = p.writer<diagnostic_msgs::msg::DiagnosticArray>("/ndt_status", transport::Qos::system_default());
     d.initialpose_reader = p.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
         "/initialpose", transport::Qos::system_default(),
         [impl = impl_.get()](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
@@ -105,7 +98,7 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     if (!c.odometry_topic.empty()) d.odometry_live.emplace(p, c.odometry_topic);
     d.static_tf = std::make_unique<transport::StaticTransformBroadcaster>(p);
     d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
-    d.publish_map();
+    d.publish_map(std::move(points));
   }
 }
 
@@ -113,8 +106,7 @@ Daemon::~Daemon() = default;
 
 const Trajectory& Daemon::estimate() const { return impl_->estimate; }
 
-void Daemon::Impl::publish_map() {
-  std::vector<Eigen::Vector3f> points = finite_points(map_cloud);
+void Daemon::Impl::publish_map(std::vector<Eigen::Vector3f> points) {
   if (config.map_display_leaf > 0) {
     VoxelGridOptions o;
     o.leaf = Eigen::Vector3d::Constant(config.map_display_leaf);
@@ -125,38 +117,6 @@ void Daemon::Impl::publish_map() {
   h.stamp(transport::to_time(to_ns(
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count())));
   map_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(points), h));
-}
-
-void Daemon::Impl::publish_status(const ScanRecord& r, const Localization& l) {
-  diagnostic_msgs::msg::DiagnosticArray a;
-  a.header().stamp(transport::to_time(to_ns(r.stamp)));
-  diagnostic_msgs::msg::DiagnosticStatus s;
-  s.level(r.good ? 0 : r.state == TrackingState::Lost ? 2 : 1);
-  s.name(config.node_name + ": ndt_scan_matcher");
-  s.message(std::string(to_string(r.state)) + (r.reason.empty() ? "" : ": " + std::string(r.reason)));
-  s.hardware_id(config.sensor_frame);
-  auto kv = [&](const char* key, const std::string& value) {
-    diagnostic_msgs::msg::KeyValue k;
-    k.key(key);
-    k.value(value);
-    s.values().push_back(std::move(k));
-  };
-  char buf[64];
-  auto num = [&](const char* key, double v) {
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    kv(key, buf);
-  };
-  kv("state", std::string(to_string(r.state)));
-  num("transform_probability", r.transform_probability);
-  num("nvtl", r.nvtl);
-  num("iterations", r.iterations);
-  num("execution_time_ms", r.match_ms);
-  num("latency_ms", r.latency_ms);
-  num("points", static_cast<double>(r.filtered));
-  num("matched_points", static_cast<double>(l.ndt.matched_points));
-  num("starts", r.starts);
-  a.status().push_back(std::move(s));
-  status_writer.write(a);
 }
 
 ScanRecord Daemon::Impl::process(const SensorScan& input) {
@@ -210,36 +170,17 @@ ScanRecord Daemon::Impl::process(const SensorScan& input) {
   r.iterations = l.ndt.iterations;
   r.starts = l.starts;
 
-  if (participant && localizer.initialized()) {
-    const std::int64_t stamp = to_ns(end);
-    geometry_msgs::msg::PoseWithCovarianceStamped pose;
-    pose.header().stamp(transport::to_time(stamp));
-    pose.header().frame_id(config.map_frame);
-    pose.pose().pose(transport::to_pose(l.pose));
-    pose.pose().covariance(transport::to_covariance(l.covariance));
-    pose_writer.write(pose);
-    // TF carries only poses that passed the checks: a consumer of map -> base_link never gets a
-    // failed match (the pose topic has it, with its grown covariance and the status says lost).
-    if (l.good) {
-      tf2_msgs::msg::TFMessage tf;
-      tf.transforms().push_back(transport::to_transform_stamped(l.pose, stamp, config.map_frame, config.base_frame));
-      tf_writer.write(tf);
-    }
-    // The clouds cost a conversion: only for someone listening.
-    std_msgs::msg::Header h;
-    h.stamp(transport::to_time(stamp));
-    if (downsampled_writer.matched() > 0) {
+  if (publisher && localizer.initialized()) {
+    publisher->publish(end, l, filtered);
+    if (downsampled_writer.matched() > 0) {  // the cloud costs a conversion: only for someone listening
+      std_msgs::msg::Header h;
+      h.stamp(transport::to_time(to_ns(end)));
       h.frame_id(config.base_frame);
       downsampled_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(filtered), h));
     }
-    if (matched_writer.matched() > 0) {
-      h.frame_id(config.map_frame);
-      matched_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(filtered), h,
-                                                      l.pose.matrix().cast<float>()));
-    }
   }
   r.latency_ms = ms_between(scan.completed, Clock::now());
-  if (participant) publish_status(r, l);
+  if (publisher) publisher->publish_status(end, l, r.filtered, r.match_ms, r.latency_ms);
   if (!ground_truth.poses.empty())
     if (const auto truth = pose_at(ground_truth, end, 0.5)) {
       r.error_m = (truth->translation() - l.pose.translation()).norm();

@@ -38,13 +38,13 @@ struct Reader {
   }
 };
 
-Vector6d pose_of(const std::vector<double>& v) {
+}  // namespace
+
+Vector6d pose_vector_from_degrees(std::span<const double> v) {
   Vector6d p;
   p << v[0], v[1], v[2], v[3] * M_PI / 180, v[4] * M_PI / 180, v[5] * M_PI / 180;
   return p;
 }
-
-}  // namespace
 
 Eigen::Isometry3d read_extrinsics(const std::string& path, std::string* child_frame) {
   YAML::Node n;
@@ -62,7 +62,7 @@ Eigen::Isometry3d read_extrinsics(const std::string& path, std::string* child_fr
     }
   }
   if (child_frame && n["child_frame"]) *child_frame = n["child_frame"].as<std::string>();
-  return pose_from_vector(pose_of(v));
+  return pose_from_vector(pose_vector_from_degrees(v));
 }
 
 RunConfig read_run_config(const std::string& file) {
@@ -127,7 +127,7 @@ RunConfig read_run_config(const std::string& file) {
     r.get(f, "frames", "sensor", c.sensor_frame);
     if (f["base_to_sensor"]) {
       const auto v = r.numbers(f, "frames", "base_to_sensor", 6);
-      c.base_from_sensor = pose_from_vector(pose_of(v));
+      c.base_from_sensor = pose_from_vector(pose_vector_from_degrees(v));
     }
     r.path(f, "frames", "extrinsics", c.extrinsics_file);
   }
@@ -146,7 +146,7 @@ RunConfig read_run_config(const std::string& file) {
       std::vector<double> v;
       r.get(root, "", "initial_pose", v);
       if (v.size() != 6) r.fail("initial_pose", "is [x, y, z, roll, pitch, yaw] (metres, degrees) or ground_truth");
-      c.initial_pose = pose_of(v);
+      c.initial_pose = pose_vector_from_degrees(v);
     }
   }
 

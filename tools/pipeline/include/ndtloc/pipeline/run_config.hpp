@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -70,6 +71,10 @@ struct RunConfig {
 
 // Throws std::runtime_error naming the file and the key that is wrong.
 RunConfig read_run_config(const std::string& path);
+
+// [x, y, z, roll, pitch, yaw] in metres and degrees, as configuration files and the command line
+// write poses, to the engine's metres and radians. `v` holds six numbers.
+Vector6d pose_vector_from_degrees(std::span<const double> v);
 
 // base_link -> sensor from an extrinsics file as `ndtloc sim drive` writes it (x y z in metres,
 // roll pitch yaw in degrees; child_frame). Throws std::runtime_error naming the file.

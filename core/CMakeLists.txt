@@ -11,6 +11,7 @@ add_library(ndtloc_core
   src/point_cloud.cpp
   src/pose.cpp
   src/trajectory.cpp
+  src/transform_buffer.cpp
   src/voxel_grid.cpp
   src/voxel_sort.cpp
 )

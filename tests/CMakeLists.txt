@@ -8,6 +8,7 @@ add_executable(ndtloc_tests
   core/test_voxel_grid.cpp
   core/test_point_cloud.cpp
   core/test_trajectory.cpp
+  core/test_transform_buffer.cpp
   core/test_localizer.cpp
   drivers/test_ouster.cpp
   drivers/test_udp.cpp

@@ -82,4 +82,11 @@ Matrix6d euler_covariance_to_map_axes(const Matrix6d& covariance, const Vector6d
   return b * covariance * b.transpose();
 }
 
+Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double f) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.translation() = (1 - f) * a.translation() + f * b.translation();
+  out.linear() = Eigen::Quaterniond(a.linear()).slerp(f, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  return out;
+}
+
 }  // namespace ndtloc

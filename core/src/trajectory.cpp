@@ -1,5 +1,7 @@
 #include "ndtloc/core/trajectory.hpp"
 
+#include "ndtloc/core/pose.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -13,12 +15,7 @@ std::optional<Eigen::Isometry3d> pose_at(const Trajectory& trajectory, double t,
   const auto before = after - 1;  // t > p.front().t, so after > begin
   const double span = after->t - before->t;
   if (span > max_gap) return std::nullopt;
-  const double f = (t - before->t) / span;
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.translation() = (1 - f) * before->pose.translation() + f * after->pose.translation();
-  out.linear() =
-      Eigen::Quaterniond(before->pose.linear()).slerp(f, Eigen::Quaterniond(after->pose.linear())).toRotationMatrix();
-  return out;
+  return interpolate(before->pose, after->pose, (t - before->t) / span);
 }
 
 double yaw_of(const Eigen::Isometry3d& pose) { return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0)); }

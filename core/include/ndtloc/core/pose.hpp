@@ -14,6 +14,9 @@ Eigen::Isometry3d pose_from_vector(const Vector6d& p);
 // Inverse of pose_from_vector for |pitch| < 90 degrees; roll and yaw in (-pi, pi].
 Vector6d vector_from_pose(const Eigen::Isometry3d& pose);
 
+// The pose a fraction f of the way from a to b: translation linearly, rotation by slerp.
+Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double f);
+
 // Rotation part of T(p) and its first and second derivatives with respect to (roll, pitch, yaw):
 // d[i] = dR/dθi and dd[k] = d²R/dθi dθj for (i, j) = (0,0), (0,1), (0,2), (1,1), (1,2), (2,2).
 // Applied to a point x they give the angular columns of the point Jacobian (eq. 6.18/6.19) and the

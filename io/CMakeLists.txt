@@ -7,7 +7,8 @@ add_library(ndtloc_io
   src/pcd_header.cpp
   src/pcd_read.cpp
   src/pcd_write.cpp
+  src/urdf.cpp
 )
 add_library(ndtloc::io ALIAS ndtloc_io)
 target_include_directories(ndtloc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ndtloc_io PUBLIC ndtloc::core PRIVATE liblzf::liblzf TBB::tbb PkgConfig::PCAP)
+target_link_libraries(ndtloc_io PUBLIC ndtloc::core PRIVATE liblzf::liblzf TBB::tbb PkgConfig::PCAP tinyxml2::tinyxml2)

@@ -11,6 +11,7 @@ packages=(
   liblzf-dev                                  # io: LZF, the codec of PCD binary_compressed
   libpcap-dev                                 # io: pcap and pcapng captures
   libyaml-cpp-dev                             # drivers: Velodyne calibration files (ROS/nebula YAML)
+  libtinyxml2-dev                             # io: URDF robot descriptions (the parser urdfdom uses)
   nlohmann-json3-dev                          # drivers: Ouster sensor metadata (JSON)
   libcli11-dev                                # tools: command line parsing
   libfastrtps-dev libfastcdr-dev fastddsgen   # transport: Fast DDS, its CDR, the IDL code generator

@@ -64,6 +64,7 @@ add_library(ndtloc_transport
   src/geometry.cpp
   src/static_transforms.cpp
   src/cloud_subscriber.cpp
+  src/transform_listener.cpp
 )
 add_library(ndtloc::transport ALIAS ndtloc_transport)
 target_include_directories(ndtloc_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

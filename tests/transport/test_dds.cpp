@@ -21,6 +21,8 @@
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/participant.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
+#include "ndtloc/transport/static_transforms.hpp"
+#include "ndtloc/transport/transform_listener.hpp"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
@@ -201,6 +203,41 @@ TEST(Dds, LatchedTopicReachesALateSubscriber) {
   Inbox<sensor_msgs::msg::PointCloud2> live;
   auto volatile_reader = b.reader<sensor_msgs::msg::PointCloud2>("/map", Qos::system_default(), live.callback());
   ASSERT_TRUE(volatile_reader.wait_for_writers(1, 10s));
+}
+
+// A robot_state_publisher's /tf_static (sent before we joined) and a wheel-odometry node's /tf,
+// looked up through the listener at a time between two odometry samples.
+TEST(Dds, TransformListenerHearsStaticAndMovingFrames) {
+  Participant graph(loopback("robot_state_publisher"));
+  transport::StaticTransformBroadcaster statics(graph);
+  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+  mount.translation() = Eigen::Vector3d(1.2, 0, 1.8);
+  ASSERT_TRUE(statics.send(transport::to_transform_stamped(mount, 0, "base_link", "velodyne")));
+  auto tf_writer = graph.writer<tf2_msgs::msg::TFMessage>("/tf", Qos::tf());
+  Participant us(loopback("ndtloc"));
+  transport::TransformListener listener(us);
+  std::string error;
+  const auto static_mount = listener.wait_for("base_link", "velodyne", 0, 10s, &error);
+  ASSERT_TRUE(static_mount) << error;
+  EXPECT_TRUE(static_mount->isApprox(mount));
+  ASSERT_TRUE(tf_writer.wait_for_readers(1, 10s));
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Isometry3d odom = Eigen::Isometry3d::Identity();
+    odom.translation().x() = 10.0 * k;
+    tf2_msgs::msg::TFMessage m;
+    m.transforms().push_back(transport::to_transform_stamped(odom, 1'000'000'000LL * (100 + k), "odom", "base_link"));
+    // A bad one in the same message: refused and counted, the rest stands.
+    m.transforms().push_back(transport::to_transform_stamped(odom, 0, "velodyne", "odom"));
+    ASSERT_TRUE(tf_writer.write(m));
+  }
+  const auto between = listener.wait_for("odom", "velodyne", 100.25, 10s, &error);
+  ASSERT_TRUE(between) << error;
+  EXPECT_NEAR(between->translation().x(), 2.5 + 1.2, 1e-9);
+  EXPECT_NEAR(between->translation().z(), 1.8, 1e-9);
+  EXPECT_FALSE(listener.lookup("odom", "velodyne", 102, &error));
+  EXPECT_EQ(error, "extrapolation into the future: odom -> base_link is known until 101.000000, asked for 102.000000");
+  EXPECT_EQ(listener.rejected(), 2u);
+  EXPECT_EQ(listener.last_rejection(), "velodyne -> odom would close a loop (odom is an ancestor of velodyne)");
 }
 
 TEST(Dds, TwoMillionPointCloudArrivesIntact) {

@@ -40,4 +40,11 @@ std::optional<Twist> OdometryBuffer::mean_twist(double t0, double t1, double max
   return w;
 }
 
+Eigen::Isometry3d motion_between(const OdometrySample& a, const OdometrySample& b) {
+  Twist mean;
+  mean.linear.x() = 0.5 * (a.speed + b.speed);
+  mean.angular.z() = 0.5 * (a.yaw_rate + b.yaw_rate);
+  return integrate(mean, b.t - a.t);
+}
+
 }  // namespace ndtloc

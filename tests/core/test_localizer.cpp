@@ -61,6 +61,19 @@ TEST(Odometry, MeanTwistOverAnInterval) {
   EXPECT_FALSE(b.mean_twist(0.6, 0.4));
 }
 
+// Dead reckoning a quarter circle of radius 10 m at 5 m/s from 50 Hz samples stays on the circle.
+TEST(Odometry, MotionBetweenSamplesDeadReckonsAnArc) {
+  const double v = 5, w = v / 10, duration = (M_PI / 2) / w;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  const int steps = static_cast<int>(std::round(duration / 0.02));
+  for (int i = 0; i < steps; ++i)
+    pose = pose * motion_between({i * 0.02, v, w}, {(i + 1) * 0.02, v, w});
+  const double heading = w * steps * 0.02;  // ~90 degrees; constant twist integrates exactly
+  EXPECT_NEAR(pose.translation().x(), 10 * std::sin(heading), 1e-9);
+  EXPECT_NEAR(pose.translation().y(), 10 * (1 - std::cos(heading)), 1e-9);
+  EXPECT_NEAR(std::atan2(pose.linear()(1, 0), pose.linear()(0, 0)), heading, 1e-9);
+}
+
 class LocalizerOnATownBlock : public ::testing::Test {
  protected:
   void SetUp() override {

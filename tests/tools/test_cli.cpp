@@ -12,6 +12,8 @@
 
 #include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/io/pcd.hpp"
+#include "ndtloc/io/urdf.hpp"
+#include "ndtloc/pipeline/run_config.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
@@ -197,6 +199,14 @@ TEST(Cli, SimDriveWritesPacketsTheDecoderReadsAndTheGroundTruth) {
   const std::string truth = slurp(dir.file("a/ground_truth.tum"));
   EXPECT_EQ(std::count(truth.begin(), truth.end(), '\n'), 1 + 151);  // header + 1.5 s at 100 Hz
   EXPECT_NE(slurp(dir.file("a/extrinsics.yaml")).find("child_frame: velodyne"), std::string::npos);
+  {  // The robot description holds the same mount.
+    const auto joints = io::fixed_joints(io::read_urdf(dir.file("a/robot.urdf")));
+    ASSERT_EQ(joints.size(), 1u);
+    EXPECT_EQ(joints[0].parent, "base_link");
+    EXPECT_EQ(joints[0].child, "velodyne");
+    const Eigen::Isometry3d mount = pipeline::read_extrinsics(dir.file("a/extrinsics.yaml"));
+    EXPECT_LT((joints[0].parent_from_child.matrix() - mount.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  }
   const std::string imu = slurp(dir.file("a/imu.csv")), odom = slurp(dir.file("a/odom.csv"));
   EXPECT_EQ(imu.rfind("t,angular_velocity_x,", 0), 0u);
   EXPECT_NEAR(static_cast<double>(std::count(imu.begin(), imu.end(), '\n')), 1 + 1.5 * 200, 6);

@@ -13,6 +13,7 @@
 #include "ndtloc/io/pcap_writer.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/io/urdf.hpp"
 #include "ndtloc/pipeline/run_config.hpp"
 #include "ndtloc/sim/inertial.hpp"
 #include "ndtloc/drivers/ouster_encoder.hpp"
@@ -166,6 +167,12 @@ void run_sim_drive(const SimDriveArgs& a) {
       << "sensor: " << a.sensor << "\nparent_frame: base_link\nchild_frame: " << (ouster ? "os_sensor" : "velodyne") << "\n"
       << "x: " << a.mount[0] << "\ny: " << a.mount[1] << "\nz: " << a.mount[2] << "\nroll: " << a.mount[3]
       << "\npitch: " << a.mount[4] << "\nyaw: " << a.mount[5] << "\n";
+  // The same mount as a robot description, for a robot_state_publisher or `frames: {urdf: ...}`.
+  io::Urdf robot;
+  robot.name = "ndtloc_sim_car";
+  robot.links = {"base_link", ouster ? "os_sensor" : "velodyne"};
+  robot.joints.push_back({robot.links[1] + "_joint", "fixed", "base_link", robot.links[1], base_from_sensor});
+  io::write_urdf((dir / "robot.urdf").string(), robot);
   std::fprintf(stderr, "ndtloc: %s drive of %.1f s in %s: %zu packets, ground truth, IMU and odometry in %s (%.1f s)\n",
                a.sensor.c_str(), t1 - t0, world.name.c_str(), packets, a.out.c_str(),
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -214,7 +221,7 @@ void add_sim_commands(CLI::App& app) {
                    ->check(CLI::ExistingFile);
   route->excludes(traj);
   drive->add_option("--duration", d->duration, "Seconds to drive")->check(CLI::PositiveNumber);
-  drive->add_option("--out", d->out, "Output directory (packets.pcap, ground_truth.tum, extrinsics.yaml, imu.csv, "
+  drive->add_option("--out", d->out, "Output directory (packets.pcap, ground_truth.tum, extrinsics.yaml, robot.urdf, imu.csv, "
                                      "odom.csv; metadata.json for Ouster)")
       ->required();
   drive->add_option("--seed", d->seed, "Seed of the noise and dropouts");

@@ -2,9 +2,11 @@
 // drivers -> /lidar_points (PointCloud2 in the sensor frame: x, y, z and a per-point "time", seconds
 // before the header stamp, which is the scan's last firing). With odometry_csv it also replays the
 // wheel odometry on /odom (nav_msgs/Odometry), each sample sent a little before the scans it covers,
-// as a real odometry stream would have arrived by then.
+// as a real odometry stream would have arrived by then; with publish_odom_tf, odom -> base_link
+// dead-reckoned from it on /tf too, as a wheel-odometry node does (REP-105).
 #include <cstdio>
 
+#include "ndtloc/core/odometry.hpp"
 #include "ndtloc/drivers/udp.hpp"
 #include "ndtloc/io/pcap.hpp"
 #include "ndtloc/pipeline/node_main.hpp"
@@ -36,6 +38,11 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   auto odom_writer = odometry.empty() ? transport::Writer<nav_msgs::msg::Odometry>{}
                                       : participant.writer<nav_msgs::msg::Odometry>("/odom", transport::Qos::odometry());
   const double lead = p.number("odometry_lead_s", 0.05);
+  const bool odom_tf = p.flag("publish_odom_tf", false);
+  const std::string odom_frame = p.text("odom_frame", "odom"), base_frame = p.text("base_frame", "base_link");
+  auto tf_writer = odom_tf ? participant.writer<tf2_msgs::msg::TFMessage>("/tf", transport::Qos::tf())
+                           : transport::Writer<tf2_msgs::msg::TFMessage>{};
+  Eigen::Isometry3d odom_from_base = Eigen::Isometry3d::Identity();
   // A replay can wait for its subscribers to match before data flows (none of it is then lost to
   // discovery): this many readers of the clouds, and of the odometry.
   writer.wait_for_readers(static_cast<std::size_t>(p.integer("wait_for_subscribers", 0)), std::chrono::seconds(10));
@@ -49,11 +56,18 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
       nav_msgs::msg::Odometry m;
       const auto& s = odometry[next_odometry];
       m.header().stamp(transport::to_time(pipeline::to_ns(s.t)));
-      m.header().frame_id("odom");
-      m.child_frame_id("base_link");
+      if (next_odometry > 0) odom_from_base = odom_from_base * motion_between(odometry[next_odometry - 1], s);
+      m.header().frame_id(odom_frame);
+      m.child_frame_id(base_frame);
+      m.pose().pose(transport::to_pose(odom_from_base));
       m.twist().twist().linear().x(s.speed);
       m.twist().twist().angular().z(s.yaw_rate);
       odom_writer.write(m);
+      if (odom_tf) {
+        tf2_msgs::msg::TFMessage tf;
+        tf.transforms().push_back(transport::to_transform_stamped(odom_from_base, pipeline::to_ns(s.t), odom_frame, base_frame));
+        tf_writer.write(tf);
+      }
     }
   };
   auto publish = [&](const pipeline::SensorScan& s) {

@@ -17,6 +17,10 @@ struct OdometrySample {
   double yaw_rate = 0;  // rad/s about base_link z
 };
 
+// The body's motion from sample a to sample b (b later): their mean twist over the interval
+// (the trapezoid rule, as mean_twist integrates), for dead reckoning odom -> base_link.
+Eigen::Isometry3d motion_between(const OdometrySample& a, const OdometrySample& b);
+
 class OdometryBuffer {
  public:
   explicit OdometryBuffer(double keep_seconds = 5.0) : keep_(keep_seconds) {}

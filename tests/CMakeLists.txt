@@ -41,6 +41,8 @@ gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_executable(ndtloc_e2e_tests pipeline/test_daemon_e2e.cpp)
 target_link_libraries(ndtloc_e2e_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::transport ndtloc::io ndtloc::core ndtloc_testsupport
                                                GTest::gtest_main)
-target_compile_definitions(ndtloc_e2e_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(ndtloc_e2e_tests ndtloc lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher)
+target_compile_definitions(ndtloc_e2e_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                          NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
+target_include_directories(ndtloc_e2e_tests PRIVATE transport)
+add_dependencies(ndtloc_e2e_tests ndtloc lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher ndtloc_cyclone_peer)
 gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS slow)

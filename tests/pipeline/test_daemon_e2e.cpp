@@ -7,15 +7,25 @@
 #include <filesystem>
 #include <fstream>
 #include <atomic>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "ndtloc/core/pose.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/io/urdf.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
+#include "ndtloc/transport/transform_listener.hpp"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
@@ -226,6 +236,130 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
         std::printf("first difference at %.3f: %.4f m\n", n.t, (d.pose.translation() - n.pose.translation()).norm());
         return;
       }
+}
+
+
+// REP-105 from the ROS graph: a wheel-odometry node (lidar_driver's publish_odom_tf) owns
+// odom -> base_link on /tf; the daemon takes its motion from there, the mount from the drive's URDF
+// (and publishes the URDF's fixed joints on /tf_static), and publishes map -> odom. A Cyclone DDS
+// peer hears /localized_pose, /tf and /tf_static with the right frames and stamps, and the tree it
+// makes (map -> odom -> base_link) puts base_link where /localized_pose says.
+TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
+  const std::string bin = std::filesystem::path(NDTLOC_CLI).parent_path().string() + "/";
+  // On loopback only: the Cyclone peer listens on 127.0.0.1.
+  const std::string domain = "ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
+  const std::string params = dir_->file("odom_tf.param.yaml");
+  std::ofstream(params) << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 1.0\n    duration: 12\n"
+                        << "    odometry_csv: drive/odom.csv\n    publish_odom_tf: true\n    reliable: true\n"
+                        << "    wait_for_subscribers: 1\n";
+  const std::string config = dir_->file("graph.yaml");
+  std::ofstream(config) << "map: {pcd: map.pcd, resolution: 1.0}\n"
+                        << "source: {type: topic, topic: /lidar_points, reliable: true}\n"
+                        << "frames: {urdf: drive/robot.urdf, publish_tf: map_to_odom}\n"
+                        << "odometry: {tf: true, wait_ms: 200}\n"
+                        << "ground_truth: drive/ground_truth.tum\ninitial_pose: ground_truth\n"
+                        << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\nndt: {threads: 2}\n"
+                        << "output: {trajectory: graph.tum, report_json: graph.json, print_scans: false}\n";
+
+  // What the test hears itself: the poses, the map -> odom stamps, and the whole tree.
+  transport::Participant us(testing::loopback("tree_listener"));
+  TransformBufferOptions history;
+  history.history_s = 60;
+  transport::TransformListener tree(us, history);
+  std::mutex mutex;
+  std::map<std::int64_t, Eigen::Isometry3d> poses;
+  std::set<std::int64_t> map_to_odom;
+  auto pose_reader = us.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+      "/localized_pose", transport::Qos::system_default(),
+      [&](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
+        std::lock_guard lock(mutex);
+        poses[transport::to_nanoseconds(m.header().stamp())] = transport::to_isometry(m.pose().pose());
+      });
+  auto tf_reader = us.reader<tf2_msgs::msg::TFMessage>(
+      "/tf", transport::Qos::tf(), [&](const tf2_msgs::msg::TFMessage& m, const transport::ReceiveInfo&) {
+        std::lock_guard lock(mutex);
+        for (const auto& t : m.transforms())
+          if (t.header().frame_id() == "map") map_to_odom.insert(transport::to_nanoseconds(t.header().stamp()));
+      });
+
+  const std::string pid_file = dir_->file("graph.pid");
+  std::system((domain + cli("run --quiet --config " + config) + " >" + dir_->file("graph.log") + " 2>&1 & echo $! > " + pid_file).c_str());
+  int daemon_pid = 0;
+  std::ifstream(pid_file) >> daemon_pid;
+  FILE* peer = popen(testing::cyclone_peer_command("localizer", 60).c_str(), "r");
+  ASSERT_NE(peer, nullptr);
+  std::string heard;
+  std::thread peer_reader([&] {
+    char line[512];
+    while (std::fgets(line, sizeof line, peer)) heard += line;
+  });
+  const auto driver = testing::run_command(domain + bin + "lidar_driver --params-file " + params);
+  EXPECT_EQ(driver.status, 0) << driver.out;
+  peer_reader.join();
+  const int peer_status = pclose(peer);
+  std::system(("kill -INT " + std::to_string(daemon_pid) + "; while kill -0 " + std::to_string(daemon_pid) +
+               " 2>/dev/null; do sleep 0.1; done").c_str());
+  std::ifstream log_file(dir_->file("graph.log"));
+  const std::string log((std::istreambuf_iterator<char>(log_file)), {});
+  EXPECT_EQ(peer_status, 0) << heard;
+
+  // The daemon: localized with the graph's odometry and the URDF's mount.
+  std::ifstream report(dir_->file("graph.json"));
+  ASSERT_TRUE(report) << log;
+  const auto j = nlohmann::json::parse(report);
+  EXPECT_GE(j["processed"].get<int>(), 100) << log;  // 12 s at 10 Hz, less what the start takes
+  EXPECT_GE(j["tracking"].get<int>(), j["processed"].get<int>() - 3) << log;
+  EXPECT_LE(j["ate_rmse"].get<double>(), 0.05) << log;
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3) << log;
+
+  // The Cyclone peer: the URDF's mount on /tf_static, poses in map, map -> odom on /tf at the poses'
+  // stamps, and never map -> base_link (odom -> base_link is the odometry's).
+  const auto mount = io::fixed_joints(io::read_urdf(dir_->file("drive/robot.urdf"))).at(0).parent_from_child;
+  char mount_line[128];
+  std::snprintf(mount_line, sizeof mount_line, "tf_static base_link->velodyne sec=0 nanosec=0 x=%.6f y=%.6f z=%.6f",
+                mount.translation().x(), mount.translation().y(), mount.translation().z());
+  EXPECT_NE(heard.find(mount_line), std::string::npos) << heard;
+  EXPECT_EQ(heard.find("tf map->base_link"), std::string::npos);
+  std::set<std::string> pose_stamps;
+  int peer_poses = 0, peer_map_to_odom = 0, odometry = 0;
+  const std::regex pose_line(R"(pose frame=(\S+) (sec=\d+ nanosec=\d+))"), tf_line(R"(^tf (\S+)->(\S+) (sec=\d+ nanosec=\d+))");
+  std::istringstream lines(heard);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, pose_line)) {
+      EXPECT_EQ(m[1], "map");
+      pose_stamps.insert(m[2]);
+      ++peer_poses;
+    } else if (std::regex_search(line, m, tf_line)) {
+      if (m[1] == "map") {
+        EXPECT_EQ(m[2], "odom") << line;
+        EXPECT_TRUE(pose_stamps.count(m[3])) << line << ": no pose with this stamp came before it";
+        ++peer_map_to_odom;
+      } else if (m[1] == "odom") {
+        EXPECT_EQ(m[2], "base_link") << line;
+        ++odometry;
+      }
+    }
+  }
+  EXPECT_GE(peer_poses, 30);
+  EXPECT_GE(peer_map_to_odom, 30);
+  EXPECT_GT(odometry, 0);
+
+  // The tree: map -> odom (ours) times odom -> base_link (the odometry's) is the published pose.
+  std::lock_guard lock(mutex);
+  std::size_t compared = 0;
+  double worst = 0;
+  for (const std::int64_t ns : map_to_odom) {
+    std::string error;
+    const auto t = tree.lookup("map", "base_link", static_cast<double>(ns) * 1e-9, &error);
+    ASSERT_TRUE(t) << error;
+    ASSERT_TRUE(poses.count(ns));
+    worst = std::max(worst, (t->translation() - poses[ns].translation()).norm());
+    ++compared;
+  }
+  EXPECT_GE(compared, 90u);
+  EXPECT_LT(worst, 1e-4);
+  std::cout << compared << " map -> base_link lookups against /localized_pose: worst " << worst << " m\n" << log;
 }
 
 }  // namespace

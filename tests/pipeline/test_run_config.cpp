@@ -38,7 +38,13 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap, speed: fast}\n", "source.speed: 'fast' is not a valid value"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nfilter: {leaf: [1, 2]}\n", "filter.leaf: needs 3 numbers"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ninitial_pose: [1, 2]\n", "initial_pose: is [x, y, z"},
-                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nodometry: {}\n", "odometry: give one of csv or topic"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nodometry: {}\n", "odometry: give one of csv, topic or tf: true"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {extrinsics: e.yaml, urdf: r.urdf}\n",
+                             "frames: give one of base_to_sensor, extrinsics, urdf or extrinsics_from: tf"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {publish_tf: odom}\n",
+                             "frames.publish_tf: map_to_base_link or map_to_odom"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {extrinsics_from: tf}\ndds: {enabled: false}\n",
+                             "dds.enabled: false, but the frames or the odometry come from /tf"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nmapp: {}\n", "mapp: unknown section"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nrealtime: {queue: 0}\n", "realtime.queue: must hold"}}) {
     std::ofstream(dir.file("bad.yaml")) << c.yaml;
@@ -52,6 +58,14 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
   }
   std::ofstream(dir.file("ok.yaml")) << base;
   EXPECT_EQ(pipeline::read_run_config(dir.file("ok.yaml")).map_pcd, dir.file("m.pcd"));
+  std::ofstream(dir.file("tf.yaml")) << base << "frames: {urdf: robot.urdf, publish_tf: map_to_odom, odom: odom_wheels}\n"
+                                     << "odometry: {tf: true, wait_ms: 20}\n";
+  const auto tf = pipeline::read_run_config(dir.file("tf.yaml"));
+  EXPECT_EQ(tf.urdf_file, dir.file("robot.urdf"));
+  EXPECT_TRUE(tf.publish_map_to_odom);
+  EXPECT_TRUE(tf.odometry_from_tf);
+  EXPECT_EQ(tf.odom_frame, "odom_wheels");
+  EXPECT_EQ(tf.odometry_wait_ms, 20);
 }
 
 }  // namespace

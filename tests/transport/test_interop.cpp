@@ -25,17 +25,8 @@ namespace {
 
 using namespace std::chrono_literals;
 using testing::loopback;
+using testing::cyclone_peer_command;
 using transport::Qos;
-
-
-// Cyclone on loopback: lo has no MULTICAST flag, so Cyclone would announce itself by unicast only
-// every ~30 s; tell it multicast works there.
-std::string peer_command(const char* mode, int seconds) {
-  return std::string("CYCLONEDDS_URI='<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
-                     "<NetworkInterface address=\"127.0.0.1\" multicast=\"true\"/></Interfaces></General>"
-                     "</Domain></CycloneDDS>' ") +
-         NDTLOC_CYCLONE_PEER + " " + mode + " " + std::to_string(testing::test_domain_id()) + " " + std::to_string(seconds);
-}
 
 TEST(CyclonePeer, ReceivesPoseTfAndALargeCloud) {
   transport::Participant us(loopback("ndt_scanmatcher"));
@@ -59,7 +50,7 @@ TEST(CyclonePeer, ReceivesPoseTfAndALargeCloud) {
   std::uint64_t checksum = 0;
   for (std::uint8_t b : cloud.data()) checksum = checksum * 31 + b;
 
-  FILE* peer = popen(peer_command("listen", 20).c_str(), "r");
+  FILE* peer = popen(cyclone_peer_command("listen", 20).c_str(), "r");
   ASSERT_NE(peer, nullptr);
   std::atomic<bool> stop{false};
   std::thread publisher([&] {
@@ -97,7 +88,7 @@ TEST(CyclonePeer, PublishesACloudWeConvert) {
         if (!got) got = m;
         cv.notify_all();
       });
-  FILE* peer = popen(peer_command("publish", 10).c_str(), "r");
+  FILE* peer = popen(cyclone_peer_command("publish", 10).c_str(), "r");
   ASSERT_NE(peer, nullptr);
   {
     std::unique_lock lock(mutex);

@@ -78,6 +78,10 @@ int run(const RunArgs& a) {
   for (const auto& [reason, n] : summary.skipped_packets)
     std::printf("skipped packets: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
   if (summary.rejected_clouds) std::printf("skipped clouds: %llu\n", static_cast<unsigned long long>(summary.rejected_clouds));
+  for (const auto& [reason, n] : summary.skipped_scans)
+    std::printf("skipped scans: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
+  if (summary.rejected_transforms)
+    std::printf("refused transforms on /tf: %llu\n", static_cast<unsigned long long>(summary.rejected_transforms));
   if (!c.ground_truth.empty() && !daemon.estimate().poses.empty()) {
     const Trajectory truth = io::read_tum(c.ground_truth);
     const EvalOptions options;
@@ -89,6 +93,9 @@ int run(const RunArgs& a) {
       j["scans"] = summary.scans, j["processed"] = summary.processed, j["dropped"] = summary.dropped;
       j["late"] = summary.late, j["tracking"] = summary.good, j["lost"] = summary.lost;
       j["initializing"] = summary.initializing;
+      std::uint64_t skipped = 0;
+      for (const auto& [reason, n] : summary.skipped_scans) skipped += n;
+      j["skipped_scans"] = skipped;
       j["latency_median_ms"] = summary.latency_ms.median, j["latency_p99_ms"] = summary.latency_ms.p99;
       j["latency_max_ms"] = summary.latency_ms.max, j["wall_s"] = summary.wall_s, j["data_s"] = summary.data_s;
       double worst_tracked = 0;

@@ -1,6 +1,11 @@
 /* An independent DDS peer, written against Cyclone DDS (what a ROS 2 node on rmw_cyclonedds runs).
  *   ndtloc_cyclone_peer listen DOMAIN SECONDS   prints one line per first sample on rt/localized_pose,
  *                                                 rt/tf and rt/lidar_points, exits 0 once all three came
+ *   ndtloc_cyclone_peer localizer DOMAIN SECONDS  what RViz and a planner take of a localizer: prints
+ *                                                 every sample of rt/localized_pose, rt/tf and
+ *                                                 rt/tf_static (transient local, as tf2_ros listens),
+ *                                                 one line each; exits 0 once 30 poses, 30 transforms
+ *                                                 out of map and a static frame came, 1 at SECONDS
  *   ndtloc_cyclone_peer publish DOMAIN SECONDS  publishes a 1000-point xyz PointCloud2 on
  *                                                 rt/cyclone_points ten times a second, for 2 s
  *                                                 after a reader matched (exit 0) or SECONDS (exit 1)
@@ -69,6 +74,65 @@ static int listen(dds_entity_t participant, int seconds) {
   return got[0] && got[1] && got[2] ? 0 : 1;
 }
 
+static void print_transforms(const char* topic, const tf2_msgs_msg_dds__TFMessage_* m, int* from_map) {
+  for (uint32_t i = 0; i < m->transforms._length; ++i) {
+    const geometry_msgs_msg_dds__TransformStamped_* t = &m->transforms._buffer[i];
+    printf("%s %s->%s sec=%d nanosec=%u x=%.6f y=%.6f z=%.6f\n", topic, t->header.frame_id, t->child_frame_id,
+           t->header.stamp.sec, t->header.stamp.nanosec, t->transform.translation.x, t->transform.translation.y,
+           t->transform.translation.z);
+    if (strcmp(t->header.frame_id, "map") == 0) ++*from_map;
+  }
+}
+
+static int localizer(dds_entity_t participant, int seconds) {
+  dds_qos_t* qos = ros_default_qos();
+  dds_qos_t* tf_qos = ros_default_qos();
+  dds_qset_history(tf_qos, DDS_HISTORY_KEEP_LAST, 100);
+  dds_qos_t* static_qos = ros_default_qos();
+  dds_qset_durability(static_qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(static_qos, DDS_HISTORY_KEEP_LAST, 100);
+  dds_entity_t readers[3] = {
+      dds_create_reader(participant,
+                        dds_create_topic(participant, &geometry_msgs_msg_dds__PoseWithCovarianceStamped__desc,
+                                         "rt/localized_pose", NULL, NULL),
+                        qos, NULL),
+      dds_create_reader(participant, dds_create_topic(participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", NULL, NULL),
+                        tf_qos, NULL),
+      dds_create_reader(participant,
+                        dds_create_topic(participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf_static", NULL, NULL),
+                        static_qos, NULL)};
+  dds_delete_qos(qos);
+  dds_delete_qos(tf_qos);
+  dds_delete_qos(static_qos);
+  int poses = 0, from_map = 0, statics = 0;
+  for (int t = 0; t < seconds * 100 && !(poses >= 30 && from_map >= 30 && statics > 0); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      void* samples[16] = {NULL};
+      dds_sample_info_t info[16];
+      const int n = dds_take(readers[k], samples, info, 16, 16);
+      for (int i = 0; i < n; ++i) {
+        if (!info[i].valid_data) continue;
+        if (k == 0) {
+          const geometry_msgs_msg_dds__PoseWithCovarianceStamped_* m = samples[i];
+          printf("pose frame=%s sec=%d nanosec=%u x=%.6f y=%.6f z=%.6f\n", m->header.frame_id, m->header.stamp.sec,
+                 m->header.stamp.nanosec, m->pose.pose.position.x, m->pose.pose.position.y, m->pose.pose.position.z);
+          ++poses;
+        } else if (k == 1) {
+          print_transforms("tf", samples[i], &from_map);
+        } else {
+          int ignored = 0;
+          print_transforms("tf_static", samples[i], &ignored);
+          ++statics;
+        }
+      }
+      if (n > 0) dds_return_loan(readers[k], samples, n);
+    }
+    fflush(stdout);
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return poses >= 30 && from_map >= 30 && statics > 0 ? 0 : 1;
+}
+
 static int publish(dds_entity_t participant, int seconds) {
   dds_qos_t* qos = ros_default_qos();
   dds_entity_t topic =
@@ -116,7 +180,7 @@ static int publish(dds_entity_t participant, int seconds) {
 
 int main(int argc, char** argv) {
   if (argc != 4) {
-    fprintf(stderr, "usage: %s listen|publish DOMAIN SECONDS\n", argv[0]);
+    fprintf(stderr, "usage: %s listen|localizer|publish DOMAIN SECONDS\n", argv[0]);
     return 2;
   }
   const dds_entity_t participant = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
@@ -125,7 +189,9 @@ int main(int argc, char** argv) {
     return 3;
   }
   const int seconds = atoi(argv[3]);
-  const int rc = strcmp(argv[1], "listen") == 0 ? listen(participant, seconds) : publish(participant, seconds);
+  const int rc = strcmp(argv[1], "listen") == 0      ? listen(participant, seconds)
+                 : strcmp(argv[1], "localizer") == 0 ? localizer(participant, seconds)
+                                                     : publish(participant, seconds);
   dds_delete(participant);
   return rc;
 }

@@ -16,6 +16,7 @@
 #include "ndtloc/io/pcap.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/io/urdf.hpp"
 #include "ndtloc/pipeline/localization_publisher.hpp"
 #include "ndtloc/pipeline/odometry_csv.hpp"
 #include "ndtloc/pipeline/odometry_subscription.hpp"
@@ -27,6 +28,7 @@
 #include "ndtloc/transport/participant.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
 #include "ndtloc/transport/static_transforms.hpp"
+#include "ndtloc/transport/transform_listener.hpp"
 
 namespace ndtloc::pipeline {
 namespace {
@@ -35,6 +37,20 @@ using Clock = std::chrono::steady_clock;
 
 double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
+// base_link -> sensor through a URDF's fixed joints (the sensor may hang off a mast link).
+Eigen::Isometry3d extrinsics_from_urdf(const std::string& path, const std::vector<io::UrdfJoint>& fixed,
+                                       const std::string& base, const std::string& sensor) {
+  TransformBuffer statics;
+  for (const auto& j : fixed) {
+    std::string error;
+    if (!statics.set(j.parent, j.child, 0, j.parent_from_child, true, &error))
+      throw std::runtime_error(path + ": joint '" + j.name + "': " + error);
+  }
+  std::string error;
+  const auto t = statics.lookup(base, sensor, 0, &error);
+  if (!t) throw std::runtime_error(path + ": no chain of fixed joints from " + base + " to " + sensor + ": " + error);
+  return *t;
+}
 
 }  // namespace
 
@@ -49,6 +65,8 @@ struct Daemon::Impl {
   transport::Writer<sensor_msgs::msg::PointCloud2> map_writer, downsampled_writer;
   transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped> initialpose_reader;
   std::unique_ptr<transport::StaticTransformBroadcaster> static_tf;
+  std::unique_ptr<transport::TransformListener> tf_listener;  // when frames or odometry come from /tf
+  bool have_extrinsics = true;                                // false until /tf_static has them
   std::optional<OdometryBuffer> odometry_replay;           // from a CSV
   std::optional<OdometrySubscription> odometry_live;       // from a topic
   std::mutex pending_mutex;
@@ -74,6 +92,12 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   Impl& d = *impl_;
   const RunConfig& c = d.config;
   if (!c.extrinsics_file.empty()) d.config.base_from_sensor = read_extrinsics(c.extrinsics_file, &d.config.sensor_frame);
+  std::vector<io::UrdfJoint> urdf_joints;
+  if (!c.urdf_file.empty()) {
+    urdf_joints = io::fixed_joints(io::read_urdf(c.urdf_file));
+    d.config.base_from_sensor = extrinsics_from_urdf(c.urdf_file, urdf_joints, c.base_frame, c.sensor_frame);
+  }
+  d.have_extrinsics = !c.extrinsics_from_tf;
   if (!c.ground_truth.empty()) d.ground_truth = io::read_tum(c.ground_truth);
   d.estimate.extra_names = {"latency_ms", "iterations", "nvtl", "state"};
   if (!c.odometry_csv.empty()) d.odometry_replay = read_odometry_csv(c.odometry_csv);
@@ -86,7 +110,8 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   if (c.dds) {
     d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));
     auto& p = *d.participant;
-    d.publisher.emplace(p, c.map_frame, c.base_frame, c.node_name + ": ndt_scan_matcher", d.config.sensor_frame);
+    d.publisher.emplace(p, c.map_frame, c.base_frame, c.node_name + ": ndt_scan_matcher", d.config.sensor_frame,
+                        c.publish_map_to_odom ? c.odom_frame : "");
     d.map_writer = p.writer<sensor_msgs::msg::PointCloud2>("/map", transport::Qos::latched());
     d.downsampled_writer = p.writer<sensor_msgs::msg::PointCloud2>("/downsampled_pointcloud", transport::Qos::sensor_data());
     d.initialpose_reader = p.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
@@ -96,8 +121,14 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
           impl->pending_initial_pose = transport::to_isometry(m.pose().pose());
         });
     if (!c.odometry_topic.empty()) d.odometry_live.emplace(p, c.odometry_topic);
+    if (c.extrinsics_from_tf || c.publish_map_to_odom || c.odometry_from_tf)
+      d.tf_listener = std::make_unique<transport::TransformListener>(p);
+    // The static frames we know, for the graph (robot_state_publisher's role): the URDF's fixed
+    // joints, or the one mount. From /tf_static they are somebody else's to publish.
     d.static_tf = std::make_unique<transport::StaticTransformBroadcaster>(p);
-    d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
+    for (const auto& j : urdf_joints) d.static_tf->send(transport::to_transform_stamped(j.parent_from_child, 0, j.parent, j.child));
+    if (urdf_joints.empty() && !c.extrinsics_from_tf)
+      d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
     d.publish_map(std::move(points));
   }
 }
@@ -130,6 +161,20 @@ ScanRecord Daemon::Impl::process(const SensorScan& input) {
   r.sequence = scan.sequence;
   r.stamp = end;
   r.points = scan.points.size();
+  if (!have_extrinsics) {
+    std::string error;
+    if (const auto t = tf_listener->lookup(config.base_frame, config.sensor_frame, 0, &error)) {
+      config.base_from_sensor = *t;
+      have_extrinsics = true;
+      const Vector6d v = vector_from_pose(*t);
+      std::fprintf(stderr, "ndtloc: %s -> %s from /tf_static: %.3f %.3f %.3f m, %.2f %.2f %.2f deg\n",
+                   config.base_frame.c_str(), config.sensor_frame.c_str(), v[0], v[1], v[2], v[3] * 180 / M_PI,
+                   v[4] * 180 / M_PI, v[5] * 180 / M_PI);
+    } else {
+      r.skipped = "no " + config.base_frame + " -> " + config.sensor_frame + " transform yet (" + error + ")";
+      return r;
+    }
+  }
   // Range crop in the sensor frame, then into base_link.
   to_base_frame(scan, config.base_from_sensor, config.filter.min_range, config.filter.max_range, base_points, base_dt);
   {
@@ -149,12 +194,23 @@ ScanRecord Daemon::Impl::process(const SensorScan& input) {
   // Deskew (to the scan's last firing), downsample and match: the localizer's.
   const auto match_start = Clock::now();
   std::optional<Twist> measured;
+  const auto wait = std::chrono::duration<double, std::milli>(config.odometry_wait_ms);
   if (localizer.initialized()) {
     const double from = std::min(localizer.stamp(), start);
     if (odometry_replay) measured = odometry_replay->mean_twist(from, end);
     if (odometry_live) {
-      odometry_live->wait_past(end, std::chrono::milliseconds(50));
+      odometry_live->wait_past(end, wait);
       measured = odometry_live->mean_twist(from, end);
+    }
+  }
+  // odom -> base_link at the scan, from /tf: the motion since the last pose, and map -> odom.
+  std::optional<Eigen::Isometry3d> odom_from_base;
+  if (tf_listener && (config.odometry_from_tf || config.publish_map_to_odom)) {
+    odom_from_base = tf_listener->wait_for(config.odom_frame, config.base_frame, end, wait);
+    if (config.odometry_from_tf && odom_from_base && localizer.initialized()) {
+      const double from = std::min(localizer.stamp(), start);
+      if (const auto before = tf_listener->lookup(config.odom_frame, config.base_frame, from); before && end - from > 1e-3)
+        measured = twist_between(*before, *odom_from_base, end - from);
     }
   }
   const Localization l = localizer.process(end, base_points, base_dt, measured);
@@ -171,7 +227,7 @@ ScanRecord Daemon::Impl::process(const SensorScan& input) {
   r.starts = l.starts;
 
   if (publisher && localizer.initialized()) {
-    publisher->publish(end, l, filtered);
+    publisher->publish(end, l, filtered, odom_from_base);
     if (downsampled_writer.matched() > 0) {  // the cloud costs a conversion: only for someone listening
       std_msgs::msg::Header h;
       h.stamp(transport::to_time(to_ns(end)));
@@ -212,7 +268,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   if (c.source == "topic") {
     if (!d.participant) throw std::runtime_error(c.file + ": source.type topic needs dds.enabled");
     cloud_subscriber = std::make_unique<transport::CloudSubscriber>(
-        *d.participant, c.lidar_topic, transport::Qos::sensor_data(),
+        *d.participant, c.lidar_topic, c.reliable ? transport::Qos::lossless() : transport::Qos::sensor_data(),
         [&](PointCloud&& cloud, const std_msgs::msg::Header& h) {
           std::string error;
           auto s = scan_of_cloud(cloud, static_cast<double>(transport::to_nanoseconds(h.stamp())) * 1e-9, error);
@@ -275,6 +331,10 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
     // A paused source handed the scan over when there was room: its latency starts now.
     if (pausable) scan->completed = std::max(scan->completed, Clock::now());
     ScanRecord r = d.process(*scan);
+    if (!r.skipped.empty()) {
+      if (summary.skipped_scans[r.skipped]++ == 0) std::fprintf(stderr, "ndtloc: skipped a scan: %s\n", r.skipped.c_str());
+      continue;
+    }
     ++summary.processed;
     if (r.latency_ms > c.deadline_ms) ++summary.late;
     if (r.good) ++summary.good;
@@ -289,6 +349,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   summary.scans = scans, summary.dropped = dropped;
   summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0);
   summary.latency_ms = statistics(latencies);
+  if (d.tf_listener) summary.rejected_transforms = d.tf_listener->rejected();
   summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   if (summary.records.size() > 1) summary.data_s = summary.records.back().stamp - summary.records.front().stamp;
   return summary;

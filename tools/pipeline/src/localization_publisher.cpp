@@ -9,17 +9,19 @@
 namespace ndtloc::pipeline {
 
 LocalizationPublisher::LocalizationPublisher(transport::Participant& p, std::string map_frame, std::string base_frame,
-                                             std::string status_name, std::string hardware_id)
+                                             std::string status_name, std::string hardware_id, std::string odom_frame)
     : map_frame_(std::move(map_frame)),
       base_frame_(std::move(base_frame)),
       status_name_(std::move(status_name)),
       hardware_id_(std::move(hardware_id)),
+      odom_frame_(std::move(odom_frame)),
       pose_(p.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/localized_pose", transport::Qos::system_default())),
       tf_(p.writer<tf2_msgs::msg::TFMessage>("/tf", transport::Qos::tf())),
       matched_(p.writer<sensor_msgs::msg::PointCloud2>("/scan_matched_pointcloud", transport::Qos::sensor_data())),
       status_(p.writer<diagnostic_msgs::msg::DiagnosticArray>("/ndt_status", transport::Qos::system_default())) {}
 
-void LocalizationPublisher::publish(double stamp, const Localization& l, std::span<const Eigen::Vector3f> matched_points) {
+void LocalizationPublisher::publish(double stamp, const Localization& l, std::span<const Eigen::Vector3f> matched_points,
+                                    const std::optional<Eigen::Isometry3d>& odom_from_base) {
   const std::int64_t ns = to_ns(stamp);
   geometry_msgs::msg::PoseWithCovarianceStamped pose;
   pose.header().stamp(transport::to_time(ns));
@@ -29,9 +31,12 @@ void LocalizationPublisher::publish(double stamp, const Localization& l, std::sp
   pose_.write(pose);
   // TF carries only poses that passed the checks: a consumer of map -> base_link never gets a
   // failed match (the pose topic has it, with its grown covariance, and the status says lost).
-  if (l.good) {
+  if (l.good && (odom_frame_.empty() || odom_from_base)) {
     tf2_msgs::msg::TFMessage tf;
-    tf.transforms().push_back(transport::to_transform_stamped(l.pose, ns, map_frame_, base_frame_));
+    if (odom_frame_.empty())
+      tf.transforms().push_back(transport::to_transform_stamped(l.pose, ns, map_frame_, base_frame_));
+    else  // map <- odom = (map <- base_link) (odom <- base_link)^-1
+      tf.transforms().push_back(transport::to_transform_stamped(l.pose * odom_from_base->inverse(), ns, map_frame_, odom_frame_));
     tf_.write(tf);
   }
   if (matched_.matched() > 0) {  // the cloud costs a conversion: only for someone listening

@@ -116,6 +116,7 @@ RunConfig read_run_config(const std::string& file) {
   if (port < 0 || port > 65535) r.fail("source.port", "not a UDP port");
   c.port = static_cast<std::uint16_t>(port);
   r.get(s, "source", "topic", c.lidar_topic);
+  r.get(s, "source", "reliable", c.reliable);
   r.get(s, "source", "sensor", c.decoder.sensor);
   r.path(s, "source", "calibration", c.decoder.calibration);
   r.path(s, "source", "metadata", c.decoder.metadata);
@@ -123,6 +124,7 @@ RunConfig read_run_config(const std::string& file) {
 
   if (const YAML::Node f = root["frames"]) {
     r.get(f, "frames", "map", c.map_frame);
+    r.get(f, "frames", "odom", c.odom_frame);
     r.get(f, "frames", "base_link", c.base_frame);
     r.get(f, "frames", "sensor", c.sensor_frame);
     if (f["base_to_sensor"]) {
@@ -130,14 +132,31 @@ RunConfig read_run_config(const std::string& file) {
       c.base_from_sensor = pose_from_vector(pose_vector_from_degrees(v));
     }
     r.path(f, "frames", "extrinsics", c.extrinsics_file);
+    r.path(f, "frames", "urdf", c.urdf_file);
+    std::string from;
+    r.get(f, "frames", "extrinsics_from", from);
+    if (!from.empty() && from != "config" && from != "tf") r.fail("frames.extrinsics_from", "config or tf");
+    c.extrinsics_from_tf = from == "tf";
+    const int sources = int{f["base_to_sensor"].IsDefined()} + int{!c.extrinsics_file.empty()} + int{!c.urdf_file.empty()} +
+                        int{c.extrinsics_from_tf};
+    if (sources > 1) r.fail("frames", "give one of base_to_sensor, extrinsics, urdf or extrinsics_from: tf");
+    std::string publish;
+    r.get(f, "frames", "publish_tf", publish);
+    if (!publish.empty() && publish != "map_to_base_link" && publish != "map_to_odom")
+      r.fail("frames.publish_tf", "map_to_base_link or map_to_odom");
+    c.publish_map_to_odom = publish == "map_to_odom";
   }
 
   r.path(root, "", "ground_truth", c.ground_truth);
   if (const YAML::Node o = root["odometry"]) {
     r.path(o, "odometry", "csv", c.odometry_csv);
     r.get(o, "odometry", "topic", c.odometry_topic);
-    if (c.odometry_csv.empty() == c.odometry_topic.empty()) r.fail("odometry", "give one of csv or topic");
+    r.get(o, "odometry", "tf", c.odometry_from_tf);
+    r.get(o, "odometry", "wait_ms", c.odometry_wait_ms);
+    if (int{!c.odometry_csv.empty()} + int{!c.odometry_topic.empty()} + int{c.odometry_from_tf} != 1)
+      r.fail("odometry", "give one of csv, topic or tf: true");
   }
+  const bool needs_tf = c.extrinsics_from_tf || c.publish_map_to_odom || c.odometry_from_tf;
   if (const YAML::Node i = root["initial_pose"]) {
     if (i.IsScalar() && i.as<std::string>() == "ground_truth") {
       c.initial_pose_from_ground_truth = true;
@@ -203,6 +222,7 @@ RunConfig read_run_config(const std::string& file) {
     r.get(d, "dds", "enabled", c.dds);
     r.get(d, "dds", "node_name", c.node_name);
   }
+  if (needs_tf && !c.dds) r.fail("dds.enabled", "false, but the frames or the odometry come from /tf");
   return c;
 }
 

@@ -32,6 +32,7 @@ struct ScanRecord {
   double latency_ms = 0;            // from the scan's last packet to its pose being published
   double match_ms = 0;
   std::optional<double> error_m, error_deg;  // against the ground truth, when there is one
+  std::string skipped;              // not matched, and why (no base_link -> sensor transform yet)
 };
 
 struct DaemonSummary {
@@ -40,6 +41,8 @@ struct DaemonSummary {
   std::uint64_t good = 0, lost = 0, initializing = 0;
   std::uint64_t rejected_clouds = 0;  // topic source: clouds that did not convert or had no points
   std::map<std::string, std::uint64_t> skipped_packets;
+  std::map<std::string, std::uint64_t> skipped_scans;  // by reason
+  std::uint64_t rejected_transforms = 0;               // /tf, /tf_static entries refused (loops, NaN)
   Statistics latency_ms;
   double wall_s = 0, data_s = 0;    // time taken, and the span of the data
   std::vector<ScanRecord> records;

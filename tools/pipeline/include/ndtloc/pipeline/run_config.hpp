@@ -40,14 +40,24 @@ struct RunConfig {
   double speed = 1.0;             // pcap: factor of real time; 0 = as fast as possible (nothing dropped)
   std::uint16_t port = 0;         // udp: 0 = the sensor's default
   std::string lidar_topic = "/lidar_points";  // topic: PointCloud2 with a per-point time field
+  bool reliable = false;          // topic: reliable, deep history (a replay that must lose nothing);
+                                  // else sensor-data QoS (best effort), as ROS drivers publish
   ScanDecoderOptions decoder;
 
-  std::string map_frame = "map", base_frame = "base_link", sensor_frame = "velodyne";
+  // REP-105 frames. base_link -> sensor comes from one of: base_to_sensor, an extrinsics file, a
+  // URDF's fixed joints (all of which the daemon then publishes on /tf_static), or /tf_static.
+  std::string map_frame = "map", odom_frame = "odom", base_frame = "base_link", sensor_frame = "velodyne";
   Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
   std::string extrinsics_file;      // read when the daemon starts (it may be generated first)
+  std::string urdf_file;
+  bool extrinsics_from_tf = false;
+  // /tf carries map -> odom instead of map -> base_link: an odometry source owns odom -> base_link.
+  bool publish_map_to_odom = false;
 
   std::string odometry_csv;              // t,speed,yaw_rate (as `ndtloc sim drive` writes): replayed
   std::string odometry_topic;            // nav_msgs/Odometry (twist in base_link): live
+  bool odometry_from_tf = false;         // odom -> base_link on /tf (a wheel-odometry node's)
+  double odometry_wait_ms = 50;          // live odometry: how long a scan waits for the samples covering it
 
   std::optional<Vector6d> initial_pose;  // x y z (m) roll pitch yaw (rad)
   bool initial_pose_from_ground_truth = false;

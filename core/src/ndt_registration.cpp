@@ -207,6 +207,11 @@ NdtResult NdtRegistration::run(const NdtMap& map, std::span<const Eigen::Vector3
     previous_step = applied;
     // Converged when Newton's own step is short: a line search cut short by a poor direction is not.
     if (norm < o.trans_epsilon) return finish(StopReason::Converged, "the step fell below trans_epsilon");
+    // At a voxel-border kink the Newton step can stay a little longer than trans_epsilon while no
+    // point along it scores better: the line search returns (almost) nothing, and every further
+    // iteration would repeat the same evaluation. That is the optimum along the only direction we have.
+    if (applied.norm() < 1e-3 * o.trans_epsilon)
+      return finish(StopReason::Converged, "no step along the Newton direction improves the score");
   }
   return finish(StopReason::MaxIterations, "max_iterations reached");
 }

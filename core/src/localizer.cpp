@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace ndtloc {
@@ -34,6 +35,7 @@ void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
   state_ = TrackingState::Initializing;
   twist_ = {};
   good_in_a_row_ = bad_in_a_row_ = 0;
+  next_start_ = 1;
 }
 
 Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, stamp - stamp_); }
@@ -63,32 +65,49 @@ bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& predicti
 }
 
 NdtResult Localizer::search(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess, double scale,
-                            int& starts) const {
+                            int& starts) {
   // x, y at 0 and +-radius * scale; yaw every search_yaw_deg out to +-search_yaw_deg * scale (the
-  // basin of a match is a few degrees wide in yaw, but metres in x and y).
-  const double r = options_.search_radius * scale, a = options_.search_yaw_deg * M_PI / 180;
-  const int yaw_steps = static_cast<int>(std::ceil(scale));
-  std::vector<double> yaws{0.0};
-  for (int k = 1; k <= yaw_steps; ++k) yaws.push_back(-k * a), yaws.push_back(k * a);
-  NdtResult best;
-  bool have = false;
+  // basin of a match is a few degrees wide in yaw, but metres in x and y). Built when the scale changes.
+  if (scale != starts_scale_) {
+    const double r = options_.search_radius * scale, a = options_.search_yaw_deg * M_PI / 180;
+    const int yaw_steps = static_cast<int>(std::ceil(scale));
+    starts_.clear();
+    for (int k = 0; k < 2 * yaw_steps + 1; ++k) {
+      const int step = (k + 1) / 2;                      // 0, 1, 1, 2, 2, ...
+      const double yaw = (k % 2 == 1 ? -step : step) * a;  // 0, -a, +a, -2a, +2a, ...
+      for (const double dx : {0.0, -r, r})
+        for (const double dy : {0.0, -r, r}) starts_.emplace_back(dx, dy, yaw);
+    }
+    starts_scale_ = scale;
+    next_start_ = 1;
+  }
+  auto align_at = [&](const Eigen::Vector3d& offset) {
+    Eigen::Isometry3d start = guess;
+    start.translate(Eigen::Vector3d(offset.x(), offset.y(), 0));
+    start.rotate(Eigen::AngleAxisd(offset.z(), Eigen::Vector3d::UnitZ()));
+    ++starts;
+    return ndt_.align(map_, points, start);
+  };
+  auto usable = [](const NdtResult& m) {
+    return m.reason == StopReason::Converged || m.reason == StopReason::MaxIterations || m.reason == StopReason::Oscillation;
+  };
   starts = 0;
-  // The guess itself first: when it is good the others rarely beat it.
-  for (const double yaw : yaws)
-    for (const double dx : {0.0, -r, r})
-      for (const double dy : {0.0, -r, r}) {
-        Eigen::Isometry3d start = guess;
-        start.translate(Eigen::Vector3d(dx, dy, 0));
-        start.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-        NdtResult m = ndt_.align(map_, points, start);
-        ++starts;
-        const bool usable = m.reason == StopReason::Converged || m.reason == StopReason::MaxIterations ||
-                            m.reason == StopReason::Oscillation;
-        if (!have || (usable && m.nvtl > best.nvtl)) best = m, have = usable || have;
-        // The guess alone convinced: no need for the grid (the usual case after a short loss).
-        std::string_view why;
-        if (starts == 1 && believable(best, guess, false, why)) return best;
-      }
+  // The guess itself first: when it is good the others rarely beat it (the usual case after a short loss).
+  NdtResult best = align_at(starts_[0]);
+  std::string_view why;
+  if (believable(best, guess, false, why)) return best;
+  bool have = usable(best);
+  // Then the others, from where the last scan stopped, while this scan's budget of iterations
+  // lasts. A start runs to its end (a match cut short cannot be judged by its NVTL).
+  const int budget = options_.search_iterations > 0 ? options_.search_iterations : std::numeric_limits<int>::max();
+  int spent = 0;
+  for (std::size_t tried = 1; tried < starts_.size() && spent < budget; ++tried) {
+    const Eigen::Vector3d& offset = starts_[next_start_];
+    next_start_ = next_start_ + 1 < starts_.size() ? next_start_ + 1 : 1;
+    const NdtResult m = align_at(offset);
+    spent += std::max(1, m.iterations);
+    if (usable(m) && (!have || m.nvtl > best.nvtl)) best = m, have = true;
+  }
   return best;
 }
 
@@ -152,6 +171,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     stamp_ = good_stamp_ = stamp;
     state_ = TrackingState::Tracking;
     bad_in_a_row_ = 0;
+    next_start_ = 1;
     ++good_in_a_row_;
     out.pose = pose;
     out.covariance = out.ndt.covariance_valid ? out.ndt.covariance : Eigen::Matrix<double, 6, 6>::Identity() * 0.01;

@@ -134,6 +134,28 @@ TEST_F(LocalizerOnATownBlock, TracksAndSaysLostWhenTheScanDoesNotFit) {
   EXPECT_FALSE(empty.good);
 }
 
+// A start 2 m and 10 degrees off that the guess alone does not fix: with a budget of a few
+// iterations a scan, the search is spread over scans (each goes on where the last stopped) and
+// still finds the pose, each scan running the guess and a start or two, not all 27.
+TEST_F(LocalizerOnATownBlock, ABudgetedSearchGoesOnOverScansAndFindsThePose) {
+  LocalizerOptions o = localizer_.options();
+  o.search_iterations = 10;
+  Localizer budgeted(o);
+  budgeted.set_map(localizer_.map());
+  const Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
+  budgeted.set_initial_pose(0, truth * pose_from_vector((Vector6d() << -2.0, 0.5, 0, 0, 0, -0.17).finished()));
+  const auto scan = scan_from(truth);
+  int scans = 0;
+  Localization l;
+  for (; scans < 30 && !l.good; ++scans) {
+    l = budgeted.process(0.1 * scans, scan);
+    EXPECT_LE(l.starts, 3) << scans;
+  }
+  ASSERT_TRUE(l.good) << l.reason;
+  EXPECT_GT(scans, 1);  // the guess alone did not do it
+  EXPECT_LT((l.pose.translation() - truth.translation()).norm(), 0.05);
+}
+
 TEST_F(LocalizerOnATownBlock, NoMapIsReportedNotMatched) {
   Localizer bare;
   bare.set_initial_pose(0, Eigen::Isometry3d::Identity());

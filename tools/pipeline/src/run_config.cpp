@@ -206,6 +206,7 @@ RunConfig read_run_config(const std::string& file) {
     r.get(l, "localizer", "max_jump_deg", o.max_jump_deg);
     r.get(l, "localizer", "search_radius", o.search_radius);
     r.get(l, "localizer", "search_yaw_deg", o.search_yaw_deg);
+    r.get(l, "localizer", "search_iterations", o.search_iterations);
   }
   if (const YAML::Node t = root["realtime"]) {
     r.get(t, "realtime", "queue", c.queue);

@@ -46,6 +46,10 @@ struct LocalizerOptions {
   double search_yaw_deg = 10.0;           // starts at -a, 0, +a
   int search_scans = 5;                   // every this many bad scans in a row, the search widens
                                           // (x, y to 2 r and 3 r; yaw to +-2 a and +-3 a)
+  // Newton iterations after which a scan begins no further start of the search (0: no limit; a
+  // begun start runs to its end). The search goes on with the next scan where it stopped, around
+  // that scan's prediction, so a lost scan costs a few alignments, not 27 or more.
+  int search_iterations = 40;
   // Covariance of a reported pose that is not a good match: grows with the time since the last one.
   double lost_sigma = 0.5;                // metres (and 0.1 rad) at once ...
   double lost_sigma_per_s = 1.0;          // ... plus this much a second
@@ -92,7 +96,7 @@ class Localizer {
   const std::vector<Eigen::Vector3f>& matched_points() const { return filtered_; }
 
  private:
-  NdtResult search(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess, double scale, int& starts) const;
+  NdtResult search(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess, double scale, int& starts);
   bool believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump, std::string_view& why) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
@@ -109,6 +113,11 @@ class Localizer {
   double good_stamp_ = 0;                  // of the last good match
   Twist twist_;
   int good_in_a_row_ = 0, bad_in_a_row_ = 0;
+  // The search's starts (x, y, yaw offsets from the guess; the guess first) and where the next
+  // scan goes on in them.
+  std::vector<Eigen::Vector3d> starts_;
+  double starts_scale_ = 0;
+  std::size_t next_start_ = 1;
 };
 
 }  // namespace ndtloc

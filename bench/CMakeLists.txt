@@ -6,9 +6,15 @@ add_executable(ndtloc_bench
   bench_drivers.cpp
   bench_ndt.cpp
   bench_pcd.cpp
+  bench_localization.cpp
+  demo_drive.cpp
 )
 target_include_directories(ndtloc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ndtloc_bench PRIVATE ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport benchmark::benchmark)
+target_link_libraries(ndtloc_bench PRIVATE ndtloc::pipeline ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport
+                                           benchmark::benchmark)
+# The localization benchmarks simulate their drives with the command line, in the demo world.
+target_compile_definitions(ndtloc_bench PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(ndtloc_bench ndtloc)
 
 # Optional peers, measured in the same run: only with -DNDTLOC_PEERS=ON and when PCL is installed
 # (scripts/install-deps.sh --peers). PCL never enters the product, only this executable.
@@ -24,7 +30,7 @@ if(NDTLOC_PEERS)
   find_library(PCL_PEER_SEARCH pcl_search)
   if(PCL_PEER_INCLUDE AND PCL_PEER_COMMON AND PCL_PEER_IO AND PCL_PEER_FILTERS AND PCL_PEER_REGISTRATION)
     message(STATUS "ndtloc_bench: PCL peer benchmarks enabled (${PCL_PEER_INCLUDE})")
-    target_sources(ndtloc_bench PRIVATE peers/pcl_pcd.cpp peers/pcl_ndt.cpp)
+    target_sources(ndtloc_bench PRIVATE peers/pcl_pcd.cpp peers/pcl_ndt.cpp peers/pcl_localization.cpp)
     target_compile_definitions(ndtloc_bench PRIVATE NDTLOC_PEERS)
     target_include_directories(ndtloc_bench SYSTEM PRIVATE ${PCL_PEER_INCLUDE})
     target_link_libraries(ndtloc_bench PRIVATE ${PCL_PEER_REGISTRATION} ${PCL_PEER_FILTERS} ${PCL_PEER_SEARCH}

@@ -31,6 +31,11 @@ struct Scratch {
 
 }  // namespace
 
+const std::filesystem::path& scratch_dir() {
+  static Scratch scratch;
+  return scratch.dir;
+}
+
 std::string count_label(std::size_t points) {
   if (points >= 1000000 && points % 1000000 == 0) return std::to_string(points / 1000000) + "M";
   if (points >= 1000 && points % 1000 == 0) return std::to_string(points / 1000) + "k";
@@ -38,13 +43,12 @@ std::string count_label(std::size_t points) {
 }
 
 const std::string& generated_pcd(std::size_t points, io::PcdData data) {
-  static Scratch scratch;
   static std::mutex mutex;
   static std::map<std::pair<std::size_t, io::PcdData>, std::string> files;
   std::lock_guard lock(mutex);
   auto& path = files[{points, data}];
   if (path.empty()) {
-    path = (scratch.dir / ("xyzi_" + count_label(points) + "_" + std::string(io::to_string(data)) + ".pcd")).string();
+    path = (scratch_dir() / ("xyzi_" + count_label(points) + "_" + std::string(io::to_string(data)) + ".pcd")).string();
     io::write_pcd(path, testing::make_xyzi_cloud(points, 42), data);
   }
   return path;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,9 @@
 #include "ndtloc/io/pcd.hpp"
 
 namespace ndtloc::bench {
+
+// This run's scratch directory ($NDTLOC_BENCH_DIR or the system temp dir), removed at exit.
+const std::filesystem::path& scratch_dir();
 
 // A generated x/y/z/intensity PCD of `points` points in `data` encoding, written once per run into a
 // scratch directory ($NDTLOC_BENCH_DIR or the system temp dir) that is removed at exit.
@@ -26,6 +30,27 @@ struct NdtPair {
   Eigen::Isometry3d reference = Eigen::Isometry3d::Identity();
 };
 const NdtPair* ndt_pair();
+
+// A drive of `seconds` through the bundled demo town (maps/demo) simulated by `ndtloc sim` once per
+// run and sensor (vlp16, vlp32c, os1-128), its survey map, and the daemon's configuration for it
+// (replayed as fast as possible, no DDS, odometry from the drive). Empty paths when the simulation
+// failed (the reason is printed).
+struct DemoDrive {
+  std::string sensor, map_pcd, config;
+  double seconds = 0;
+};
+const DemoDrive& demo_drive(const std::string& sensor);
+
+// The per-scan matches the daemon made on a drive: each scan as matched (deskewed, downsampled,
+// base_link), the prediction it started from, and the map's points, for the NDT engines to redo.
+struct MatchSet {
+  std::vector<Eigen::Vector3f> map_points;
+  double resolution = 1.0;
+  int max_iterations = 30;
+  std::vector<std::vector<Eigen::Vector3f>> scans;
+  std::vector<Eigen::Isometry3d> predictions, poses;
+};
+const MatchSet& match_set(const std::string& sensor);
 
 // Registers the peer (PCL) benchmarks; defined only when the suite is built with NDTLOC_PEERS.
 void register_peer_benchmarks();

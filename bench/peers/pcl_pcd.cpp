@@ -49,11 +49,13 @@ void register_pcl_pcd_benchmarks() {
   }
 }
 
-void register_pcl_ndt_benchmarks();  // peers/pcl_ndt.cpp
+void register_pcl_ndt_benchmarks();           // peers/pcl_ndt.cpp
+void register_pcl_localization_benchmarks();  // peers/pcl_localization.cpp
 
 void register_peer_benchmarks() {
   register_pcl_pcd_benchmarks();
   register_pcl_ndt_benchmarks();
+  register_pcl_localization_benchmarks();
 }
 
 }  // namespace ndtloc::bench

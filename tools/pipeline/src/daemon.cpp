@@ -225,6 +225,8 @@ ScanRecord Daemon::Impl::process(const SensorScan& input) {
   r.transform_probability = l.ndt.transform_probability;
   r.iterations = l.ndt.iterations;
   r.starts = l.starts;
+  r.prediction = l.prediction;
+  r.matched_points = filtered;
 
   if (publisher && localizer.initialized()) {
     publisher->publish(end, l, filtered, odom_from_base);

@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,8 @@ struct ScanRecord {
   double match_ms = 0;
   std::optional<double> error_m, error_deg;  // against the ground truth, when there is one
   std::string skipped;              // not matched, and why (no base_link -> sensor transform yet)
+  Eigen::Isometry3d prediction = Eigen::Isometry3d::Identity();  // where the match started
+  std::span<const Eigen::Vector3f> matched_points;  // the scan as matched (base_link); valid in on_scan only
 };
 
 struct DaemonSummary {

@@ -6,6 +6,11 @@
 #include <vector>
 
 namespace ndtloc {
+namespace {
+
+constexpr std::string_view kLowNvtl = "low nvtl";
+
+}  // namespace
 
 std::string_view to_string(TrackingState state) {
   switch (state) {
@@ -30,7 +35,7 @@ void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const
 
 void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
   stamp_ = good_stamp_ = stamp;
-  pose_ = pose;
+  pose_ = good_pose_ = pose;
   has_pose_ = true;
   state_ = TrackingState::Initializing;
   twist_ = {};
@@ -49,7 +54,7 @@ bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& predicti
     return false;
   }
   if (!(r.nvtl >= min_nvtl)) {
-    why = "low nvtl";
+    why = kLowNvtl;
     return false;
   }
   if (check_jump) {
@@ -111,6 +116,30 @@ NdtResult Localizer::search(std::span<const Eigen::Vector3f> points, const Eigen
   return best;
 }
 
+bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
+                       bool check_jump, Localization& out) {
+  const double span = stamp - good_stamp_;
+  if (!options_.deskew || dt.empty() || !(span > 1e-3 && span < 1.0)) return false;
+  // Did the motion change? Then the scan was deskewed with the wrong one: again, corrected.
+  const Twist corrected = twist_between(good_pose_, out.ndt.pose, span);
+  if ((corrected.angular - used.angular).norm() <= options_.refine_angular &&
+      (corrected.linear - used.linear).norm() <= options_.refine_linear)
+    return false;
+  std::vector<Eigen::Vector3f> first_pass = std::move(filtered_);
+  prepare(raw, dt, corrected);
+  NdtResult again = ndt_.align(map_, filtered_, out.ndt.pose);
+  std::string_view why;
+  if (!believable(again, out.prediction, check_jump, why)) {
+    filtered_ = std::move(first_pass);  // matched_points() stays the scan the pose belongs to
+    return false;
+  }
+  again.iterations += out.ndt.iterations;
+  out.ndt = again;
+  out.refined = true;
+  ++out.starts;
+  return true;
+}
+
 Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> raw, std::span<const float> dt,
                                 const std::optional<Twist>& measured) {
   const Twist motion = measured ? *measured : twist_;
@@ -130,31 +159,17 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   } else if (state_ == TrackingState::Tracking) {
     out.ndt = ndt_.align(map_, points, out.prediction);
     good = believable(out.ndt, out.prediction, true, why);
-    const double dt_pose = stamp - stamp_;
-    if (good && !measured && options_.deskew && !dt.empty() && dt_pose > 1e-3 && dt_pose < 1.0) {
-      // Did the motion change? Then the scan was deskewed with the wrong one: again, corrected.
-      const Twist corrected = twist_between(pose_, out.ndt.pose, dt_pose);
-      if ((corrected.angular - motion.angular).norm() > options_.refine_angular ||
-          (corrected.linear - motion.linear).norm() > options_.refine_linear) {
-        std::vector<Eigen::Vector3f> first_pass = std::move(filtered_);
-        prepare(raw, dt, corrected);
-        NdtResult again = ndt_.align(map_, filtered_, out.ndt.pose);
-        std::string_view why_again;
-        if (believable(again, out.prediction, true, why_again)) {
-          again.iterations += out.ndt.iterations;
-          out.ndt = again;
-          out.refined = true;
-          ++out.starts;
-        } else {
-          filtered_ = std::move(first_pass);  // matched_points() stays the scan the pose belongs to
-        }
-      }
-    }
+    // A match that only scored low may be a scan deskewed with the wrong motion (the first scan of a
+    // turn, deskewed as if straight on): it gets the second pass too, and must pass every check then.
+    if ((good || why == kLowNvtl) && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
   } else {
     // Initializing or lost: a multi-start search around the prediction, wider after a while.
     const double scale = std::min(3.0, 1.0 + static_cast<double>(bad_in_a_row_ / options_.search_scans));
     out.ndt = search(points, out.prediction, scale, out.starts);
     good = believable(out.ndt, out.prediction, false, why);
+    // Lost in a turn the constant-velocity model did not see coming, every scan is deskewed wrongly:
+    // the best start, deskewed with the motion it implies since the last good pose, may convince.
+    if (!good && why == kLowNvtl && !measured && refine(raw, dt, motion, stamp, false, out)) good = true, why = "";
   }
   out.good = good;
   out.reason = why;
@@ -167,7 +182,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
       twist_ = twist_between(pose_, pose, dt);
       if (twist_.linear.norm() > options_.max_speed) twist_ = {};
     }
-    pose_ = pose;
+    pose_ = good_pose_ = pose;
     stamp_ = good_stamp_ = stamp;
     state_ = TrackingState::Tracking;
     bad_in_a_row_ = 0;

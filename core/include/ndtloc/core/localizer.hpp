@@ -100,6 +100,10 @@ class Localizer {
   bool believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump, std::string_view& why) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
+  // Deskews the scan again with the motion from the last good pose to out.ndt's and matches once
+  // more from there, when that motion differs from `used`; true (and out updated) if it convinced.
+  bool refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
+              bool check_jump, Localization& out);
 
   LocalizerOptions options_;
   NdtRegistration ndt_;
@@ -111,6 +115,7 @@ class Localizer {
   double stamp_ = 0;                       // of pose_
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();  // last reported
   double good_stamp_ = 0;                  // of the last good match
+  Eigen::Isometry3d good_pose_ = Eigen::Isometry3d::Identity();
   Twist twist_;
   int good_in_a_row_ = 0, bad_in_a_row_ = 0;
   // The search's starts (x, y, yaw offsets from the guess; the guess first) and where the next

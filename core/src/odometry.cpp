@@ -4,39 +4,47 @@
 
 namespace ndtloc {
 
-void OdometryBuffer::add(const OdometrySample& s) {
-  if (!samples_.empty() && s.t <= samples_.back().t) return;
-  samples_.push_back(s);
-  while (samples_.size() > 2 && samples_.front().t < s.t - keep_) samples_.pop_front();
+void TwistBuffer::add(double t, const Twist& twist) {
+  if (!samples_.empty() && t <= samples_.back().t) return;
+  samples_.push_back({t, twist});
+  while (samples_.size() > 2 && samples_.front().t < t - keep_) samples_.pop_front();
 }
 
-std::optional<Twist> OdometryBuffer::mean_twist(double t0, double t1, double max_gap) const {
+void TwistBuffer::add(const OdometrySample& s) {
+  Twist w;
+  w.linear.x() = s.speed;
+  w.angular.z() = s.yaw_rate;
+  add(s.t, w);
+}
+
+std::optional<Twist> TwistBuffer::mean_twist(double t0, double t1, double max_gap) const {
   if (samples_.size() < 2 || !(t1 > t0)) return std::nullopt;
   if (samples_.front().t > t0 + max_gap || samples_.back().t < t1 - max_gap) return std::nullopt;
-  // Integrate speed and yaw rate, linear between samples and held beyond the ends.
-  auto value_at = [&](double t, double OdometrySample::*field) {
-    if (t <= samples_.front().t) return samples_.front().*field;
-    if (t >= samples_.back().t) return samples_.back().*field;
-    const auto hi = std::lower_bound(samples_.begin(), samples_.end(), t,
-                                     [](const OdometrySample& a, double v) { return a.t < v; });
+  // Integrate each rate, linear between samples and held beyond the ends (the trapezoid rule).
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  auto rates = [](const Twist& w) { return (Vector6d() << w.linear, w.angular).finished(); };
+  auto value_at = [&](double t) -> Vector6d {
+    if (t <= samples_.front().t) return rates(samples_.front().twist);
+    if (t >= samples_.back().t) return rates(samples_.back().twist);
+    const auto hi = std::lower_bound(samples_.begin(), samples_.end(), t, [](const Sample& a, double v) { return a.t < v; });
     const auto lo = hi - 1;
     const double f = (t - lo->t) / (hi->t - lo->t);
-    return (1 - f) * (*lo).*field + f * (*hi).*field;
+    return (1 - f) * rates(lo->twist) + f * rates(hi->twist);
   };
-  double speed = 0, yaw = 0;
+  Vector6d sum = Vector6d::Zero();
   double a = t0;
   auto step = [&](double b) {
     if (b <= a) return;
-    speed += 0.5 * (value_at(a, &OdometrySample::speed) + value_at(b, &OdometrySample::speed)) * (b - a);
-    yaw += 0.5 * (value_at(a, &OdometrySample::yaw_rate) + value_at(b, &OdometrySample::yaw_rate)) * (b - a);
+    sum += 0.5 * (value_at(a) + value_at(b)) * (b - a);
     a = b;
   };
   for (const auto& s : samples_)
     if (s.t > t0 && s.t < t1) step(s.t);
   step(t1);
+  sum /= t1 - t0;
   Twist w;
-  w.linear.x() = speed / (t1 - t0);
-  w.angular.z() = yaw / (t1 - t0);
+  w.linear = sum.head<3>();
+  w.angular = sum.tail<3>();
   return w;
 }
 

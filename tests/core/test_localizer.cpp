@@ -50,7 +50,7 @@ TEST(Deskew, UndoesTheMotionOfAScan) {
 }
 
 TEST(Odometry, MeanTwistOverAnInterval) {
-  OdometryBuffer b(10);
+  TwistBuffer b(10);
   for (int i = 0; i <= 100; ++i) b.add({i * 0.02, 0.1 * i, 0.01 * i});  // speed 5 t, yaw rate 0.5 t
   b.add({1.0, 99, 99});  // out of order: ignored
   const auto w = b.mean_twist(0.4, 0.6);
@@ -59,6 +59,19 @@ TEST(Odometry, MeanTwistOverAnInterval) {
   EXPECT_NEAR(w->angular.z(), 0.25, 1e-9);
   EXPECT_FALSE(b.mean_twist(2.5, 2.6));   // beyond the samples
   EXPECT_FALSE(b.mean_twist(0.6, 0.4));
+  // A gyro's three rates, averaged alike.
+  TwistBuffer gyro(10);
+  for (int i = 0; i <= 100; ++i) {
+    Twist w;
+    w.angular = Eigen::Vector3d(0.01, -0.02 * i, 0.5);
+    gyro.add(i * 0.005, w);
+  }
+  const auto g = gyro.mean_twist(0.1, 0.2);
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->angular.x(), 0.01, 1e-12);
+  EXPECT_NEAR(g->angular.y(), -0.02 * 30, 1e-9);  // -0.02 * 200 t at the interval's middle, 0.15
+  EXPECT_NEAR(g->angular.z(), 0.5, 1e-12);
+  EXPECT_EQ(g->linear, Eigen::Vector3d::Zero());
 }
 
 // Dead reckoning a quarter circle of radius 10 m at 5 m/s from 50 Hz samples stays on the circle.

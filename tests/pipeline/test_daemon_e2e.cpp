@@ -50,7 +50,8 @@ class DaemonEndToEnd : public ::testing::Test {
   }
 
   // The demo configuration with this test's files; `extra` appended (YAML).
-  static std::string config(const std::string& name, const std::string& initial_pose, bool odometry = true) {
+  static std::string config(const std::string& name, const std::string& initial_pose,
+                            const std::string& motion = "odometry: {csv: drive/odom.csv}\n") {
     const std::string path = dir_->file(name + ".yaml");
     std::ofstream f(path);
     f << "map: {pcd: map.pcd, resolution: 1.0}\n"
@@ -58,7 +59,7 @@ class DaemonEndToEnd : public ::testing::Test {
       << "frames: {extrinsics: drive/extrinsics.yaml}\n"
       << "ground_truth: drive/ground_truth.tum\n"
       << "initial_pose: " << initial_pose << "\n"
-      << (odometry ? "odometry: {csv: drive/odom.csv}\n" : "")
+      << motion
       << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\n"
       << "ndt: {threads: 2}\n"
       << "output: {trajectory: " << name << ".tum, report_json: " << name << ".json}\n";
@@ -104,14 +105,26 @@ TEST_F(DaemonEndToEnd, WrongInitialPoseIsRecoveredNeverReportedAsGood) {
   EXPECT_LE(j["ate_median"].get<double>(), 0.05);
 }
 
-// Without odometry the constant-velocity model predicts and deskews. It tracks the straights but
-// loses the pose in the first sharp corner (29 deg/s) and does not find it again; what must hold is
-// that it says so: no scan is published as tracking with a wrong pose.
+// Without odometry the constant-velocity model predicts and deskews. It tracks the straights and
+// (deskewing again with the motion a match shows) the first sharp corners, but loses a turn that
+// tightens and does not find it again; what must hold is that it says so: no scan is published as
+// tracking with a wrong pose.
 TEST_F(DaemonEndToEnd, ConstantVelocityWithoutOdometryNeverReportsAWrongPoseAsGood) {
-  const auto j = run(config("no_odometry", "ground_truth", false));
+  const auto j = run(config("no_odometry", "ground_truth", ""));
   EXPECT_EQ(j["processed"], 600);
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
-  EXPECT_GE(j["tracking"].get<int>(), 200);  // the first 24 s
+  EXPECT_GE(j["tracking"].get<int>(), 300);  // the first 34 s
+}
+
+// A gyro and no wheels: the IMU's rotation with the constant-velocity model's translation keeps
+// every corner.
+TEST_F(DaemonEndToEnd, ImuWithoutOdometryKeepsTheCorners) {
+  const auto j = run(config("imu_only", "ground_truth", "imu: {csv: drive/imu.csv}\n"));
+  EXPECT_EQ(j["processed"], 600);
+  EXPECT_GE(j["tracking"].get<int>(), 590);
+  EXPECT_LE(j["ate_rmse"].get<double>(), 0.05);
+  EXPECT_LE(j["yaw_rmse_deg"].get<double>(), 0.2);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
 }
 
 // A replay sped up beyond what the machine can match: the queue drops the oldest scans and counts

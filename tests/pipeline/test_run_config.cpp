@@ -46,6 +46,9 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {extrinsics_from: tf}\ndds: {enabled: false}\n",
                              "dds.enabled: false, but the frames or the odometry come from /tf"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nmapp: {}\n", "mapp: unknown section"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nimu: {frame: imu_link}\n", "imu: give one of csv or topic"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nimu: {topic: /imu}\ndds: {enabled: false}\n",
+                             "dds.enabled: false, but imu.topic is a DDS topic"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nrealtime: {queue: 0}\n", "realtime.queue: must hold"}}) {
     std::ofstream(dir.file("bad.yaml")) << c.yaml;
     try {
@@ -59,13 +62,15 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
   std::ofstream(dir.file("ok.yaml")) << base;
   EXPECT_EQ(pipeline::read_run_config(dir.file("ok.yaml")).map_pcd, dir.file("m.pcd"));
   std::ofstream(dir.file("tf.yaml")) << base << "frames: {urdf: robot.urdf, publish_tf: map_to_odom, odom: odom_wheels}\n"
-                                     << "odometry: {tf: true, wait_ms: 20}\n";
+                                     << "odometry: {tf: true, wait_ms: 20}\nimu: {topic: /imu/data, frame: imu_link}\n";
   const auto tf = pipeline::read_run_config(dir.file("tf.yaml"));
   EXPECT_EQ(tf.urdf_file, dir.file("robot.urdf"));
   EXPECT_TRUE(tf.publish_map_to_odom);
   EXPECT_TRUE(tf.odometry_from_tf);
   EXPECT_EQ(tf.odom_frame, "odom_wheels");
   EXPECT_EQ(tf.odometry_wait_ms, 20);
+  EXPECT_EQ(tf.imu_topic, "/imu/data");
+  EXPECT_EQ(tf.imu_frame, "imu_link");
 }
 
 }  // namespace

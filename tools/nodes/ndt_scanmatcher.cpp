@@ -16,7 +16,7 @@
 #include "ndtloc/pipeline/localization_publisher.hpp"
 #include "ndtloc/pipeline/node_main.hpp"
 #include "ndtloc/pipeline/run_config.hpp"
-#include "ndtloc/pipeline/odometry_subscription.hpp"
+#include "ndtloc/pipeline/twist_subscription.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/pipeline/sensor_scan.hpp"
 #include "ndtloc/pipeline/stop_signal.hpp"
@@ -70,7 +70,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   const transport::Qos scan_qos = p.flag("reliable", false) ? transport::Qos::lossless() : transport::Qos::sensor_data();
   std::optional<NdtMap> pending_map;
   std::optional<Eigen::Isometry3d> pending_pose;
-  std::optional<pipeline::OdometrySubscription> odometry;
+  std::optional<pipeline::TwistSubscription> odometry;
   if (!odometry_topic.empty()) odometry.emplace(participant, odometry_topic);
   // Under overload the oldest scan goes (counted). A replay that must lose nothing gives a longer
   // queue_size; the middleware's thread never waits here (it also delivers the odometry we wait for).

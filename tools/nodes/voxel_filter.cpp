@@ -11,7 +11,7 @@
 #include "ndtloc/core/deskew.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/pipeline/node_main.hpp"
-#include "ndtloc/pipeline/odometry_subscription.hpp"
+#include "ndtloc/pipeline/twist_subscription.hpp"
 #include "ndtloc/pipeline/run_config.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/pipeline/stop_signal.hpp"
@@ -45,7 +45,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   const std::string odometry_topic = p.text("odometry_topic", "");
   const double odometry_wait_ms = p.number("odometry_wait_ms", 50.0);
 
-  std::optional<pipeline::OdometrySubscription> odometry;
+  std::optional<pipeline::TwistSubscription> odometry;
   if (!odometry_topic.empty()) odometry.emplace(participant, odometry_topic);
   // reliable: for replays that must lose nothing (the default is the sensor-data QoS, best effort).
   const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::lossless() : transport::Qos::sensor_data();

@@ -5,7 +5,7 @@ add_library(ndtloc_pipeline
   src/localization_publisher.cpp
   src/node_main.cpp
   src/odometry_csv.cpp
-  src/odometry_subscription.cpp
+  src/twist_subscription.cpp
   src/ros_parameters.cpp
   src/run_config.cpp
   src/sensor_scan.cpp

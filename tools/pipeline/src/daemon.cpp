@@ -19,7 +19,7 @@
 #include "ndtloc/io/urdf.hpp"
 #include "ndtloc/pipeline/localization_publisher.hpp"
 #include "ndtloc/pipeline/odometry_csv.hpp"
-#include "ndtloc/pipeline/odometry_subscription.hpp"
+#include "ndtloc/pipeline/twist_subscription.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/transport/cloud_subscriber.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -67,8 +67,11 @@ struct Daemon::Impl {
   std::unique_ptr<transport::StaticTransformBroadcaster> static_tf;
   std::unique_ptr<transport::TransformListener> tf_listener;  // when frames or odometry come from /tf
   bool have_extrinsics = true;                                // false until /tf_static has them
-  std::optional<OdometryBuffer> odometry_replay;           // from a CSV
-  std::optional<OdometrySubscription> odometry_live;       // from a topic
+  std::optional<TwistBuffer> odometry_replay;           // from a CSV
+  std::optional<TwistSubscription> odometry_live;       // from a topic
+  std::optional<TwistBuffer> imu_replay;                // gyro rates from a CSV
+  std::optional<TwistSubscription> imu_live;            // from sensor_msgs/Imu
+  std::optional<Eigen::Matrix3d> base_from_imu;         // the gyro's axes in base_link, once known
   std::mutex pending_mutex;
   std::optional<Eigen::Isometry3d> pending_initial_pose;  // from /initialpose
 
@@ -86,6 +89,9 @@ struct Daemon::Impl {
 
   void publish_map(std::vector<Eigen::Vector3f> points);
   ScanRecord process(const SensorScan& scan);
+  // The body twist over the scan from what measures it (wheel odometry from a file, a topic or
+  // odom -> base_link on /tf; a gyro's rotation), none without; and odom -> base_link at `end`.
+  std::optional<Twist> measured_motion(double start, double end, std::optional<Eigen::Isometry3d>& odom_from_base);
 };
 
 Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {
@@ -101,6 +107,15 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   if (!c.ground_truth.empty()) d.ground_truth = io::read_tum(c.ground_truth);
   d.estimate.extra_names = {"latency_ms", "iterations", "nvtl", "state"};
   if (!c.odometry_csv.empty()) d.odometry_replay = read_odometry_csv(c.odometry_csv);
+  if (!c.imu_csv.empty()) d.imu_replay = read_imu_csv(c.imu_csv);
+  // The gyro's axes: base_link's own, a URDF's fixed joints, or /tf_static (looked up as scans come).
+  if (c.imu_frame.empty() || c.imu_frame == c.base_frame)
+    d.base_from_imu = Eigen::Matrix3d::Identity();
+  else if (!urdf_joints.empty())
+    d.base_from_imu = extrinsics_from_urdf(c.urdf_file, urdf_joints, c.base_frame, c.imu_frame).linear();
+  else if (!c.dds)
+    throw std::runtime_error(c.file + ": imu.frame " + c.imu_frame + ": not " + c.base_frame +
+                             " and no URDF gives it; from /tf_static it needs dds.enabled");
   // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
   std::vector<Eigen::Vector3f> points = finite_points(io::read_pcd(c.map_pcd));
   if (points.empty()) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
@@ -121,7 +136,8 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
           impl->pending_initial_pose = transport::to_isometry(m.pose().pose());
         });
     if (!c.odometry_topic.empty()) d.odometry_live.emplace(p, c.odometry_topic);
-    if (c.extrinsics_from_tf || c.publish_map_to_odom || c.odometry_from_tf)
+    if (!c.imu_topic.empty()) d.imu_live.emplace(p, c.imu_topic, TwistSource::Imu);
+    if (c.extrinsics_from_tf || c.publish_map_to_odom || c.odometry_from_tf || !d.base_from_imu)
       d.tf_listener = std::make_unique<transport::TransformListener>(p);
     // The static frames we know, for the graph (robot_state_publisher's role): the URDF's fixed
     // joints, or the one mount. From /tf_static they are somebody else's to publish.
@@ -148,6 +164,40 @@ void Daemon::Impl::publish_map(std::vector<Eigen::Vector3f> points) {
   h.stamp(transport::to_time(to_ns(
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count())));
   map_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(points), h));
+}
+
+std::optional<Twist> Daemon::Impl::measured_motion(double start, double end,
+                                                   std::optional<Eigen::Isometry3d>& odom_from_base) {
+  const auto wait = std::chrono::duration<double, std::milli>(config.odometry_wait_ms);
+  // From the last pose (or the scan's first firing, if later) to the scan's last firing.
+  const double from = std::min(localizer.stamp(), start);
+  std::optional<Twist> wheel;
+  if (odometry_replay && localizer.initialized()) wheel = odometry_replay->mean_twist(from, end);
+  if (odometry_live && localizer.initialized()) {
+    odometry_live->wait_past(end, wait);
+    wheel = odometry_live->mean_twist(from, end);
+  }
+  if (tf_listener && (config.odometry_from_tf || config.publish_map_to_odom)) {
+    odom_from_base = tf_listener->wait_for(config.odom_frame, config.base_frame, end, wait);
+    if (config.odometry_from_tf && odom_from_base && localizer.initialized())
+      if (const auto before = tf_listener->lookup(config.odom_frame, config.base_frame, from); before && end - from > 1e-3)
+        wheel = twist_between(*before, *odom_from_base, end - from);
+  }
+  if (!localizer.initialized() || (!imu_replay && !imu_live)) return wheel;
+  // The gyro's rotation, with the wheels' (or the constant-velocity model's) translation.
+  if (!base_from_imu && tf_listener)
+    if (const auto t = tf_listener->lookup(config.base_frame, config.imu_frame, 0)) base_from_imu = t->linear();
+  if (!base_from_imu) return wheel;
+  std::optional<Twist> gyro;
+  if (imu_replay) gyro = imu_replay->mean_twist(from, end);
+  if (imu_live) {
+    imu_live->wait_past(end, wait);
+    gyro = imu_live->mean_twist(from, end);
+  }
+  if (!gyro) return wheel;
+  Twist motion = wheel ? *wheel : localizer.twist();
+  motion.angular = *base_from_imu * gyro->angular;
+  return motion;
 }
 
 ScanRecord Daemon::Impl::process(const SensorScan& input) {
@@ -193,26 +243,8 @@ ScanRecord Daemon::Impl::process(const SensorScan& input) {
   }
   // Deskew (to the scan's last firing), downsample and match: the localizer's.
   const auto match_start = Clock::now();
-  std::optional<Twist> measured;
-  const auto wait = std::chrono::duration<double, std::milli>(config.odometry_wait_ms);
-  if (localizer.initialized()) {
-    const double from = std::min(localizer.stamp(), start);
-    if (odometry_replay) measured = odometry_replay->mean_twist(from, end);
-    if (odometry_live) {
-      odometry_live->wait_past(end, wait);
-      measured = odometry_live->mean_twist(from, end);
-    }
-  }
-  // odom -> base_link at the scan, from /tf: the motion since the last pose, and map -> odom.
   std::optional<Eigen::Isometry3d> odom_from_base;
-  if (tf_listener && (config.odometry_from_tf || config.publish_map_to_odom)) {
-    odom_from_base = tf_listener->wait_for(config.odom_frame, config.base_frame, end, wait);
-    if (config.odometry_from_tf && odom_from_base && localizer.initialized()) {
-      const double from = std::min(localizer.stamp(), start);
-      if (const auto before = tf_listener->lookup(config.odom_frame, config.base_frame, from); before && end - from > 1e-3)
-        measured = twist_between(*before, *odom_from_base, end - from);
-    }
-  }
+  const std::optional<Twist> measured = measured_motion(start, end, odom_from_base);
   const Localization l = localizer.process(end, base_points, base_dt, measured);
   const std::vector<Eigen::Vector3f>& filtered = localizer.matched_points();
   r.filtered = filtered.size();

@@ -76,8 +76,8 @@ RunConfig read_run_config(const std::string& file) {
   if (!root.IsMap()) r.fail("top level", "a configuration is a mapping (map, source, frames, ...)");
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
-    static const char* known[] = {"map", "generate", "source", "frames", "initial_pose", "ground_truth", "odometry", "filter",
-                                  "ndt", "localizer", "realtime", "output", "dds"};
+    static const char* known[] = {"map", "generate", "source", "frames", "initial_pose", "ground_truth", "odometry", "imu",
+                                  "filter", "ndt", "localizer", "realtime", "output", "dds"};
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) r.fail(key, "unknown section");
   }
   RunConfig c;
@@ -156,6 +156,12 @@ RunConfig read_run_config(const std::string& file) {
     if (int{!c.odometry_csv.empty()} + int{!c.odometry_topic.empty()} + int{c.odometry_from_tf} != 1)
       r.fail("odometry", "give one of csv, topic or tf: true");
   }
+  if (const YAML::Node i = root["imu"]) {
+    r.path(i, "imu", "csv", c.imu_csv);
+    r.get(i, "imu", "topic", c.imu_topic);
+    r.get(i, "imu", "frame", c.imu_frame);
+    if (c.imu_csv.empty() == c.imu_topic.empty()) r.fail("imu", "give one of csv or topic");
+  }
   const bool needs_tf = c.extrinsics_from_tf || c.publish_map_to_odom || c.odometry_from_tf;
   if (const YAML::Node i = root["initial_pose"]) {
     if (i.IsScalar() && i.as<std::string>() == "ground_truth") {
@@ -224,6 +230,7 @@ RunConfig read_run_config(const std::string& file) {
     r.get(d, "dds", "node_name", c.node_name);
   }
   if (needs_tf && !c.dds) r.fail("dds.enabled", "false, but the frames or the odometry come from /tf");
+  if (!c.imu_topic.empty() && !c.dds) r.fail("dds.enabled", "false, but imu.topic is a DDS topic");
   return c;
 }
 

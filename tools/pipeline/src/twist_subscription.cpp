@@ -1,4 +1,4 @@
-#include "ndtloc/pipeline/odometry_subscription.hpp"
+#include "ndtloc/pipeline/twist_subscription.hpp"
 
 #include <condition_variable>
 #include <mutex>
@@ -8,31 +8,47 @@
 
 namespace ndtloc::pipeline {
 
-struct OdometrySubscription::State {
+struct TwistSubscription::State {
   explicit State(double keep) : buffer(keep) {}
   mutable std::mutex mutex;
   mutable std::condition_variable arrived;
-  OdometryBuffer buffer;
+  TwistBuffer buffer;
+
+  void add(const builtin_interfaces::msg::Time& stamp, const Twist& twist) {
+    std::lock_guard lock(mutex);
+    buffer.add(from_ns(transport::to_nanoseconds(stamp)), twist);
+    arrived.notify_all();
+  }
 };
 
-OdometrySubscription::OdometrySubscription(transport::Participant& participant, const std::string& topic,
-                                           double keep_seconds)
+TwistSubscription::TwistSubscription(transport::Participant& participant, const std::string& topic, TwistSource source,
+                                     double keep_seconds)
     : state_(std::make_shared<State>(keep_seconds)) {
-  reader_ = participant.reader<nav_msgs::msg::Odometry>(
-      topic, transport::Qos::odometry(), [state = state_](const nav_msgs::msg::Odometry& m, const transport::ReceiveInfo&) {
-        std::lock_guard lock(state->mutex);
-        state->buffer.add({from_ns(transport::to_nanoseconds(m.header().stamp())), m.twist().twist().linear().x(),
-                           m.twist().twist().angular().z()});
-        state->arrived.notify_all();
-      });
+  auto vector = [](const geometry_msgs::msg::Vector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); };
+  if (source == TwistSource::Odometry) {
+    odometry_reader_ = participant.reader<nav_msgs::msg::Odometry>(
+        topic, transport::Qos::odometry(), [state = state_, vector](const nav_msgs::msg::Odometry& m, const transport::ReceiveInfo&) {
+          Twist w;
+          w.linear = vector(m.twist().twist().linear());
+          w.angular = vector(m.twist().twist().angular());
+          state->add(m.header().stamp(), w);
+        });
+  } else {
+    imu_reader_ = participant.reader<sensor_msgs::msg::Imu>(
+        topic, transport::Qos::odometry(), [state = state_, vector](const sensor_msgs::msg::Imu& m, const transport::ReceiveInfo&) {
+          Twist w;
+          w.angular = vector(m.angular_velocity());
+          state->add(m.header().stamp(), w);
+        });
+  }
 }
 
-bool OdometrySubscription::wait_past(double t, std::chrono::duration<double, std::milli> timeout) const {
+bool TwistSubscription::wait_past(double t, std::chrono::duration<double, std::milli> timeout) const {
   std::unique_lock lock(state_->mutex);
   return state_->arrived.wait_for(lock, timeout, [&] { return state_->buffer.latest() > t; });
 }
 
-std::optional<Twist> OdometrySubscription::mean_twist(double t0, double t1) const {
+std::optional<Twist> TwistSubscription::mean_twist(double t0, double t1) const {
   std::lock_guard lock(state_->mutex);
   return state_->buffer.mean_twist(t0, t1);
 }

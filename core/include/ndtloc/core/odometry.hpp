@@ -1,5 +1,6 @@
-// Wheel odometry (forward speed and yaw rate) kept for the motion between scans: the prediction and
-// deskew a constant-velocity model cannot give at a turn's onset or end.
+// Measured body rates kept for the motion between scans - wheel odometry (forward speed, yaw rate),
+// a gyro's angular velocity: the prediction and deskew a constant-velocity model cannot give at a
+// turn's onset or end.
 #pragma once
 
 #include <cstddef>
@@ -21,12 +22,14 @@ struct OdometrySample {
 // (the trapezoid rule, as mean_twist integrates), for dead reckoning odom -> base_link.
 Eigen::Isometry3d motion_between(const OdometrySample& a, const OdometrySample& b);
 
-class OdometryBuffer {
+// Body twists over time (a wheel-odometry or a gyro stream), averaged over the interval between scans.
+class TwistBuffer {
  public:
-  explicit OdometryBuffer(double keep_seconds = 5.0) : keep_(keep_seconds) {}
+  explicit TwistBuffer(double keep_seconds = 5.0) : keep_(keep_seconds) {}
 
   // Samples in time order; an older one than the newest is ignored. Keeps the last keep_seconds.
-  void add(const OdometrySample& sample);
+  void add(double t, const Twist& twist);
+  void add(const OdometrySample& s);  // speed along x, yaw rate about z
   // The mean body twist over [t0, t1] (trapezoids between samples), when samples cover it to within
   // max_gap seconds at both ends; nullopt otherwise.
   std::optional<Twist> mean_twist(double t0, double t1, double max_gap = 0.1) const;
@@ -36,7 +39,11 @@ class OdometryBuffer {
 
  private:
   double keep_;
-  std::deque<OdometrySample> samples_;
+  struct Sample {
+    double t;
+    Twist twist;
+  };
+  std::deque<Sample> samples_;
 };
 
 }  // namespace ndtloc

@@ -58,6 +58,11 @@ struct RunConfig {
   std::string odometry_topic;            // nav_msgs/Odometry (twist in base_link): live
   bool odometry_from_tf = false;         // odom -> base_link on /tf (a wheel-odometry node's)
   double odometry_wait_ms = 50;          // live odometry: how long a scan waits for the samples covering it
+  // A gyro: its angular velocity over each scan predicts and deskews the rotation (the linear part
+  // stays the wheel odometry's, or the constant-velocity model's).
+  std::string imu_csv;                   // as `ndtloc sim drive` writes it: replayed
+  std::string imu_topic;                 // sensor_msgs/Imu: live
+  std::string imu_frame;                 // the gyro's frame (default base_link); else from the URDF or /tf_static
 
   std::optional<Vector6d> initial_pose;  // x y z (m) roll pitch yaw (rad)
   bool initial_pose_from_ground_truth = false;

@@ -1,9 +1,11 @@
-// Wheel odometry from a nav_msgs/Odometry topic (twist in base_link), kept for the motion between
-// scans. The middleware's thread only stores samples; the matcher may wait a little for the samples
-// that cover a scan.
+// Measured body rates from a topic, kept for the motion between scans: wheel odometry
+// (nav_msgs/Odometry, its twist in base_link) or a gyro (sensor_msgs/Imu, its angular velocity in
+// the message's frame). The middleware's thread only stores samples; the matcher may wait a little
+// for the samples that cover a scan.
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,9 +16,12 @@
 
 namespace ndtloc::pipeline {
 
-class OdometrySubscription {
+enum class TwistSource : std::uint8_t { Odometry, Imu };
+
+class TwistSubscription {
  public:
-  OdometrySubscription(transport::Participant& participant, const std::string& topic, double keep_seconds = 10.0);
+  TwistSubscription(transport::Participant& participant, const std::string& topic,
+                    TwistSource source = TwistSource::Odometry, double keep_seconds = 10.0);
 
   // Waits up to `timeout` for a sample later than t; false if none came.
   bool wait_past(double t, std::chrono::duration<double, std::milli> timeout) const;
@@ -25,7 +30,8 @@ class OdometrySubscription {
  private:
   struct State;
   std::shared_ptr<State> state_;
-  transport::Reader<nav_msgs::msg::Odometry> reader_;
+  transport::Reader<nav_msgs::msg::Odometry> odometry_reader_;
+  transport::Reader<sensor_msgs::msg::Imu> imu_reader_;
 };
 
 }  // namespace ndtloc::pipeline

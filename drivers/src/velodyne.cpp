@@ -543,4 +543,15 @@ PacketError VelodyneDecoder::decode(std::span<const std::byte> payload, double h
   return PacketError::kNone;
 }
 
+std::optional<VelodyneModel> velodyne_model_for(std::string_view sensor, std::uint8_t product_id) {
+  return sensor == "auto" ? velodyne_model_from_product_id(product_id) : parse_velodyne_model(sensor);
+}
+
+VelodyneCalibration velodyne_calibration_for(VelodyneModel model, const std::string& path) {
+  if (!path.empty()) return read_velodyne_calibration(path, model);
+  auto calibration = default_velodyne_calibration(model);
+  if (!calibration) throw std::runtime_error(std::string(to_string(model)) + " has no built-in calibration: give its file");
+  return std::move(*calibration);
+}
+
 }  // namespace ndtloc::drivers

@@ -204,20 +204,14 @@ void run_decode(const DecodeArgs& a) {
       continue;
     }
     if (!decoder) {
-      std::optional<drivers::VelodyneModel> model = a.sensor == "auto"
-                                                        ? drivers::velodyne_model_from_product_id(info->product_id)
-                                                        : drivers::parse_velodyne_model(a.sensor);
+      const auto model = drivers::velodyne_model_for(a.sensor, info->product_id);
       if (!model) {
         char id[8];
         std::snprintf(id, sizeof id, "0x%02x", info->product_id);
         throw std::runtime_error(a.pcap + ": product id " + id + " is not a model ndtloc decodes; name it with --sensor");
       }
-      auto calibration = a.calibration.empty() ? drivers::default_velodyne_calibration(*model)
-                                               : drivers::read_velodyne_calibration(a.calibration, *model);
-      if (!calibration)
-        throw std::runtime_error(std::string(to_string(*model)) + " has no built-in calibration: give --calibration");
       decoder = std::make_unique<drivers::VelodyneDecoder>(
-          *model, std::move(*calibration), *returns,
+          *model, drivers::velodyne_calibration_for(*model, a.calibration), *returns,
           a.azimuth == "nebula" ? drivers::AzimuthModel::Nebula : drivers::AzimuthModel::PerFiring);
     }
     points.clear();

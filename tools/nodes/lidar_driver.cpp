@@ -7,10 +7,9 @@
 #include <cstdio>
 
 #include "ndtloc/core/odometry.hpp"
-#include "ndtloc/drivers/udp.hpp"
-#include "ndtloc/io/pcap.hpp"
 #include "ndtloc/pipeline/node_main.hpp"
 #include "ndtloc/pipeline/odometry_csv.hpp"
+#include "ndtloc/pipeline/packet_source.hpp"
 #include "ndtloc/pipeline/sensor_scan.hpp"
 #include "ndtloc/pipeline/stop_signal.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -81,31 +80,17 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   };
   std::vector<pipeline::SensorScan> done;
   auto past_duration = [&] { return duration > 0 && first_end >= 0 && !done.empty() && done.back().end - first_end > duration; };
-  if (!pcap_path.empty()) {
-    io::PcapReader pcap(pcap_path);
-    pcap.set_port_filter(std::vector<std::uint16_t>{decoder.lidar_port()});
-    drivers::ReplayClock clock(speed);
-    io::UdpDatagram dg;
-    while (!pipeline::stop_requested() && pcap.next(dg)) {
-      clock.wait(dg.stamp_ns);
-      publish_odometry_until(static_cast<double>(dg.stamp_ns) * 1e-9 + lead);
-      done.clear();
-      decoder.add(dg.payload, dg.stamp_ns, done);
-      if (past_duration()) break;
-      for (const auto& s : done) publish(s);
-    }
-  } else {
-    drivers::UdpReceiverOptions uo;
-    uo.port = static_cast<std::uint16_t>(p.integer("port", decoder.lidar_port()));
-    drivers::UdpReceiver udp(uo);
-    drivers::ReceivedDatagram dg;
-    while (!pipeline::stop_requested())
-      if (udp.pop(dg, std::chrono::milliseconds(100))) {
-        done.clear();
-        decoder.add(dg.payload, dg.stamp_ns, done);
-        for (const auto& s : done) publish(s);
-      }
-  }
+  pipeline::PacketSourceOptions source;
+  source.pcap = pcap_path, source.speed = speed;
+  source.port = pcap_path.empty() ? static_cast<std::uint16_t>(p.integer("port", decoder.lidar_port())) : decoder.lidar_port();
+  pipeline::read_packets(source, [] { return pipeline::stop_requested().load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
+    publish_odometry_until(static_cast<double>(ns) * 1e-9 + lead);
+    done.clear();
+    decoder.add(payload, ns, done);
+    if (past_duration()) return false;
+    for (const auto& s : done) publish(s);
+    return true;
+  });
   std::fprintf(stderr, "lidar_driver: %zu scans published on %s from %llu packets\n", scans,
                p.text("output_topic", "/lidar_points").c_str(), static_cast<unsigned long long>(decoder.packets()));
   for (const auto& [reason, n] : decoder.skipped())

@@ -6,6 +6,7 @@ add_library(ndtloc_pipeline
   src/node_main.cpp
   src/odometry_csv.cpp
   src/twist_subscription.cpp
+  src/packet_source.cpp
   src/ros_parameters.cpp
   src/run_config.cpp
   src/sensor_scan.cpp

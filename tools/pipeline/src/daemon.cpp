@@ -12,12 +12,11 @@
 
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
-#include "ndtloc/drivers/udp.hpp"
-#include "ndtloc/io/pcap.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
 #include "ndtloc/pipeline/localization_publisher.hpp"
+#include "ndtloc/pipeline/packet_source.hpp"
 #include "ndtloc/pipeline/odometry_csv.hpp"
 #include "ndtloc/pipeline/twist_subscription.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
@@ -323,27 +322,14 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
         done.clear();
       };
       try {
-        if (c.source == "pcap") {
-          io::PcapReader pcap(c.pcap);
-          pcap.set_port_filter(std::vector<std::uint16_t>{decoder.lidar_port()});
-          drivers::ReplayClock clock(c.speed);
-          io::UdpDatagram dg;
-          while (!stop && pcap.next(dg)) {
-            clock.wait(dg.stamp_ns);
-            decoder.add(dg.payload, dg.stamp_ns, done);
-            deliver();
-          }
-        } else {
-          drivers::UdpReceiverOptions uo;
-          uo.port = c.port ? c.port : decoder.lidar_port();
-          drivers::UdpReceiver udp(uo);
-          drivers::ReceivedDatagram dg;
-          while (!stop)
-            if (udp.pop(dg, std::chrono::milliseconds(100))) {
-              decoder.add(dg.payload, dg.stamp_ns, done);
-              deliver();
-            }
-        }
+        PacketSourceOptions source;
+        if (c.source == "pcap") source.pcap = c.pcap, source.speed = c.speed;
+        source.port = c.source == "udp" && c.port ? c.port : decoder.lidar_port();
+        read_packets(source, [&] { return stop.load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
+          decoder.add(payload, ns, done);
+          deliver();
+          return true;
+        });
         if (auto last = decoder.flush()) offer(std::move(*last));
       } catch (const std::exception& e) {
         std::fprintf(stderr, "ndtloc: source stopped: %s\n", e.what());

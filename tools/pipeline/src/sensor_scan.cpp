@@ -112,16 +112,13 @@ void ScanDecoder::add(std::span<const std::byte> payload, std::int64_t capture_n
     return;
   }
   if (!velodyne_) {
-    const auto model = options_.sensor == "auto" ? drivers::velodyne_model_from_product_id(info->product_id)
-                                                 : drivers::parse_velodyne_model(options_.sensor);
+    const auto model = drivers::velodyne_model_for(options_.sensor, info->product_id);
     if (!model) {
       ++skipped_["unknown_product_id"];
       return;
     }
-    std::optional<drivers::VelodyneCalibration> calibration = drivers::default_velodyne_calibration(*model);
-    if (!options_.calibration.empty()) calibration = drivers::read_velodyne_calibration(options_.calibration, *model);
-    if (!calibration) throw std::runtime_error(std::string(to_string(*model)) + " has no built-in calibration: give one");
-    velodyne_ = std::make_unique<drivers::VelodyneDecoder>(*model, std::move(*calibration), drivers::ReturnSelection::Strongest);
+    velodyne_ = std::make_unique<drivers::VelodyneDecoder>(
+        *model, drivers::velodyne_calibration_for(*model, options_.calibration), drivers::ReturnSelection::Strongest);
   }
   points_.clear();
   const double hour = drivers::velodyne_hour_base(static_cast<double>(capture_ns) * 1e-9, info->top_of_hour_us);

@@ -62,6 +62,12 @@ std::optional<VelodyneCalibration> default_velodyne_calibration(VelodyneModel mo
 // VeloView's XML. Throws std::runtime_error naming the file and what was wrong.
 VelodyneCalibration read_velodyne_calibration(const std::string& path, VelodyneModel model);
 
+// What a decoder of a stream is set up with: the model named by `sensor` ("vlp16", ...) or, for
+// "auto", the one the packet's product id says (nullopt when neither is a model we decode); the
+// calibration file's when given, else the built-in one (std::runtime_error when there is none).
+std::optional<VelodyneModel> velodyne_model_for(std::string_view sensor, std::uint8_t product_id);
+VelodyneCalibration velodyne_calibration_for(VelodyneModel model, const std::string& path);
+
 enum class ReturnSelection { Strongest, Last, Dual };
 std::optional<ReturnSelection> parse_return_selection(std::string_view s);  // "strongest", "last", "dual"
 

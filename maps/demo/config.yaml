@@ -24,16 +24,21 @@ source:
   sensor: auto             # Velodyne model by the packets' product id
   speed: 1.0               # 1 = real time; 0 = as fast as possible (nothing dropped)
 
-frames:
+frames:                    # REP-105
   map: map
   base_link: base_link
-  extrinsics: ../../build/demo/drive/extrinsics.yaml   # base_link -> sensor (the drive's mount)
+  extrinsics: ../../build/demo/drive/extrinsics.yaml   # base_link -> sensor (the drive's mount);
+                           # or urdf: ../../build/demo/drive/robot.urdf (its fixed joints, all
+                           # republished on /tf_static), or extrinsics_from: tf (from /tf_static)
+  publish_tf: map_to_base_link   # or map_to_odom, when odometry owns odom -> base_link (odom: odom)
 
 ground_truth: ../../build/demo/drive/ground_truth.tum  # per-scan errors and the final report
 initial_pose: ground_truth  # a GNSS-like start; or [x, y, z, roll, pitch, yaw] (m, degrees)
 
 odometry:                  # wheel odometry predicts and deskews (1 % scale error and noise in the demo)
-  csv: ../../build/demo/drive/odom.csv   # or topic: /odom (nav_msgs/Odometry)
+  csv: ../../build/demo/drive/odom.csv   # or topic: /odom (nav_msgs/Odometry), or tf: true (odom -> base_link)
+# imu:                     # a gyro gives the rotation (with or without odometry)
+#   csv: ../../build/demo/drive/imu.csv  # or topic: /imu (sensor_msgs/Imu); frame: imu_link if not base_link
 
 filter:
   leaf: 1.0                # downsampling of each scan, metres
@@ -51,6 +56,7 @@ localizer:
   min_nvtl: 1.2
   max_jump: 1.0
   max_jump_deg: 5.0
+  search_iterations: 40    # a lost scan's re-localization budget; the search goes on at the next scan
 
 realtime:
   queue: 2

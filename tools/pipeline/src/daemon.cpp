@@ -362,6 +362,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
     if (r.state == TrackingState::Initializing) ++summary.initializing;
     latencies.push_back(r.latency_ms);
     if (on_scan) on_scan(r);
+    r.matched_points = {};  // the localizer's, overwritten by the next scan
     summary.records.push_back(r);
   }
   queue.close();

@@ -10,6 +10,11 @@ namespace {
 
 constexpr std::string_view kLowNvtl = "low nvtl";
 
+// A match that ended where it could be judged: converged, out of iterations, or dithering.
+bool usable(const NdtResult& m) {
+  return m.reason == StopReason::Converged || m.reason == StopReason::MaxIterations || m.reason == StopReason::Oscillation;
+}
+
 }  // namespace
 
 std::string_view to_string(TrackingState state) {
@@ -49,7 +54,7 @@ bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& predicti
                            std::string_view& why) const {
   // Tracking checks the jump; a search has none to check, so it must score higher instead.
   const double min_nvtl = check_jump ? options_.min_nvtl : options_.min_nvtl + options_.relocalize_margin;
-  if (r.reason != StopReason::Converged && r.reason != StopReason::MaxIterations && r.reason != StopReason::Oscillation) {
+  if (!usable(r)) {
     why = to_string(r.reason);
     return false;
   }
@@ -92,9 +97,6 @@ NdtResult Localizer::search(std::span<const Eigen::Vector3f> points, const Eigen
     start.rotate(Eigen::AngleAxisd(offset.z(), Eigen::Vector3d::UnitZ()));
     ++starts;
     return ndt_.align(map_, points, start);
-  };
-  auto usable = [](const NdtResult& m) {
-    return m.reason == StopReason::Converged || m.reason == StopReason::MaxIterations || m.reason == StopReason::Oscillation;
   };
   starts = 0;
   // The guess itself first: when it is good the others rarely beat it (the usual case after a short loss).

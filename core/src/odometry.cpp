@@ -10,11 +10,11 @@ void TwistBuffer::add(double t, const Twist& twist) {
   while (samples_.size() > 2 && samples_.front().t < t - keep_) samples_.pop_front();
 }
 
-void TwistBuffer::add(const OdometrySample& s) {
+Twist twist_of(const OdometrySample& s) {
   Twist w;
   w.linear.x() = s.speed;
   w.angular.z() = s.yaw_rate;
-  add(s.t, w);
+  return w;
 }
 
 std::optional<Twist> TwistBuffer::mean_twist(double t0, double t1, double max_gap) const {
@@ -49,10 +49,10 @@ std::optional<Twist> TwistBuffer::mean_twist(double t0, double t1, double max_ga
 }
 
 Eigen::Isometry3d motion_between(const OdometrySample& a, const OdometrySample& b) {
-  Twist mean;
-  mean.linear.x() = 0.5 * (a.speed + b.speed);
-  mean.angular.z() = 0.5 * (a.yaw_rate + b.yaw_rate);
-  return integrate(mean, b.t - a.t);
+  OdometrySample mean = a;
+  mean.speed = 0.5 * (a.speed + b.speed);
+  mean.yaw_rate = 0.5 * (a.yaw_rate + b.yaw_rate);
+  return integrate(twist_of(mean), b.t - a.t);
 }
 
 }  // namespace ndtloc

@@ -1,9 +1,9 @@
 #include "ndtloc/core/trajectory.hpp"
 
-#include "ndtloc/core/pose.hpp"
-
 #include <algorithm>
 #include <cmath>
+
+#include "ndtloc/core/pose.hpp"
 
 namespace ndtloc {
 

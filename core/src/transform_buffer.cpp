@@ -33,12 +33,9 @@ bool TransformBuffer::has_frame(std::string_view frame) const {
   return std::any_of(frames_.begin(), frames_.end(), [&](const auto& f) { return f.second.parent == frame; });
 }
 
-std::vector<std::string> TransformBuffer::frames() const {
-  std::vector<std::string> out;
-  for (const auto& [child, f] : frames_) out.push_back(child), out.push_back(f.parent);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+std::deque<TransformBuffer::Stamped>::const_iterator TransformBuffer::at_or_after(const std::deque<Stamped>& history,
+                                                                                   double stamp) {
+  return std::lower_bound(history.begin(), history.end(), stamp, [](const Stamped& s, double t) { return s.stamp < t; });
 }
 
 bool TransformBuffer::set(std::string_view parent, std::string_view child, double stamp,
@@ -74,7 +71,7 @@ bool TransformBuffer::set(std::string_view parent, std::string_view child, doubl
     return true;
   }
   auto& h = f.history;
-  const auto at = std::lower_bound(h.begin(), h.end(), stamp, [](const Stamped& s, double t) { return s.stamp < t; });
+  const auto at = h.begin() + (at_or_after(h, stamp) - h.cbegin());
   if (at != h.end() && at->stamp == stamp)
     at->transform = parent_from_child;
   else
@@ -104,7 +101,7 @@ std::optional<Eigen::Isometry3d> TransformBuffer::edge(const std::string& child,
                    seconds(h.front().stamp) + ", asked for " + seconds(stamp));
     return std::nullopt;
   }
-  const auto after = std::lower_bound(h.begin(), h.end(), stamp, [](const Stamped& s, double t) { return s.stamp < t; });
+  const auto after = at_or_after(h, stamp);
   if (after->stamp == stamp) return after->transform;
   const auto before = after - 1;
   return interpolate(before->transform, after->transform, (stamp - before->stamp) / (after->stamp - before->stamp));

@@ -18,6 +18,9 @@ struct OdometrySample {
   double yaw_rate = 0;  // rad/s about base_link z
 };
 
+// The sample as a body twist: speed along x, yaw rate about z.
+Twist twist_of(const OdometrySample& s);
+
 // The body's motion from sample a to sample b (b later): their mean twist over the interval
 // (the trapezoid rule, as mean_twist integrates), for dead reckoning odom -> base_link.
 Eigen::Isometry3d motion_between(const OdometrySample& a, const OdometrySample& b);
@@ -29,7 +32,7 @@ class TwistBuffer {
 
   // Samples in time order; an older one than the newest is ignored. Keeps the last keep_seconds.
   void add(double t, const Twist& twist);
-  void add(const OdometrySample& s);  // speed along x, yaw rate about z
+  void add(const OdometrySample& s) { add(s.t, twist_of(s)); }
   // The mean body twist over [t0, t1] (trapezoids between samples), when samples cover it to within
   // max_gap seconds at both ends; nullopt otherwise.
   std::optional<Twist> mean_twist(double t0, double t1, double max_gap = 0.1) const;

@@ -38,7 +38,6 @@ class TransformBuffer {
                                           std::string* error = nullptr) const;
 
   bool has_frame(std::string_view frame) const;
-  std::vector<std::string> frames() const;
 
  private:
   struct Stamped {
@@ -51,6 +50,8 @@ class TransformBuffer {
     std::deque<Stamped> history;  // by stamp; one entry when static
   };
   const Frame* find(std::string_view frame) const;
+  // The first entry of a history at or after `stamp`.
+  static std::deque<Stamped>::const_iterator at_or_after(const std::deque<Stamped>& history, double stamp);
   // The chain from `frame` up to its root, as child frame names (frame first).
   std::vector<const std::string*> chain(const std::string& frame) const;
   std::optional<Eigen::Isometry3d> edge(const std::string& child, const Frame& f, double stamp, std::string* error) const;

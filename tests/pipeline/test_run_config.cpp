@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "ndtloc/pipeline/odometry_csv.hpp"
 #include "ndtloc/pipeline/run_config.hpp"
 #include "test_support.hpp"
 
@@ -71,6 +72,41 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
   EXPECT_EQ(tf.odometry_wait_ms, 20);
   EXPECT_EQ(tf.imu_topic, "/imu/data");
   EXPECT_EQ(tf.imu_frame, "imu_link");
+}
+
+// The replayed odometry and IMU files as `ndtloc sim drive` writes them; a bad line is named.
+TEST(RunConfig, OdometryAndImuFilesReadAndNameABadLine) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("odom.csv")) << "t,speed,yaw_rate\n10.0,2.0,0.1\n10.1,2.0,0.1\n\n10.2,4.0,0.3\n";
+  const auto odometry = pipeline::read_odometry_csv(dir.file("odom.csv"));
+  EXPECT_EQ(odometry.size(), 3u);
+  const auto w = odometry.mean_twist(10.0, 10.1);
+  ASSERT_TRUE(w);
+  EXPECT_NEAR(w->linear.x(), 2.0, 1e-9);
+  EXPECT_NEAR(w->angular.z(), 0.1, 1e-9);
+  std::ofstream(dir.file("imu.csv")) << "t,wx,wy,wz,ax,ay,az\n10.0,0.01,0.02,0.5,0,0,9.8\n10.1,0.01,0.02,0.5,0,0,9.8\n";
+  const auto gyro = pipeline::read_imu_csv(dir.file("imu.csv")).mean_twist(10.0, 10.1);
+  ASSERT_TRUE(gyro);
+  EXPECT_TRUE(gyro->angular.isApprox(Eigen::Vector3d(0.01, 0.02, 0.5)));
+  EXPECT_EQ(gyro->linear, Eigen::Vector3d::Zero());
+  struct Case {
+    const char* file;
+    const char* text;
+    const char* error;
+    bool imu;
+  };
+  for (const Case& c : {Case{"o1.csv", "t,speed,yaw_rate\n1,2,3\n1;2;3\n", "o1.csv: line 3 is not t,speed,yaw_rate", false},
+                        Case{"o2.csv", "t,speed,yaw_rate\n1,2\n", "o2.csv: line 2 is not t,speed,yaw_rate", false},
+                        Case{"i1.csv", "t,wx,wy,wz,ax,ay,az\n1,2,3\n", "i1.csv: line 2 is not t,wx,wy,wz,ax,ay,az", true}}) {
+    std::ofstream(dir.file(c.file)) << c.text;
+    try {
+      c.imu ? (void)pipeline::read_imu_csv(dir.file(c.file)) : (void)pipeline::read_odometry_csv(dir.file(c.file));
+      ADD_FAILURE() << c.text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), dir.file(c.error)) << c.text;
+    }
+  }
+  EXPECT_THROW(pipeline::read_imu_csv(dir.file("missing.csv")), std::runtime_error);
 }
 
 }  // namespace

@@ -84,7 +84,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   source.pcap = pcap_path, source.speed = speed;
   source.port = pcap_path.empty() ? static_cast<std::uint16_t>(p.integer("port", decoder.lidar_port())) : decoder.lidar_port();
   pipeline::read_packets(source, [] { return pipeline::stop_requested().load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
-    publish_odometry_until(static_cast<double>(ns) * 1e-9 + lead);
+    publish_odometry_until(pipeline::from_ns(ns) + lead);
     done.clear();
     decoder.add(payload, ns, done);
     if (past_duration()) return false;

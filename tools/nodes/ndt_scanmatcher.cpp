@@ -3,8 +3,8 @@
 // Localizer as the daemon: a wrong match is never reported as good. Matching runs on a thread of
 // its own behind a queue of two scans (the oldest is dropped under overload, counted); the map can
 // be republished at any time (a restarted map loader) and is swapped in between scans.
-#include <condition_variable>
 #include <algorithm>
+#include <condition_variable>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
@@ -16,10 +16,10 @@
 #include "ndtloc/pipeline/localization_publisher.hpp"
 #include "ndtloc/pipeline/node_main.hpp"
 #include "ndtloc/pipeline/run_config.hpp"
-#include "ndtloc/pipeline/twist_subscription.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
 #include "ndtloc/pipeline/sensor_scan.hpp"
 #include "ndtloc/pipeline/stop_signal.hpp"
+#include "ndtloc/pipeline/twist_subscription.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"

@@ -5,12 +5,12 @@ add_library(ndtloc_pipeline
   src/localization_publisher.cpp
   src/node_main.cpp
   src/odometry_csv.cpp
-  src/twist_subscription.cpp
   src/packet_source.cpp
   src/ros_parameters.cpp
   src/run_config.cpp
   src/sensor_scan.cpp
   src/stop_signal.cpp
+  src/twist_subscription.cpp
 )
 add_library(ndtloc::pipeline ALIAS ndtloc_pipeline)
 target_include_directories(ndtloc_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -3,10 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <mutex>
-#include <sstream>
 #include <optional>
 #include <thread>
 
@@ -16,10 +14,10 @@
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
 #include "ndtloc/pipeline/localization_publisher.hpp"
-#include "ndtloc/pipeline/packet_source.hpp"
 #include "ndtloc/pipeline/odometry_csv.hpp"
-#include "ndtloc/pipeline/twist_subscription.hpp"
+#include "ndtloc/pipeline/packet_source.hpp"
 #include "ndtloc/pipeline/scan_queue.hpp"
+#include "ndtloc/pipeline/twist_subscription.hpp"
 #include "ndtloc/transport/cloud_subscriber.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
@@ -55,7 +53,6 @@ Eigen::Isometry3d extrinsics_from_urdf(const std::string& path, const std::vecto
 
 struct Daemon::Impl {
   RunConfig config;
-  NdtMap map;
   Localizer localizer;
   Trajectory ground_truth;
   Trajectory estimate;
@@ -199,9 +196,8 @@ std::optional<Twist> Daemon::Impl::measured_motion(double start, double end,
   return motion;
 }
 
-ScanRecord Daemon::Impl::process(const SensorScan& input) {
-  // The stamp as a message carries it: the node processes compute with exactly these numbers.
-  const SensorScan& scan = input;
+ScanRecord Daemon::Impl::process(const SensorScan& scan) {
+  // The stamps as a message carries them: the node processes compute with exactly these numbers.
   const double end = as_message_time(scan.end);
   double first = 0;
   for (const float t : scan.dt) first = std::min(first, static_cast<double>(t));
@@ -304,7 +300,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
         *d.participant, c.lidar_topic, c.reliable ? transport::Qos::lossless() : transport::Qos::sensor_data(),
         [&](PointCloud&& cloud, const std_msgs::msg::Header& h) {
           std::string error;
-          auto s = scan_of_cloud(cloud, static_cast<double>(transport::to_nanoseconds(h.stamp())) * 1e-9, error);
+          auto s = scan_of_cloud(cloud, from_ns(transport::to_nanoseconds(h.stamp())), error);
           if (!s) {
             ++rejected;
             std::fprintf(stderr, "ndtloc: %s: skipped a cloud: %s\n", c.lidar_topic.c_str(), error.c_str());

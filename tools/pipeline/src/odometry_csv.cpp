@@ -1,30 +1,46 @@
 #include "ndtloc/pipeline/odometry_csv.hpp"
-#include "ndtloc/pipeline/sensor_scan.hpp"
 
+#include <array>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
-namespace ndtloc::pipeline {
+#include "ndtloc/pipeline/sensor_scan.hpp"
 
-// t,speed,yaw_rate rows after a header line.
-std::vector<OdometrySample> read_odometry_samples(const std::string& path) {
+namespace ndtloc::pipeline {
+namespace {
+
+// Calls row(values) for each line after the header: N comma-separated numbers. Throws naming the
+// file, the line and the columns (`what`) when a line is not that.
+template <std::size_t N, class Row>
+void read_csv_rows(const std::string& path, const char* what, Row&& row) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
-  std::vector<OdometrySample> samples;
   std::string line;
   std::getline(in, line);
-  for (std::size_t row = 2; std::getline(in, line); ++row) {
+  for (std::size_t number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
-    OdometrySample s;
-    char c1 = 0, c2 = 0;
+    std::array<double, N> v{};
     std::istringstream f(line);
-    if (!(f >> s.t >> c1 >> s.speed >> c2 >> s.yaw_rate) || c1 != ',' || c2 != ',')
-      throw std::runtime_error(path + ": line " + std::to_string(row) + " is not t,speed,yaw_rate");
-    samples.push_back(s);
+    bool ok = static_cast<bool>(f >> v[0]);
+    for (std::size_t i = 1; i < N && ok; ++i) {
+      char comma = 0;
+      ok = (f >> comma >> v[i]) && comma == ',';
+    }
+    if (!ok) throw std::runtime_error(path + ": line " + std::to_string(number) + " is not " + what);
+    row(v);
   }
+}
+
+}  // namespace
+
+std::vector<OdometrySample> read_odometry_samples(const std::string& path) {
+  std::vector<OdometrySample> samples;
+  read_csv_rows<3>(path, "t,speed,yaw_rate", [&](const std::array<double, 3>& v) {
+    samples.push_back({v[0], v[1], v[2]});
+  });
   return samples;
 }
 
@@ -38,25 +54,12 @@ TwistBuffer read_odometry_csv(const std::string& path) {
 }
 
 TwistBuffer read_imu_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
   TwistBuffer buffer(std::numeric_limits<double>::infinity());
-  std::string line;
-  std::getline(in, line);
-  for (std::size_t row = 2; std::getline(in, line); ++row) {
-    if (line.empty()) continue;
-    double v[7];
-    std::istringstream f(line);
-    bool ok = static_cast<bool>(f >> v[0]);
-    for (int i = 1; i < 7 && ok; ++i) {
-      char comma = 0;
-      ok = (f >> comma >> v[i]) && comma == ',';
-    }
-    if (!ok) throw std::runtime_error(path + ": line " + std::to_string(row) + " is not t,wx,wy,wz,ax,ay,az");
+  read_csv_rows<7>(path, "t,wx,wy,wz,ax,ay,az", [&](const std::array<double, 7>& v) {
     Twist w;
     w.angular = Eigen::Vector3d(v[1], v[2], v[3]);
     buffer.add(as_message_time(v[0]), w);
-  }
+  });
   return buffer;
 }
 

@@ -80,7 +80,6 @@ PointCloud cloud_of_scan(const SensorScan& scan) {
   return c;
 }
 
-
 ScanDecoder::ScanDecoder(ScanDecoderOptions options) : options_(std::move(options)), assembler_(options_.cut_azimuth) {
   if (options_.sensor == "ouster" || !options_.metadata.empty()) {
     if (options_.metadata.empty()) throw std::runtime_error("an Ouster source needs its metadata JSON");

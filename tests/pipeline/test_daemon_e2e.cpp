@@ -72,6 +72,21 @@ class DaemonEndToEnd : public ::testing::Test {
     std::ifstream f(std::filesystem::path(config_path).replace_extension(".json"));
     return nlohmann::json::parse(f);
   }
+  // Where the CLI and the node executables are.
+  static std::string bin_dir() { return std::filesystem::path(NDTLOC_CLI).parent_path().string() + "/"; }
+  // `command` in the background, its stdout and stderr into `log`; its pid.
+  static int start_process(const std::string& command, const std::string& log) {
+    const std::string pid_file = log + ".pid";
+    std::system((command + " >" + log + " 2>&1 & echo $! > " + pid_file).c_str());
+    int pid = 0;
+    std::ifstream(pid_file) >> pid;
+    return pid;
+  }
+  // SIGINT, as Ctrl-C or systemd would send, then wait until it has ended.
+  static void stop_process(int pid) {
+    const std::string p = std::to_string(pid);
+    std::system(("kill -INT " + p + "; while kill -0 " + p + " 2>/dev/null; do sleep 0.1; done").c_str());
+  }
   static testing::TempDir* dir_;
 };
 testing::TempDir* DaemonEndToEnd::dir_ = nullptr;
@@ -157,7 +172,7 @@ TEST_F(DaemonEndToEnd, OverloadDropsScansCountedWithoutFallingBehind) {
 // pointcloud_map_loader for /map) gives the daemon's poses; the map loader restarted mid-run changes
 // nothing; an empty and a malformed cloud on /lidar_points are skipped and the filter carries on.
 TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
-  const std::string bin = std::filesystem::path(NDTLOC_CLI).parent_path().string() + "/";
+  const std::string bin = bin_dir();
   const std::string params = dir_->file("nodes.param.yaml");
   {
     std::ofstream f(params);
@@ -172,14 +187,9 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
   }
   const std::string domain = "ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
   auto start = [&](const std::string& node) {
-    const std::string pid = dir_->file(node + ".pid");
-    std::system((domain + bin + node + " --params-file " + params + " 2>" + dir_->file(node + ".log") + " & echo $! > " + pid).c_str());
-    std::ifstream f(pid);
-    int n = 0;
-    f >> n;
-    return n;
+    return start_process(domain + bin + node + " --params-file " + params, dir_->file(node + ".log"));
   };
-  auto stop = [&](int pid) { std::system(("kill -INT " + std::to_string(pid) + "; while kill -0 " + std::to_string(pid) + " 2>/dev/null; do sleep 0.1; done").c_str()); };
+  auto stop = stop_process;
   int map_pid = start("pointcloud_map_loader");
   const int filter_pid = start("voxel_filter"), matcher_pid = start("ndt_scanmatcher");
   std::this_thread::sleep_for(std::chrono::seconds(3));
@@ -258,7 +268,7 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
 // peer hears /localized_pose, /tf and /tf_static with the right frames and stamps, and the tree it
 // makes (map -> odom -> base_link) puts base_link where /localized_pose says.
 TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
-  const std::string bin = std::filesystem::path(NDTLOC_CLI).parent_path().string() + "/";
+  const std::string bin = bin_dir();
   // On loopback only: the Cyclone peer listens on 127.0.0.1.
   const std::string domain = "ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
   const std::string params = dir_->file("odom_tf.param.yaml");
@@ -295,10 +305,7 @@ TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
           if (t.header().frame_id() == "map") map_to_odom.insert(transport::to_nanoseconds(t.header().stamp()));
       });
 
-  const std::string pid_file = dir_->file("graph.pid");
-  std::system((domain + cli("run --quiet --config " + config) + " >" + dir_->file("graph.log") + " 2>&1 & echo $! > " + pid_file).c_str());
-  int daemon_pid = 0;
-  std::ifstream(pid_file) >> daemon_pid;
+  const int daemon_pid = start_process(domain + cli("run --quiet --config " + config), dir_->file("graph.log"));
   FILE* peer = popen(testing::cyclone_peer_command("localizer", 60).c_str(), "r");
   ASSERT_NE(peer, nullptr);
   std::string heard;
@@ -310,8 +317,7 @@ TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
   EXPECT_EQ(driver.status, 0) << driver.out;
   peer_reader.join();
   const int peer_status = pclose(peer);
-  std::system(("kill -INT " + std::to_string(daemon_pid) + "; while kill -0 " + std::to_string(daemon_pid) +
-               " 2>/dev/null; do sleep 0.1; done").c_str());
+  stop_process(daemon_pid);
   std::ifstream log_file(dir_->file("graph.log"));
   const std::string log((std::istreambuf_iterator<char>(log_file)), {});
   EXPECT_EQ(peer_status, 0) << heard;

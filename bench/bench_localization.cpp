@@ -16,7 +16,6 @@
 #include <chrono>
 
 #include "bench_support.hpp"
-#include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
 #include "ndtloc/pipeline/daemon.hpp"
 #include "ndtloc/pipeline/run_config.hpp"
@@ -54,9 +53,6 @@ void localize(benchmark::State& state, const std::string& sensor, bool real_time
 void match(benchmark::State& state, const std::string& sensor, int threads) {
   const MatchSet& set = match_set(sensor);
   if (set.scans.empty()) return state.SkipWithError("no matches to redo (the demo drive could not be localized)");
-  NdtMapOptions m;
-  m.resolution = set.resolution;
-  const NdtMap map = NdtMap::build(set.map_points, m);
   NdtOptions o;
   o.threads = threads;
   o.max_iterations = set.max_iterations;
@@ -66,7 +62,7 @@ void match(benchmark::State& state, const std::string& sensor, int threads) {
   for (auto _ : state) {
     worst = 0;
     for (std::size_t i = 0; i < set.scans.size(); ++i) {
-      const NdtResult r = ndt.align(map, set.scans[i], set.predictions[i]);
+      const NdtResult r = ndt.align(set.map, set.scans[i], set.predictions[i]);
       worst = std::max(worst, (r.pose.translation() - set.poses[i].translation()).norm());
     }
   }

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/io/pcd.hpp"
 
 namespace ndtloc::bench {
@@ -45,6 +46,7 @@ const DemoDrive& demo_drive(const std::string& sensor);
 // base_link), the prediction it started from, and the map's points, for the NDT engines to redo.
 struct MatchSet {
   std::vector<Eigen::Vector3f> map_points;
+  NdtMap map;  // of map_points, at the daemon's resolution
   double resolution = 1.0;
   int max_iterations = 30;
   std::vector<std::vector<Eigen::Vector3f>> scans;

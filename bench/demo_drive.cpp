@@ -70,6 +70,7 @@ const MatchSet& match_set(const std::string& sensor) {
   if (drive.config.empty()) return *set;
   const pipeline::RunConfig config = pipeline::read_run_config(drive.config);
   set->map_points = finite_points(io::read_pcd(drive.map_pcd));
+  set->map = NdtMap::build(set->map_points, config.map);
   set->resolution = config.map.resolution;
   set->max_iterations = config.localizer.ndt.max_iterations;
   pipeline::Daemon daemon(config);

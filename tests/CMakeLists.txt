@@ -41,8 +41,17 @@ gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_executable(ndtloc_e2e_tests pipeline/test_daemon_e2e.cpp)
 target_link_libraries(ndtloc_e2e_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::transport ndtloc::io ndtloc::core ndtloc_testsupport
                                                GTest::gtest_main)
+# They share one simulated drive, generated once per ctest run by the e2e_drive fixture (a test binary
+# run on its own generates it when missing).
+set(NDTLOC_E2E_DATA "${CMAKE_CURRENT_BINARY_DIR}/e2e_drive")
+set(NDTLOC_E2E_SIMULATE ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:ndtloc> -DDEMO=${PROJECT_SOURCE_DIR}/maps/demo
+    -DOUT=${NDTLOC_E2E_DATA} -P ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/simulate_e2e_drive.cmake)
 target_compile_definitions(ndtloc_e2e_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                          NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
+                          NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>" NDTLOC_E2E_DATA="${NDTLOC_E2E_DATA}"
+                          NDTLOC_CMAKE="${CMAKE_COMMAND}"
+                          NDTLOC_E2E_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/pipeline/simulate_e2e_drive.cmake")
 target_include_directories(ndtloc_e2e_tests PRIVATE transport)
 add_dependencies(ndtloc_e2e_tests ndtloc lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher ndtloc_cyclone_peer)
-gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS slow)
+add_test(NAME e2e_simulated_drive COMMAND ${NDTLOC_E2E_SIMULATE})
+set_tests_properties(e2e_simulated_drive PROPERTIES FIXTURES_SETUP e2e_drive TIMEOUT 900 LABELS slow)
+gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS slow FIXTURES_REQUIRED e2e_drive)

@@ -123,9 +123,12 @@ void ReplayClock::wait(std::int64_t capture_ns) {
     start_ = std::chrono::steady_clock::now();
     return;
   }
-  const auto due = start_ + std::chrono::nanoseconds(static_cast<std::int64_t>(
-                                static_cast<double>(capture_ns - first_capture_ns_) / speed_));
-  std::this_thread::sleep_until(due);
+  std::this_thread::sleep_until(due(capture_ns));
+}
+
+std::chrono::steady_clock::time_point ReplayClock::due(std::int64_t capture_ns) const {
+  return start_ + std::chrono::nanoseconds(
+                      static_cast<std::int64_t>(static_cast<double>(capture_ns - first_capture_ns_) / speed_));
 }
 
 }  // namespace ndtloc::drivers

@@ -76,18 +76,21 @@ TEST(Udp, ReplayingACaptureAtTwiceItsSpeed) {
   io::PcapReader pcap((data / "velodyne/nebula/vlp32/packets.pcap").string());
   drivers::ReplayClock clock(2.0);
   io::UdpDatagram d;
-  std::int64_t first = -1, last = 0;
-  std::size_t sent = 0;
-  const auto start = std::chrono::steady_clock::now();
+  std::int64_t first = -1;
+  std::size_t sent = 0, early = 0, off_schedule = 0;
   while (pcap.next(d)) {
     clock.wait(d.stamp_ns);
+    const auto now = std::chrono::steady_clock::now();
     if (first < 0) first = d.stamp_ns;
-    last = d.stamp_ns;
+    // Paced by the capture's stamps at twice their speed, and never sent before its time. How late a
+    // datagram goes out depends on the machine and its load, and is not this test's to judge.
+    const auto offset = std::chrono::nanoseconds((d.stamp_ns - first) / 2);
+    off_schedule += std::chrono::abs(clock.due(d.stamp_ns) - clock.due(first) - offset) > std::chrono::nanoseconds(1);
+    early += now < clock.due(d.stamp_ns);
     sent += tx.send(d.payload.data(), d.payload.size());
   }
-  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double span = static_cast<double>(last - first) * 1e-9;
-  EXPECT_NEAR(took, span / 2.0, 0.1 + 0.2 * span);  // paced by the capture's stamps
+  EXPECT_EQ(off_schedule, 0u);
+  EXPECT_EQ(early, 0u);
   drivers::ReceivedDatagram r;
   std::size_t got = 0;
   while (rx.pop(r, 200ms)) got += r.payload.size() == 1206;

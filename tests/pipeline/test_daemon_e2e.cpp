@@ -1,6 +1,6 @@
 // End to end: a simulated 60 s VLP-32C drive through the demo town, replayed through `ndtloc run`
-// (native driver, deskew, NDT, DDS on a test domain), against its ground truth. Slow (a simulation and
-// full replays): labelled so, and left out of the sanitizer run.
+// (native driver, deskew, NDT, DDS on a test domain), against its ground truth. Slow (a simulation,
+// made once per run, and full replays): labelled so, and left out of the sanitizer run.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,14 +35,20 @@ std::string cli(const std::string& args) { return std::string(NDTLOC_CLI) + " " 
 
 class DaemonEndToEnd : public ::testing::Test {
  protected:
+  // The simulated map and drive are shared by every test of the run (the e2e_drive fixture makes
+  // them; a binary run on its own makes them when missing); each test writes into its own folder,
+  // where map.pcd and drive/ link to them.
   static void SetUpTestSuite() {
+    const std::filesystem::path data = NDTLOC_E2E_DATA;
+    if (!std::filesystem::exists(data / "complete")) {
+      const auto r = testing::run_command(std::string(NDTLOC_CMAKE) + " -DCLI=" + NDTLOC_CLI + " -DDEMO=" +
+                                          NDTLOC_SOURCE_DIR + "/maps/demo -DOUT=" + data.string() + " -P " +
+                                          NDTLOC_E2E_SCRIPT);
+      ASSERT_EQ(r.status, 0) << r.out;
+    }
     dir_ = new testing::TempDir;
-    const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
-    auto r = testing::run_command(cli("sim map --world " + demo + "world.yaml --spacing 0.2 --out " + dir_->file("map.pcd")));
-    ASSERT_EQ(r.status, 0) << r.out;
-    r = testing::run_command(cli("sim drive --world " + demo + "world.yaml --route " + demo +
-                                 "route.yaml --sensor vlp32c --duration 60 --out " + dir_->file("drive")));
-    ASSERT_EQ(r.status, 0) << r.out;
+    std::filesystem::create_symlink(data / "map.pcd", dir_->path() / "map.pcd");
+    std::filesystem::create_directory_symlink(data / "drive", dir_->path() / "drive");
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -164,7 +170,13 @@ TEST_F(DaemonEndToEnd, OverloadDropsScansCountedWithoutFallingBehind) {
   EXPECT_EQ(j["scans"], 600);
   EXPECT_GT(j["dropped"].get<int>(), 100);
   EXPECT_EQ(j["processed"].get<int>() + j["dropped"].get<int>(), 600);
-  EXPECT_LT(j["wall_s"].get<double>(), 5.0);  // the replay's 0.3 s, the first match and the start
+  // Keeping pace, in the daemon's own terms rather than seconds (the machine may be slow or loaded):
+  // the queue never held more than its bound, and once the replay had ended only what was queued and
+  // the scan in hand were left to match.
+  EXPECT_LE(j["queue_high_water"].get<int>(), 2);
+  EXPECT_LE(j["processed_after_source_end"].get<int>(), 2 + 1);
+  std::cout << j["processed"] << " processed, " << j["dropped"] << " dropped, queue high water " << j["queue_high_water"]
+            << ", " << j["processed_after_source_end"] << " matched after the replay ended, wall " << j["wall_s"] << " s\n";
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
 }
 

@@ -259,25 +259,48 @@ TEST(Dds, TwoMillionPointCloudArrivesIntact) {
 }
 
 // A best-effort writer never waits for a reader that cannot keep up: the writes return at once and
-// the reader simply misses samples.
+// the reader simply misses samples. Shown by counts, not by time: the reader's callback is held shut
+// until the writer has written everything, so a writer that waited for the reader would never finish.
 TEST(Dds, SlowBestEffortReaderNeverBlocksTheWriter) {
   Participant a(loopback("fast_writer")), b(loopback("slow_reader"));
-  std::atomic<int> received{0};
+  std::mutex gate_mutex;
+  std::condition_variable gate_cv;
+  bool gate_open = false;
+  std::atomic<int> entered{0}, received{0};
   auto reader = b.reader<sensor_msgs::msg::PointCloud2>(
       "/lidar_points", Qos::sensor_data(), [&](const sensor_msgs::msg::PointCloud2&, const transport::ReceiveInfo&) {
-        std::this_thread::sleep_for(50ms);
+        ++entered;
+        std::unique_lock lock(gate_mutex);
+        gate_cv.wait(lock, [&] { return gate_open; });
         ++received;
       });
+  auto open_gate = [&] {
+    std::lock_guard lock(gate_mutex);
+    gate_open = true;
+    gate_cv.notify_all();
+  };
   auto writer = a.writer<sensor_msgs::msg::PointCloud2>("/lidar_points", Qos::sensor_data());
   ASSERT_TRUE(writer.wait_for_readers(1, 10s));
   const auto m = cloud_message(20000);
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < 100; ++i) ASSERT_TRUE(writer.write(m));
-  const auto took = std::chrono::steady_clock::now() - start;
-  // The reader needs 5 s for 100 samples; the writer must not have waited for it.
-  EXPECT_LT(took, 2500ms) << std::chrono::duration_cast<std::chrono::milliseconds>(took).count() << " ms";
-  // The reader still gets samples (a burst of fragmented clouds may all be lost: trickle a few more).
-  int written = 100;
+  // Only a guard against hanging the suite if the writer does wait: it opens the gate and the test fails.
+  std::atomic<bool> writes_done{false}, guard_opened{false};
+  std::thread guard([&] {
+    for (int i = 0; i < 1200 && !writes_done; ++i) std::this_thread::sleep_for(50ms);
+    if (!writes_done) guard_opened = true, open_gate();
+  });
+  int written = 0;
+  for (; written < 100; ++written)
+    if (!writer.write(m)) break;
+  writes_done = true;
+  guard.join();
+  EXPECT_EQ(written, 100);
+  EXPECT_FALSE(guard_opened) << "the writer waited for a reader stuck in its callback";
+  // While the writer wrote, the reader was held in (at most) its first callback and finished none.
+  EXPECT_LE(entered.load(), 1);
+  EXPECT_EQ(received.load(), 0);
+  open_gate();
+  // The reader then gets samples (a burst of fragmented clouds may all be lost: trickle a few more),
+  // but not all of them: best effort kept no backlog for it.
   for (int i = 0; i < 50 && received.load() == 0; ++i, ++written) {
     writer.write(m);
     std::this_thread::sleep_for(100ms);

@@ -64,11 +64,18 @@ TEST(TopicCli, EchoJsonListAndHz) {
   pose.pose().pose().orientation().w(1);
   pose.pose().covariance()[0] = 0.01;
   std::atomic<bool> stop{false};
+  // 20 Hz on a schedule; what it achieves on this machine (a loaded one may fall short) is what
+  // `topic hz` must report.
+  double published_hz = 0;
   std::thread publisher([&] {
+    const auto start = std::chrono::steady_clock::now();
+    int sent = 0;
     while (!stop) {
       writer.write(pose);
-      std::this_thread::sleep_for(50ms);  // 20 Hz
+      ++sent;
+      std::this_thread::sleep_until(start + sent * 50ms);
     }
+    published_hz = (sent - 1) / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   });
   const auto echo = testing::run_command(cli("topic echo /localized_pose --count 1 --json --timeout 10"));
   const auto list = testing::run_command(cli("topic list --json --wait 1.5"));
@@ -96,7 +103,8 @@ TEST(TopicCli, EchoJsonListAndHz) {
 
   ASSERT_EQ(hz.status, 0) << hz.out;
   const auto h = nlohmann::json::parse(hz.out);
-  EXPECT_NEAR(h["rate_hz"].get<double>(), 20.0, 4.0) << hz.out;
+  EXPECT_NEAR(h["rate_hz"].get<double>(), published_hz, 0.2 * published_hz) << hz.out;
+  EXPECT_GT(h["messages"].get<int>(), 10) << hz.out;
   EXPECT_GT(h["bandwidth_bytes_per_s"].get<double>(), 0.0);
 }
 

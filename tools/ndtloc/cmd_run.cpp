@@ -98,6 +98,8 @@ int run(const RunArgs& a) {
       j["skipped_scans"] = skipped;
       j["latency_median_ms"] = summary.latency_ms.median, j["latency_p99_ms"] = summary.latency_ms.p99;
       j["latency_max_ms"] = summary.latency_ms.max, j["wall_s"] = summary.wall_s, j["data_s"] = summary.data_s;
+      j["queue_high_water"] = summary.queue_high_water;
+      j["processed_after_source_end"] = summary.processed_after_source_end;
       double worst_tracked = 0;
       for (const auto& r : summary.records)
         if (r.good && r.error_m) worst_tracked = std::max(worst_tracked, *r.error_m);

@@ -352,6 +352,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
       continue;
     }
     ++summary.processed;
+    if (queue.closed()) ++summary.processed_after_source_end;
     if (r.latency_ms > c.deadline_ms) ++summary.late;
     if (r.good) ++summary.good;
     if (r.state == TrackingState::Lost && !r.good) ++summary.lost;
@@ -364,6 +365,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   queue.close();
   if (receiver.joinable()) receiver.join();
   summary.scans = scans, summary.dropped = dropped;
+  summary.queue_high_water = queue.high_water();
   summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0);
   summary.latency_ms = statistics(latencies);
   if (d.tf_listener) summary.rejected_transforms = d.tf_listener->rejected();

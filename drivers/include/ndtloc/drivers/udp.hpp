@@ -82,6 +82,9 @@ class ReplayClock {
  public:
   explicit ReplayClock(double speed) : speed_(speed) {}
   void wait(std::int64_t capture_ns);
+  // When `capture_ns` is due: the first stamp waited for is due when it was waited for.
+  // Meaningful once wait() has been called, and for speed > 0.
+  std::chrono::steady_clock::time_point due(std::int64_t capture_ns) const;
 
  private:
   double speed_;

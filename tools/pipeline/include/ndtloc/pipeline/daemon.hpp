@@ -48,6 +48,10 @@ struct DaemonSummary {
   std::uint64_t rejected_transforms = 0;               // /tf, /tf_static entries refused (loops, NaN)
   Statistics latency_ms;
   double wall_s = 0, data_s = 0;    // time taken, and the span of the data
+  // Keeping pace, in counts rather than seconds: the most scans the queue held at once, and how many
+  // were matched after the source had delivered its last one (at most the queue and the one in hand
+  // when the matcher keeps up with what it is given).
+  std::uint64_t queue_high_water = 0, processed_after_source_end = 0;
   std::vector<ScanRecord> records;
 };
 

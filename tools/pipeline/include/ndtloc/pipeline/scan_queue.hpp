@@ -3,6 +3,7 @@
 // when the source can be paused (an as-fast-as-possible replay loses nothing).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
@@ -27,6 +28,7 @@ class BoundedQueue {
       room_.wait(lock, [&] { return items_.size() < capacity_ || closed_; });
     }
     items_.push_back(std::move(item));
+    high_water_ = std::max(high_water_, items_.size());
     ready_.notify_one();
     return dropped;
   }
@@ -50,6 +52,15 @@ class BoundedQueue {
     std::lock_guard lock(mutex_);
     return closed_ && items_.empty();
   }
+  bool closed() const {
+    std::lock_guard lock(mutex_);
+    return closed_;
+  }
+  // The most items it ever held at once: never more than the capacity.
+  std::size_t high_water() const {
+    std::lock_guard lock(mutex_);
+    return high_water_;
+  }
 
  private:
   std::size_t capacity_;
@@ -57,6 +68,7 @@ class BoundedQueue {
   mutable std::mutex mutex_;
   std::condition_variable ready_, room_;
   std::deque<T> items_;
+  std::size_t high_water_ = 0;
   bool closed_ = false;
 };
 

@@ -45,6 +45,7 @@ add_subdirectory(io)
 add_subdirectory(drivers)
 add_subdirectory(transport)
 add_subdirectory(sim)
+add_subdirectory(runtime)
 add_subdirectory(tools)
 
 if(NDTLOC_BUILD_TESTS OR NDTLOC_BUILD_BENCH)

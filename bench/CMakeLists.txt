@@ -10,7 +10,7 @@ add_executable(ndtloc_bench
   demo_drive.cpp
 )
 target_include_directories(ndtloc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ndtloc_bench PRIVATE ndtloc::pipeline ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport
+target_link_libraries(ndtloc_bench PRIVATE ndtloc::runtime ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport
                                            benchmark::benchmark)
 # The localization benchmarks simulate their drives with the command line, in the demo world.
 target_compile_definitions(ndtloc_bench PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

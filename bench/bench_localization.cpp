@@ -17,8 +17,8 @@
 
 #include "bench_support.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
-#include "ndtloc/pipeline/daemon.hpp"
-#include "ndtloc/pipeline/run_config.hpp"
+#include "ndtloc/runtime/daemon.hpp"
+#include "ndtloc/runtime/run_config.hpp"
 
 namespace ndtloc::bench {
 namespace {
@@ -28,11 +28,11 @@ constexpr const char* kSensors[] = {"vlp16", "vlp32c", "os1-128"};
 void localize(benchmark::State& state, const std::string& sensor, bool real_time) {
   const DemoDrive& drive = demo_drive(sensor);
   if (drive.config.empty()) return state.SkipWithError("the demo drive could not be simulated");
-  pipeline::RunConfig config = pipeline::read_run_config(drive.config);
+  runtime::RunConfig config = runtime::read_run_config(drive.config);
   if (real_time) config.speed = 1.0, config.dds = true, config.node_name = "ndtloc_bench";
-  pipeline::DaemonSummary summary;
+  runtime::DaemonSummary summary;
   for (auto _ : state) {
-    pipeline::Daemon daemon(config);
+    runtime::Daemon daemon(config);
     const std::atomic<bool> never{false};
     summary = daemon.run(never);
   }

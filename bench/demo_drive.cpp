@@ -9,8 +9,8 @@
 
 #include "bench_support.hpp"
 #include "ndtloc/io/pcd.hpp"
-#include "ndtloc/pipeline/daemon.hpp"
-#include "ndtloc/pipeline/run_config.hpp"
+#include "ndtloc/runtime/daemon.hpp"
+#include "ndtloc/runtime/run_config.hpp"
 
 namespace ndtloc::bench {
 namespace {
@@ -68,14 +68,14 @@ const MatchSet& match_set(const std::string& sensor) {
   if (set) return *set;
   set = std::make_unique<MatchSet>();
   if (drive.config.empty()) return *set;
-  const pipeline::RunConfig config = pipeline::read_run_config(drive.config);
+  const runtime::RunConfig config = runtime::read_run_config(drive.config);
   set->map_points = finite_points(io::read_pcd(drive.map_pcd));
   set->map = NdtMap::build(set->map_points, config.map);
   set->resolution = config.map.resolution;
   set->max_iterations = config.localizer.ndt.max_iterations;
-  pipeline::Daemon daemon(config);
+  runtime::Daemon daemon(config);
   const std::atomic<bool> never{false};
-  daemon.run(never, [&](const pipeline::ScanRecord& r) {
+  daemon.run(never, [&](const runtime::ScanRecord& r) {
     if (!r.good) return;
     set->scans.emplace_back(r.matched_points.begin(), r.matched_points.end());
     set->predictions.push_back(r.prediction);

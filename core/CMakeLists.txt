@@ -10,6 +10,7 @@ add_library(ndtloc_core
   src/ndt_score.cpp
   src/point_cloud.cpp
   src/pose.cpp
+  src/running_statistics.cpp
   src/trajectory.cpp
   src/transform_buffer.cpp
   src/voxel_grid.cpp

@@ -8,6 +8,7 @@ add_executable(ndtloc_tests
   core/test_voxel_grid.cpp
   core/test_point_cloud.cpp
   core/test_trajectory.cpp
+  core/test_running_statistics.cpp
   core/test_transform_buffer.cpp
   core/test_localizer.cpp
   drivers/test_ouster.cpp
@@ -21,7 +22,7 @@ add_executable(ndtloc_tests
   io/test_urdf.cpp
   io/test_pcd_fuzz.cpp
   io/test_demo_map.cpp
-  pipeline/test_run_config.cpp
+  runtime/test_run_config.cpp
   sim/test_sim.cpp
   tools/test_cli.cpp
   transport/test_messages.cpp
@@ -30,7 +31,7 @@ add_executable(ndtloc_tests
   transport/test_topic_cli.cpp
   transport/test_security.cpp
 )
-target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::pipeline ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
+target_link_libraries(ndtloc_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
 add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer)
@@ -38,18 +39,18 @@ gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # End to end through the daemon: a simulated drive and full replays (about a minute); labelled slow,
 # which the sanitizer run leaves out.
-add_executable(ndtloc_e2e_tests pipeline/test_daemon_e2e.cpp)
+add_executable(ndtloc_e2e_tests runtime/test_daemon_e2e.cpp)
 target_link_libraries(ndtloc_e2e_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::transport ndtloc::io ndtloc::core ndtloc_testsupport
                                                GTest::gtest_main)
 # They share one simulated drive, generated once per ctest run by the e2e_drive fixture (a test binary
 # run on its own generates it when missing).
 set(NDTLOC_E2E_DATA "${CMAKE_CURRENT_BINARY_DIR}/e2e_drive")
 set(NDTLOC_E2E_SIMULATE ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:ndtloc> -DDEMO=${PROJECT_SOURCE_DIR}/maps/demo
-    -DOUT=${NDTLOC_E2E_DATA} -P ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/simulate_e2e_drive.cmake)
+    -DOUT=${NDTLOC_E2E_DATA} -P ${CMAKE_CURRENT_SOURCE_DIR}/runtime/simulate_e2e_drive.cmake)
 target_compile_definitions(ndtloc_e2e_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>" NDTLOC_E2E_DATA="${NDTLOC_E2E_DATA}"
                           NDTLOC_CMAKE="${CMAKE_COMMAND}"
-                          NDTLOC_E2E_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/pipeline/simulate_e2e_drive.cmake")
+                          NDTLOC_E2E_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/runtime/simulate_e2e_drive.cmake")
 target_include_directories(ndtloc_e2e_tests PRIVATE transport)
 add_dependencies(ndtloc_e2e_tests ndtloc lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher ndtloc_cyclone_peer)
 add_test(NAME e2e_simulated_drive COMMAND ${NDTLOC_E2E_SIMULATE})

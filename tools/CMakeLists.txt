@@ -1,5 +1,5 @@
-# tools: the `ndtloc` command line and the pipeline (the daemon's stages, in pipeline/).
-add_subdirectory(pipeline)
+# tools: the executables: the `ndtloc` command line and the node processes (the runtime they share
+# is runtime/).
 add_subdirectory(nodes)
 
 add_executable(ndtloc
@@ -14,5 +14,5 @@ add_executable(ndtloc
   ndtloc/cmd_topic.cpp
   ndtloc/message_json.cpp
 )
-target_link_libraries(ndtloc PRIVATE ndtloc::pipeline ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
+target_link_libraries(ndtloc PRIVATE ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
                                      nlohmann_json::nlohmann_json yaml-cpp)

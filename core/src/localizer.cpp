@@ -29,13 +29,17 @@ std::string_view to_string(TrackingState state) {
 Localizer::Localizer(LocalizerOptions options) : options_(options), ndt_(options.ndt), voxel_grid_(options.filter) {}
 
 void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist) {
+  std::span<const Eigen::Vector3f> source = points;
   if (options_.deskew && dt.size() == points.size() && !points.empty()) {
     deskewed_.resize(points.size());
     deskew(points, dt, twist, deskewed_);
-    filtered_ = voxel_grid_.filter(deskewed_);
-  } else {
-    filtered_ = voxel_grid_.filter(points);
+    source = deskewed_;
   }
+  // A scan that comes downsampled (the voxel_filter's) is matched as it is.
+  if ((options_.filter.leaf.array() > 0).all())
+    filtered_ = voxel_grid_.filter(source);
+  else
+    filtered_.assign(source.begin(), source.end());
 }
 
 void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {

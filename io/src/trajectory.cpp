@@ -76,26 +76,67 @@ Trajectory read_tum(const std::string& path) {
   return t;
 }
 
+namespace {
+
+std::string header_line(const std::vector<std::string>& extra_names) {
+  std::string h = "# t x y z qx qy qz qw";
+  for (const auto& n : extra_names) h += ' ' + n;
+  return h + '\n';
+}
+
+std::string pose_line(const StampedPose& s) {
+  char buf[256];
+  const Eigen::Quaterniond q(s.pose.linear());
+  const Eigen::Vector3d p = s.pose.translation();
+  std::snprintf(buf, sizeof buf, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f", s.t, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(),
+                q.w());
+  std::string line = buf;
+  for (double x : s.extra) {
+    std::snprintf(buf, sizeof buf, " %.6g", x);
+    line += buf;
+  }
+  return line + '\n';
+}
+
+}  // namespace
+
 void write_tum(const std::string& path, const Trajectory& t) {
   std::ofstream out(path);
   if (!out) throw TrajectoryError(path + ": cannot write");
-  out << "# t x y z qx qy qz qw";
-  for (const auto& n : t.extra_names) out << ' ' << n;
-  out << '\n';
-  char buf[256];
-  for (const StampedPose& s : t.poses) {
-    const Eigen::Quaterniond q(s.pose.linear());
-    const Eigen::Vector3d p = s.pose.translation();
-    std::snprintf(buf, sizeof buf, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f", s.t, p.x(), p.y(), p.z(), q.x(), q.y(),
-                  q.z(), q.w());
-    out << buf;
-    for (double x : s.extra) {
-      std::snprintf(buf, sizeof buf, " %.6g", x);
-      out << buf;
-    }
-    out << '\n';
-  }
+  out << header_line(t.extra_names);
+  for (const StampedPose& s : t.poses) out << pose_line(s);
   if (!out) throw TrajectoryError(path + ": write failed");
+}
+
+TumWriter::TumWriter(const std::string& path, std::vector<std::string> extra_names) : path_(path) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throw TrajectoryError(path + ": cannot write");
+  const std::string h = header_line(extra_names);
+  if (std::fputs(h.c_str(), file_) < 0 || std::fflush(file_) != 0) throw TrajectoryError(path + ": write failed");
+}
+
+TumWriter::~TumWriter() {
+  if (file_) std::fclose(file_);
+}
+
+TumWriter::TumWriter(TumWriter&& o) noexcept : path_(std::move(o.path_)), file_(o.file_), written_(o.written_) {
+  o.file_ = nullptr;
+}
+
+TumWriter& TumWriter::operator=(TumWriter&& o) noexcept {
+  if (this != &o) {
+    if (file_) std::fclose(file_);
+    path_ = std::move(o.path_), file_ = o.file_, written_ = o.written_;
+    o.file_ = nullptr;
+  }
+  return *this;
+}
+
+void TumWriter::write(const StampedPose& pose) {
+  const std::string line = pose_line(pose);
+  // Flushed per line: a daemon stopped hard keeps every pose it reported.
+  if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0) throw TrajectoryError(path_ + ": write failed");
+  ++written_;
 }
 
 }  // namespace ndtloc::io

@@ -30,18 +30,15 @@ voxel_filter:
 
 ndt_scanmatcher:
   ros__parameters:
-    resolution: 1.0
-    leaf_size: 1.0
-    step_size: 0.1
-    trans_epsilon: 0.01
-    max_iterations: 30
-    threads: 2
-    min_nvtl: 1.2
-    max_jump: 1.0
-    max_jump_deg: 5.0
-    map_frame: map
-    base_frame: base_link
-    odometry_topic: /odom
-    ground_truth: ../../build/demo/drive/ground_truth.tum   # the initial pose (or initial_pose: [...])
+    # The daemon's sections and names (config.yaml), nested under ros__parameters (dotted ROS
+    # parameter names: ndt.step_size, ...). The clouds come downsampled and deskewed: no filter here.
+    input_topic: /downsampled_pointcloud
     max_rate_hz: 0.0
-    trajectory_out: ../../build/demo/nodes_estimate.tum
+    map: {resolution: 1.0}
+    frames: {map: map, base_link: base_link}
+    odometry: {topic: /odom}
+    ground_truth: ../../build/demo/drive/ground_truth.tum
+    initial_pose: ground_truth   # or [x, y, z, roll, pitch, yaw] (m, degrees); /initialpose at any time
+    ndt: {step_size: 0.1, trans_epsilon: 0.01, max_iterations: 30, threads: 2}
+    localizer: {min_nvtl: 1.2, max_jump: 1.0, max_jump_deg: 5.0}
+    output: {trajectory: ../../build/demo/nodes_estimate.tum}

@@ -13,7 +13,7 @@
 #include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/urdf.hpp"
-#include "ndtloc/pipeline/run_config.hpp"
+#include "ndtloc/runtime/run_config.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
@@ -204,7 +204,7 @@ TEST(Cli, SimDriveWritesPacketsTheDecoderReadsAndTheGroundTruth) {
     ASSERT_EQ(joints.size(), 1u);
     EXPECT_EQ(joints[0].parent, "base_link");
     EXPECT_EQ(joints[0].child, "velodyne");
-    const Eigen::Isometry3d mount = pipeline::read_extrinsics(dir.file("a/extrinsics.yaml"));
+    const Eigen::Isometry3d mount = runtime::read_extrinsics(dir.file("a/extrinsics.yaml"));
     EXPECT_LT((joints[0].parent_from_child.matrix() - mount.matrix()).cwiseAbs().maxCoeff(), 1e-9);
   }
   const std::string imu = slurp(dir.file("a/imu.csv")), odom = slurp(dir.file("a/odom.csv"));

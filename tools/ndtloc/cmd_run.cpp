@@ -5,12 +5,14 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
 #include "ndtloc/io/trajectory.hpp"
-#include "ndtloc/pipeline/daemon.hpp"
-#include "ndtloc/pipeline/stop_signal.hpp"
+#include "ndtloc/runtime/daemon.hpp"
+#include "ndtloc/runtime/stop_signal.hpp"
 
 namespace ndtloc::tools {
 namespace {
@@ -22,7 +24,7 @@ struct RunArgs {
 };
 
 // The configuration's simulated drive, made once when its map or capture is missing.
-void generate_if_missing(const pipeline::RunConfig& c) {
+void generate_if_missing(const runtime::RunConfig& c) {
   if (!c.generate.enabled) return;
   const auto& g = c.generate;
   if (!std::filesystem::exists(c.map_pcd)) {
@@ -37,7 +39,7 @@ void generate_if_missing(const pipeline::RunConfig& c) {
   }
 }
 
-void print_scan(const pipeline::ScanRecord& r) {
+void print_scan(const runtime::ScanRecord& r) {
   const Eigen::Vector3d t = r.pose.translation();
   const double yaw = std::atan2(r.pose.linear()(1, 0), r.pose.linear()(0, 0)) * 180 / M_PI;
   char error[64] = "";
@@ -48,23 +50,29 @@ void print_scan(const pipeline::ScanRecord& r) {
 }
 
 int run(const RunArgs& a) {
-  pipeline::install_stop_handlers();
-  pipeline::RunConfig c = pipeline::read_run_config(a.config);
+  runtime::install_stop_handlers();
+  runtime::RunConfig c = runtime::read_run_config(a.config);
   if (a.speed >= 0) c.speed = a.speed;
   if (a.no_dds) c.dds = false;
   if (!a.trajectory.empty()) c.trajectory_out = a.trajectory;
   if (!a.report_json.empty()) c.report_json = a.report_json;
   if (a.quiet) c.print_scans = false;
   generate_if_missing(c);
-  pipeline::Daemon daemon(c);
+  // The estimate is streamed to its file as it comes (the daemon keeps nothing that grows); the
+  // report against a ground truth reads it back, from a file of its own if none was asked for.
+  std::filesystem::path scratch_trajectory;
+  if (c.trajectory_out.empty() && !c.ground_truth.empty()) {
+    scratch_trajectory = std::filesystem::temp_directory_path() / ("ndtloc-run-" + std::to_string(::getpid()) + ".tum");
+    c.trajectory_out = scratch_trajectory.string();
+  }
+  runtime::Daemon daemon(c);
   std::fprintf(stderr, "ndtloc: localizing %s in %s at %s real time%s\n", c.source == "pcap" ? c.pcap.c_str() : c.source.c_str(),
                c.map_pcd.c_str(), c.speed == 0 ? "as fast as possible, not" : (std::to_string(c.speed) + "x").c_str(),
                c.dds ? ", publishing over DDS" : "");
-  const auto summary = daemon.run(pipeline::stop_requested(), [&](const pipeline::ScanRecord& r) {
+  const auto summary = daemon.run(runtime::stop_requested(), [&](const runtime::ScanRecord& r) {
     if (c.print_scans) print_scan(r);
   });
   std::fflush(stdout);
-  if (!c.trajectory_out.empty()) io::write_tum(c.trajectory_out, daemon.estimate());
 
   std::printf("\n== ndtloc run: %llu scans in %.1f s of data, %.1f s of wall time\n",
               static_cast<unsigned long long>(summary.scans), summary.data_s, summary.wall_s);
@@ -82,10 +90,12 @@ int run(const RunArgs& a) {
     std::printf("skipped scans: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
   if (summary.rejected_transforms)
     std::printf("refused transforms on /tf: %llu\n", static_cast<unsigned long long>(summary.rejected_transforms));
-  if (!c.ground_truth.empty() && !daemon.estimate().poses.empty()) {
+  const Trajectory estimate = c.ground_truth.empty() ? Trajectory{} : io::read_tum(c.trajectory_out);
+  if (!scratch_trajectory.empty()) std::filesystem::remove(scratch_trajectory);
+  if (!estimate.poses.empty()) {
     const Trajectory truth = io::read_tum(c.ground_truth);
     const EvalOptions options;
-    const TrajectoryErrors e = evaluate(daemon.estimate(), truth, options);
+    const TrajectoryErrors e = evaluate(estimate, truth, options);
     std::printf("\n== against the ground truth (%s)\n", c.ground_truth.c_str());
     print_evaluation(e, options);
     if (!c.report_json.empty()) {
@@ -100,10 +110,7 @@ int run(const RunArgs& a) {
       j["latency_max_ms"] = summary.latency_ms.max, j["wall_s"] = summary.wall_s, j["data_s"] = summary.data_s;
       j["queue_high_water"] = summary.queue_high_water;
       j["processed_after_source_end"] = summary.processed_after_source_end;
-      double worst_tracked = 0;
-      for (const auto& r : summary.records)
-        if (r.good && r.error_m) worst_tracked = std::max(worst_tracked, *r.error_m);
-      j["max_tracked_error_m"] = worst_tracked;
+      j["max_tracked_error_m"] = summary.max_tracked_error_m;
       std::ofstream(c.report_json) << j.dump(2) << "\n";
     }
   }

@@ -14,7 +14,7 @@
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
-#include "ndtloc/pipeline/run_config.hpp"
+#include "ndtloc/runtime/run_config.hpp"
 #include "ndtloc/sim/inertial.hpp"
 #include "ndtloc/drivers/ouster_encoder.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
@@ -103,7 +103,7 @@ void run_sim_drive(const SimDriveArgs& a) {
   if (base.poses.size() < 2) throw std::runtime_error("the trajectory has fewer than two poses");
   const double t0 = base.poses.front().t, t1 = std::min(base.poses.back().t, t0 + a.duration);
 
-  const Eigen::Isometry3d base_from_sensor = pose_from_vector(pipeline::pose_vector_from_degrees(a.mount));
+  const Eigen::Isometry3d base_from_sensor = pose_from_vector(runtime::pose_vector_from_degrees(a.mount));
   std::filesystem::create_directories(a.out);
   const std::filesystem::path dir(a.out);
   std::size_t packets = 0;

@@ -14,7 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "ndtloc/pipeline/stop_signal.hpp"
+#include "ndtloc/runtime/stop_signal.hpp"
 #include "message_json.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -31,7 +31,7 @@ using Clock = std::chrono::steady_clock;
 // Sleeps until a signal or `seconds` (0: no limit) have passed.
 void run_until_stopped(double seconds) {
   const auto until = Clock::now() + std::chrono::duration<double>(seconds);
-  while (!pipeline::stop_requested() && (seconds <= 0 || Clock::now() < until)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (!runtime::stop_requested() && (seconds <= 0 || Clock::now() < until)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
 struct DomainArgs {
@@ -78,7 +78,7 @@ std::string topic_type(transport::Participant& p, const std::string& topic, cons
   }
   const std::string dds = transport::dds_topic_name(topic);
   const auto until = Clock::now() + std::chrono::duration<double>(wait);
-  while (!pipeline::stop_requested() && Clock::now() < until) {
+  while (!runtime::stop_requested() && Clock::now() < until) {
     for (const auto& t : p.topics())
       if (t.topic == dds && t.writers > 0) return t.type;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -141,7 +141,7 @@ struct Lines {
 };
 
 int run_echo(const EchoArgs& a) {
-  pipeline::install_stop_handlers();
+  runtime::install_stop_handlers();
   transport::Participant p(participant_options(a.domain, "ndtloc_topic_echo"));
   const std::string type = topic_type(p, a.topic, a.type, a.wait);
   // Best effort matches every writer; --latched asks transient-local writers for their history.
@@ -160,7 +160,7 @@ int run_echo(const EchoArgs& a) {
   if (!known) throw std::runtime_error(a.topic + " carries " + ros_type_or_raw(type) + ", which ndtloc cannot decode");
   int printed = 0;
   const auto until = Clock::now() + std::chrono::duration<double>(a.timeout);
-  while (!pipeline::stop_requested() && (a.count == 0 || printed < a.count)) {
+  while (!runtime::stop_requested() && (a.count == 0 || printed < a.count)) {
     std::unique_lock lock(lines.mutex);
     lines.cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return !lines.lines.empty(); });
     while (!lines.lines.empty() && (a.count == 0 || printed < a.count)) {
@@ -193,7 +193,7 @@ struct Arrivals {
 };
 
 int run_hz(const HzArgs& a) {
-  pipeline::install_stop_handlers();
+  runtime::install_stop_handlers();
   transport::Participant p(participant_options(a.domain, "ndtloc_topic_hz"));
   const std::string type = topic_type(p, a.topic, a.type, a.wait);
   const auto start = Clock::now();
@@ -237,7 +237,7 @@ int run_hz(const HzArgs& a) {
   };
   auto next_report = Clock::now() + std::chrono::seconds(1);
   const auto until = start + std::chrono::duration<double>(a.duration);
-  while (!pipeline::stop_requested() && (a.duration <= 0 || Clock::now() < until)) {
+  while (!runtime::stop_requested() && (a.duration <= 0 || Clock::now() < until)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     if (!a.json && Clock::now() >= next_report) {
       next_report += std::chrono::seconds(1);
@@ -283,7 +283,7 @@ std::int64_t now_ns() {
 }
 
 int run_pub_pcd(const PubPcdArgs& a) {
-  pipeline::install_stop_handlers();
+  runtime::install_stop_handlers();
   const PointCloud cloud = io::read_pcd(a.file);
   std_msgs::msg::Header header;
   header.frame_id(a.frame);
@@ -296,7 +296,7 @@ int run_pub_pcd(const PubPcdArgs& a) {
   std::fprintf(stderr, "ndtloc: published %zu points (%zu bytes) on %s%s\n", cloud.size(), message.data().size(),
                a.topic.c_str(), a.latched ? ", latched" : "");
   const auto start = Clock::now();
-  while (!pipeline::stop_requested() && (a.duration <= 0 || Clock::now() - start < std::chrono::duration<double>(a.duration))) {
+  while (!runtime::stop_requested() && (a.duration <= 0 || Clock::now() - start < std::chrono::duration<double>(a.duration))) {
     if (a.rate > 0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / a.rate));
       message.header().stamp(transport::to_time(now_ns()));
@@ -317,7 +317,7 @@ struct StaticTfArgs {
 };
 
 int run_static_tf(const StaticTfArgs& a) {
-  pipeline::install_stop_handlers();
+  runtime::install_stop_handlers();
   double v[7];
   for (int i = 0; i < 7; ++i) {
     std::size_t used = 0;

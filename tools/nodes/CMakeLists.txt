@@ -3,5 +3,5 @@
 # pointcloud_map_loader for /map. (`ndtloc run` is all of it in one process.)
 foreach(node lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher)
   add_executable(${node} ${node}.cpp)
-  target_link_libraries(${node} PRIVATE ndtloc::pipeline)
+  target_link_libraries(${node} PRIVATE ndtloc::runtime)
 endforeach()

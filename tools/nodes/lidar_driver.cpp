@@ -7,11 +7,12 @@
 #include <cstdio>
 
 #include "ndtloc/core/odometry.hpp"
-#include "ndtloc/pipeline/node_main.hpp"
-#include "ndtloc/pipeline/odometry_csv.hpp"
-#include "ndtloc/pipeline/packet_source.hpp"
-#include "ndtloc/pipeline/sensor_scan.hpp"
-#include "ndtloc/pipeline/stop_signal.hpp"
+#include "ndtloc/runtime/qos.hpp"
+#include "ndtloc/runtime/node_main.hpp"
+#include "ndtloc/runtime/odometry_csv.hpp"
+#include "ndtloc/runtime/packet_source.hpp"
+#include "ndtloc/runtime/sensor_scan.hpp"
+#include "ndtloc/runtime/stop_signal.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
@@ -20,20 +21,20 @@ namespace {
 
 using namespace ndtloc;
 
-void run(const pipeline::RosParameters& p, transport::Participant& participant) {
-  pipeline::ScanDecoderOptions d;
+void run(const runtime::RosParameters& p, transport::Participant& participant) {
+  runtime::ScanDecoderOptions d;
   d.sensor = p.text("sensor", "auto");
   d.metadata = p.path("metadata");
   d.calibration = p.path("calibration");
   d.cut_azimuth = p.number("cut_azimuth", 0.0);
-  pipeline::ScanDecoder decoder(d);
+  runtime::ScanDecoder decoder(d);
   const std::string pcap_path = p.path("pcap");
   const double speed = p.number("speed", 1.0), duration = p.number("duration", 0.0);
   const std::string frame = p.text("frame_id", decoder.ouster() ? "os_sensor" : "velodyne");
-  const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::lossless() : transport::Qos::sensor_data();
+  const transport::Qos qos = runtime::scan_qos(p.flag("reliable", false));
   auto writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("output_topic", "/lidar_points"), qos);
   std::vector<OdometrySample> odometry;
-  if (const std::string o = p.path("odometry_csv"); !o.empty()) odometry = pipeline::read_odometry_samples(o);
+  if (const std::string o = p.path("odometry_csv"); !o.empty()) odometry = runtime::read_odometry_samples(o);
   auto odom_writer = odometry.empty() ? transport::Writer<nav_msgs::msg::Odometry>{}
                                       : participant.writer<nav_msgs::msg::Odometry>("/odom", transport::Qos::odometry());
   const double lead = p.number("odometry_lead_s", 0.05);
@@ -54,7 +55,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
     for (; next_odometry < odometry.size() && odometry[next_odometry].t <= t; ++next_odometry) {
       nav_msgs::msg::Odometry m;
       const auto& s = odometry[next_odometry];
-      m.header().stamp(transport::to_time(pipeline::to_ns(s.t)));
+      m.header().stamp(transport::to_time(runtime::to_ns(s.t)));
       if (next_odometry > 0) odom_from_base = odom_from_base * motion_between(odometry[next_odometry - 1], s);
       m.header().frame_id(odom_frame);
       m.child_frame_id(base_frame);
@@ -64,27 +65,27 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
       odom_writer.write(m);
       if (odom_tf) {
         tf2_msgs::msg::TFMessage tf;
-        tf.transforms().push_back(transport::to_transform_stamped(odom_from_base, pipeline::to_ns(s.t), odom_frame, base_frame));
+        tf.transforms().push_back(transport::to_transform_stamped(odom_from_base, runtime::to_ns(s.t), odom_frame, base_frame));
         tf_writer.write(tf);
       }
     }
   };
-  auto publish = [&](const pipeline::SensorScan& s) {
+  auto publish = [&](const runtime::SensorScan& s) {
     if (first_end < 0) first_end = s.end;
     publish_odometry_until(s.end + lead);
     std_msgs::msg::Header h;
-    h.stamp(transport::to_time(pipeline::to_ns(s.end)));
+    h.stamp(transport::to_time(runtime::to_ns(s.end)));
     h.frame_id(frame);
-    writer.write(transport::to_point_cloud2(pipeline::cloud_of_scan(s), h));
+    writer.write(transport::to_point_cloud2(runtime::cloud_of_scan(s), h));
     ++scans;
   };
-  std::vector<pipeline::SensorScan> done;
+  std::vector<runtime::SensorScan> done;
   auto past_duration = [&] { return duration > 0 && first_end >= 0 && !done.empty() && done.back().end - first_end > duration; };
-  pipeline::PacketSourceOptions source;
+  runtime::PacketSourceOptions source;
   source.pcap = pcap_path, source.speed = speed;
   source.port = pcap_path.empty() ? static_cast<std::uint16_t>(p.integer("port", decoder.lidar_port())) : decoder.lidar_port();
-  pipeline::read_packets(source, [] { return pipeline::stop_requested().load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
-    publish_odometry_until(pipeline::from_ns(ns) + lead);
+  runtime::read_packets(source, [] { return runtime::stop_requested().load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
+    publish_odometry_until(runtime::from_ns(ns) + lead);
     done.clear();
     decoder.add(payload, ns, done);
     if (past_duration()) return false;
@@ -95,11 +96,11 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
                p.text("output_topic", "/lidar_points").c_str(), static_cast<unsigned long long>(decoder.packets()));
   for (const auto& [reason, n] : decoder.skipped())
     std::fprintf(stderr, "lidar_driver: skipped %llu packets: %s\n", static_cast<unsigned long long>(n), reason.c_str());
-  pipeline::spin(p.number("linger_s", 1.0));  // reliable odometry and the last scans drain
+  runtime::spin(p.number("linger_s", 1.0));  // reliable odometry and the last scans drain
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return ndtloc::pipeline::node_main(argc, argv, "lidar_driver", "pcap replay or live UDP -> /lidar_points", run);
+  return ndtloc::runtime::node_main(argc, argv, "lidar_driver", "pcap replay or live UDP -> /lidar_points", run);
 }

@@ -7,14 +7,14 @@
 
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/pcd.hpp"
-#include "ndtloc/pipeline/node_main.hpp"
+#include "ndtloc/runtime/node_main.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
 
 namespace {
 
-void run(const ndtloc::pipeline::RosParameters& p, ndtloc::transport::Participant& participant) {
+void run(const ndtloc::runtime::RosParameters& p, ndtloc::transport::Participant& participant) {
   using namespace ndtloc;
   std::vector<std::string> files = p.paths("pcd_paths");
   if (files.empty() && !p.path("pcd_path").empty()) files.push_back(p.path("pcd_path"));
@@ -42,11 +42,11 @@ void run(const ndtloc::pipeline::RosParameters& p, ndtloc::transport::Participan
     throw std::runtime_error("could not publish the map");
   std::fprintf(stderr, "pointcloud_map_loader: published %zu points on %s (latched)\n", points.size(),
                p.text("topic", "/map").c_str());
-  ndtloc::pipeline::spin();
+  ndtloc::runtime::spin();
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return ndtloc::pipeline::node_main(argc, argv, "pointcloud_map_loader", "PCD map -> latched /map", run);
+  return ndtloc::runtime::node_main(argc, argv, "pointcloud_map_loader", "PCD map -> latched /map", run);
 }

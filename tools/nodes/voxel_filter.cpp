@@ -10,12 +10,13 @@
 
 #include "ndtloc/core/deskew.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
-#include "ndtloc/pipeline/node_main.hpp"
-#include "ndtloc/pipeline/run_config.hpp"
-#include "ndtloc/pipeline/scan_queue.hpp"
-#include "ndtloc/pipeline/sensor_scan.hpp"
-#include "ndtloc/pipeline/stop_signal.hpp"
-#include "ndtloc/pipeline/twist_subscription.hpp"
+#include "ndtloc/runtime/qos.hpp"
+#include "ndtloc/runtime/node_main.hpp"
+#include "ndtloc/runtime/run_config.hpp"
+#include "ndtloc/runtime/scan_queue.hpp"
+#include "ndtloc/runtime/sensor_scan.hpp"
+#include "ndtloc/runtime/stop_signal.hpp"
+#include "ndtloc/runtime/twist_subscription.hpp"
 #include "ndtloc/transport/cloud_subscriber.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
@@ -25,7 +26,7 @@ namespace {
 
 using namespace ndtloc;
 
-void run(const pipeline::RosParameters& p, transport::Participant& participant) {
+void run(const runtime::RosParameters& p, transport::Participant& participant) {
   std::vector<double> leaf = p.numbers("leaf_size", {1.0, 1.0, 1.0});
   if (leaf.size() == 1) leaf.assign(3, leaf[0]);
   if (leaf.size() != 3) throw std::runtime_error("leaf_size is one number or three");
@@ -36,19 +37,19 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   const double min_range = p.number("min_range", 0.0), max_range = p.number("max_range", 200.0);
   const std::string base_frame = p.text("base_frame", "base_link");
   Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
-  if (const std::string e = p.path("extrinsics"); !e.empty()) base_from_sensor = pipeline::read_extrinsics(e);
+  if (const std::string e = p.path("extrinsics"); !e.empty()) base_from_sensor = runtime::read_extrinsics(e);
   const auto mount = p.numbers("base_to_sensor", {}, 0);
   if (!mount.empty()) {
     if (mount.size() != 6) throw std::runtime_error("base_to_sensor is [x, y, z, roll, pitch, yaw] (m, degrees)");
-    base_from_sensor = pose_from_vector(pipeline::pose_vector_from_degrees(mount));
+    base_from_sensor = pose_from_vector(runtime::pose_vector_from_degrees(mount));
   }
   const std::string odometry_topic = p.text("odometry_topic", "");
   const double odometry_wait_ms = p.number("odometry_wait_ms", 50.0);
 
-  std::optional<pipeline::TwistSubscription> odometry;
+  std::optional<runtime::TwistSubscription> odometry;
   if (!odometry_topic.empty()) odometry.emplace(participant, odometry_topic);
   // reliable: for replays that must lose nothing (the default is the sensor-data QoS, best effort).
-  const transport::Qos qos = p.flag("reliable", false) ? transport::Qos::lossless() : transport::Qos::sensor_data();
+  const transport::Qos qos = runtime::scan_qos(p.flag("reliable", false));
   auto writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("output_topic", "/downsampled_pointcloud"), qos);
   // The middleware's thread only queues the clouds; a worker filters them (it may wait for odometry,
   // which that same thread delivers).
@@ -56,7 +57,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
     PointCloud cloud;
     std_msgs::msg::Header header;
   };
-  pipeline::BoundedQueue<Input> queue(static_cast<std::size_t>(std::max(1, p.integer("queue_size", 2))), true);
+  runtime::BoundedQueue<Input> queue(static_cast<std::size_t>(std::max(1, p.integer("queue_size", 2))), true);
   std::atomic<std::uint64_t> dropped{0};
   std::uint64_t skipped = 0, published = 0;
   transport::CloudSubscriber input(participant, p.text("input_topic", "/lidar_points"), qos,
@@ -67,18 +68,18 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
     std::vector<Eigen::Vector3f> points;
     std::vector<float> dt;
     double previous_end = -1;
-    while (!pipeline::stop_requested()) {
+    while (!runtime::stop_requested()) {
       auto in = queue.pop(std::chrono::milliseconds(100));
       if (!in) continue;
       std::string error;
-      const double stamp = pipeline::from_ns(transport::to_nanoseconds(in->header.stamp()));
-      const auto scan = pipeline::scan_of_cloud(in->cloud, stamp, error);
+      const double stamp = runtime::from_ns(transport::to_nanoseconds(in->header.stamp()));
+      const auto scan = runtime::scan_of_cloud(in->cloud, stamp, error);
       if (!scan) {
         ++skipped;
         std::fprintf(stderr, "voxel_filter: skipped a cloud: %s\n", error.c_str());
         continue;
       }
-      pipeline::to_base_frame(*scan, base_from_sensor, min_range, max_range, points, dt);
+      runtime::to_base_frame(*scan, base_from_sensor, min_range, max_range, points, dt);
       if (odometry) {
         // Deskew with the wheels' motion since the last scan; wait a little for it to cover this one.
         odometry->wait_past(scan->end, std::chrono::duration<double, std::milli>(odometry_wait_ms));
@@ -99,7 +100,7 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
   std::fprintf(stderr, "voxel_filter: %s -> %s, leaf %g %g %g m%s\n", p.text("input_topic", "/lidar_points").c_str(),
                p.text("output_topic", "/downsampled_pointcloud").c_str(), leaf[0], leaf[1], leaf[2],
                odometry_topic.empty() ? "" : (", deskewed with " + odometry_topic).c_str());
-  pipeline::spin();
+  runtime::spin();
   queue.close();
   worker.join();
   if (dropped) std::fprintf(stderr, "voxel_filter: %llu clouds dropped (queue full)\n", static_cast<unsigned long long>(dropped.load()));
@@ -111,5 +112,5 @@ void run(const pipeline::RosParameters& p, transport::Participant& participant) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return ndtloc::pipeline::node_main(argc, argv, "voxel_filter", "/lidar_points -> /downsampled_pointcloud", run);
+  return ndtloc::runtime::node_main(argc, argv, "voxel_filter", "/lidar_points -> /downsampled_pointcloud", run);
 }

@@ -33,7 +33,8 @@ std::string_view to_string(TrackingState state);  // "initializing", "tracking",
 
 struct LocalizerOptions {
   NdtOptions ndt;
-  VoxelGridOptions filter;                // downsampling of each (deskewed) scan; no range crop here
+  VoxelGridOptions filter;                // downsampling of each (deskewed) scan; no range crop here;
+                                          // a leaf of 0: the scans come downsampled, matched as they are
   bool deskew = true;
   double refine_angular = 0.03;           // rad/s: a corrected twist this far off the predicted one ...
   double refine_linear = 0.3;             // m/s: ... or this: deskew and match again

@@ -3,8 +3,10 @@
 // "# t x y z qx qy qz qw name..." names them.
 #pragma once
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "ndtloc/core/trajectory.hpp"
 
@@ -19,5 +21,23 @@ struct TrajectoryError : std::runtime_error {
 Trajectory read_tum(const std::string& path);
 // Writes with a header naming the extra columns; 9 significant digits for times, 6 decimals for poses.
 void write_tum(const std::string& path, const Trajectory& trajectory);
+
+// The same format a pose at a time, for an estimate that grows as long as a daemon runs: each line
+// is written (and flushed) as it comes, nothing is kept. Throws TrajectoryError naming the file.
+class TumWriter {
+ public:
+  TumWriter(const std::string& path, std::vector<std::string> extra_names);
+  ~TumWriter();
+  TumWriter(TumWriter&&) noexcept;
+  TumWriter& operator=(TumWriter&&) noexcept;
+  void write(const StampedPose& pose);
+  std::size_t written() const { return written_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::size_t written_ = 0;
+};
 
 }  // namespace ndtloc::io

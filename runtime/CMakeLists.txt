@@ -1,0 +1,19 @@
+# runtime: what the daemon and the node processes run (scan sources, configuration, the matching
+# session and its DDS outputs). Uses every layer; used by tools/ (`ndtloc run` and the nodes).
+add_library(ndtloc_runtime
+  src/daemon.cpp
+  src/localization_publisher.cpp
+  src/matcher_session.cpp
+  src/node_main.cpp
+  src/odometry_csv.cpp
+  src/packet_source.cpp
+  src/ros_parameters.cpp
+  src/run_config.cpp
+  src/sensor_scan.cpp
+  src/stop_signal.cpp
+  src/twist_subscription.cpp
+)
+add_library(ndtloc::runtime ALIAS ndtloc_runtime)
+target_include_directories(ndtloc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ndtloc_runtime PUBLIC ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core
+                                      PRIVATE yaml-cpp)

@@ -1,0 +1,42 @@
+// What a scan matcher says of each scan, the daemon's and the ndt_scanmatcher node's alike:
+// /localized_pose (always, with the grown covariance when the match was not good), /tf map ->
+// base_link (good matches only), /scan_matched_pointcloud (when someone listens) and /ndt_status.
+// With an odom frame, /tf carries map -> odom instead (REP-105: when an odometry source owns
+// odom -> base_link, the localizer publishes the correction that puts odom in the map).
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "ndtloc/core/localizer.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/participant.hpp"
+
+namespace ndtloc::runtime {
+
+class LocalizationPublisher {
+ public:
+  // `status_name` and `hardware_id` name the DiagnosticStatus.
+  LocalizationPublisher(transport::Participant& participant, std::string map_frame, std::string base_frame,
+                        std::string status_name, std::string hardware_id = "", std::string odom_frame = "");
+
+  // The pose, the transform and the matched scan (base_link points, moved into the map).
+  // `odom_from_base`: odom -> base_link at `stamp`, for map -> odom; without it no /tf goes out.
+  void publish(double stamp, const Localization& l, std::span<const Eigen::Vector3f> matched_points,
+               const std::optional<Eigen::Isometry3d>& odom_from_base = std::nullopt);
+  // The status: state, transform probability, NVTL, iterations, execution time, latency, points.
+  void publish_status(double stamp, const Localization& l, std::size_t points, double execution_ms, double latency_ms);
+
+ private:
+  std::string map_frame_, base_frame_, status_name_, hardware_id_, odom_frame_;
+  transport::Writer<geometry_msgs::msg::PoseWithCovarianceStamped> pose_;
+  transport::Writer<tf2_msgs::msg::TFMessage> tf_;
+  transport::Writer<sensor_msgs::msg::PointCloud2> matched_;
+  transport::Writer<diagnostic_msgs::msg::DiagnosticArray> status_;
+};
+
+}  // namespace ndtloc::runtime

@@ -1,0 +1,109 @@
+// One scan matcher's session, the daemon's and the ndt_scanmatcher node's alike: the Localizer, the
+// initial pose (configured, from the ground truth, /initialpose, and /current_pose while none is
+// held), the map (set at the start, or offered at any time, built off the matching thread and swapped
+// in between scans), the motion sources (wheel odometry from a CSV, a topic or /tf; a gyro from a CSV
+// or a topic), publication (/localized_pose, /tf, /scan_matched_pointcloud, /ndt_status) and the
+// estimate's bookkeeping: streamed to its file and kept as running statistics, so nothing grows with
+// running time. The daemon and the node only wire it to their inputs.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "ndtloc/core/localizer.hpp"
+#include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/running_statistics.hpp"
+#include "ndtloc/runtime/session_options.hpp"
+
+namespace ndtloc::transport {
+class Participant;
+class TransformListener;
+}  // namespace ndtloc::transport
+
+namespace ndtloc::runtime {
+
+struct ScanRecord {
+  std::uint64_t sequence = 0;
+  double stamp = 0;                 // the scan's last firing: the pose's time
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  TrackingState state = TrackingState::Initializing;
+  bool good = false;
+  std::string_view reason;
+  double nvtl = 0, transform_probability = 0;
+  int iterations = 0, starts = 0;
+  std::size_t points = 0, filtered = 0;
+  double latency_ms = 0;            // from the scan's last packet (or message) to its pose being published
+  double match_ms = 0;
+  std::optional<double> error_m, error_deg;  // against the ground truth, when there is one
+  std::string skipped;              // not matched, and why (no map yet, no pose to start from, ...)
+  Eigen::Isometry3d prediction = Eigen::Isometry3d::Identity();  // where the match started
+  std::span<const Eigen::Vector3f> matched_points;  // the scan as matched (base_link); valid until the next scan
+};
+
+// Running counts of a session: constant memory however long it runs.
+struct SessionStatistics {
+  std::uint64_t processed = 0, late = 0, good = 0, lost = 0, initializing = 0;
+  std::map<std::string, std::uint64_t> skipped;  // scans not matched, by reason
+  RunningStatistics latency_ms;
+  double max_tracked_error_m = 0;   // the worst error of a scan reported as good (with a ground truth)
+  double first_stamp = 0, last_stamp = 0;  // of the processed scans
+};
+
+class MatcherSession {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  // `participant` null: nothing is published and no topic is read. `status_name` and `hardware_id`
+  // name the DiagnosticStatus. `base_from_imu`: the gyro's axes in base_link when the caller knows
+  // them (a URDF); else base_link's own for an IMU without a frame, or looked up on /tf_static.
+  // `listen_tf`: keep a /tf listener even if the options alone need none (the daemon's mount from
+  // /tf_static). Throws std::runtime_error for what it cannot set up (a CSV that does not read, an
+  // IMU frame nothing can give).
+  MatcherSession(SessionOptions options, transport::Participant* participant, const std::string& status_name,
+                 const std::string& hardware_id = "", std::optional<Eigen::Matrix3d> base_from_imu = std::nullopt,
+                 bool listen_tf = false);
+  ~MatcherSession();
+  MatcherSession(const MatcherSession&) = delete;
+  MatcherSession& operator=(const MatcherSession&) = delete;
+
+  const SessionOptions& options() const;
+  // The map, set before matching starts.
+  void set_map(NdtMap map);
+  // A new map's points from any thread (a /map message): built on the session's own thread, swapped
+  // in before the next scan once built; a newer offer replaces one not yet built.
+  void offer_map(std::vector<Eigen::Vector3f> points);
+  const NdtMap& map() const;
+  // A pose to (re)start from, from any thread (/initialpose does this): taken before the next scan.
+  void offer_initial_pose(const Eigen::Isometry3d& pose);
+  // Also take /current_pose (GNSS, another localizer) as a starting guess while no pose is held.
+  void listen_current_pose();
+  // The /tf listener, when there is one.
+  transport::TransformListener* transforms();
+
+  // Matches one scan on the matcher's thread: base_link points measured at `end` + dt[i] (dt empty:
+  // no deskew), the first firing at `start`, its last data in at `received`. Publishes what it found
+  // and records it. The record (and its matched points) is valid until the next call.
+  const ScanRecord& process(std::uint64_t sequence, double start, double end, std::span<const Eigen::Vector3f> points,
+                            std::span<const float> dt, Clock::time_point received);
+  // A scan that cannot be matched (its caller lacks what it needs, e.g. the sensor's mount): counted
+  // under `reason`.
+  const ScanRecord& skip(std::uint64_t sequence, double end, std::string reason);
+  const SessionStatistics& statistics() const;
+  const Localizer& localizer() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ndtloc::runtime

@@ -1,0 +1,55 @@
+// What one scan matcher is configured with, the daemon's and the ndt_scanmatcher node's alike: one
+// schema with one set of names and defaults. The daemon's YAML file and the node's ROS parameters
+// (nested maps under ros__parameters, i.e. dotted names such as ndt.step_size) read the same
+// sections: map (resolution), frames (map, odom, base_link, publish_tf), odometry, imu,
+// initial_pose, ground_truth, ndt, localizer, realtime, output (trajectory).
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+
+#include "ndtloc/core/localizer.hpp"
+#include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/pose.hpp"
+
+namespace ndtloc::runtime {
+
+// The most a match may move the pose in one iteration (metres): the engine's guard against a step
+// thrown off by a bad scan, the same for every matcher.
+inline constexpr double kMaxCorrection = 5.0;
+
+struct SessionOptions {
+  NdtMapOptions map;                     // map.resolution
+  LocalizerOptions localizer;            // ndt.*, localizer.*
+
+  // REP-105 frames.
+  std::string map_frame = "map", odom_frame = "odom", base_frame = "base_link", sensor_frame = "velodyne";
+  // /tf carries map -> odom instead of map -> base_link: an odometry source owns odom -> base_link.
+  bool publish_map_to_odom = false;
+
+  std::string odometry_csv;              // t,speed,yaw_rate (as `ndtloc sim drive` writes): replayed
+  std::string odometry_topic;            // nav_msgs/Odometry (twist in base_link): live
+  bool odometry_from_tf = false;         // odom -> base_link on /tf (a wheel-odometry node's)
+  double odometry_wait_ms = 50;          // live odometry: how long a scan waits for the samples covering it
+  // A gyro: its angular velocity over each scan predicts and deskews the rotation (the linear part
+  // stays the wheel odometry's, or the constant-velocity model's).
+  std::string imu_csv;                   // as `ndtloc sim drive` writes it: replayed
+  std::string imu_topic;                 // sensor_msgs/Imu: live
+  std::string imu_frame;                 // the gyro's frame (default base_link); else from the URDF or /tf_static
+
+  std::optional<Vector6d> initial_pose;  // x y z (m) roll pitch yaw (rad)
+  bool initial_pose_from_ground_truth = false;
+  std::string ground_truth;              // TUM, to report errors against (optional)
+
+  std::size_t queue = 2;                 // scans waiting for the matcher; the oldest goes when full
+  double deadline_ms = 100;              // a scan whose match finishes later is counted late
+  int threads = 2;                       // NDT threads
+
+  std::string trajectory_out;            // TUM with latency_ms, iterations, nvtl, state columns, streamed
+
+  // Whether /tf must be listened to for these options.
+  bool needs_tf() const { return publish_map_to_odom || odometry_from_tf; }
+};
+
+}  // namespace ndtloc::runtime

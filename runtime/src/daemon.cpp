@@ -1,0 +1,254 @@
+#include "ndtloc/runtime/daemon.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "ndtloc/core/voxel_grid.hpp"
+#include "ndtloc/io/pcd.hpp"
+#include "ndtloc/io/urdf.hpp"
+#include "ndtloc/runtime/matcher_session.hpp"
+#include "ndtloc/runtime/qos.hpp"
+#include "ndtloc/runtime/packet_source.hpp"
+#include "ndtloc/runtime/scan_queue.hpp"
+#include "ndtloc/transport/cloud_subscriber.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/names.hpp"
+#include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+#include "ndtloc/transport/static_transforms.hpp"
+#include "ndtloc/transport/transform_listener.hpp"
+
+namespace ndtloc::runtime {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// base_link -> sensor through a URDF's fixed joints (the sensor may hang off a mast link).
+Eigen::Isometry3d extrinsics_from_urdf(const std::string& path, const std::vector<io::UrdfJoint>& fixed,
+                                       const std::string& base, const std::string& sensor) {
+  TransformBuffer statics;
+  for (const auto& j : fixed) {
+    std::string error;
+    if (!statics.set(j.parent, j.child, 0, j.parent_from_child, true, &error))
+      throw std::runtime_error(path + ": joint '" + j.name + "': " + error);
+  }
+  std::string error;
+  const auto t = statics.lookup(base, sensor, 0, &error);
+  if (!t) throw std::runtime_error(path + ": no chain of fixed joints from " + base + " to " + sensor + ": " + error);
+  return *t;
+}
+
+}  // namespace
+
+struct Daemon::Impl {
+  RunConfig config;
+  std::unique_ptr<transport::Participant> participant;
+  std::unique_ptr<MatcherSession> session;
+  transport::Writer<sensor_msgs::msg::PointCloud2> map_writer, downsampled_writer;
+  std::unique_ptr<transport::StaticTransformBroadcaster> static_tf;
+  bool have_extrinsics = true;  // false until /tf_static has them
+
+  // Matcher scratch, kept between scans.
+  std::vector<Eigen::Vector3f> base_points;
+  std::vector<float> base_dt;
+
+  explicit Impl(RunConfig c) : config(std::move(c)) {}
+
+  void publish_map(std::vector<Eigen::Vector3f> points);
+  const ScanRecord& process(const SensorScan& scan);
+};
+
+Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {
+  Impl& d = *impl_;
+  const RunConfig& c = d.config;
+  if (!c.extrinsics_file.empty()) d.config.base_from_sensor = read_extrinsics(c.extrinsics_file, &d.config.sensor_frame);
+  std::vector<io::UrdfJoint> urdf_joints;
+  std::optional<Eigen::Matrix3d> base_from_imu;
+  if (!c.urdf_file.empty()) {
+    urdf_joints = io::fixed_joints(io::read_urdf(c.urdf_file));
+    d.config.base_from_sensor = extrinsics_from_urdf(c.urdf_file, urdf_joints, c.base_frame, c.sensor_frame);
+    if (!c.imu_frame.empty() && c.imu_frame != c.base_frame)
+      base_from_imu = extrinsics_from_urdf(c.urdf_file, urdf_joints, c.base_frame, c.imu_frame).linear();
+  }
+  d.have_extrinsics = !c.extrinsics_from_tf;
+  // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
+  std::vector<Eigen::Vector3f> points = finite_points(io::read_pcd(c.map_pcd));
+  if (points.empty()) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
+  if (c.dds) d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));
+  // The session's localizer deskews and downsamples; the range crop is done before, in the sensor frame.
+  SessionOptions session = c;
+  session.localizer.filter = c.filter;
+  session.localizer.filter.min_range = 0, session.localizer.filter.max_range = std::numeric_limits<double>::infinity();
+  session.localizer.deskew = c.deskew;
+  try {
+    d.session = std::make_unique<MatcherSession>(session, d.participant.get(), c.node_name + ": ndt_scan_matcher",
+                                                 d.config.sensor_frame, base_from_imu, c.extrinsics_from_tf);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(c.file + ": " + e.what());
+  }
+  d.session->set_map(NdtMap::build(points, c.map));
+  if (d.session->map().empty())
+    throw std::runtime_error(c.map_pcd + ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points");
+  if (d.participant) {
+    auto& p = *d.participant;
+    d.map_writer = p.writer<sensor_msgs::msg::PointCloud2>("/map", transport::Qos::latched());
+    d.downsampled_writer = p.writer<sensor_msgs::msg::PointCloud2>("/downsampled_pointcloud", transport::Qos::sensor_data());
+    // The static frames we know, for the graph (robot_state_publisher's role): the URDF's fixed
+    // joints, or the one mount. From /tf_static they are somebody else's to publish.
+    d.static_tf = std::make_unique<transport::StaticTransformBroadcaster>(p);
+    for (const auto& j : urdf_joints) d.static_tf->send(transport::to_transform_stamped(j.parent_from_child, 0, j.parent, j.child));
+    if (urdf_joints.empty() && !c.extrinsics_from_tf)
+      d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
+    d.publish_map(std::move(points));
+  }
+}
+
+Daemon::~Daemon() = default;
+
+void Daemon::Impl::publish_map(std::vector<Eigen::Vector3f> points) {
+  if (config.map_display_leaf > 0) {
+    VoxelGridOptions o;
+    o.leaf = Eigen::Vector3d::Constant(config.map_display_leaf);
+    points = ndtloc::voxel_grid(points, o);
+  }
+  std_msgs::msg::Header h;
+  h.frame_id(config.map_frame);
+  h.stamp(transport::to_time(to_ns(
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count())));
+  map_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(points), h));
+}
+
+const ScanRecord& Daemon::Impl::process(const SensorScan& scan) {
+  // The stamps as a message carries them: the node processes compute with exactly these numbers.
+  const double end = as_message_time(scan.end);
+  double first = 0;
+  for (const float t : scan.dt) first = std::min(first, static_cast<double>(t));
+  const double start = end + first;
+  if (!have_extrinsics) {
+    std::string error;
+    if (const auto t = session->transforms()->lookup(config.base_frame, config.sensor_frame, 0, &error)) {
+      config.base_from_sensor = *t;
+      have_extrinsics = true;
+      const Vector6d v = vector_from_pose(*t);
+      std::fprintf(stderr, "ndtloc: %s -> %s from /tf_static: %.3f %.3f %.3f m, %.2f %.2f %.2f deg\n",
+                   config.base_frame.c_str(), config.sensor_frame.c_str(), v[0], v[1], v[2], v[3] * 180 / M_PI,
+                   v[4] * 180 / M_PI, v[5] * 180 / M_PI);
+    } else {
+      // No points to match: the session records the skip under this reason.
+      return session->skip(scan.sequence, end,
+                           "no " + config.base_frame + " -> " + config.sensor_frame + " transform yet (" + error + ")");
+    }
+  }
+  // Range crop in the sensor frame, then into base_link.
+  to_base_frame(scan, config.base_from_sensor, config.filter.min_range, config.filter.max_range, base_points, base_dt);
+  const ScanRecord& r = session->process(scan.sequence, start, end, base_points, base_dt, scan.completed);
+  if (r.skipped.empty() && session->localizer().initialized() && downsampled_writer.matched() > 0) {
+    // The cloud costs a conversion: only for someone listening.
+    std_msgs::msg::Header h;
+    h.stamp(transport::to_time(to_ns(end)));
+    h.frame_id(config.base_frame);
+    downsampled_writer.write(transport::to_point_cloud2(r.matched_points, h));
+  }
+  return r;
+}
+
+DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<void(const ScanRecord&)>& on_scan) {
+  Impl& d = *impl_;
+  const RunConfig& c = d.config;
+  DaemonSummary summary;
+  const bool pausable = c.source == "pcap" && c.speed == 0;
+  BoundedQueue<SensorScan> queue(c.queue, !pausable);
+  std::atomic<std::uint64_t> scans{0}, dropped{0}, rejected{0};
+  std::mutex skipped_mutex;
+  auto offer = [&](SensorScan&& s) {
+    ++scans;
+    dropped += queue.push(std::move(s));
+  };
+  const auto wall_start = Clock::now();
+
+  // The receive side: a thread of its own that never waits on the matcher (unless pausable).
+  std::thread receiver;
+  std::unique_ptr<transport::CloudSubscriber> cloud_subscriber;
+  if (c.source == "topic") {
+    if (!d.participant) throw std::runtime_error(c.file + ": source.type topic needs dds.enabled");
+    cloud_subscriber = std::make_unique<transport::CloudSubscriber>(
+        *d.participant, c.lidar_topic, scan_qos(c.reliable),
+        [&](PointCloud&& cloud, const std_msgs::msg::Header& h) {
+          std::string error;
+          auto s = scan_of_cloud(cloud, from_ns(transport::to_nanoseconds(h.stamp())), error);
+          if (!s) {
+            ++rejected;
+            std::fprintf(stderr, "ndtloc: %s: skipped a cloud: %s\n", c.lidar_topic.c_str(), error.c_str());
+            return;
+          }
+          s->sequence = scans;
+          offer(std::move(*s));
+        });
+  } else {
+    receiver = std::thread([&] {
+      ScanDecoder decoder(c.decoder);
+      std::vector<SensorScan> done;
+      auto deliver = [&] {
+        for (auto& s : done) offer(std::move(s));
+        done.clear();
+      };
+      try {
+        PacketSourceOptions source;
+        if (c.source == "pcap") source.pcap = c.pcap, source.speed = c.speed;
+        source.port = c.source == "udp" && c.port ? c.port : decoder.lidar_port();
+        read_packets(source, [&] { return stop.load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
+          decoder.add(payload, ns, done);
+          deliver();
+          return true;
+        });
+        if (auto last = decoder.flush()) offer(std::move(*last));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "ndtloc: source stopped: %s\n", e.what());
+      }
+      std::lock_guard lock(skipped_mutex);
+      summary.skipped_packets = decoder.skipped();
+      queue.close();
+    });
+  }
+
+  // The matcher: this thread.
+  while (!stop) {
+    auto scan = queue.pop(std::chrono::milliseconds(100));
+    if (!scan) {
+      if (queue.closed_and_empty()) break;
+      continue;
+    }
+    // A paused source handed the scan over when there was room: its latency starts now.
+    if (pausable) scan->completed = std::max(scan->completed, Clock::now());
+    const ScanRecord& r = d.process(*scan);
+    if (!r.skipped.empty()) {
+      if (d.session->statistics().skipped.at(r.skipped) == 1) std::fprintf(stderr, "ndtloc: skipped a scan: %s\n", r.skipped.c_str());
+      continue;
+    }
+    if (queue.closed()) ++summary.processed_after_source_end;
+    if (on_scan) on_scan(r);
+  }
+  queue.close();
+  if (receiver.joinable()) receiver.join();
+  const SessionStatistics& st = d.session->statistics();
+  summary.scans = scans, summary.dropped = dropped;
+  summary.queue_high_water = queue.high_water();
+  summary.processed = st.processed, summary.late = st.late, summary.good = st.good, summary.lost = st.lost;
+  summary.initializing = st.initializing;
+  summary.skipped_scans = st.skipped;
+  summary.max_tracked_error_m = st.max_tracked_error_m;
+  summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0);
+  summary.latency_ms = st.latency_ms.summary();
+  if (auto* tf = d.session->transforms()) summary.rejected_transforms = tf->rejected();
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  if (st.processed > 1) summary.data_s = st.last_stamp - st.first_stamp;
+  return summary;
+}
+
+}  // namespace ndtloc::runtime

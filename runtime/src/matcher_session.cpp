@@ -1,0 +1,276 @@
+#include "ndtloc/runtime/matcher_session.hpp"
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "ndtloc/core/odometry.hpp"
+#include "ndtloc/core/trajectory.hpp"
+#include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/runtime/localization_publisher.hpp"
+#include "ndtloc/runtime/odometry_csv.hpp"
+#include "ndtloc/runtime/twist_subscription.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/transform_listener.hpp"
+
+namespace ndtloc::runtime {
+namespace {
+
+using Clock = MatcherSession::Clock;
+
+double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+LocalizerOptions localizer_options(const SessionOptions& o) {
+  LocalizerOptions l = o.localizer;
+  l.ndt.threads = o.threads;
+  l.ndt.max_correction = kMaxCorrection;
+  return l;
+}
+
+}  // namespace
+
+struct MatcherSession::Impl {
+  SessionOptions options;
+  std::string log_name;  // how its lines on stderr begin
+  transport::Participant* participant = nullptr;
+  Localizer localizer;
+  Trajectory ground_truth;
+  std::optional<io::TumWriter> trajectory;
+  std::optional<LocalizationPublisher> publisher;
+  transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped> initialpose_reader, current_pose_reader;
+  std::unique_ptr<transport::TransformListener> tf_listener;
+  std::optional<TwistBuffer> odometry_replay, imu_replay;    // from CSV files
+  std::optional<TwistSubscription> odometry_live, imu_live;  // from topics
+  std::optional<Eigen::Matrix3d> base_from_imu;              // the gyro's axes in base_link, once known
+
+  // What other threads hand over, taken before a scan.
+  std::mutex pending_mutex;
+  std::optional<Eigen::Isometry3d> pending_pose;
+  std::optional<NdtMap> pending_map;
+  std::atomic<bool> has_pose{false};
+
+  // The map builder: a thread of its own, so that neither matching nor delivery waits for a build.
+  std::mutex build_mutex;
+  std::condition_variable build_wanted;
+  std::optional<std::vector<Eigen::Vector3f>> to_build;
+  bool stopping = false;
+  std::thread builder;
+
+  ScanRecord record;
+  SessionStatistics stats;
+
+  Impl(SessionOptions o) : options(std::move(o)), localizer(localizer_options(options)) {}
+  ~Impl() {
+    if (builder.joinable()) {
+      {
+        std::lock_guard lock(build_mutex);
+        stopping = true;
+      }
+      build_wanted.notify_all();
+      builder.join();
+    }
+  }
+
+  void build_maps() {
+    for (;;) {
+      std::unique_lock lock(build_mutex);
+      build_wanted.wait(lock, [&] { return stopping || to_build.has_value(); });
+      if (stopping) return;
+      std::vector<Eigen::Vector3f> points = std::move(*to_build);
+      to_build.reset();
+      lock.unlock();
+      NdtMap map = NdtMap::build(points, options.map);
+      std::fprintf(stderr, "%s: map of %zu points, %zu voxels\n", log_name.c_str(), points.size(), map.size());
+      std::lock_guard swap(pending_mutex);
+      pending_map = std::move(map);
+    }
+  }
+
+  std::optional<Twist> measured_motion(double start, double end, std::optional<Eigen::Isometry3d>& odom_from_base);
+};
+
+MatcherSession::MatcherSession(SessionOptions options, transport::Participant* participant,
+                               const std::string& status_name, const std::string& hardware_id,
+                               std::optional<Eigen::Matrix3d> base_from_imu, bool listen_tf)
+    : impl_(std::make_unique<Impl>(std::move(options))) {
+  Impl& s = *impl_;
+  const SessionOptions& o = s.options;
+  s.log_name = status_name;
+  s.participant = participant;
+  if (!o.ground_truth.empty()) s.ground_truth = io::read_tum(o.ground_truth);
+  if (!o.odometry_csv.empty()) s.odometry_replay = read_odometry_csv(o.odometry_csv);
+  if (!o.imu_csv.empty()) s.imu_replay = read_imu_csv(o.imu_csv);
+  if (!participant && (!o.odometry_topic.empty() || !o.imu_topic.empty() || o.needs_tf()))
+    throw std::runtime_error("odometry or IMU topics and /tf need DDS");
+  // The gyro's axes: the caller's, base_link's own, or /tf_static (looked up as scans come).
+  s.base_from_imu = base_from_imu;
+  if (!s.base_from_imu && (o.imu_frame.empty() || o.imu_frame == o.base_frame)) s.base_from_imu = Eigen::Matrix3d::Identity();
+  const bool imu = !o.imu_csv.empty() || !o.imu_topic.empty();
+  if (imu && !s.base_from_imu && !participant)
+    throw std::runtime_error("imu.frame " + o.imu_frame + ": not " + o.base_frame +
+                             " and no URDF gives it; from /tf_static it needs DDS");
+  if (!o.trajectory_out.empty()) s.trajectory.emplace(o.trajectory_out, std::vector<std::string>{"latency_ms", "iterations", "nvtl", "state"});
+  if (participant) {
+    auto& p = *participant;
+    s.publisher.emplace(p, o.map_frame, o.base_frame, status_name, hardware_id, o.publish_map_to_odom ? o.odom_frame : "");
+    s.initialpose_reader = p.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+        "/initialpose", transport::Qos::system_default(),
+        [impl = impl_.get()](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
+          std::lock_guard lock(impl->pending_mutex);
+          impl->pending_pose = transport::to_isometry(m.pose().pose());
+        });
+    if (!o.odometry_topic.empty()) s.odometry_live.emplace(p, o.odometry_topic);
+    if (!o.imu_topic.empty()) s.imu_live.emplace(p, o.imu_topic, TwistSource::Imu);
+    if (listen_tf || o.needs_tf() || (imu && !s.base_from_imu))
+      s.tf_listener = std::make_unique<transport::TransformListener>(p);
+  }
+}
+
+MatcherSession::~MatcherSession() = default;
+
+const SessionOptions& MatcherSession::options() const { return impl_->options; }
+void MatcherSession::set_map(NdtMap map) { impl_->localizer.set_map(std::move(map)); }
+const NdtMap& MatcherSession::map() const { return impl_->localizer.map(); }
+const SessionStatistics& MatcherSession::statistics() const { return impl_->stats; }
+const Localizer& MatcherSession::localizer() const { return impl_->localizer; }
+transport::TransformListener* MatcherSession::transforms() { return impl_->tf_listener.get(); }
+
+void MatcherSession::offer_map(std::vector<Eigen::Vector3f> points) {
+  Impl& s = *impl_;
+  std::lock_guard lock(s.build_mutex);
+  if (!s.builder.joinable()) s.builder = std::thread([&s] { s.build_maps(); });
+  s.to_build = std::move(points);
+  s.build_wanted.notify_one();
+}
+
+void MatcherSession::offer_initial_pose(const Eigen::Isometry3d& pose) {
+  std::lock_guard lock(impl_->pending_mutex);
+  impl_->pending_pose = pose;
+}
+
+void MatcherSession::listen_current_pose() {
+  Impl& s = *impl_;
+  if (!s.participant) return;
+  s.current_pose_reader = s.participant->reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+      "/current_pose", transport::Qos::system_default(),
+      [impl = impl_.get()](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
+        if (impl->has_pose) return;
+        std::lock_guard lock(impl->pending_mutex);
+        impl->pending_pose = transport::to_isometry(m.pose().pose());
+      });
+}
+
+std::optional<Twist> MatcherSession::Impl::measured_motion(double start, double end,
+                                                           std::optional<Eigen::Isometry3d>& odom_from_base) {
+  const auto wait = std::chrono::duration<double, std::milli>(options.odometry_wait_ms);
+  // From the last pose (or the scan's first firing, if later) to the scan's last firing.
+  const double from = std::min(localizer.stamp(), start);
+  std::optional<Twist> wheel;
+  if (odometry_replay && localizer.initialized()) wheel = odometry_replay->mean_twist(from, end);
+  if (odometry_live) {
+    // The prediction wants the wheels' motion up to this scan: wait a little for it.
+    odometry_live->wait_past(end, wait);
+    if (localizer.initialized()) wheel = odometry_live->mean_twist(from, end);
+  }
+  if (tf_listener && (options.odometry_from_tf || options.publish_map_to_odom)) {
+    odom_from_base = tf_listener->wait_for(options.odom_frame, options.base_frame, end, wait);
+    if (options.odometry_from_tf && odom_from_base && localizer.initialized())
+      if (const auto before = tf_listener->lookup(options.odom_frame, options.base_frame, from); before && end - from > 1e-3)
+        wheel = twist_between(*before, *odom_from_base, end - from);
+  }
+  if (!localizer.initialized() || (!imu_replay && !imu_live)) return wheel;
+  // The gyro's rotation, with the wheels' (or the constant-velocity model's) translation.
+  if (!base_from_imu && tf_listener)
+    if (const auto t = tf_listener->lookup(options.base_frame, options.imu_frame, 0)) base_from_imu = t->linear();
+  if (!base_from_imu) return wheel;
+  std::optional<Twist> gyro;
+  if (imu_replay) gyro = imu_replay->mean_twist(from, end);
+  if (imu_live) {
+    imu_live->wait_past(end, wait);
+    gyro = imu_live->mean_twist(from, end);
+  }
+  if (!gyro) return wheel;
+  Twist motion = wheel ? *wheel : localizer.twist();
+  motion.angular = *base_from_imu * gyro->angular;
+  return motion;
+}
+
+const ScanRecord& MatcherSession::skip(std::uint64_t sequence, double end, std::string reason) {
+  ScanRecord& r = impl_->record;
+  r = ScanRecord{};
+  r.sequence = sequence, r.stamp = end, r.skipped = std::move(reason);
+  impl_->stats.skipped[r.skipped]++;
+  return r;
+}
+
+const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, double end,
+                                          std::span<const Eigen::Vector3f> points, std::span<const float> dt,
+                                          Clock::time_point received) {
+  Impl& s = *impl_;
+  const SessionOptions& o = s.options;
+  Localizer& localizer = s.localizer;
+  ScanRecord& r = s.record;
+  r = ScanRecord{};
+  r.sequence = sequence;
+  r.stamp = end;
+  r.points = points.size();
+  {
+    std::lock_guard lock(s.pending_mutex);
+    if (s.pending_map) localizer.set_map(std::move(*s.pending_map)), s.pending_map.reset();
+    if (s.pending_pose) localizer.set_initial_pose(end, *s.pending_pose), s.pending_pose.reset();
+  }
+  if (!localizer.initialized()) {
+    if (o.initial_pose)
+      localizer.set_initial_pose(end, pose_from_vector(*o.initial_pose));
+    else if (o.initial_pose_from_ground_truth)
+      if (const auto p = pose_at(s.ground_truth, end, 0.5)) localizer.set_initial_pose(end, *p);
+  }
+  if (localizer.map().empty()) return skip(sequence, end, "no map yet");
+  // Deskew (to the scan's last firing), downsample and match: the localizer's.
+  const auto match_start = Clock::now();
+  std::optional<Eigen::Isometry3d> odom_from_base;
+  const std::optional<Twist> measured = s.measured_motion(start, end, odom_from_base);
+  const Localization l = localizer.process(end, points, dt, measured);
+  s.has_pose = localizer.initialized();
+  const std::vector<Eigen::Vector3f>& filtered = localizer.matched_points();
+  r.filtered = filtered.size();
+  r.match_ms = ms_between(match_start, Clock::now());
+  r.pose = l.pose;
+  r.state = l.state;
+  r.good = l.good;
+  r.reason = l.reason;
+  r.nvtl = l.ndt.nvtl;
+  r.transform_probability = l.ndt.transform_probability;
+  r.iterations = l.ndt.iterations;
+  r.starts = l.starts;
+  r.prediction = l.prediction;
+  r.matched_points = filtered;
+  if (s.publisher && localizer.initialized()) s.publisher->publish(end, l, filtered, odom_from_base);
+  r.latency_ms = ms_between(received, Clock::now());
+  if (s.publisher) s.publisher->publish_status(end, l, r.filtered, r.match_ms, r.latency_ms);
+  if (!s.ground_truth.poses.empty())
+    if (const auto truth = pose_at(s.ground_truth, end, 0.5)) {
+      r.error_m = (truth->translation() - l.pose.translation()).norm();
+      r.error_deg = Eigen::AngleAxisd(truth->linear().transpose() * l.pose.linear()).angle() * 180 / M_PI;
+    }
+
+  SessionStatistics& st = s.stats;
+  if (st.processed == 0) st.first_stamp = end;
+  st.last_stamp = end;
+  ++st.processed;
+  if (r.latency_ms > o.deadline_ms) ++st.late;
+  if (r.good) ++st.good;
+  if (r.state == TrackingState::Lost && !r.good) ++st.lost;
+  if (r.state == TrackingState::Initializing) ++st.initializing;
+  st.latency_ms.add(r.latency_ms);
+  if (r.good && r.error_m) st.max_tracked_error_m = std::max(st.max_tracked_error_m, *r.error_m);
+  if (s.trajectory && localizer.initialized())
+    s.trajectory->write({end, l.pose, {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)}});
+  return r;
+}
+
+}  // namespace ndtloc::runtime

@@ -1,0 +1,49 @@
+#include "ndtloc/runtime/node_main.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <thread>
+
+#include "ndtloc/runtime/stop_signal.hpp"
+
+namespace ndtloc::runtime {
+
+int node_main(int argc, char** argv, const std::string& node_name, const std::string& description, const NodeBody& body) {
+  std::string params;
+  for (int i = 1; i < argc; ++i) {
+    if ((std::strcmp(argv[i], "--params-file") == 0) && i + 1 < argc) params = argv[++i];
+    else if (std::strcmp(argv[i], "--ros-args") == 0) continue;
+    else if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::printf("%s: %s\nusage: %s --params-file FILE  (ROS 2 parameter file, section '%s: ros__parameters:')\n",
+                  node_name.c_str(), description.c_str(), node_name.c_str(), node_name.c_str());
+      return 0;
+    } else {
+      std::fprintf(stderr, "%s: unknown argument '%s' (usage: %s --params-file FILE)\n", node_name.c_str(), argv[i],
+                   node_name.c_str());
+      return 2;
+    }
+  }
+  if (params.empty()) {
+    std::fprintf(stderr, "%s: --params-file FILE is required\n", node_name.c_str());
+    return 2;
+  }
+  install_stop_handlers();
+  try {
+    const RosParameters p(params, node_name);
+    transport::Participant participant(transport::ParticipantOptions::from_environment(node_name));
+    body(p, participant);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", node_name.c_str(), e.what());
+    return 1;
+  }
+  return 0;
+}
+
+void spin(double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!stop_requested() && (seconds <= 0 || std::chrono::steady_clock::now() < until))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
+}  // namespace ndtloc::runtime

@@ -1,0 +1,228 @@
+#include "ndtloc/runtime/run_config.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+#include "config_reader.hpp"
+#include "ros_parameters_impl.hpp"
+
+namespace ndtloc::runtime {
+
+using detail::Reader;
+
+Vector6d pose_vector_from_degrees(std::span<const double> v) {
+  Vector6d p;
+  p << v[0], v[1], v[2], v[3] * M_PI / 180, v[4] * M_PI / 180, v[5] * M_PI / 180;
+  return p;
+}
+
+Eigen::Isometry3d read_extrinsics(const std::string& path, std::string* child_frame) {
+  YAML::Node n;
+  try {
+    n = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  std::vector<double> v;
+  for (const char* key : {"x", "y", "z", "roll", "pitch", "yaw"}) {
+    try {
+      v.push_back(n[key] ? n[key].as<double>() : 0.0);
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(path + ": '" + key + "' is not a number");
+    }
+  }
+  if (child_frame && n["child_frame"]) *child_frame = n["child_frame"].as<std::string>();
+  return pose_from_vector(pose_vector_from_degrees(v));
+}
+
+namespace detail {
+
+void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptions& c) {
+  if (const YAML::Node map = root["map"]) {
+    r.get(map, "map", "resolution", c.map.resolution);
+    if (!(c.map.resolution > 0)) r.fail("map.resolution", "must be positive");
+  }
+  if (const YAML::Node f = root["frames"]) {
+    r.get(f, "frames", "map", c.map_frame);
+    r.get(f, "frames", "odom", c.odom_frame);
+    r.get(f, "frames", "base_link", c.base_frame);
+    r.get(f, "frames", "sensor", c.sensor_frame);
+    std::string publish;
+    r.get(f, "frames", "publish_tf", publish);
+    if (!publish.empty() && publish != "map_to_base_link" && publish != "map_to_odom")
+      r.fail("frames.publish_tf", "map_to_base_link or map_to_odom");
+    c.publish_map_to_odom = publish == "map_to_odom";
+  }
+  r.path(root, "", "ground_truth", c.ground_truth);
+  if (const YAML::Node o = root["odometry"]) {
+    r.path(o, "odometry", "csv", c.odometry_csv);
+    r.get(o, "odometry", "topic", c.odometry_topic);
+    r.get(o, "odometry", "tf", c.odometry_from_tf);
+    r.get(o, "odometry", "wait_ms", c.odometry_wait_ms);
+    if (int{!c.odometry_csv.empty()} + int{!c.odometry_topic.empty()} + int{c.odometry_from_tf} != 1)
+      r.fail("odometry", "give one of csv, topic or tf: true");
+  }
+  if (const YAML::Node i = root["imu"]) {
+    r.path(i, "imu", "csv", c.imu_csv);
+    r.get(i, "imu", "topic", c.imu_topic);
+    r.get(i, "imu", "frame", c.imu_frame);
+    if (c.imu_csv.empty() == c.imu_topic.empty()) r.fail("imu", "give one of csv or topic");
+  }
+  if (const YAML::Node i = root["initial_pose"]) {
+    if (i.IsScalar() && i.as<std::string>() == "ground_truth") {
+      c.initial_pose_from_ground_truth = true;
+      if (c.ground_truth.empty()) r.fail("initial_pose", "'ground_truth' needs a ground_truth file");
+    } else {
+      std::vector<double> v;
+      r.get(root, "", "initial_pose", v);
+      if (v.size() != 6) r.fail("initial_pose", "is [x, y, z, roll, pitch, yaw] (metres, degrees) or ground_truth");
+      c.initial_pose = pose_vector_from_degrees(v);
+    }
+  }
+  NdtOptions& ndt = c.localizer.ndt;
+  if (const YAML::Node n = root["ndt"]) {
+    r.get(n, "ndt", "step_size", ndt.step_size);
+    r.get(n, "ndt", "trans_epsilon", ndt.trans_epsilon);
+    r.get(n, "ndt", "max_iterations", ndt.max_iterations);
+    r.get(n, "ndt", "outlier_ratio", ndt.outlier_ratio);
+    r.get(n, "ndt", "threads", c.threads);
+  }
+  ndt.max_correction = kMaxCorrection;
+  ndt.threads = c.threads;
+  if (const YAML::Node l = root["localizer"]) {
+    LocalizerOptions& o = c.localizer;
+    r.get(l, "localizer", "min_nvtl", o.min_nvtl);
+    r.get(l, "localizer", "max_jump", o.max_jump);
+    r.get(l, "localizer", "max_jump_deg", o.max_jump_deg);
+    r.get(l, "localizer", "search_radius", o.search_radius);
+    r.get(l, "localizer", "search_yaw_deg", o.search_yaw_deg);
+    r.get(l, "localizer", "search_iterations", o.search_iterations);
+  }
+  if (const YAML::Node t = root["realtime"]) {
+    r.get(t, "realtime", "queue", c.queue);
+    r.get(t, "realtime", "deadline_ms", c.deadline_ms);
+    if (c.queue == 0) r.fail("realtime.queue", "must hold at least one scan");
+  }
+  if (const YAML::Node o = root["output"]) r.path(o, "output", "trajectory", c.trajectory_out);
+}
+
+}  // namespace detail
+
+RunConfig read_run_config(const std::string& file) {
+  Reader r{file, std::filesystem::path(file).parent_path()};
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(file + ": " + e.what());
+  }
+  if (!root.IsMap()) r.fail("top level", "a configuration is a mapping (map, source, frames, ...)");
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    static const char* known[] = {"map", "generate", "source", "frames", "initial_pose", "ground_truth", "odometry", "imu",
+                                  "filter", "ndt", "localizer", "realtime", "output", "dds"};
+    if (std::find(std::begin(known), std::end(known), key) == std::end(known)) r.fail(key, "unknown section");
+  }
+  RunConfig c;
+  c.file = file;
+  detail::read_session_sections(root, r, c);
+  const YAML::Node map = root["map"];
+  if (!map) r.fail("map", "missing (map: {pcd: FILE, resolution: 1.0})");
+  r.path(map, "map", "pcd", c.map_pcd);
+  if (c.map_pcd.empty()) r.fail("map.pcd", "missing");
+  r.get(map, "map", "display_leaf", c.map_display_leaf);
+
+  if (const YAML::Node g = root["generate"]) {
+    c.generate.enabled = true;
+    r.path(g, "generate", "world", c.generate.world);
+    r.path(g, "generate", "route", c.generate.route);
+    r.get(g, "generate", "sensor", c.generate.sensor);
+    r.get(g, "generate", "duration", c.generate.duration);
+    r.get(g, "generate", "map_spacing", c.generate.map_spacing);
+    r.get(g, "generate", "seed", c.generate.seed);
+    r.path(g, "generate", "drive_dir", c.generate.drive_dir);
+    if (c.generate.world.empty() || c.generate.route.empty() || c.generate.drive_dir.empty())
+      r.fail("generate", "needs world, route and drive_dir");
+  }
+
+  const YAML::Node s = root["source"];
+  if (!s) r.fail("source", "missing (source: {type: pcap, pcap: FILE})");
+  r.get(s, "source", "type", c.source);
+  if (c.source != "pcap" && c.source != "udp" && c.source != "topic") r.fail("source.type", "pcap, udp or topic");
+  r.path(s, "source", "pcap", c.pcap);
+  if (c.source == "pcap" && c.pcap.empty()) r.fail("source.pcap", "missing");
+  r.get(s, "source", "speed", c.speed);
+  if (c.speed < 0) r.fail("source.speed", "must not be negative");
+  int port = 0;
+  r.get(s, "source", "port", port);
+  if (port < 0 || port > 65535) r.fail("source.port", "not a UDP port");
+  c.port = static_cast<std::uint16_t>(port);
+  r.get(s, "source", "topic", c.lidar_topic);
+  r.get(s, "source", "reliable", c.reliable);
+  r.get(s, "source", "sensor", c.decoder.sensor);
+  r.path(s, "source", "calibration", c.decoder.calibration);
+  r.path(s, "source", "metadata", c.decoder.metadata);
+  r.get(s, "source", "cut_azimuth", c.decoder.cut_azimuth);
+
+  if (const YAML::Node f = root["frames"]) {
+    if (f["base_to_sensor"]) {
+      const auto v = r.numbers(f, "frames", "base_to_sensor", 6);
+      c.base_from_sensor = pose_from_vector(pose_vector_from_degrees(v));
+    }
+    r.path(f, "frames", "extrinsics", c.extrinsics_file);
+    r.path(f, "frames", "urdf", c.urdf_file);
+    std::string from;
+    r.get(f, "frames", "extrinsics_from", from);
+    if (!from.empty() && from != "config" && from != "tf") r.fail("frames.extrinsics_from", "config or tf");
+    c.extrinsics_from_tf = from == "tf";
+    const int sources = int{f["base_to_sensor"].IsDefined()} + int{!c.extrinsics_file.empty()} + int{!c.urdf_file.empty()} +
+                        int{c.extrinsics_from_tf};
+    if (sources > 1) r.fail("frames", "give one of base_to_sensor, extrinsics, urdf or extrinsics_from: tf");
+  }
+
+  if (const YAML::Node f = root["filter"]) {
+    if (f["leaf"]) {
+      const YAML::Node leaf = f["leaf"];
+      if (leaf.IsScalar()) {
+        double l = 0;
+        r.get(f, "filter", "leaf", l);
+        c.filter.leaf = Eigen::Vector3d::Constant(l);
+      } else {
+        const auto v = r.numbers(f, "filter", "leaf", 3);
+        c.filter.leaf = Eigen::Vector3d(v[0], v[1], v[2]);
+      }
+      if (!(c.filter.leaf.array() > 0).all()) r.fail("filter.leaf", "must be positive");
+    }
+    r.get(f, "filter", "min_range", c.filter.min_range);
+    r.get(f, "filter", "max_range", c.filter.max_range);
+    r.get(f, "filter", "deskew", c.deskew);
+  } else {
+    c.filter.leaf = Eigen::Vector3d::Constant(1.0);
+  }
+  c.filter.intensity = false;
+  if (const YAML::Node o = root["output"]) {
+    r.path(o, "output", "report_json", c.report_json);
+    r.get(o, "output", "print_scans", c.print_scans);
+  }
+  if (const YAML::Node d = root["dds"]) {
+    r.get(d, "dds", "enabled", c.dds);
+    r.get(d, "dds", "node_name", c.node_name);
+  }
+  if ((c.extrinsics_from_tf || c.needs_tf()) && !c.dds)
+    r.fail("dds.enabled", "false, but the frames or the odometry come from /tf");
+  if (!c.imu_topic.empty() && !c.dds) r.fail("dds.enabled", "false, but imu.topic is a DDS topic");
+  return c;
+}
+
+SessionOptions read_session_options(const RosParameters& parameters) {
+  const RosParameters::Impl& p = *parameters.impl_;
+  const Reader r{p.file + ": " + p.node, std::filesystem::path(p.file).parent_path()};
+  SessionOptions o;
+  detail::read_session_sections(p.params, r, o);
+  return o;
+}
+
+}  // namespace ndtloc::runtime

@@ -1,0 +1,405 @@
+// End to end: a simulated 60 s VLP-32C drive through the demo town, replayed through `ndtloc run`
+// (native driver, deskew, NDT, DDS on a test domain), against its ground truth. Slow (a simulation,
+// made once per run, and full replays): labelled so, and left out of the sanitizer run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <atomic>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "ndtloc/core/pose.hpp"
+#include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/io/urdf.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
+#include "ndtloc/transport/transform_listener.hpp"
+#include "dds_test_support.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+std::string cli(const std::string& args) { return std::string(NDTLOC_CLI) + " " + args; }
+
+class DaemonEndToEnd : public ::testing::Test {
+ protected:
+  // The simulated map and drive are shared by every test of the run (the e2e_drive fixture makes
+  // them; a binary run on its own makes them when missing); each test writes into its own folder,
+  // where map.pcd and drive/ link to them.
+  static void SetUpTestSuite() {
+    const std::filesystem::path data = NDTLOC_E2E_DATA;
+    if (!std::filesystem::exists(data / "complete")) {
+      const auto r = testing::run_command(std::string(NDTLOC_CMAKE) + " -DCLI=" + NDTLOC_CLI + " -DDEMO=" +
+                                          NDTLOC_SOURCE_DIR + "/maps/demo -DOUT=" + data.string() + " -P " +
+                                          NDTLOC_E2E_SCRIPT);
+      ASSERT_EQ(r.status, 0) << r.out;
+    }
+    dir_ = new testing::TempDir;
+    std::filesystem::create_symlink(data / "map.pcd", dir_->path() / "map.pcd");
+    std::filesystem::create_directory_symlink(data / "drive", dir_->path() / "drive");
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+
+  // The demo configuration with this test's files; `extra` appended (YAML).
+  static std::string config(const std::string& name, const std::string& initial_pose,
+                            const std::string& motion = "odometry: {csv: drive/odom.csv}\n") {
+    const std::string path = dir_->file(name + ".yaml");
+    std::ofstream f(path);
+    f << "map: {pcd: map.pcd, resolution: 1.0}\n"
+      << "source: {type: pcap, pcap: drive/packets.pcap, speed: 0}\n"
+      << "frames: {extrinsics: drive/extrinsics.yaml}\n"
+      << "ground_truth: drive/ground_truth.tum\n"
+      << "initial_pose: " << initial_pose << "\n"
+      << motion
+      << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\n"
+      << "ndt: {threads: 2}\n"
+      << "output: {trajectory: " << name << ".tum, report_json: " << name << ".json}\n";
+    return path;
+  }
+  static nlohmann::json run(const std::string& config_path) {
+    const auto r = testing::run_command("ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " " +
+                                        cli("run --quiet --config " + config_path));
+    EXPECT_EQ(r.status, 0) << r.out;
+    std::ifstream f(std::filesystem::path(config_path).replace_extension(".json"));
+    return nlohmann::json::parse(f);
+  }
+  // Where the CLI and the node executables are.
+  static std::string bin_dir() { return std::filesystem::path(NDTLOC_CLI).parent_path().string() + "/"; }
+  // `command` in the background, its stdout and stderr into `log`; its pid.
+  static int start_process(const std::string& command, const std::string& log) {
+    const std::string pid_file = log + ".pid";
+    std::system((command + " >" + log + " 2>&1 & echo $! > " + pid_file).c_str());
+    int pid = 0;
+    std::ifstream(pid_file) >> pid;
+    return pid;
+  }
+  // SIGINT, as Ctrl-C or systemd would send, then wait until it has ended.
+  static void stop_process(int pid) {
+    const std::string p = std::to_string(pid);
+    std::system(("kill -INT " + p + "; while kill -0 " + p + " 2>/dev/null; do sleep 0.1; done").c_str());
+  }
+  static testing::TempDir* dir_;
+};
+testing::TempDir* DaemonEndToEnd::dir_ = nullptr;
+
+TEST_F(DaemonEndToEnd, LocalizesTheDemoDrive) {
+  const auto j = run(config("good", "ground_truth"));
+  EXPECT_EQ(j["processed"], 600);
+  EXPECT_EQ(j["dropped"], 0);  // as fast as possible: the replay waits, nothing is lost
+  EXPECT_EQ(j["matched"], 600);
+  EXPECT_LE(j["ate_rmse"].get<double>(), 0.05);
+  EXPECT_LE(j["yaw_rmse_deg"].get<double>(), 0.2);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+  EXPECT_GE(j["tracking"].get<int>(), 590);  // a few turn onsets score under min_nvtl and count as lost
+  std::cout << j.dump(2) << "\n";
+}
+
+// A start 2 m and 10 degrees off: the multi-start search finds the pose, or the daemon says lost;
+// no scan is ever published as tracking with a wrong pose.
+TEST_F(DaemonEndToEnd, WrongInitialPoseIsRecoveredNeverReportedAsGood) {
+  const Trajectory truth = io::read_tum(dir_->file("drive/ground_truth.tum"));
+  Vector6d p = vector_from_pose(truth.poses.front().pose);
+  const double c = std::cos(p[5]), s = std::sin(p[5]);
+  p[0] += 2 * c - 0 * s, p[1] += 2 * s;  // 2 m ahead ...
+  p[5] += 10 * M_PI / 180;               // ... and 10 degrees to the left
+  char pose[160];
+  std::snprintf(pose, sizeof pose, "[%.4f, %.4f, %.4f, %.4f, %.4f, %.4f]", p[0], p[1], p[2], p[3] * 180 / M_PI,
+                p[4] * 180 / M_PI, p[5] * 180 / M_PI);
+  const auto j = run(config("wrong_start", pose));
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+  EXPECT_GE(j["tracking"].get<int>(), 590);  // recovered at once
+  EXPECT_LE(j["ate_median"].get<double>(), 0.05);
+}
+
+// Without odometry the constant-velocity model predicts and deskews. It tracks the straights and
+// (deskewing again with the motion a match shows) the first sharp corners, but loses a turn that
+// tightens and does not find it again; what must hold is that it says so: no scan is published as
+// tracking with a wrong pose.
+TEST_F(DaemonEndToEnd, ConstantVelocityWithoutOdometryNeverReportsAWrongPoseAsGood) {
+  const auto j = run(config("no_odometry", "ground_truth", ""));
+  EXPECT_EQ(j["processed"], 600);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+  EXPECT_GE(j["tracking"].get<int>(), 300);  // the first 34 s
+}
+
+// A gyro and no wheels: the IMU's rotation with the constant-velocity model's translation keeps
+// every corner.
+TEST_F(DaemonEndToEnd, ImuWithoutOdometryKeepsTheCorners) {
+  const auto j = run(config("imu_only", "ground_truth", "imu: {csv: drive/imu.csv}\n"));
+  EXPECT_EQ(j["processed"], 600);
+  EXPECT_GE(j["tracking"].get<int>(), 590);
+  EXPECT_LE(j["ate_rmse"].get<double>(), 0.05);
+  EXPECT_LE(j["yaw_rmse_deg"].get<double>(), 0.2);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+}
+
+// A replay sped up beyond what the machine can match: the queue drops the oldest scans and counts
+// them, the daemon keeps pace with the replay instead of falling behind, and what it does publish as
+// tracking is still right.
+TEST_F(DaemonEndToEnd, OverloadDropsScansCountedWithoutFallingBehind) {
+  const std::string path = config("overload", "ground_truth");
+  {
+    std::ofstream f(path, std::ios::app);
+    f << "realtime: {queue: 2}\n";
+  }
+  std::string yaml;
+  {
+    std::ifstream in(path);
+    yaml.assign((std::istreambuf_iterator<char>(in)), {});
+  }
+  const auto at = yaml.find("speed: 0");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 8, "speed: 200");  // 60 s of scans in 0.3 s: 2,000 a second
+  std::ofstream(path) << yaml;
+  const auto j = run(path);
+  EXPECT_EQ(j["scans"], 600);
+  EXPECT_GT(j["dropped"].get<int>(), 100);
+  EXPECT_EQ(j["processed"].get<int>() + j["dropped"].get<int>(), 600);
+  // Keeping pace, in the daemon's own terms rather than seconds (the machine may be slow or loaded):
+  // the queue never held more than its bound, and once the replay had ended only what was queued and
+  // the scan in hand were left to match.
+  EXPECT_LE(j["queue_high_water"].get<int>(), 2);
+  EXPECT_LE(j["processed_after_source_end"].get<int>(), 2 + 1);
+  std::cout << j["processed"] << " processed, " << j["dropped"] << " dropped, queue high water " << j["queue_high_water"]
+            << ", " << j["processed_after_source_end"] << " matched after the replay ended, wall " << j["wall_s"] << " s\n";
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+}
+
+// The same drive through the separate processes (lidar_driver -> voxel_filter -> ndt_scanmatcher,
+// pointcloud_map_loader for /map) gives the daemon's poses; the map loader restarted mid-run changes
+// nothing; an empty and a malformed cloud on /lidar_points are skipped and the filter carries on.
+TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
+  const std::string bin = bin_dir();
+  const std::string params = dir_->file("nodes.param.yaml");
+  {
+    std::ofstream f(params);
+    f << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 1.0\n    duration: 15\n"
+      << "    odometry_csv: drive/odom.csv\n    wait_for_subscribers: 1\n    wait_for_odometry_subscribers: 2\n    reliable: true\n"
+      << "pointcloud_map_loader:\n  ros__parameters:\n    pcd_paths: [map.pcd]\n"
+      << "voxel_filter:\n  ros__parameters:\n    leaf_size: [1.0, 1.0, 1.0]\n    min_range: 2.0\n    max_range: 80.0\n"
+      << "    extrinsics: drive/extrinsics.yaml\n    odometry_topic: /odom\n    odometry_wait_ms: 5000\n    reliable: true\n    queue_size: 300\n"
+      << "ndt_scanmatcher:\n  ros__parameters:\n    map: {resolution: 1.0}\n    ndt: {threads: 2}\n"
+      << "    odometry: {topic: /odom, wait_ms: 5000}\n    ground_truth: drive/ground_truth.tum\n    initial_pose: ground_truth\n"
+      << "    reliable: true\n    output: {trajectory: nodes.tum}\n    realtime: {queue: 300}\n";
+  }
+  const std::string domain = "ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
+  auto start = [&](const std::string& node) {
+    return start_process(domain + bin + node + " --params-file " + params, dir_->file(node + ".log"));
+  };
+  auto stop = stop_process;
+  int map_pid = start("pointcloud_map_loader");
+  const int filter_pid = start("voxel_filter"), matcher_pid = start("ndt_scanmatcher");
+  // The drive starts once the matcher has built its map (a loaded machine takes longer: a scan
+  // before it would find no map and be skipped).
+  auto matcher_has_map = [&] {
+    std::ifstream l(dir_->file("ndt_scanmatcher.log"));
+    return std::string((std::istreambuf_iterator<char>(l)), {}).find("ndt_scanmatcher: map of") != std::string::npos;
+  };
+  for (int i = 0; i < 1200 && !matcher_has_map(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(matcher_has_map());
+  // Halfway through the drive, the map loader goes and comes back.
+  std::thread restart([&] {
+    std::this_thread::sleep_for(std::chrono::seconds(5));
+    stop(map_pid);
+    map_pid = start("pointcloud_map_loader");
+  });
+  // The test listens to the poses, to stop the matcher once it has answered every scan.
+  transport::ParticipantOptions listener_options = transport::ParticipantOptions::from_environment("pose_listener");
+  listener_options.domain_id = testing::test_domain_id();
+  transport::Participant listener(listener_options);
+  std::atomic<int> poses{0};
+  auto pose_reader = listener.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+      "/localized_pose", transport::Qos::system_default(),
+      [&](const geometry_msgs::msg::PoseWithCovarianceStamped&, const transport::ReceiveInfo&) { ++poses; });
+  const auto driver = testing::run_command(domain + bin + "lidar_driver --params-file " + params);
+  restart.join();
+  for (int i = 0; i < 300 && poses < 150; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(driver.status, 0) << driver.out;
+  {  // Bad input for the filter.
+    transport::ParticipantOptions o = transport::ParticipantOptions::from_environment("bad_cloud_publisher");
+    o.domain_id = testing::test_domain_id();
+    transport::Participant bad(o);
+    auto w = bad.writer<sensor_msgs::msg::PointCloud2>("/lidar_points", transport::Qos::system_default());
+    ASSERT_TRUE(w.wait_for_readers(1, std::chrono::seconds(10)));
+    std_msgs::msg::Header h;
+    h.frame_id("velodyne");
+    w.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(), h));  // empty
+    auto malformed = transport::to_point_cloud2(std::vector<Eigen::Vector3f>{{1, 2, 3}, {4, 5, 6}}, h);
+    malformed.data().resize(5);  // shorter than width * point_step
+    w.write(malformed);
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+  stop(filter_pid), stop(matcher_pid), stop(map_pid);
+  std::ifstream log(dir_->file("voxel_filter.log"));
+  const std::string filter_log((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(filter_log.find("2 skipped: 1 did not convert, 1 without points"), std::string::npos) << filter_log;
+
+  const Trajectory nodes = io::read_tum(dir_->file("nodes.tum"));
+  run(config("reference", "ground_truth"));
+  const Trajectory daemon = io::read_tum(dir_->file("reference.tum"));
+  std::ifstream matcher_log(dir_->file("ndt_scanmatcher.log"));
+  ASSERT_GE(nodes.poses.size(), 150u) << std::string((std::istreambuf_iterator<char>(matcher_log)), {});  // 15 s at 10 Hz
+  std::size_t compared = 0;
+  double worst_m = 0, worst_deg = 0;
+  for (const auto& n : nodes.poses)
+    for (const auto& d : daemon.poses)
+      if (std::abs(d.t - n.t) < 1e-6) {
+        ++compared;
+        worst_m = std::max(worst_m, (d.pose.translation() - n.pose.translation()).norm());
+        worst_deg = std::max(worst_deg, Eigen::AngleAxisd(d.pose.linear().transpose() * n.pose.linear()).angle() * 180 / M_PI);
+      }
+  EXPECT_EQ(compared, nodes.poses.size());
+  // The same session on the same points: equal to the trajectory files' precision (1e-6 m).
+  EXPECT_LE(worst_m, 1e-6);
+  EXPECT_LE(worst_deg, 1e-4);
+  std::cout << compared << " poses compared: worst " << worst_m << " m, " << worst_deg << " deg\n";
+  for (const char* node : {"ndt_scanmatcher", "pointcloud_map_loader"}) {
+    std::ifstream l(dir_->file(std::string(node) + ".log"));
+    std::cout << std::string((std::istreambuf_iterator<char>(l)), {});
+  }
+  std::cout << filter_log;
+  for (const auto& n : nodes.poses)
+    for (const auto& d : daemon.poses)
+      if (std::abs(d.t - n.t) < 1e-6 && (d.pose.translation() - n.pose.translation()).norm() > 1e-4) {
+        std::printf("first difference at %.3f: %.4f m\n", n.t, (d.pose.translation() - n.pose.translation()).norm());
+        return;
+      }
+}
+
+
+// REP-105 from the ROS graph: a wheel-odometry node (lidar_driver's publish_odom_tf) owns
+// odom -> base_link on /tf; the daemon takes its motion from there, the mount from the drive's URDF
+// (and publishes the URDF's fixed joints on /tf_static), and publishes map -> odom. A Cyclone DDS
+// peer hears /localized_pose, /tf and /tf_static with the right frames and stamps, and the tree it
+// makes (map -> odom -> base_link) puts base_link where /localized_pose says.
+TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
+  const std::string bin = bin_dir();
+  // On loopback only: the Cyclone peer listens on 127.0.0.1.
+  const std::string domain = "ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
+  const std::string params = dir_->file("odom_tf.param.yaml");
+  std::ofstream(params) << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 1.0\n    duration: 12\n"
+                        << "    odometry_csv: drive/odom.csv\n    publish_odom_tf: true\n    reliable: true\n"
+                        << "    wait_for_subscribers: 1\n";
+  const std::string config = dir_->file("graph.yaml");
+  std::ofstream(config) << "map: {pcd: map.pcd, resolution: 1.0}\n"
+                        << "source: {type: topic, topic: /lidar_points, reliable: true}\n"
+                        << "frames: {urdf: drive/robot.urdf, publish_tf: map_to_odom}\n"
+                        << "odometry: {tf: true, wait_ms: 200}\n"
+                        << "ground_truth: drive/ground_truth.tum\ninitial_pose: ground_truth\n"
+                        << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\nndt: {threads: 2}\n"
+                        << "output: {trajectory: graph.tum, report_json: graph.json, print_scans: false}\n";
+
+  // What the test hears itself: the poses, the map -> odom stamps, and the whole tree.
+  transport::Participant us(testing::loopback("tree_listener"));
+  TransformBufferOptions history;
+  history.history_s = 60;
+  transport::TransformListener tree(us, history);
+  std::mutex mutex;
+  std::map<std::int64_t, Eigen::Isometry3d> poses;
+  std::set<std::int64_t> map_to_odom;
+  auto pose_reader = us.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+      "/localized_pose", transport::Qos::system_default(),
+      [&](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
+        std::lock_guard lock(mutex);
+        poses[transport::to_nanoseconds(m.header().stamp())] = transport::to_isometry(m.pose().pose());
+      });
+  auto tf_reader = us.reader<tf2_msgs::msg::TFMessage>(
+      "/tf", transport::Qos::tf(), [&](const tf2_msgs::msg::TFMessage& m, const transport::ReceiveInfo&) {
+        std::lock_guard lock(mutex);
+        for (const auto& t : m.transforms())
+          if (t.header().frame_id() == "map") map_to_odom.insert(transport::to_nanoseconds(t.header().stamp()));
+      });
+
+  const int daemon_pid = start_process(domain + cli("run --quiet --config " + config), dir_->file("graph.log"));
+  FILE* peer = popen(testing::cyclone_peer_command("localizer", 60).c_str(), "r");
+  ASSERT_NE(peer, nullptr);
+  std::string heard;
+  std::thread peer_reader([&] {
+    char line[512];
+    while (std::fgets(line, sizeof line, peer)) heard += line;
+  });
+  const auto driver = testing::run_command(domain + bin + "lidar_driver --params-file " + params);
+  EXPECT_EQ(driver.status, 0) << driver.out;
+  peer_reader.join();
+  const int peer_status = pclose(peer);
+  stop_process(daemon_pid);
+  std::ifstream log_file(dir_->file("graph.log"));
+  const std::string log((std::istreambuf_iterator<char>(log_file)), {});
+  EXPECT_EQ(peer_status, 0) << heard;
+
+  // The daemon: localized with the graph's odometry and the URDF's mount.
+  std::ifstream report(dir_->file("graph.json"));
+  ASSERT_TRUE(report) << log;
+  const auto j = nlohmann::json::parse(report);
+  EXPECT_GE(j["processed"].get<int>(), 100) << log;  // 12 s at 10 Hz, less what the start takes
+  EXPECT_GE(j["tracking"].get<int>(), j["processed"].get<int>() - 3) << log;
+  EXPECT_LE(j["ate_rmse"].get<double>(), 0.05) << log;
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3) << log;
+
+  // The Cyclone peer: the URDF's mount on /tf_static, poses in map, map -> odom on /tf at the poses'
+  // stamps, and never map -> base_link (odom -> base_link is the odometry's).
+  const auto mount = io::fixed_joints(io::read_urdf(dir_->file("drive/robot.urdf"))).at(0).parent_from_child;
+  char mount_line[128];
+  std::snprintf(mount_line, sizeof mount_line, "tf_static base_link->velodyne sec=0 nanosec=0 x=%.6f y=%.6f z=%.6f",
+                mount.translation().x(), mount.translation().y(), mount.translation().z());
+  EXPECT_NE(heard.find(mount_line), std::string::npos) << heard;
+  EXPECT_EQ(heard.find("tf map->base_link"), std::string::npos);
+  std::set<std::string> pose_stamps;
+  int peer_poses = 0, peer_map_to_odom = 0, odometry = 0;
+  const std::regex pose_line(R"(pose frame=(\S+) (sec=\d+ nanosec=\d+))"), tf_line(R"(^tf (\S+)->(\S+) (sec=\d+ nanosec=\d+))");
+  std::istringstream lines(heard);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, pose_line)) {
+      EXPECT_EQ(m[1], "map");
+      pose_stamps.insert(m[2]);
+      ++peer_poses;
+    } else if (std::regex_search(line, m, tf_line)) {
+      if (m[1] == "map") {
+        EXPECT_EQ(m[2], "odom") << line;
+        EXPECT_TRUE(pose_stamps.count(m[3])) << line << ": no pose with this stamp came before it";
+        ++peer_map_to_odom;
+      } else if (m[1] == "odom") {
+        EXPECT_EQ(m[2], "base_link") << line;
+        ++odometry;
+      }
+    }
+  }
+  EXPECT_GE(peer_poses, 30);
+  EXPECT_GE(peer_map_to_odom, 30);
+  EXPECT_GT(odometry, 0);
+
+  // The tree: map -> odom (ours) times odom -> base_link (the odometry's) is the published pose.
+  std::lock_guard lock(mutex);
+  std::size_t compared = 0;
+  double worst = 0;
+  for (const std::int64_t ns : map_to_odom) {
+    std::string error;
+    const auto t = tree.lookup("map", "base_link", static_cast<double>(ns) * 1e-9, &error);
+    ASSERT_TRUE(t) << error;
+    ASSERT_TRUE(poses.count(ns));
+    worst = std::max(worst, (t->translation() - poses[ns].translation()).norm());
+    ++compared;
+  }
+  EXPECT_GE(compared, 90u);
+  EXPECT_LT(worst, 1e-4);
+  std::cout << compared << " map -> base_link lookups against /localized_pose: worst " << worst << " m\n" << log;
+}
+
+}  // namespace
+}  // namespace ndtloc

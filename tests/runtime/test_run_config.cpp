@@ -1,0 +1,169 @@
+// The daemon's configuration: the demo file reads, relative paths resolve against the file, and a
+// wrong entry is named with its file and key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "ndtloc/runtime/odometry_csv.hpp"
+#include "ndtloc/runtime/ros_parameters.hpp"
+#include "ndtloc/runtime/run_config.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+TEST(RunConfig, TheDemoConfigurationReads) {
+  const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
+  const auto c = runtime::read_run_config(demo + "config.yaml");
+  EXPECT_EQ(c.source, "pcap");
+  EXPECT_EQ(c.speed, 1.0);
+  EXPECT_EQ(c.map.resolution, 1.0);
+  EXPECT_TRUE(c.generate.enabled);
+  EXPECT_EQ(c.generate.world, demo + "world.yaml");
+  EXPECT_TRUE(c.initial_pose_from_ground_truth);
+  EXPECT_FALSE(c.odometry_csv.empty());
+  EXPECT_EQ(c.filter.leaf, Eigen::Vector3d::Constant(1.0));
+  EXPECT_EQ(c.filter.max_range, 80.0);
+  EXPECT_EQ(c.localizer.min_nvtl, 1.2);
+}
+
+// The node's ROS parameters and the daemon's file are one schema: the same sections under
+// ros__parameters give the same session options, defaults included; errors name file, node and key.
+TEST(RunConfig, NodeParametersAndTheDaemonsFileGiveTheSameSession) {
+  testing::TempDir dir;
+  const std::string sections =
+      "frames: {map: world, base_link: base, publish_tf: map_to_odom}\n"
+      "ground_truth: gt.tum\ninitial_pose: ground_truth\nodometry: {topic: /wheels, wait_ms: 20}\n"
+      "imu: {topic: /imu, frame: imu_link}\nndt: {step_size: 0.2, max_iterations: 12, threads: 1}\n"
+      "localizer: {min_nvtl: 1.5, max_jump: 0.5}\nrealtime: {queue: 4, deadline_ms: 80}\noutput: {trajectory: out.tum}\n";
+  // map.pcd and source are the daemon's own keys.
+  std::ofstream(dir.file("daemon.yaml")) << "map: {pcd: m.pcd, resolution: 2.0}\nsource: {pcap: p.pcap}\n" << sections;
+  {
+    std::ofstream f(dir.file("nodes.param.yaml"));
+    f << "ndt_scanmatcher:\n  ros__parameters:\n    map: {resolution: 2.0}\n";
+    std::istringstream lines(sections);
+    for (std::string line; std::getline(lines, line);) f << "    " << line << "\n";
+  }
+  const runtime::SessionOptions d = runtime::read_run_config(dir.file("daemon.yaml"));
+  const runtime::SessionOptions n = runtime::read_session_options(runtime::RosParameters(dir.file("nodes.param.yaml"), "ndt_scanmatcher"));
+  for (const auto* o : {&d, &n}) {
+    EXPECT_EQ(o->map.resolution, 2.0);
+    EXPECT_EQ(o->map_frame, "world");
+    EXPECT_EQ(o->base_frame, "base");
+    EXPECT_EQ(o->odom_frame, "odom");  // a default
+    EXPECT_TRUE(o->publish_map_to_odom);
+    EXPECT_EQ(o->ground_truth, dir.file("gt.tum"));  // relative to the file
+    EXPECT_TRUE(o->initial_pose_from_ground_truth);
+    EXPECT_EQ(o->odometry_topic, "/wheels");
+    EXPECT_EQ(o->odometry_wait_ms, 20);
+    EXPECT_EQ(o->imu_topic, "/imu");
+    EXPECT_EQ(o->imu_frame, "imu_link");
+    EXPECT_EQ(o->localizer.ndt.step_size, 0.2);
+    EXPECT_EQ(o->localizer.ndt.max_iterations, 12);
+    EXPECT_EQ(o->localizer.ndt.trans_epsilon, NdtOptions{}.trans_epsilon);
+    EXPECT_EQ(o->localizer.ndt.max_correction, runtime::kMaxCorrection);
+    EXPECT_EQ(o->threads, 1);
+    EXPECT_EQ(o->localizer.min_nvtl, 1.5);
+    EXPECT_EQ(o->localizer.max_jump, 0.5);
+    EXPECT_EQ(o->localizer.max_jump_deg, LocalizerOptions{}.max_jump_deg);
+    EXPECT_EQ(o->queue, 4u);
+    EXPECT_EQ(o->deadline_ms, 80);
+    EXPECT_EQ(o->trajectory_out, dir.file("out.tum"));
+  }
+  std::ofstream(dir.file("bad.param.yaml")) << "ndt_scanmatcher:\n  ros__parameters:\n    ndt: {step_size: large}\n";
+  try {
+    runtime::read_session_options(runtime::RosParameters(dir.file("bad.param.yaml"), "ndt_scanmatcher"));
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.param.yaml: ndt_scanmatcher: ndt.step_size: 'large' is not a valid value"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
+  testing::TempDir dir;
+  struct Case {
+    const char* yaml;
+    const char* error;
+  };
+  const std::string base = "map: {pcd: m.pcd}\nsource: {type: pcap, pcap: p.pcap}\n";
+  for (const Case& c : {Case{"source: {type: pcap, pcap: p.pcap}\n", "map: missing"},
+                        Case{"map: {pcd: m.pcd}\nsource: {type: serial}\n", "source.type: pcap, udp or topic"},
+                        Case{"map: {pcd: m.pcd, resolution: -1}\nsource: {pcap: p.pcap}\n", "map.resolution: must be positive"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap, speed: fast}\n", "source.speed: 'fast' is not a valid value"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nfilter: {leaf: [1, 2]}\n", "filter.leaf: needs 3 numbers"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ninitial_pose: [1, 2]\n", "initial_pose: is [x, y, z"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nodometry: {}\n", "odometry: give one of csv, topic or tf: true"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {extrinsics: e.yaml, urdf: r.urdf}\n",
+                             "frames: give one of base_to_sensor, extrinsics, urdf or extrinsics_from: tf"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {publish_tf: odom}\n",
+                             "frames.publish_tf: map_to_base_link or map_to_odom"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {extrinsics_from: tf}\ndds: {enabled: false}\n",
+                             "dds.enabled: false, but the frames or the odometry come from /tf"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nmapp: {}\n", "mapp: unknown section"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nimu: {frame: imu_link}\n", "imu: give one of csv or topic"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nimu: {topic: /imu}\ndds: {enabled: false}\n",
+                             "dds.enabled: false, but imu.topic is a DDS topic"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nrealtime: {queue: 0}\n", "realtime.queue: must hold"}}) {
+    std::ofstream(dir.file("bad.yaml")) << c.yaml;
+    try {
+      runtime::read_run_config(dir.file("bad.yaml"));
+      ADD_FAILURE() << c.yaml;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(c.error), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    }
+  }
+  std::ofstream(dir.file("ok.yaml")) << base;
+  EXPECT_EQ(runtime::read_run_config(dir.file("ok.yaml")).map_pcd, dir.file("m.pcd"));
+  std::ofstream(dir.file("tf.yaml")) << base << "frames: {urdf: robot.urdf, publish_tf: map_to_odom, odom: odom_wheels}\n"
+                                     << "odometry: {tf: true, wait_ms: 20}\nimu: {topic: /imu/data, frame: imu_link}\n";
+  const auto tf = runtime::read_run_config(dir.file("tf.yaml"));
+  EXPECT_EQ(tf.urdf_file, dir.file("robot.urdf"));
+  EXPECT_TRUE(tf.publish_map_to_odom);
+  EXPECT_TRUE(tf.odometry_from_tf);
+  EXPECT_EQ(tf.odom_frame, "odom_wheels");
+  EXPECT_EQ(tf.odometry_wait_ms, 20);
+  EXPECT_EQ(tf.imu_topic, "/imu/data");
+  EXPECT_EQ(tf.imu_frame, "imu_link");
+}
+
+// The replayed odometry and IMU files as `ndtloc sim drive` writes them; a bad line is named.
+TEST(RunConfig, OdometryAndImuFilesReadAndNameABadLine) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("odom.csv")) << "t,speed,yaw_rate\n10.0,2.0,0.1\n10.1,2.0,0.1\n\n10.2,4.0,0.3\n";
+  const auto odometry = runtime::read_odometry_csv(dir.file("odom.csv"));
+  EXPECT_EQ(odometry.size(), 3u);
+  const auto w = odometry.mean_twist(10.0, 10.1);
+  ASSERT_TRUE(w);
+  EXPECT_NEAR(w->linear.x(), 2.0, 1e-9);
+  EXPECT_NEAR(w->angular.z(), 0.1, 1e-9);
+  std::ofstream(dir.file("imu.csv")) << "t,wx,wy,wz,ax,ay,az\n10.0,0.01,0.02,0.5,0,0,9.8\n10.1,0.01,0.02,0.5,0,0,9.8\n";
+  const auto gyro = runtime::read_imu_csv(dir.file("imu.csv")).mean_twist(10.0, 10.1);
+  ASSERT_TRUE(gyro);
+  EXPECT_TRUE(gyro->angular.isApprox(Eigen::Vector3d(0.01, 0.02, 0.5)));
+  EXPECT_EQ(gyro->linear, Eigen::Vector3d::Zero());
+  struct Case {
+    const char* file;
+    const char* text;
+    const char* error;
+    bool imu;
+  };
+  for (const Case& c : {Case{"o1.csv", "t,speed,yaw_rate\n1,2,3\n1;2;3\n", "o1.csv: line 3 is not t,speed,yaw_rate", false},
+                        Case{"o2.csv", "t,speed,yaw_rate\n1,2\n", "o2.csv: line 2 is not t,speed,yaw_rate", false},
+                        Case{"i1.csv", "t,wx,wy,wz,ax,ay,az\n1,2,3\n", "i1.csv: line 2 is not t,wx,wy,wz,ax,ay,az", true}}) {
+    std::ofstream(dir.file(c.file)) << c.text;
+    try {
+      c.imu ? (void)runtime::read_imu_csv(dir.file(c.file)) : (void)runtime::read_odometry_csv(dir.file(c.file));
+      ADD_FAILURE() << c.text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), dir.file(c.error)) << c.text;
+    }
+  }
+  EXPECT_THROW(runtime::read_imu_csv(dir.file("missing.csv")), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -56,3 +56,9 @@ add_dependencies(ndtloc_e2e_tests ndtloc lidar_driver pointcloud_map_loader voxe
 add_test(NAME e2e_simulated_drive COMMAND ${NDTLOC_E2E_SIMULATE})
 set_tests_properties(e2e_simulated_drive PROPERTIES FIXTURES_SETUP e2e_drive TIMEOUT 900 LABELS slow)
 gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS slow FIXTURES_REQUIRED e2e_drive)
+
+# Steady state, counted: allocations a scan and the heap in use over hundreds of scans. Its own
+# executable, since it replaces the global operator new.
+add_executable(ndtloc_steady_tests steady/test_steady_state.cpp)
+target_link_libraries(ndtloc_steady_tests PRIVATE ndtloc::runtime ndtloc::core ndtloc_testsupport GTest::gtest_main)
+gtest_discover_tests(ndtloc_steady_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

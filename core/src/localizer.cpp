@@ -37,7 +37,7 @@ void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const
   }
   // A scan that comes downsampled (the voxel_filter's) is matched as it is.
   if ((options_.filter.leaf.array() > 0).all())
-    filtered_ = voxel_grid_.filter(source);
+    voxel_grid_.filter(source, filtered_);
   else
     filtered_.assign(source.begin(), source.end());
 }
@@ -131,12 +131,12 @@ bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const flo
   if ((corrected.angular - used.angular).norm() <= options_.refine_angular &&
       (corrected.linear - used.linear).norm() <= options_.refine_linear)
     return false;
-  std::vector<Eigen::Vector3f> first_pass = std::move(filtered_);
+  std::swap(first_pass_, filtered_);  // buffers swapped, not reallocated
   prepare(raw, dt, corrected);
   NdtResult again = ndt_.align(map_, filtered_, out.ndt.pose);
   std::string_view why;
   if (!believable(again, out.prediction, check_jump, why)) {
-    filtered_ = std::move(first_pass);  // matched_points() stays the scan the pose belongs to
+    std::swap(first_pass_, filtered_);  // matched_points() stays the scan the pose belongs to
     return false;
   }
   again.iterations += out.ndt.iterations;

@@ -27,6 +27,7 @@ struct Buffers {
   detail::VoxelRuns runs;
   std::vector<std::uint32_t> slot;  // output index of each voxel (kept ones)
   std::vector<float> x, y, z;       // SoA copy of point input
+  std::vector<float> cx, cy, cz;    // SoA centroids, before they go out as points
 };
 
 // Groups the points by voxel and returns the number of voxels kept; `slot` maps voxels to outputs.
@@ -119,16 +120,21 @@ PointCloud VoxelGrid::filter(const PointCloud& cloud) {
 }
 
 std::vector<Eigen::Vector3f> VoxelGrid::filter(std::span<const Eigen::Vector3f> points) {
-  auto &x = scratch_->x, &y = scratch_->y, &z = scratch_->z;
-  x.resize(points.size()), y.resize(points.size()), z.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) x[i] = points[i].x(), y[i] = points[i].y(), z[i] = points[i].z();
-  const Columns in{x, y, z, {}};
-  const std::size_t n = group(in, options_, *scratch_);
-  std::vector<float> cx(n), cy(n), cz(n);
-  centroids(in, options_, *scratch_, Output{cx.data(), cy.data(), cz.data(), nullptr});
-  std::vector<Eigen::Vector3f> out(n);
-  for (std::size_t i = 0; i < n; ++i) out[i] = {cx[i], cy[i], cz[i]};
+  std::vector<Eigen::Vector3f> out;
+  filter(points, out);
   return out;
+}
+
+void VoxelGrid::filter(std::span<const Eigen::Vector3f> points, std::vector<Eigen::Vector3f>& out) {
+  Scratch& s = *scratch_;
+  s.x.resize(points.size()), s.y.resize(points.size()), s.z.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) s.x[i] = points[i].x(), s.y[i] = points[i].y(), s.z[i] = points[i].z();
+  const Columns in{s.x, s.y, s.z, {}};
+  const std::size_t n = group(in, options_, s);
+  s.cx.resize(n), s.cy.resize(n), s.cz.resize(n);
+  centroids(in, options_, s, Output{s.cx.data(), s.cy.data(), s.cz.data(), nullptr});
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = {s.cx[i], s.cy[i], s.cz[i]};
 }
 
 std::vector<Eigen::Vector3f> finite_points(const PointCloud& cloud) {

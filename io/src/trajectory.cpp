@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -84,18 +85,26 @@ std::string header_line(const std::vector<std::string>& extra_names) {
   return h + '\n';
 }
 
-std::string pose_line(const StampedPose& s) {
-  char buf[256];
-  const Eigen::Quaterniond q(s.pose.linear());
-  const Eigen::Vector3d p = s.pose.translation();
-  std::snprintf(buf, sizeof buf, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f", s.t, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(),
-                q.w());
-  std::string line = buf;
-  for (double x : s.extra) {
-    std::snprintf(buf, sizeof buf, " %.6g", x);
-    line += buf;
+// One line into `buf` (no allocation): its length, or 0 when it did not fit.
+std::size_t format_line(char* buf, std::size_t size, double t, const Eigen::Isometry3d& pose, std::span<const double> extra) {
+  const Eigen::Quaterniond q(pose.linear());
+  const Eigen::Vector3d p = pose.translation();
+  int n = std::snprintf(buf, size, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f", t, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(),
+                        q.w());
+  for (double x : extra) {
+    if (n < 0 || static_cast<std::size_t>(n) >= size) return 0;
+    n += std::snprintf(buf + n, size - static_cast<std::size_t>(n), " %.6g", x);
   }
-  return line + '\n';
+  if (n < 0 || static_cast<std::size_t>(n) + 1 >= size) return 0;
+  buf[n++] = '\n';
+  buf[n] = '\0';
+  return static_cast<std::size_t>(n);
+}
+
+std::string pose_line(const StampedPose& s) {
+  std::string line(64 + 32 * s.extra.size() + 160, '\0');
+  line.resize(format_line(line.data(), line.size(), s.t, s.pose, s.extra));
+  return line;
 }
 
 }  // namespace
@@ -132,10 +141,14 @@ TumWriter& TumWriter::operator=(TumWriter&& o) noexcept {
   return *this;
 }
 
-void TumWriter::write(const StampedPose& pose) {
-  const std::string line = pose_line(pose);
+void TumWriter::write(const StampedPose& pose) { write(pose.t, pose.pose, pose.extra); }
+
+void TumWriter::write(double t, const Eigen::Isometry3d& pose, std::span<const double> extra) {
+  char line[1024];
+  const std::size_t n = format_line(line, sizeof line, t, pose, extra);
+  if (n == 0) throw TrajectoryError(path_ + ": a pose with " + std::to_string(extra.size()) + " extra columns is too long a line");
   // Flushed per line: a daemon stopped hard keeps every pose it reported.
-  if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0) throw TrajectoryError(path_ + ": write failed");
+  if (std::fwrite(line, 1, n, file_) != n || std::fflush(file_) != 0) throw TrajectoryError(path_ + ": write failed");
   ++written_;
 }
 

@@ -268,8 +268,10 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   if (r.state == TrackingState::Initializing) ++st.initializing;
   st.latency_ms.add(r.latency_ms);
   if (r.good && r.error_m) st.max_tracked_error_m = std::max(st.max_tracked_error_m, *r.error_m);
-  if (s.trajectory && localizer.initialized())
-    s.trajectory->write({end, l.pose, {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)}});
+  if (s.trajectory && localizer.initialized()) {
+    const double extra[] = {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)};
+    s.trajectory->write(end, l.pose, extra);
+  }
   return r;
 }
 

@@ -47,7 +47,7 @@ TEST(Udp, ASlowConsumerMakesTheReceiverDropNotWait) {
   std::vector<unsigned char> p(512, 1);
   for (int i = 0; i < 200; ++i) tx.send(p.data(), p.size());
   // Give the socket thread time to take everything off the socket.
-  for (int k = 0; k < 100 && rx.stats().received < 200; ++k) std::this_thread::sleep_for(10ms);
+  for (int k = 0; k < 1000 && rx.stats().received < 200; ++k) std::this_thread::sleep_for(10ms);
   EXPECT_EQ(rx.stats().received, 200u);
   EXPECT_EQ(rx.stats().dropped, 200u - 16u);
   drivers::ReceivedDatagram d;

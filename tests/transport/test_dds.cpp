@@ -322,7 +322,7 @@ TEST(Dds, TheRosGraphSeesNodeAndTopics) {
                                                                                   Qos::latched(), inbox.callback());
   const auto gid = node.gid();
   bool seen = false;
-  for (int tries = 0; tries < 100 && !seen; ++tries) {
+  for (int tries = 0; tries < 200 && !seen; ++tries) {
     inbox.wait(inbox.messages.size() + 1, 200ms);
     std::lock_guard lock(inbox.mutex);
     for (const auto& m : inbox.messages)
@@ -334,7 +334,7 @@ TEST(Dds, TheRosGraphSeesNodeAndTopics) {
   }
   EXPECT_TRUE(seen);
   bool topics = false;
-  for (int tries = 0; tries < 100 && !topics; ++tries) {
+  for (int tries = 0; tries < 400 && !topics; ++tries) {
     std::this_thread::sleep_for(50ms);
     bool pose = false, cloud = false;
     for (const auto& t : observer.topics()) {

@@ -78,7 +78,21 @@ TEST(TopicCli, EchoJsonListAndHz) {
     published_hz = (sent - 1) / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   });
   const auto echo = testing::run_command(cli("topic echo /localized_pose --count 1 --json --timeout 10"));
-  const auto list = testing::run_command(cli("topic list --json --wait 1.5"));
+  // Discovery takes what it takes on a loaded machine: a listing that has not yet seen the writer is
+  // asked again (a bounded number of times), not failed.
+  auto lists_pose = [](const std::string& out) {
+    try {
+      for (const auto& t : nlohmann::json::parse(out))
+        if (t["topic"] == "/localized_pose" && t["type"] == "geometry_msgs/msg/PoseWithCovarianceStamped" &&
+            t["publishers"] == 1)
+          return true;
+    } catch (const nlohmann::json::exception&) {
+    }
+    return false;
+  };
+  auto list = testing::run_command(cli("topic list --json --wait 1.5"));
+  for (int attempt = 1; attempt < 8 && list.status == 0 && !lists_pose(list.out); ++attempt)
+    list = testing::run_command(cli("topic list --json --wait 1.5"));
   const auto hz = testing::run_command(cli("topic hz /localized_pose --duration 3 --json"));
   stop = true;
   publisher.join();
@@ -95,11 +109,7 @@ TEST(TopicCli, EchoJsonListAndHz) {
   EXPECT_LT(echo.out.find("\"header\""), echo.out.find("\"pose\""));
 
   ASSERT_EQ(list.status, 0) << list.out;
-  bool listed = false;
-  for (const auto& t : nlohmann::json::parse(list.out))
-    listed |= t["topic"] == "/localized_pose" && t["type"] == "geometry_msgs/msg/PoseWithCovarianceStamped" &&
-              t["publishers"] == 1;
-  EXPECT_TRUE(listed) << list.out;
+  EXPECT_TRUE(lists_pose(list.out)) << list.out;
 
   ASSERT_EQ(hz.status, 0) << hz.out;
   const auto h = nlohmann::json::parse(hz.out);

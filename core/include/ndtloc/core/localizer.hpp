@@ -109,7 +109,7 @@ class Localizer {
   LocalizerOptions options_;
   NdtRegistration ndt_;
   VoxelGrid voxel_grid_;
-  std::vector<Eigen::Vector3f> deskewed_, filtered_;
+  std::vector<Eigen::Vector3f> deskewed_, filtered_, first_pass_;
   NdtMap map_;
   TrackingState state_ = TrackingState::Initializing;
   bool has_pose_ = false;

@@ -24,8 +24,8 @@ struct VoxelGridOptions {
   bool intensity = true;                // average a float32 "intensity" field when the cloud has one
 };
 
-// A downsampler that keeps its sort buffers between calls: filtering scan after scan allocates only the
-// output once warm. Not for concurrent use; give each thread its own.
+// A downsampler that keeps its sort buffers between calls: filtering scan after scan into the caller's
+// buffer allocates nothing once warm. Not for concurrent use; give each thread its own.
 class VoxelGrid {
  public:
   explicit VoxelGrid(VoxelGridOptions options = {});
@@ -39,6 +39,9 @@ class VoxelGrid {
   // dropped. Throws std::invalid_argument for a cloud without float32 x/y/z or a leaf that is not positive.
   PointCloud filter(const PointCloud& cloud);
   std::vector<Eigen::Vector3f> filter(std::span<const Eigen::Vector3f> points);
+  // The same into the caller's buffer (resized): once it and the grid are warm, no allocation.
+  // `points` must not alias `out`.
+  void filter(std::span<const Eigen::Vector3f> points, std::vector<Eigen::Vector3f>& out);
 
  private:
   struct Scratch;

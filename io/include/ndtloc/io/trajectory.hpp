@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdio>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ class TumWriter {
   TumWriter(TumWriter&&) noexcept;
   TumWriter& operator=(TumWriter&&) noexcept;
   void write(const StampedPose& pose);
+  void write(double t, const Eigen::Isometry3d& pose, std::span<const double> extra);  // allocates nothing
   std::size_t written() const { return written_; }
   const std::string& path() const { return path_; }
 

@@ -1,0 +1,120 @@
+// A matcher session in steady state, counted rather than timed: a scan costs no heap allocation once
+// warm, and the heap in use does not grow with the number of scans (a daemon runs for months). Its own executable: it replaces the global operator new to count.
+#include <gtest/gtest.h>
+
+#include <malloc.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+
+#include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/point_cloud.hpp"
+#include "ndtloc/runtime/matcher_session.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+std::atomic<std::uint64_t> g_allocations{0};
+std::atomic<std::int64_t> g_bytes_in_use{0};
+
+void* counted(void* p) {
+  if (!p) throw std::bad_alloc();
+  ++g_allocations;
+  g_bytes_in_use += static_cast<std::int64_t>(malloc_usable_size(p));
+  return p;
+}
+void release(void* p) noexcept {
+  if (!p) return;
+  g_bytes_in_use -= static_cast<std::int64_t>(malloc_usable_size(p));
+  std::free(p);
+}
+std::size_t aligned_size(std::size_t n, std::align_val_t a) {
+  const auto al = static_cast<std::size_t>(a);
+  return (std::max<std::size_t>(n, 1) + al - 1) / al * al;
+}
+
+}  // namespace
+
+void* operator new(std::size_t n) { return counted(std::malloc(std::max<std::size_t>(n, 1))); }
+void* operator new[](std::size_t n) { return counted(std::malloc(std::max<std::size_t>(n, 1))); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  return counted(std::aligned_alloc(static_cast<std::size_t>(a), aligned_size(n, a)));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return counted(std::aligned_alloc(static_cast<std::size_t>(a), aligned_size(n, a)));
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return operator new(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return operator new[](n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void operator delete(void* p) noexcept { release(p); }
+void operator delete[](void* p) noexcept { release(p); }
+void operator delete(void* p, std::size_t) noexcept { release(p); }
+void operator delete[](void* p, std::size_t) noexcept { release(p); }
+void operator delete(void* p, std::align_val_t) noexcept { release(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { release(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { release(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { release(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { release(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { release(p); }
+
+namespace ndtloc {
+namespace {
+
+// The demo scan at its pose, again and again, 0.1 s apart: a vehicle at rest, tracking.
+TEST(SteadyState, AWarmSessionAllocatesNothingAndTheHeapDoesNotGrow) {
+  const std::vector<Eigen::Vector3f> map_points = finite_points(testing::make_town_block_cloud());
+  const std::vector<Eigen::Vector3f> scan = finite_points(testing::make_town_block_scan());
+  const auto p = testing::demo_scan_pose();
+  testing::TempDir dir;
+  runtime::SessionOptions o;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(1.0);
+  o.threads = 2;
+  o.localizer.min_nvtl = 1.0;  // this generated block scores 1.27 at 1 m voxels
+  o.trajectory_out = dir.file("estimate.tum");  // streamed: costs nothing that grows
+  runtime::MatcherSession session(o, nullptr, "steady");
+  session.set_map(NdtMap::build(map_points, o.map));
+  // Where the scan was taken, composed as the generator composes it.
+  session.offer_initial_pose(Eigen::Translation3d(p[0], p[1], p[2]) * Eigen::AngleAxisd(p[3], Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(p[4], Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(p[5], Eigen::Vector3d::UnitZ()));
+  double t = 1000;
+  auto run = [&](int scans) {
+    for (int i = 0; i < scans; ++i, t += 0.1) {
+      const auto& r = session.process(static_cast<std::uint64_t>(i), t - 0.1, t, scan, {}, std::chrono::steady_clock::now());
+      ASSERT_TRUE(r.good) << "scan " << i << ": " << r.reason << ", nvtl " << r.nvtl;
+    }
+  };
+  run(20);  // warm: buffers reach their sizes
+  const std::int64_t warm_bytes = g_bytes_in_use;
+  const std::uint64_t a0 = g_allocations;
+  run(50);
+  const std::int64_t bytes_50 = g_bytes_in_use;
+  const std::uint64_t allocations = g_allocations - a0;
+  run(150);
+  const std::int64_t bytes_200 = g_bytes_in_use;
+  std::printf("heap in use: warm %lld B, +50 scans %lld B, +200 scans %lld B; %llu allocations in 50 scans\n",
+              static_cast<long long>(warm_bytes), static_cast<long long>(bytes_50), static_cast<long long>(bytes_200),
+              static_cast<unsigned long long>(allocations));
+  EXPECT_EQ(session.statistics().processed, 220u);
+  // Deskew, downsample, match, check and record into buffers that are already there.
+  EXPECT_EQ(allocations, 0u);
+  // Nothing kept per scan: the heap is what it was when warm, 50 scans or 200 later.
+  EXPECT_EQ(bytes_50, warm_bytes);
+  EXPECT_EQ(bytes_200, warm_bytes);
+}
+
+}  // namespace
+}  // namespace ndtloc

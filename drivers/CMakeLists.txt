@@ -1,12 +1,11 @@
 # drivers: native LiDAR decoders and scan assembly. Depends on core (and io for captures).
 add_library(ndtloc_drivers
   src/ouster.cpp
-  src/ouster_encoder.cpp
   src/ouster_metadata.cpp
   src/scan_assembler.cpp
+  src/scan_decoder.cpp
   src/udp.cpp
   src/velodyne.cpp
-  src/velodyne_encoder.cpp
   src/velodyne_calibration.cpp
   src/velodyne_position.cpp
 )

@@ -1,6 +1,7 @@
-# io: files (PCD, pcap; later configuration, trajectories). Depends on core only.
+# io: files (PCD, pcap, trajectories, URDF, odometry and IMU CSVs). Depends on core only.
 add_library(ndtloc_io
   src/mapped_file.cpp
+  src/odometry_csv.cpp
   src/pcap.cpp
   src/pcap_writer.cpp
   src/trajectory.cpp

@@ -5,7 +5,6 @@ add_library(ndtloc_runtime
   src/localization_publisher.cpp
   src/matcher_session.cpp
   src/node_main.cpp
-  src/odometry_csv.cpp
   src/packet_source.cpp
   src/ros_parameters.cpp
   src/run_config.cpp

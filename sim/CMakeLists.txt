@@ -1,11 +1,14 @@
 # sim: a LiDAR world simulator with ground truth (worlds, ray casting, map sampling, drives and
-# sensors). Depends on core and drivers (the packet encoders).
+# sensors), and the packet encoders the drives write (test and demo infrastructure: not in the
+# production drivers). Depends on core and drivers (the decoders' tables).
 add_library(ndtloc_sim
   src/inertial.cpp
   src/map_sampling.cpp
+  src/ouster_encoder.cpp
   src/ouster_sim.cpp
   src/raycast.cpp
   src/route.cpp
+  src/velodyne_encoder.cpp
   src/velodyne_sim.cpp
   src/world.cpp
 )

@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 
 #include "ndtloc/drivers/ouster.hpp"
-#include "ndtloc/drivers/ouster_encoder.hpp"
 
 namespace ndtloc::drivers {
 namespace {

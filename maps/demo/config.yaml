@@ -1,22 +1,14 @@
 # The demo: `ndtloc run --config maps/demo/config.yaml` localizes a simulated 60 s VLP-32C drive
 # through the demo town (world.yaml, route.yaml) in its survey map, replayed at real time through
 # the native Velodyne driver, publishing over DDS on the default domain (ROS_DOMAIN_ID honoured).
-# The map and the drive are simulated into build/demo/ the first time (about 25 s).
+# scripts/demo.sh simulates the map and the drive into build/demo/ the first time (`ndtloc sim`,
+# about 25 s).
 # Relative paths are relative to this file.
 
 map:
   pcd: ../../build/demo/map.pcd
   resolution: 1.0          # NDT voxel edge, metres
   display_leaf: 0.5        # /map is published at this spacing
-
-generate:                  # made when map.pcd or the capture is missing
-  world: world.yaml
-  route: route.yaml
-  sensor: vlp32c
-  duration: 60
-  map_spacing: 0.2
-  seed: 1
-  drive_dir: ../../build/demo/drive
 
 source:
   type: pcap               # pcap | udp (live sensor) | topic (PointCloud2 with per-point time)

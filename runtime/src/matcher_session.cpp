@@ -10,7 +10,7 @@
 #include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/runtime/localization_publisher.hpp"
-#include "ndtloc/runtime/odometry_csv.hpp"
+#include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/runtime/twist_subscription.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
@@ -102,8 +102,8 @@ MatcherSession::MatcherSession(SessionOptions options, transport::Participant* p
   s.log_name = status_name;
   s.participant = participant;
   if (!o.ground_truth.empty()) s.ground_truth = io::read_tum(o.ground_truth);
-  if (!o.odometry_csv.empty()) s.odometry_replay = read_odometry_csv(o.odometry_csv);
-  if (!o.imu_csv.empty()) s.imu_replay = read_imu_csv(o.imu_csv);
+  if (!o.odometry_csv.empty()) s.odometry_replay = io::read_odometry_csv(o.odometry_csv);
+  if (!o.imu_csv.empty()) s.imu_replay = io::read_imu_csv(o.imu_csv);
   if (!participant && (!o.odometry_topic.empty() || !o.imu_topic.empty() || o.needs_tf()))
     throw std::runtime_error("odometry or IMU topics and /tf need DDS");
   // The gyro's axes: the caller's, base_link's own, or /tf_static (looked up as scans come).

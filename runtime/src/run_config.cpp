@@ -122,7 +122,7 @@ RunConfig read_run_config(const std::string& file) {
   if (!root.IsMap()) r.fail("top level", "a configuration is a mapping (map, source, frames, ...)");
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
-    static const char* known[] = {"map", "generate", "source", "frames", "initial_pose", "ground_truth", "odometry", "imu",
+    static const char* known[] = {"map", "source", "frames", "initial_pose", "ground_truth", "odometry", "imu",
                                   "filter", "ndt", "localizer", "realtime", "output", "dds"};
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) r.fail(key, "unknown section");
   }
@@ -134,19 +134,6 @@ RunConfig read_run_config(const std::string& file) {
   r.path(map, "map", "pcd", c.map_pcd);
   if (c.map_pcd.empty()) r.fail("map.pcd", "missing");
   r.get(map, "map", "display_leaf", c.map_display_leaf);
-
-  if (const YAML::Node g = root["generate"]) {
-    c.generate.enabled = true;
-    r.path(g, "generate", "world", c.generate.world);
-    r.path(g, "generate", "route", c.generate.route);
-    r.get(g, "generate", "sensor", c.generate.sensor);
-    r.get(g, "generate", "duration", c.generate.duration);
-    r.get(g, "generate", "map_spacing", c.generate.map_spacing);
-    r.get(g, "generate", "seed", c.generate.seed);
-    r.path(g, "generate", "drive_dir", c.generate.drive_dir);
-    if (c.generate.world.empty() || c.generate.route.empty() || c.generate.drive_dir.empty())
-      r.fail("generate", "needs world, route and drive_dir");
-  }
 
   const YAML::Node s = root["source"];
   if (!s) r.fail("source", "missing (source: {type: pcap, pcap: FILE})");

@@ -7,7 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include "measurement.hpp"
-#include "ndtloc/drivers/ouster_encoder.hpp"
+#include "ndtloc/sim/ouster_encoder.hpp"
 
 namespace ndtloc::sim {
 
@@ -16,7 +16,7 @@ void simulate_ouster(const RayCaster& world, const Trajectory& base, const Ouste
   if (base.poses.empty() || t0 < base.poses.front().t || t1 > base.poses.back().t || !(t1 > t0))
     throw std::invalid_argument("ouster simulation: the trajectory does not cover the drive");
   const drivers::OusterMetadata& m = o.metadata;
-  drivers::OusterEncoder encoder(m);
+  sim::OusterEncoder encoder(m);
   const drivers::OusterDecoder lut(m);  // the rays are the decoder's, so a decode inverts this exactly
   const std::size_t h = m.pixels_per_column, w = m.columns_per_frame;
   const double column_s = 1.0 / (m.frame_rate_hz * static_cast<double>(w));
@@ -54,7 +54,7 @@ void simulate_ouster(const RayCaster& world, const Trajectory& base, const Ouste
     });
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t k = first + i, p = i * h;
-      drivers::OusterColumn c;
+      sim::OusterColumn c;
       const double t = t0 + static_cast<double>(k) * column_s;
       c.timestamp_ns = static_cast<std::uint64_t>(std::llround(t * 1e9));
       c.measurement_id = static_cast<std::uint16_t>(k % w);

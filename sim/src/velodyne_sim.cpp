@@ -11,7 +11,7 @@ namespace ndtloc::sim {
 using detail::mix;
 
 void simulate_velodyne(const RayCaster& world, const Trajectory& base, const VelodyneSimOptions& o, double t0, double t1,
-                       const std::function<void(const drivers::VelodynePacket&, std::int64_t)>& on_packet) {
+                       const std::function<void(const sim::VelodynePacket&, std::int64_t)>& on_packet) {
   const auto calibration = drivers::default_velodyne_calibration(o.model);
   if (!calibration || o.model == drivers::VelodyneModel::HDL64E_S2 || o.model == drivers::VelodyneModel::HDL64E_S3 ||
       o.model == drivers::VelodyneModel::VLS128)
@@ -19,7 +19,7 @@ void simulate_velodyne(const RayCaster& world, const Trajectory& base, const Vel
   if (base.poses.empty() || t0 < base.poses.front().t || t1 > base.poses.back().t || !(t1 > t0))
     throw std::invalid_argument("velodyne simulation: the trajectory does not cover the drive");
   const std::size_t lasers = calibration->lasers.size();
-  drivers::VelodyneEncoder encoder(o.model);
+  sim::VelodyneEncoder encoder(o.model);
   const std::size_t per_packet = encoder.firings_per_packet();
   const double period_us = drivers::velodyne_firing_period_us(o.model);
   const double deg_per_us = o.rpm * 360.0 / 60.0 * 1e-6;
@@ -28,13 +28,13 @@ void simulate_velodyne(const RayCaster& world, const Trajectory& base, const Vel
   const detail::ReturnModel returns{o.max_range, o.range_noise, o.dropout};
   // Firings are computed a batch of packets at a time, in parallel; packets are handed over in order.
   constexpr std::size_t kBatch = 64;
-  std::vector<drivers::VelodyneFiring> batch(kBatch * per_packet);
+  std::vector<sim::VelodyneFiring> batch(kBatch * per_packet);
   for (std::size_t first = 0; first < packets; first += kBatch) {
     const std::size_t count = std::min(kBatch, packets - first);
     tbb::parallel_for(std::size_t{0}, count * per_packet, [&](std::size_t i) {
       const std::size_t k = first * per_packet + i;  // firing index since t0
       const double t_us = static_cast<double>(k) * period_us;
-      drivers::VelodyneFiring& f = batch[i];
+      sim::VelodyneFiring& f = batch[i];
       const double t = t0 + t_us * 1e-6;
       f.azimuth_deg = std::fmod(deg_per_us * t_us, 360.0);
       const double hour = std::floor(t / 3600.0) * 3600.0;

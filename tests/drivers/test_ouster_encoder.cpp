@@ -7,7 +7,7 @@
 #include <random>
 
 #include "ndtloc/drivers/ouster.hpp"
-#include "ndtloc/drivers/ouster_encoder.hpp"
+#include "ndtloc/sim/ouster_encoder.hpp"
 
 namespace ndtloc {
 namespace {
@@ -17,7 +17,7 @@ using drivers::OusterProfile;
 void round_trip(drivers::OusterMetadata meta) {
   SCOPED_TRACE(std::string(to_string(meta.profile)) + (meta.crc ? " with CRC" : ""));
   const std::size_t h = meta.pixels_per_column, w = meta.columns_per_frame;
-  drivers::OusterEncoder enc(meta);
+  sim::OusterEncoder enc(meta);
   drivers::OusterDecoder dec(meta);
   std::mt19937 rng(7);
   std::uniform_int_distribution<std::uint32_t> range_mm(0, 300'000);  // beyond 2^19 mm: no return
@@ -35,7 +35,7 @@ void round_trip(drivers::OusterMetadata meta) {
   for (std::uint16_t frame = 0; frame < 2; ++frame)
     for (std::size_t v = 0; v < w; ++v) {
       const std::size_t p = v * h;  // the test's images are column-major
-      drivers::OusterColumn c{1'700'000'000'000'000'000ull + frame * 100'000'000ull + v * 97'656ull,
+      sim::OusterColumn c{1'700'000'000'000'000'000ull + frame * 100'000'000ull + v * 97'656ull,
                               static_cast<std::uint16_t>(v), static_cast<std::uint16_t>(frame + 40),
                               std::span(range).subspan(p, h), std::span(refl).subspan(p, h),
                               std::span(signal).subspan(p, h), std::span(nir).subspan(p, h)};
@@ -69,22 +69,22 @@ void round_trip(drivers::OusterMetadata meta) {
 }
 
 TEST(OusterEncoder, DecodingGivesBackTheColumns) {
-  auto meta = drivers::simulated_ouster_metadata("os1-64", 512, 20);
+  auto meta = sim::simulated_ouster_metadata("os1-64", 512, 20);
   round_trip(meta);
   meta.crc = true;
   round_trip(meta);
-  round_trip(drivers::simulated_ouster_metadata("os1-128", 1024, 10, OusterProfile::Legacy));
+  round_trip(sim::simulated_ouster_metadata("os1-128", 1024, 10, OusterProfile::Legacy));
 }
 
 TEST(OusterEncoder, RefusesWhatItCannotEncode) {
-  auto meta = drivers::simulated_ouster_metadata("os1-64", 1024, 10);
+  auto meta = sim::simulated_ouster_metadata("os1-64", 1024, 10);
   meta.profile = OusterProfile::Rng15Rfl8Nir8;
-  EXPECT_THROW(drivers::OusterEncoder{meta}, std::invalid_argument);
-  EXPECT_THROW(drivers::simulated_ouster_metadata("os0-32", 1024, 10), std::invalid_argument);
-  EXPECT_THROW(drivers::simulated_ouster_metadata("os1-64", 1000, 10), std::invalid_argument);
-  EXPECT_THROW(drivers::simulated_ouster_metadata("os1-64", 2048, 20), std::invalid_argument);
+  EXPECT_THROW(sim::OusterEncoder{meta}, std::invalid_argument);
+  EXPECT_THROW(sim::simulated_ouster_metadata("os0-32", 1024, 10), std::invalid_argument);
+  EXPECT_THROW(sim::simulated_ouster_metadata("os1-64", 1000, 10), std::invalid_argument);
+  EXPECT_THROW(sim::simulated_ouster_metadata("os1-64", 2048, 20), std::invalid_argument);
   // A frame change inside a packet is a caller's error, not a packet.
-  drivers::OusterEncoder enc(drivers::simulated_ouster_metadata("os1-64", 1024, 10));
+  sim::OusterEncoder enc(sim::simulated_ouster_metadata("os1-64", 1024, 10));
   std::vector<std::uint32_t> r(64);
   std::vector<std::uint8_t> refl(64);
   std::vector<std::uint16_t> s(64);
@@ -94,7 +94,7 @@ TEST(OusterEncoder, RefusesWhatItCannotEncode) {
 
 TEST(OusterMetadata, SimulatedSensorsJsonReadsBackEqual) {
   for (const auto profile : {OusterProfile::Rng19Rfl8Sig16Nir16, OusterProfile::Legacy}) {
-    const auto m = drivers::simulated_ouster_metadata("os1-128", 2048, 10, profile);
+    const auto m = sim::simulated_ouster_metadata("os1-128", 2048, 10, profile);
     const auto back = drivers::parse_ouster_metadata(drivers::ouster_metadata_json(m), "sim.json");
     EXPECT_EQ(back.prod_line, "OS-1-128");
     EXPECT_EQ(back.profile, profile);
@@ -113,13 +113,13 @@ TEST(OusterMetadata, SimulatedSensorsJsonReadsBackEqual) {
     EXPECT_EQ(back.packet_size(), profile == OusterProfile::Legacy ? 16u * (16 + 128 * 12 + 4) : 64u + 16 * (12 + 128 * 12));
   }
   // The gen-2 OS1's stagger at 1024 columns: 24, 16, 8, 0 (as a real OS-1-128 reports).
-  const auto m = drivers::simulated_ouster_metadata("os1-128", 1024, 10);
+  const auto m = sim::simulated_ouster_metadata("os1-128", 1024, 10);
   EXPECT_EQ(std::vector<int>(m.pixel_shift_by_row.begin(), m.pixel_shift_by_row.begin() + 4), (std::vector<int>{24, 16, 8, 0}));
 }
 
 // The beam of a pixel is the ray the xyz formula walks along.
 TEST(OusterDecoder, BeamIsTheRayOfTheXyzFormula) {
-  const drivers::OusterDecoder dec(drivers::simulated_ouster_metadata("os1-64", 1024, 10));
+  const drivers::OusterDecoder dec(sim::simulated_ouster_metadata("os1-64", 1024, 10));
   for (std::size_t u : {0u, 17u, 63u})
     for (std::size_t v : {0u, 300u, 1023u}) {
       const auto b = dec.beam(u, v);

@@ -6,7 +6,7 @@
 #include <random>
 
 #include "ndtloc/drivers/velodyne.hpp"
-#include "ndtloc/drivers/velodyne_encoder.hpp"
+#include "ndtloc/sim/velodyne_encoder.hpp"
 
 namespace ndtloc {
 namespace {
@@ -24,14 +24,14 @@ TEST(VelodyneEncoder, DecodingGivesBackTheFirings) {
                         Model{VelodyneModel::HDL32E, 46.080, 1.152}}) {
     const auto calibration = *drivers::default_velodyne_calibration(m.model);
     const std::size_t lasers = calibration.lasers.size();
-    drivers::VelodyneEncoder encoder(m.model);
+    sim::VelodyneEncoder encoder(m.model);
     drivers::VelodyneDecoder decoder(m.model, calibration, drivers::ReturnSelection::Strongest);
     const double res = drivers::velodyne_distance_resolution(m.model);
     const double deg_per_us = 3600.0 * 1e-6;  // 600 rpm
     std::mt19937 rng(5);
-    std::vector<drivers::VelodyneFiring> firings;
+    std::vector<sim::VelodyneFiring> firings;
     for (int k = 0; k < 40 * static_cast<int>(encoder.firings_per_packet()); ++k) {
-      drivers::VelodyneFiring f;
+      sim::VelodyneFiring f;
       const double t_us = 1'000'000 + k * m.sequence_us;
       f.top_of_hour_us = static_cast<std::uint32_t>(std::lround(t_us));
       f.azimuth_deg = std::fmod(350.0 + deg_per_us * (t_us - 1'000'000), 360.0);  // crosses 0
@@ -70,7 +70,7 @@ TEST(VelodyneEncoder, DecodingGivesBackTheFirings) {
     EXPECT_EQ(i, points.size());
     EXPECT_GT(checked, 0.7 * firings.size() * lasers);
   }
-  EXPECT_THROW(drivers::VelodyneEncoder(VelodyneModel::VLS128), std::invalid_argument);
+  EXPECT_THROW(sim::VelodyneEncoder(VelodyneModel::VLS128), std::invalid_argument);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <regex>
@@ -302,6 +303,9 @@ TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
                         << "odometry: {tf: true, wait_ms: 200}\n"
                         << "ground_truth: drive/ground_truth.tum\ninitial_pose: ground_truth\n"
                         << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\nndt: {threads: 2}\n"
+                        // A deep queue: on a slow or loaded machine the daemon falls behind the live
+                        // replay and catches up after it, instead of dropping scans.
+                        << "realtime: {queue: 300}\n"
                         << "output: {trajectory: graph.tum, report_json: graph.json, print_scans: false}\n";
 
   // What the test hears itself: the poses, the map -> odom stamps, and the whole tree.
@@ -337,6 +341,17 @@ TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
   EXPECT_EQ(driver.status, 0) << driver.out;
   peer_reader.join();
   const int peer_status = pclose(peer);
+  // Stop the daemon once it has answered every scan the driver published (it may still be working
+  // through its queue).
+  std::size_t published = 0;
+  if (const auto at = driver.out.find("lidar_driver: "); at != std::string::npos)
+    published = std::strtoul(driver.out.c_str() + at + 14, nullptr, 10);
+  EXPECT_GT(published, 100u) << driver.out;
+  auto answered = [&] {
+    std::lock_guard lock(mutex);
+    return poses.size();
+  };
+  for (int i = 0; i < 1200 && answered() < published; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   stop_process(daemon_pid);
   std::ifstream log_file(dir_->file("graph.log"));
   const std::string log((std::istreambuf_iterator<char>(log_file)), {});
@@ -346,7 +361,8 @@ TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
   std::ifstream report(dir_->file("graph.json"));
   ASSERT_TRUE(report) << log;
   const auto j = nlohmann::json::parse(report);
-  EXPECT_GE(j["processed"].get<int>(), 100) << log;  // 12 s at 10 Hz, less what the start takes
+  EXPECT_EQ(j["processed"].get<std::size_t>(), published) << log;  // 12 s at 10 Hz, every scan
+  EXPECT_EQ(j["dropped"].get<int>(), 0) << log;
   EXPECT_GE(j["tracking"].get<int>(), j["processed"].get<int>() - 3) << log;
   EXPECT_LE(j["ate_rmse"].get<double>(), 0.05) << log;
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3) << log;

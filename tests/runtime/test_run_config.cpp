@@ -2,10 +2,11 @@
 // wrong entry is named with its file and key.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "ndtloc/runtime/odometry_csv.hpp"
+#include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/runtime/ros_parameters.hpp"
 #include "ndtloc/runtime/run_config.hpp"
 #include "test_support.hpp"
@@ -19,8 +20,7 @@ TEST(RunConfig, TheDemoConfigurationReads) {
   EXPECT_EQ(c.source, "pcap");
   EXPECT_EQ(c.speed, 1.0);
   EXPECT_EQ(c.map.resolution, 1.0);
-  EXPECT_TRUE(c.generate.enabled);
-  EXPECT_EQ(c.generate.world, demo + "world.yaml");
+  EXPECT_EQ(c.pcap, std::filesystem::path(demo + "../../build/demo/drive/packets.pcap").lexically_normal().string());
   EXPECT_TRUE(c.initial_pose_from_ground_truth);
   EXPECT_FALSE(c.odometry_csv.empty());
   EXPECT_EQ(c.filter.leaf, Eigen::Vector3d::Constant(1.0));
@@ -134,14 +134,14 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
 TEST(RunConfig, OdometryAndImuFilesReadAndNameABadLine) {
   testing::TempDir dir;
   std::ofstream(dir.file("odom.csv")) << "t,speed,yaw_rate\n10.0,2.0,0.1\n10.1,2.0,0.1\n\n10.2,4.0,0.3\n";
-  const auto odometry = runtime::read_odometry_csv(dir.file("odom.csv"));
+  const auto odometry = io::read_odometry_csv(dir.file("odom.csv"));
   EXPECT_EQ(odometry.size(), 3u);
   const auto w = odometry.mean_twist(10.0, 10.1);
   ASSERT_TRUE(w);
   EXPECT_NEAR(w->linear.x(), 2.0, 1e-9);
   EXPECT_NEAR(w->angular.z(), 0.1, 1e-9);
   std::ofstream(dir.file("imu.csv")) << "t,wx,wy,wz,ax,ay,az\n10.0,0.01,0.02,0.5,0,0,9.8\n10.1,0.01,0.02,0.5,0,0,9.8\n";
-  const auto gyro = runtime::read_imu_csv(dir.file("imu.csv")).mean_twist(10.0, 10.1);
+  const auto gyro = io::read_imu_csv(dir.file("imu.csv")).mean_twist(10.0, 10.1);
   ASSERT_TRUE(gyro);
   EXPECT_TRUE(gyro->angular.isApprox(Eigen::Vector3d(0.01, 0.02, 0.5)));
   EXPECT_EQ(gyro->linear, Eigen::Vector3d::Zero());
@@ -156,13 +156,13 @@ TEST(RunConfig, OdometryAndImuFilesReadAndNameABadLine) {
                         Case{"i1.csv", "t,wx,wy,wz,ax,ay,az\n1,2,3\n", "i1.csv: line 2 is not t,wx,wy,wz,ax,ay,az", true}}) {
     std::ofstream(dir.file(c.file)) << c.text;
     try {
-      c.imu ? (void)runtime::read_imu_csv(dir.file(c.file)) : (void)runtime::read_odometry_csv(dir.file(c.file));
+      c.imu ? (void)io::read_imu_csv(dir.file(c.file)) : (void)io::read_odometry_csv(dir.file(c.file));
       ADD_FAILURE() << c.text;
     } catch (const std::runtime_error& e) {
       EXPECT_EQ(std::string(e.what()), dir.file(c.error)) << c.text;
     }
   }
-  EXPECT_THROW(runtime::read_imu_csv(dir.file("missing.csv")), std::runtime_error);
+  EXPECT_THROW(io::read_imu_csv(dir.file("missing.csv")), std::runtime_error);
 }
 
 }  // namespace

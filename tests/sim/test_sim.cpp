@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "ndtloc/sim/inertial.hpp"
-#include "ndtloc/drivers/ouster_encoder.hpp"
+#include "ndtloc/sim/ouster_encoder.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
 #include "ndtloc/sim/ouster_sim.hpp"
 #include "ndtloc/sim/raycast.hpp"
@@ -240,7 +240,7 @@ TEST(VelodyneSim, DecodedPointsLieOnTheWorld) {
   o.model = drivers::VelodyneModel::VLP32C;
   o.base_from_sensor.translation() = Eigen::Vector3d(0.5, 0, 1.8);
   const sim::RayCaster caster(w);
-  std::vector<std::pair<drivers::VelodynePacket, std::int64_t>> packets, again;
+  std::vector<std::pair<sim::VelodynePacket, std::int64_t>> packets, again;
   const double t0 = ro.start_time + 3.0, t1 = t0 + 0.3;
   sim::simulate_velodyne(caster, base, o, t0, t1, [&](const auto& p, std::int64_t ns) { packets.emplace_back(p, ns); });
   sim::simulate_velodyne(caster, base, o, t0, t1, [&](const auto& p, std::int64_t ns) { again.emplace_back(p, ns); });
@@ -283,7 +283,7 @@ TEST(OusterSim, DecodedFramesLieOnTheWorld) {
   ro.speed = 6, ro.start_time = 1'700'000'000.0;
   const auto base = sim::drive_route(w, {{-20, 0}, {30, 0}}, ro);
   sim::OusterSimOptions o;
-  o.metadata = drivers::simulated_ouster_metadata("os1-64", 512, 10);
+  o.metadata = sim::simulated_ouster_metadata("os1-64", 512, 10);
   o.base_from_sensor.translation() = Eigen::Vector3d(0.3, 0, 1.9);
   o.range_noise = 0.005;
   const sim::RayCaster caster(w);

@@ -23,22 +23,6 @@ struct RunArgs {
   bool quiet = false, no_dds = false;
 };
 
-// The configuration's simulated drive, made once when its map or capture is missing.
-void generate_if_missing(const runtime::RunConfig& c) {
-  if (!c.generate.enabled) return;
-  const auto& g = c.generate;
-  if (!std::filesystem::exists(c.map_pcd)) {
-    std::fprintf(stderr, "ndtloc: %s not there yet: simulating the map of %s\n", c.map_pcd.c_str(), g.world.c_str());
-    std::filesystem::create_directories(std::filesystem::path(c.map_pcd).parent_path());
-    simulate_map(g.world, g.map_spacing, c.map_pcd);
-  }
-  if (c.source == "pcap" && !std::filesystem::exists(c.pcap)) {
-    std::fprintf(stderr, "ndtloc: %s not there yet: simulating %.0f s of %s along %s\n", c.pcap.c_str(), g.duration,
-                 g.sensor.c_str(), g.route.c_str());
-    simulate_drive(g.world, g.route, g.sensor, g.duration, g.seed, g.drive_dir);
-  }
-}
-
 void print_scan(const runtime::ScanRecord& r) {
   const Eigen::Vector3d t = r.pose.translation();
   const double yaw = std::atan2(r.pose.linear()(1, 0), r.pose.linear()(0, 0)) * 180 / M_PI;
@@ -57,7 +41,6 @@ int run(const RunArgs& a) {
   if (!a.trajectory.empty()) c.trajectory_out = a.trajectory;
   if (!a.report_json.empty()) c.report_json = a.report_json;
   if (a.quiet) c.print_scans = false;
-  generate_if_missing(c);
   // The estimate is streamed to its file as it comes (the daemon keeps nothing that grows); the
   // report against a ground truth reads it back, from a file of its own if none was asked for.
   std::filesystem::path scratch_trajectory;

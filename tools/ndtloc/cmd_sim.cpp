@@ -16,7 +16,7 @@
 #include "ndtloc/io/urdf.hpp"
 #include "ndtloc/runtime/run_config.hpp"
 #include "ndtloc/sim/inertial.hpp"
-#include "ndtloc/drivers/ouster_encoder.hpp"
+#include "ndtloc/sim/ouster_encoder.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
 #include "ndtloc/sim/ouster_sim.hpp"
 #include "ndtloc/sim/route.hpp"
@@ -38,6 +38,7 @@ void run_sim_map(const SimMapArgs& a) {
   const PointCloud map = sim::sample_map(world, a.spacing, a.seed);
   const io::PcdData data = a.data == "ascii" ? io::PcdData::Ascii : a.data == "binary" ? io::PcdData::Binary
                                                                                        : io::PcdData::BinaryCompressed;
+  if (const auto dir = std::filesystem::path(a.out).parent_path(); !dir.empty()) std::filesystem::create_directories(dir);
   io::write_pcd(a.out, map, data);
   std::fprintf(stderr, "ndtloc: %s: %zu boxes, %zu poles and trunks, %zu crowns -> %zu points in %s (%.2f s)\n",
                world.name.c_str(), world.boxes.size(), world.cylinders.size(), world.crowns.size(), map.size(),
@@ -114,7 +115,7 @@ void run_sim_drive(const SimDriveArgs& a) {
       sim::OusterSimOptions o;
       const auto x = a.ouster_mode.find('x');
       if (x == std::string::npos) throw std::invalid_argument("--ouster-mode " + a.ouster_mode + " is not WxR (1024x10)");
-      o.metadata = drivers::simulated_ouster_metadata(a.sensor, std::stoul(a.ouster_mode.substr(0, x)),
+      o.metadata = sim::simulated_ouster_metadata(a.sensor, std::stoul(a.ouster_mode.substr(0, x)),
                                                       std::stoi(a.ouster_mode.substr(x + 1)),
                                                       a.ouster_profile == "legacy" ? drivers::OusterProfile::Legacy
                                                                                    : drivers::OusterProfile::Rng19Rfl8Sig16Nir16);
@@ -130,7 +131,7 @@ void run_sim_drive(const SimDriveArgs& a) {
       o.model = *model;
       o.base_from_sensor = base_from_sensor;
       o.max_range = a.max_range, o.range_noise = a.noise, o.dropout = a.dropout, o.seed = a.seed;
-      sim::simulate_velodyne(caster, base, o, t0, t1, [&](const drivers::VelodynePacket& p, std::int64_t ns) {
+      sim::simulate_velodyne(caster, base, o, t0, t1, [&](const sim::VelodynePacket& p, std::int64_t ns) {
         pcap.write(ns, 0xC0A801C9, 2368, 0xFFFFFFFF, 2368, p);  // 192.168.1.201 -> broadcast, as the sensor sends
         ++packets;
       });
@@ -179,19 +180,6 @@ void run_sim_drive(const SimDriveArgs& a) {
 }
 
 }  // namespace
-
-void simulate_map(const std::string& world, double spacing, const std::string& out) {
-  SimMapArgs a;
-  a.world = world, a.spacing = spacing, a.out = out;
-  run_sim_map(a);
-}
-
-void simulate_drive(const std::string& world, const std::string& route, const std::string& sensor, double duration,
-                    std::uint64_t seed, const std::string& out_dir) {
-  SimDriveArgs a;
-  a.world = world, a.route = route, a.sensor = sensor, a.duration = duration, a.seed = seed, a.out = out_dir;
-  run_sim_drive(a);
-}
 
 void add_sim_commands(CLI::App& app) {
   CLI::App* simulate = app.add_subcommand("sim", "Simulated worlds: maps (and, with the simulator, drives)");

@@ -27,10 +27,4 @@ void add_run_command(CLI::App& app);   // the daemon
 nlohmann::ordered_json evaluation_json(const TrajectoryErrors& errors, const EvalOptions& options);
 void print_evaluation(const TrajectoryErrors& errors, const EvalOptions& options);
 
-// `ndtloc sim map` and `ndtloc sim drive` with their defaults, for a configuration that asks for a
-// simulated drive it does not have yet.
-void simulate_map(const std::string& world, double spacing, const std::string& out);
-void simulate_drive(const std::string& world, const std::string& route, const std::string& sensor, double duration,
-                    std::uint64_t seed, const std::string& out_dir);
-
 }  // namespace ndtloc::tools

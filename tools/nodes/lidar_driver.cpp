@@ -9,7 +9,7 @@
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/runtime/qos.hpp"
 #include "ndtloc/runtime/node_main.hpp"
-#include "ndtloc/runtime/odometry_csv.hpp"
+#include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/runtime/packet_source.hpp"
 #include "ndtloc/runtime/sensor_scan.hpp"
 #include "ndtloc/runtime/stop_signal.hpp"
@@ -34,7 +34,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   const transport::Qos qos = runtime::scan_qos(p.flag("reliable", false));
   auto writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("output_topic", "/lidar_points"), qos);
   std::vector<OdometrySample> odometry;
-  if (const std::string o = p.path("odometry_csv"); !o.empty()) odometry = runtime::read_odometry_samples(o);
+  if (const std::string o = p.path("odometry_csv"); !o.empty()) odometry = io::read_odometry_samples(o);
   auto odom_writer = odometry.empty() ? transport::Writer<nav_msgs::msg::Odometry>{}
                                       : participant.writer<nav_msgs::msg::Odometry>("/odom", transport::Qos::odometry());
   const double lead = p.number("odometry_lead_s", 0.05);

@@ -108,4 +108,7 @@ struct OusterImu {
 };
 std::optional<OusterImu> decode_ouster_imu(std::span<const std::byte> packet);
 
+// The nested (SDK 0.x) metadata JSON of `metadata`; parse_ouster_metadata reads it back equal.
+std::string ouster_metadata_json(const OusterMetadata& metadata);
+
 }  // namespace ndtloc::drivers

@@ -18,16 +18,6 @@
 
 namespace ndtloc::runtime {
 
-// A simulated drive to make when the map or the capture is not there yet (the bundled demo).
-struct GenerateConfig {
-  bool enabled = false;
-  std::string world, route;
-  std::string sensor = "vlp32c";
-  double duration = 60, map_spacing = 0.2;
-  std::uint64_t seed = 1;
-  std::string drive_dir;  // where packets.pcap, ground_truth.tum, extrinsics.yaml go
-};
-
 // The daemon's configuration: a matcher session's options and what only the daemon has (the map
 // file, the packet source, the mount, outputs and DDS).
 struct RunConfig : SessionOptions {
@@ -35,7 +25,6 @@ struct RunConfig : SessionOptions {
 
   std::string map_pcd;
   double map_display_leaf = 0.5;  // /map is published downsampled to this (0: as loaded)
-  GenerateConfig generate;
 
   std::string source = "pcap";    // pcap | udp | topic
   std::string pcap;

@@ -16,7 +16,7 @@
 namespace ndtloc::sim {
 
 struct OusterSimOptions {
-  drivers::OusterMetadata metadata;  // e.g. drivers::simulated_ouster_metadata("os1-64", 1024, 10)
+  drivers::OusterMetadata metadata;  // e.g. sim::simulated_ouster_metadata("os1-64", 1024, 10)
   Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();  // to the sensor frame (os_sensor)
   double max_range = 100;     // metres
   double range_noise = 0.0;   // metres, standard deviation

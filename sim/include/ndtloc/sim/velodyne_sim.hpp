@@ -10,7 +10,7 @@
 
 #include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/drivers/velodyne.hpp"
-#include "ndtloc/drivers/velodyne_encoder.hpp"
+#include "ndtloc/sim/velodyne_encoder.hpp"
 #include "ndtloc/sim/raycast.hpp"
 
 namespace ndtloc::sim {
@@ -30,6 +30,6 @@ struct VelodyneSimOptions {
 // on all cores (results do not depend on their number). Throws std::invalid_argument when the
 // trajectory does not cover [t0, t1].
 void simulate_velodyne(const RayCaster& world, const Trajectory& base, const VelodyneSimOptions& options, double t0,
-                       double t1, const std::function<void(const drivers::VelodynePacket&, std::int64_t)>& on_packet);
+                       double t1, const std::function<void(const sim::VelodynePacket&, std::int64_t)>& on_packet);
 
 }  // namespace ndtloc::sim

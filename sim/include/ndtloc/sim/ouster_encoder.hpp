@@ -14,7 +14,7 @@
 
 #include "ndtloc/drivers/ouster.hpp"
 
-namespace ndtloc::drivers {
+namespace ndtloc::sim {
 
 // One column of H pixels, all measured at `timestamp_ns`. Ranges in millimetres as the packet
 // carries them (0 = no return); too large for the profile's range field reads as no return.
@@ -30,7 +30,7 @@ struct OusterColumn {
 class OusterEncoder {
  public:
   // Throws std::invalid_argument for a profile it cannot encode (the dual and low-data-rate ones).
-  explicit OusterEncoder(OusterMetadata metadata);
+  explicit OusterEncoder(drivers::OusterMetadata metadata);
 
   // Adds a column; once columns_per_packet are in, returns the packet (valid until the next call).
   // A packet's columns share one frame id; a column of a new frame with a packet half full
@@ -38,7 +38,7 @@ class OusterEncoder {
   std::optional<std::span<const std::byte>> add(const OusterColumn& column);
 
  private:
-  OusterMetadata meta_;
+  drivers::OusterMetadata meta_;
   std::vector<std::byte> packet_;
   std::size_t count_ = 0;
 };
@@ -46,10 +46,8 @@ class OusterEncoder {
 // A model's metadata as the simulator's sensor reports it: "os1-64" or "os1-128" (45 degrees of
 // vertical field, four beam azimuth offsets as in the gen-2 OS1), `columns` of 512, 1024 or 2048,
 // `rate_hz` 10 or 20. Throws std::invalid_argument for anything else.
-OusterMetadata simulated_ouster_metadata(std::string_view model, std::size_t columns, int rate_hz,
-                                         OusterProfile profile = OusterProfile::Rng19Rfl8Sig16Nir16);
+drivers::OusterMetadata simulated_ouster_metadata(std::string_view model, std::size_t columns, int rate_hz,
+                                         drivers::OusterProfile profile = drivers::OusterProfile::Rng19Rfl8Sig16Nir16);
 
-// The nested (SDK 0.x) metadata JSON of `metadata`; parse_ouster_metadata reads it back equal.
-std::string ouster_metadata_json(const OusterMetadata& metadata);
 
-}  // namespace ndtloc::drivers
+}  // namespace ndtloc::sim

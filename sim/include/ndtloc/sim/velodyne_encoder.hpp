@@ -9,7 +9,7 @@
 
 #include "ndtloc/drivers/velodyne.hpp"
 
-namespace ndtloc::drivers {
+namespace ndtloc::sim {
 
 // One firing of all the model's lasers (16 or 32) in packet order. The azimuth is where the firing
 // sequence starts (what the block azimuth field carries); ranges are metres as the sensor measures
@@ -26,7 +26,7 @@ using VelodynePacket = std::array<std::byte, 1206>;
 class VelodyneEncoder {
  public:
   // Throws std::invalid_argument for a model it cannot encode (HDL-64E, VLS-128).
-  explicit VelodyneEncoder(VelodyneModel model);
+  explicit VelodyneEncoder(drivers::VelodyneModel model);
 
   // Firings per packet: 24 for VLP-16 (two per block), 12 for the 32-laser models.
   std::size_t firings_per_packet() const;
@@ -36,11 +36,11 @@ class VelodyneEncoder {
   std::optional<VelodynePacket> add(const VelodyneFiring& firing);
 
  private:
-  VelodyneModel model_;
+  drivers::VelodyneModel model_;
   double resolution_;
   std::size_t lasers_;
   VelodynePacket packet_{};
   std::size_t count_ = 0;
 };
 
-}  // namespace ndtloc::drivers
+}  // namespace ndtloc::sim

@@ -1,11 +1,13 @@
-#include "ndtloc/drivers/velodyne_encoder.hpp"
+#include "ndtloc/sim/velodyne_encoder.hpp"
 
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
-namespace ndtloc::drivers {
+namespace ndtloc::sim {
+
+using namespace ndtloc::drivers;
 namespace {
 
 std::uint8_t product_id(VelodyneModel m) {
@@ -62,4 +64,4 @@ std::optional<VelodynePacket> VelodyneEncoder::add(const VelodyneFiring& f) {
   return done;
 }
 
-}  // namespace ndtloc::drivers
+}  // namespace ndtloc::sim

@@ -1,4 +1,4 @@
-#include "ndtloc/runtime/odometry_csv.hpp"
+#include "ndtloc/io/odometry_csv.hpp"
 
 #include <array>
 #include <fstream>
@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "ndtloc/runtime/sensor_scan.hpp"
+#include "ndtloc/core/stamp.hpp"
 
-namespace ndtloc::runtime {
+namespace ndtloc::io {
 namespace {
 
 // Calls row(values) for each line after the header: N comma-separated numbers. Throws naming the
@@ -63,4 +63,4 @@ TwistBuffer read_imu_csv(const std::string& path) {
   return buffer;
 }
 
-}  // namespace ndtloc::runtime
+}  // namespace ndtloc::io

@@ -1,10 +1,12 @@
-#include "ndtloc/drivers/ouster_encoder.hpp"
+#include "ndtloc/sim/ouster_encoder.hpp"
 
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 
-namespace ndtloc::drivers {
+namespace ndtloc::sim {
+
+using namespace ndtloc::drivers;
 namespace {
 
 template <class T> void put(std::byte* p, T v) { std::memcpy(p, &v, sizeof v); }
@@ -101,4 +103,4 @@ OusterMetadata simulated_ouster_metadata(std::string_view model, std::size_t col
   return m;
 }
 
-}  // namespace ndtloc::drivers
+}  // namespace ndtloc::sim

@@ -6,7 +6,7 @@
 
 #include "ndtloc/core/odometry.hpp"
 
-namespace ndtloc::runtime {
+namespace ndtloc::io {
 
 // All rows of the file, in a buffer that keeps them all, stamps as a message carries them
 // (as_message_time). Throws std::runtime_error naming the file and the line that is not
@@ -19,4 +19,4 @@ std::vector<OdometrySample> read_odometry_samples(const std::string& path);
 // twists with no linear part. Throws std::runtime_error naming the file and the line.
 TwistBuffer read_imu_csv(const std::string& path);
 
-}  // namespace ndtloc::runtime
+}  // namespace ndtloc::io

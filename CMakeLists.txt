@@ -48,6 +48,17 @@ add_subdirectory(sim)
 add_subdirectory(runtime)
 add_subdirectory(tools)
 
+# Installation: the executables, the systemd unit and the vehicle configuration where the unit
+# expects them (GNUInstallDirs: /usr/local/bin and /usr/local/etc/ndtloc by default, /etc for /usr).
+include(GNUInstallDirs)
+set(NDTLOC_INSTALL_BINDIR ${CMAKE_INSTALL_FULL_BINDIR})
+set(NDTLOC_INSTALL_CONFIG ${CMAKE_INSTALL_FULL_SYSCONFDIR}/ndtloc/config.yaml)
+configure_file(packaging/systemd/ndtloc.service.in ${CMAKE_BINARY_DIR}/packaging/ndtloc.service @ONLY)
+install(TARGETS ndtloc lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${CMAKE_BINARY_DIR}/packaging/ndtloc.service DESTINATION lib/systemd/system)  
+install(FILES packaging/config/ndtloc.yaml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/ndtloc RENAME config.yaml)
+install(DIRECTORY maps/demo DESTINATION ${CMAKE_INSTALL_DATADIR}/ndtloc)
+
 if(NDTLOC_BUILD_TESTS OR NDTLOC_BUILD_BENCH)
   add_subdirectory(tests/support)
 endif()

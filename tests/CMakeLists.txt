@@ -62,3 +62,6 @@ gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 90
 add_executable(ndtloc_steady_tests steady/test_steady_state.cpp)
 target_link_libraries(ndtloc_steady_tests PRIVATE ndtloc::runtime ndtloc::core ndtloc_testsupport GTest::gtest_main)
 gtest_discover_tests(ndtloc_steady_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# What `cmake --install` puts where the systemd unit expects it.
+add_test(NAME install_layout COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${CMAKE_BINARY_DIR})

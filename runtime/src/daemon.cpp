@@ -92,7 +92,7 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(c.file + ": " + e.what());
   }
-  d.session->set_map(NdtMap::build(points, c.map));
+  d.session->build_map(points);
   if (d.session->map().empty())
     throw std::runtime_error(c.map_pcd + ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points");
   if (d.participant) {

@@ -6,6 +6,8 @@
 #include <mutex>
 #include <thread>
 
+#include <tbb/task_arena.h>
+
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/io/trajectory.hpp"
@@ -35,6 +37,9 @@ LocalizerOptions localizer_options(const SessionOptions& o) {
 
 struct MatcherSession::Impl {
   SessionOptions options;
+  // Every parallel step of the session (deskew, downsampling, NDT, map builds) runs here: the
+  // options' thread count bounds all of it, whichever thread asks.
+  tbb::task_arena arena;
   std::string log_name;  // how its lines on stderr begin
   transport::Participant* participant = nullptr;
   Localizer localizer;
@@ -63,7 +68,16 @@ struct MatcherSession::Impl {
   ScanRecord record;
   SessionStatistics stats;
 
-  Impl(SessionOptions o) : options(std::move(o)), localizer(localizer_options(options)) {}
+  explicit Impl(SessionOptions o)
+      : options(std::move(o)),
+        arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic),
+        localizer(localizer_options(options)) {}
+
+  NdtMap build(std::span<const Eigen::Vector3f> points) {
+    NdtMap map;
+    arena.execute([&] { map = NdtMap::build(points, options.map); });
+    return map;
+  }
   ~Impl() {
     if (builder.joinable()) {
       {
@@ -83,7 +97,7 @@ struct MatcherSession::Impl {
       std::vector<Eigen::Vector3f> points = std::move(*to_build);
       to_build.reset();
       lock.unlock();
-      NdtMap map = NdtMap::build(points, options.map);
+      NdtMap map = build(points);
       std::fprintf(stderr, "%s: map of %zu points, %zu voxels\n", log_name.c_str(), points.size(), map.size());
       std::lock_guard swap(pending_mutex);
       pending_map = std::move(map);
@@ -134,6 +148,7 @@ MatcherSession::~MatcherSession() = default;
 
 const SessionOptions& MatcherSession::options() const { return impl_->options; }
 void MatcherSession::set_map(NdtMap map) { impl_->localizer.set_map(std::move(map)); }
+void MatcherSession::build_map(std::span<const Eigen::Vector3f> points) { impl_->localizer.set_map(impl_->build(points)); }
 const NdtMap& MatcherSession::map() const { return impl_->localizer.map(); }
 const SessionStatistics& MatcherSession::statistics() const { return impl_->stats; }
 const Localizer& MatcherSession::localizer() const { return impl_->localizer; }
@@ -234,7 +249,8 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   const auto match_start = Clock::now();
   std::optional<Eigen::Isometry3d> odom_from_base;
   const std::optional<Twist> measured = s.measured_motion(start, end, odom_from_base);
-  const Localization l = localizer.process(end, points, dt, measured);
+  Localization l;
+  s.arena.execute([&] { l = localizer.process(end, points, dt, measured); });
   s.has_pose = localizer.initialized();
   const std::vector<Eigen::Vector3f>& filtered = localizer.matched_points();
   r.filtered = filtered.size();

@@ -63,7 +63,8 @@ class MatcherSession {
  public:
   using Clock = std::chrono::steady_clock;
 
-  // `participant` null: nothing is published and no topic is read. `status_name` and `hardware_id`
+  // Everything it runs in parallel (deskew, downsampling, NDT, map builds) stays within
+  // options.threads (0: all cores). `participant` null: nothing is published and no topic is read. `status_name` and `hardware_id`
   // name the DiagnosticStatus. `base_from_imu`: the gyro's axes in base_link when the caller knows
   // them (a URDF); else base_link's own for an IMU without a frame, or looked up on /tf_static.
   // `listen_tf`: keep a /tf listener even if the options alone need none (the daemon's mount from
@@ -77,8 +78,9 @@ class MatcherSession {
   MatcherSession& operator=(const MatcherSession&) = delete;
 
   const SessionOptions& options() const;
-  // The map, set before matching starts.
+  // The map, set before matching starts: given, or built here (within the session's threads).
   void set_map(NdtMap map);
+  void build_map(std::span<const Eigen::Vector3f> points);
   // A new map's points from any thread (a /map message): built on the session's own thread, swapped
   // in before the next scan once built; a newer offer replaces one not yet built.
   void offer_map(std::vector<Eigen::Vector3f> points);

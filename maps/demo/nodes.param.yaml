@@ -10,6 +10,7 @@ lidar_driver:
     odometry_csv: ../../build/demo/drive/odom.csv   # replayed on /odom
     wait_for_subscribers: 1          # the voxel_filter
     wait_for_odometry_subscribers: 2 # the voxel_filter and the ndt_scanmatcher
+    reliable: true           # a replay loses nothing (a live sensor would use the sensor-data QoS)
 
 pointcloud_map_loader:
   ros__parameters:
@@ -27,12 +28,15 @@ voxel_filter:
     base_frame: base_link
     extrinsics: ../../build/demo/drive/extrinsics.yaml
     odometry_topic: /odom    # deskew with the wheels' motion
+    reliable: true           # as the driver publishes
+    queue_size: 50
 
 ndt_scanmatcher:
   ros__parameters:
     # The daemon's sections and names (config.yaml), nested under ros__parameters (dotted ROS
     # parameter names: ndt.step_size, ...). The clouds come downsampled and deskewed: no filter here.
     input_topic: /downsampled_pointcloud
+    reliable: true           # as the voxel_filter publishes
     max_rate_hz: 0.0
     map: {resolution: 1.0}
     frames: {map: map, base_link: base_link}

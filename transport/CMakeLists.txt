@@ -25,8 +25,24 @@ set(NDTLOC_MESSAGES
   rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo rmw_dds_common/msg/ParticipantEntitiesInfo
   diagnostic_msgs/msg/KeyValue diagnostic_msgs/msg/DiagnosticStatus diagnostic_msgs/msg/DiagnosticArray
 )
+# Parts of other messages that no topic carries on its own: generated, but not in the topic list.
+set(NDTLOC_PART_MESSAGES rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo)
 set(idl_dir ${CMAKE_CURRENT_SOURCE_DIR}/idl)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
+
+# The one list, as C++: every generated header, and NDTLOC_TOPIC_MESSAGES(X) = X(C++ type,
+# "pkg/msg/Name") for each message a topic may carry (messages.hpp includes it).
+set(message_includes "")
+set(topic_messages "")
+foreach(msg IN LISTS NDTLOC_MESSAGES)
+  string(APPEND message_includes "#include \"${msg}.h\"\n")
+  if(NOT msg IN_LIST NDTLOC_PART_MESSAGES)
+    string(REPLACE "/" "::" cxx_type ${msg})
+    string(APPEND topic_messages "  X(${cxx_type}, \"${msg}\") \\\n")
+  endif()
+endforeach()
+file(CONFIGURE OUTPUT ${gen_dir}/ndtloc_message_list.hpp @ONLY CONTENT
+     "// Generated from NDTLOC_MESSAGES in transport/CMakeLists.txt: do not edit.\n#pragma once\n\n@message_includes@\n#define NDTLOC_TOPIC_MESSAGES(X) \\\n@topic_messages@\n")
 file(GLOB_RECURSE all_idl CONFIGURE_DEPENDS ${idl_dir}/*.idl)
 set(generated_sources)
 foreach(msg IN LISTS NDTLOC_MESSAGES)

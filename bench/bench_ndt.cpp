@@ -5,9 +5,13 @@
 #include <filesystem>
 #include <random>
 
+#include <tbb/task_arena.h>
+
 #include "bench_support.hpp"
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
+#include "ndtloc/core/ndt_score.hpp"
+#include "ndtloc/core/simd.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "test_support.hpp"
@@ -135,6 +139,54 @@ const int registered = [] {
     o.planar = true;
     align_bench(s, map, pair_ptr->source, Eigen::Isometry3d::Identity(), o, &pair_ptr->reference);
   })->Unit(benchmark::kMillisecond)->UseRealTime();
+  // The score kernel per instruction set, side by side in this run: the whole alignment at 2 threads
+  // (ns_per_point_iteration), and one Hessian evaluation at the reference pose (ns_per_point, and
+  // rel_diff: the largest difference from the baseline over score, gradient and Hessian, relative to
+  // each quantity's largest entry).
+  for (Simd simd : {Simd::Baseline, Simd::Avx2, Simd::Avx512}) {
+    if (resolve_simd(simd) != simd) continue;
+    const std::string level(to_string(simd));
+    benchmark::RegisterBenchmark(("ndt_kernel/ndt_pair/align_2threads/" + level + "/ndtloc").c_str(),
+                                 [simd](benchmark::State& s) {
+                                   NdtOptions o;
+                                   o.threads = 2;
+                                   o.simd = simd;
+                                   align_bench(s, map, pair_ptr->source, Eigen::Isometry3d::Identity(), o,
+                                               &pair_ptr->reference);
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("ndt_kernel/ndt_pair/hessian_1thread/" + level + "/ndtloc").c_str(),
+                                 [simd](benchmark::State& s) {
+                                   const NdtConstants k = ndt_constants(map.resolution(), NdtOptions{}.outlier_ratio);
+                                   const Vector6d at = vector_from_pose(pair_ptr->reference);
+                                   const auto eval = [&](Simd level) {
+                                     NdtEvaluation ev;
+                                     tbb::task_arena(1).execute([&] {
+                                       ev = evaluate_ndt(map, pair_ptr->source, at, NeighbourSearch::Direct7, k,
+                                                         NdtTerms::Hessian, level);
+                                     });
+                                     return ev;
+                                   };
+                                   NdtEvaluation ev;
+                                   tbb::task_arena one(1);
+                                   for (auto _ : s)
+                                     one.execute([&] {
+                                       ev = evaluate_ndt(map, pair_ptr->source, at, NeighbourSearch::Direct7, k,
+                                                         NdtTerms::Hessian, simd);
+                                     });
+                                   const NdtEvaluation base = eval(Simd::Baseline);
+                                   s.counters["ns_per_point"] = benchmark::Counter(
+                                       static_cast<double>(pair_ptr->source.size()),
+                                       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+                                   s.counters["rel_diff"] = std::max(
+                                       {std::abs(ev.score - base.score) / std::abs(base.score),
+                                        (ev.gradient - base.gradient).cwiseAbs().maxCoeff() / base.gradient.cwiseAbs().maxCoeff(),
+                                        (ev.hessian - base.hessian).cwiseAbs().maxCoeff() / base.hessian.cwiseAbs().maxCoeff()});
+                                 })
+        ->Unit(benchmark::kMicrosecond)
+        ->UseRealTime();
+  }
   return 0;
 }();
 

@@ -7,10 +7,12 @@ add_library(ndtloc_core
   src/ndt_map.cpp
   src/odometry.cpp
   src/ndt_registration.cpp
+  src/ndt_score_kernel_baseline.cpp
   src/ndt_score.cpp
   src/point_cloud.cpp
   src/pose.cpp
   src/running_statistics.cpp
+  src/simd.cpp
   src/trajectory.cpp
   src/transform_buffer.cpp
   src/voxel_grid.cpp
@@ -19,3 +21,20 @@ add_library(ndtloc_core
 add_library(ndtloc::core ALIAS ndtloc_core)
 target_include_directories(ndtloc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ndtloc_core PUBLIC Eigen3::Eigen TBB::tbb)
+
+# The score kernel's clamp only vectorizes when FP compares may be assumed not to trap (we never unmask
+# FP exceptions); every copy gets the same flags so that only the instruction set differs.
+set_source_files_properties(src/ndt_score_kernel_baseline.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+
+# The NDT score kernel again for AVX2+FMA and AVX-512, picked at run time (core/simd.hpp): the
+# binary stays baseline x86-64 and runs on any of them. (With NDTLOC_NATIVE the baseline copy is
+# already built for this CPU, and Eigen's alignment there differs from the copies' 16 bytes.)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND NOT NDTLOC_NATIVE)
+  target_sources(ndtloc_core PRIVATE src/ndt_score_kernel_avx2.cpp src/ndt_score_kernel_avx512.cpp)
+  set_source_files_properties(src/ndt_score_kernel_avx2.cpp PROPERTIES
+    COMPILE_OPTIONS "-fno-trapping-math;-mavx2;-mfma" COMPILE_DEFINITIONS EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+  set_source_files_properties(src/ndt_score_kernel_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "-fno-trapping-math;-mavx512f;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mprefer-vector-width=512"
+    COMPILE_DEFINITIONS EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+  target_compile_definitions(ndtloc_core PRIVATE NDTLOC_X86_KERNELS)
+endif()

@@ -65,3 +65,7 @@ gtest_discover_tests(ndtloc_steady_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT
 
 # What `cmake --install` puts where the systemd unit expects it.
 add_test(NAME install_layout COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${CMAKE_BINARY_DIR})
+
+# The NDT score kernel's AVX copies export nothing an ordinary caller could bind to.
+add_test(NAME kernel_symbols COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
+         "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:ndtloc_core>,|>" -P ${CMAKE_CURRENT_SOURCE_DIR}/core/check_kernel_symbols.cmake)

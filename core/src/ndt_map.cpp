@@ -129,13 +129,11 @@ NdtMap NdtMap::build(std::span<const Eigen::Vector3f> points, const NdtMapOption
   // Hash table at most half full.
   const std::size_t slots = std::max<std::size_t>(16, std::bit_ceil(2 * data->voxels.size()));
   data->shift = 64 - std::countr_zero(slots);
-  data->slot_keys.assign(slots, kNoVoxelKey);
-  data->slot_values.assign(slots, 0);
+  data->slots.assign(slots, {kNoVoxelKey, 0});
   for (std::size_t v = 0; v < data->keys.size(); ++v) {
     std::size_t s = data->home_slot(data->keys[v]);
-    while (data->slot_keys[s] != kNoVoxelKey) s = (s + 1) & (slots - 1);
-    data->slot_keys[s] = data->keys[v];
-    data->slot_values[s] = static_cast<std::uint32_t>(v);
+    while (data->slots[s].key != kNoVoxelKey) s = (s + 1) & (slots - 1);
+    data->slots[s] = {data->keys[v], static_cast<std::uint32_t>(v)};
   }
   map.data_ = std::move(data);
   if (!map.data_->voxels.empty()) map.kdtree_ = std::make_shared<const detail::NdtKdTree>(map.data_);
@@ -147,7 +145,7 @@ std::size_t NdtMap::memory_bytes() const {
   const auto& d = *data_;
   std::size_t bytes = d.voxels.capacity() * sizeof(NdtVoxel) + d.covariances.capacity() * sizeof(Eigen::Matrix3d) +
                       d.counts.capacity() * sizeof(std::uint32_t) + d.keys.capacity() * sizeof(std::uint64_t) +
-                      d.slot_keys.capacity() * sizeof(std::uint64_t) + d.slot_values.capacity() * sizeof(std::uint32_t);
+                      d.slots.capacity() * sizeof(detail::NdtMapData::Slot);
   if (kdtree_) bytes += kdtree_->bytes;
   return bytes;
 }

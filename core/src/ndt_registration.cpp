@@ -147,7 +147,7 @@ NdtResult NdtRegistration::run(const NdtMap& map, std::span<const Eigen::Vector3
 
   // Full derivatives at every evaluation: the accepted line-search trial then already carries the
   // Hessian of the next iteration.
-  auto evaluate = [&](const Vector6d& at) { return evaluate_ndt(map, source, at, o.search, k, NdtTerms::Hessian); };
+  auto evaluate = [&](const Vector6d& at) { return evaluate_ndt(map, source, at, o.search, k, NdtTerms::Hessian, o.simd); };
   NdtEvaluation ev = evaluate(p);
   auto finish = [&](StopReason reason, std::string_view message) {
     r.pose = pose_from_vector(p);

@@ -36,6 +36,8 @@ filter:
 
 ndt:
   threads: 2
+  # simd: auto                   # the score kernel's instruction set: auto (the best this CPU has),
+  #                              # baseline, avx2 or avx512 (never above what the CPU has)
 
 realtime:
   queue: 2

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
@@ -89,6 +90,11 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(n, "ndt", "max_iterations", ndt.max_iterations);
     r.get(n, "ndt", "outlier_ratio", ndt.outlier_ratio);
     r.get(n, "ndt", "threads", c.threads);
+    std::string simd(to_string(ndt.simd));
+    r.get(n, "ndt", "simd", simd);
+    const std::optional<Simd> level = parse_simd(simd);
+    if (!level) r.fail("ndt.simd", "'" + simd + "' is not one of auto, baseline, avx2, avx512");
+    ndt.simd = *level;
   }
   ndt.max_correction = kMaxCorrection;
   ndt.threads = c.threads;

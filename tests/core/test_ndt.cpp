@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <fstream>
 #include <random>
 
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
 #include "ndtloc/core/ndt_score.hpp"
+#include "ndtloc/core/simd.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "test_support.hpp"
@@ -127,6 +129,39 @@ TEST(NdtScore, TermsAgree) {
   EXPECT_EQ(full.gradient, grad.gradient);
   EXPECT_EQ(full.matched, score.matched);
   EXPECT_EQ(grad.hessian, Matrix6d::Zero());
+}
+
+// Every instruction-set copy of the score kernel this CPU runs agrees with the baseline copy to 1e-6
+// relative (in practice ~1e-15: only FMA contraction differs), in every search mode, and each is
+// deterministic for any thread count (SameResultForAnyThreadCount runs the dispatched one).
+TEST(NdtScore, InstructionSetsAgreeWithTheBaseline) {
+  EXPECT_NE(simd_supported(), Simd::Auto);
+  EXPECT_EQ(resolve_simd(Simd::Baseline), Simd::Baseline);
+  EXPECT_EQ(resolve_simd(Simd::Auto), simd_supported());
+  EXPECT_EQ(resolve_simd(Simd::Avx512), simd_supported() == Simd::Avx512 ? Simd::Avx512 : simd_supported());
+  for (Simd level : {Simd::Auto, Simd::Baseline, Simd::Avx2, Simd::Avx512}) EXPECT_EQ(parse_simd(to_string(level)), level);
+  EXPECT_EQ(parse_simd("sse9"), std::nullopt);
+
+  const Scene& s = town_scene(1.0);
+  const NdtConstants k = ndt_constants(1.0, 0.55);
+  Vector6d p;
+  p << 0.1, -0.1, 0.02, 0.01, -0.01, 0.02;  // near the scan's own pose: most points find voxels
+  const auto relative = [](const auto& a, const auto& b) {
+    return (a - b).cwiseAbs().maxCoeff() / std::max(1e-300, b.cwiseAbs().maxCoeff());
+  };
+  for (auto search : {NeighbourSearch::Direct1, NeighbourSearch::Direct7, NeighbourSearch::Direct27, NeighbourSearch::Radius}) {
+    const auto base = evaluate_ndt(s.map, s.scan, p, search, k, NdtTerms::Hessian, Simd::Baseline);
+    ASSERT_GT(base.matched, s.scan.size() / 2);
+    for (Simd level : {Simd::Avx2, Simd::Avx512}) {
+      if (resolve_simd(level) != level) continue;
+      const auto ev = evaluate_ndt(s.map, s.scan, p, search, k, NdtTerms::Hessian, level);
+      EXPECT_EQ(ev.matched, base.matched) << to_string(level);
+      EXPECT_LT(std::abs(ev.score - base.score), 1e-6 * std::abs(base.score)) << to_string(level);
+      EXPECT_LT(std::abs(ev.nvtl_sum - base.nvtl_sum), 1e-6 * std::abs(base.nvtl_sum)) << to_string(level);
+      EXPECT_LT(relative(ev.gradient, base.gradient), 1e-6) << to_string(level);
+      EXPECT_LT(relative(ev.hessian, base.hessian), 1e-6) << to_string(level);
+    }
+  }
 }
 
 struct Offset {
@@ -301,6 +336,14 @@ TEST(NdtRegistration, RealPairMatchesTheReference) {
       EXPECT_LE(r.iterations, 12);
       EXPECT_TRUE(r.covariance_valid);
       EXPECT_GT(r.nvtl, 0.8);
+      // Each instruction set this CPU runs takes the same path to the same pose.
+      for (Simd level : {Simd::Baseline, Simd::Avx2, Simd::Avx512}) {
+        if (resolve_simd(level) != level) continue;
+        o.simd = level;
+        const NdtResult l = NdtRegistration(o).align(map, source, Eigen::Isometry3d::Identity());
+        EXPECT_EQ(l.iterations, r.iterations) << to_string(level);
+        EXPECT_LT((l.pose.translation() - r.pose.translation()).norm(), 1e-6) << to_string(level);
+      }
     }
   }
 }

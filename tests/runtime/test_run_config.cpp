@@ -35,7 +35,7 @@ TEST(RunConfig, NodeParametersAndTheDaemonsFileGiveTheSameSession) {
   const std::string sections =
       "frames: {map: world, base_link: base, publish_tf: map_to_odom}\n"
       "ground_truth: gt.tum\ninitial_pose: ground_truth\nodometry: {topic: /wheels, wait_ms: 20}\n"
-      "imu: {topic: /imu, frame: imu_link}\nndt: {step_size: 0.2, max_iterations: 12, threads: 1}\n"
+      "imu: {topic: /imu, frame: imu_link}\nndt: {step_size: 0.2, max_iterations: 12, threads: 1, simd: baseline}\n"
       "localizer: {min_nvtl: 1.5, max_jump: 0.5}\nrealtime: {queue: 4, deadline_ms: 80}\noutput: {trajectory: out.tum}\n";
   // map.pcd and source are the daemon's own keys.
   std::ofstream(dir.file("daemon.yaml")) << "map: {pcd: m.pcd, resolution: 2.0}\nsource: {pcap: p.pcap}\n" << sections;
@@ -64,6 +64,7 @@ TEST(RunConfig, NodeParametersAndTheDaemonsFileGiveTheSameSession) {
     EXPECT_EQ(o->localizer.ndt.trans_epsilon, NdtOptions{}.trans_epsilon);
     EXPECT_EQ(o->localizer.ndt.max_correction, runtime::kMaxCorrection);
     EXPECT_EQ(o->threads, 1);
+    EXPECT_EQ(o->localizer.ndt.simd, Simd::Baseline);
     EXPECT_EQ(o->localizer.min_nvtl, 1.5);
     EXPECT_EQ(o->localizer.max_jump, 0.5);
     EXPECT_EQ(o->localizer.max_jump_deg, LocalizerOptions{}.max_jump_deg);
@@ -106,7 +107,9 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nimu: {frame: imu_link}\n", "imu: give one of csv or topic"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nimu: {topic: /imu}\ndds: {enabled: false}\n",
                              "dds.enabled: false, but imu.topic is a DDS topic"},
-                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nrealtime: {queue: 0}\n", "realtime.queue: must hold"}}) {
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nrealtime: {queue: 0}\n", "realtime.queue: must hold"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nndt: {simd: sse9}\n",
+                             "ndt.simd: 'sse9' is not one of auto, baseline, avx2, avx512"}}) {
     std::ofstream(dir.file("bad.yaml")) << c.yaml;
     try {
       runtime::read_run_config(dir.file("bad.yaml"));

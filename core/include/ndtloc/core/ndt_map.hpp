@@ -45,9 +45,13 @@ struct NdtMapData {
   std::vector<Eigen::Matrix3d> covariances;
   std::vector<std::uint32_t> counts;
   std::vector<std::uint64_t> keys;
-  // Open addressing with linear probing: the home slot of a key is (key * golden) >> shift.
-  std::vector<std::uint64_t> slot_keys;
-  std::vector<std::uint32_t> slot_values;
+  // Open addressing with linear probing: the home slot of a key is (key * golden) >> shift. Key and
+  // voxel index share a slot, so a lookup touches one cache line.
+  struct Slot {
+    std::uint64_t key;
+    std::uint32_t value;
+  };
+  std::vector<Slot> slots;
   int shift = 63;
   std::size_t home_slot(std::uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift); }
 };
@@ -88,12 +92,12 @@ class NdtMap {
 };
 
 inline std::int64_t NdtMap::find(std::uint64_t key) const {
-  if (!data_ || data_->slot_keys.empty() || key == kNoVoxelKey) return -1;
-  const std::size_t mask = data_->slot_keys.size() - 1;
+  if (!data_ || data_->slots.empty() || key == kNoVoxelKey) return -1;
+  const std::size_t mask = data_->slots.size() - 1;
   for (std::size_t s = data_->home_slot(key);; s = (s + 1) & mask) {
-    const std::uint64_t k = data_->slot_keys[s];
-    if (k == key) return data_->slot_values[s];
-    if (k == kNoVoxelKey) return -1;
+    const detail::NdtMapData::Slot& slot = data_->slots[s];
+    if (slot.key == key) return slot.value;
+    if (slot.key == kNoVoxelKey) return -1;
   }
 }
 

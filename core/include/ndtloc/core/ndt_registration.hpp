@@ -17,6 +17,7 @@
 
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/pose.hpp"
+#include "ndtloc/core/simd.hpp"
 
 namespace ndtloc {
 
@@ -29,6 +30,7 @@ struct NdtOptions {
   bool line_search = true;           // More–Thuente; off: the Newton step clamped to step_size
   bool planar = false;               // 3 DoF: x, y, yaw
   int threads = 0;                   // 0: all cores
+  Simd simd = Simd::Auto;            // the score kernel's instruction set (Auto: the best the CPU has)
   // Guards: stop instead of running on.
   int oscillation_limit = 3;              // consecutive long steps turning back (cos < -0.9)
   double min_overlap_ratio = 0.05;        // of the source points, at least this many must find a voxel

@@ -10,7 +10,8 @@
 // the point derivatives are applied once per point, not once per voxel.
 //
 // The sum runs over fixed blocks of points combined in a fixed tree (TBB's deterministic reduce), so
-// the result is bit-identical for any thread count. Nothing is allocated.
+// the result is bit-identical for any thread count. Nothing is allocated. The per-pair terms run in
+// blocks through an instruction-set-specific kernel (simd.hpp).
 #pragma once
 
 #include <cstddef>
@@ -20,6 +21,7 @@
 
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/pose.hpp"
+#include "ndtloc/core/simd.hpp"
 
 namespace ndtloc {
 
@@ -43,7 +45,9 @@ struct NdtEvaluation {
 enum class NdtTerms { Score, Gradient, Hessian };
 
 // Evaluates at pose p = (x, y, z, roll, pitch, yaw). Run it inside a task_arena to bound the threads.
+// simd picks the per-pair kernel's instruction set (resolved against the CPU).
 NdtEvaluation evaluate_ndt(const NdtMap& map, std::span<const Eigen::Vector3f> source, const Vector6d& p,
-                           NeighbourSearch search, const NdtConstants& constants, NdtTerms terms);
+                           NeighbourSearch search, const NdtConstants& constants, NdtTerms terms,
+                           Simd simd = Simd::Auto);
 
 }  // namespace ndtloc

@@ -5,13 +5,15 @@
 //   localize/<sensor>/real_time/ndtloc  the daemon at real time, publishing over DDS (ROS_DOMAIN_ID):
 //                                       latency from a scan's last packet to its pose being published,
 //                                       latency_median_ms / _p99_ms / _max_ms (target p99 <= 20 ms on a
-//                                       VLP-32C), dropped and late scans
+//                                       VLP-32C), p99_over_median and max_over_median (target 1.5 and
+//                                       3), dropped and late scans
 //   match/<sensor>/ndtloc               the per-scan NDT match alone, redone on the daemon's scans from
 //                                       its predictions (2 threads, as the daemon); .../ndtloc_1thread
 //                                       and, with the peers, .../pcl (pcl::NormalDistributionsTransform,
 //                                       single-threaded) on the same scans, map and settings
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 
@@ -44,6 +46,10 @@ void localize(benchmark::State& state, const std::string& sensor, bool real_time
     state.counters["latency_p99_ms"] = summary.latency_ms.p99;
     state.counters["latency_max_ms"] = summary.latency_ms.max;
     state.counters["late"] = static_cast<double>(summary.late);
+    // The tail's shape (issue 14's target: p99 <= 1.5x and max <= 3x the median).
+    const double median = std::max(summary.latency_ms.median, 1e-9);
+    state.counters["p99_over_median"] = summary.latency_ms.p99 / median;
+    state.counters["max_over_median"] = summary.latency_ms.max / median;
   } else {
     state.counters["scans_per_s"] = static_cast<double>(summary.processed) / summary.wall_s;
     state.counters["x_real_time"] = summary.data_s / summary.wall_s;

@@ -1,6 +1,7 @@
 // End to end: a simulated 60 s VLP-32C drive through the demo town, replayed through `ndtloc run`
 // (native driver, deskew, NDT, DDS on a test domain), against its ground truth. Slow (a simulation,
-// made once per run, and full replays): labelled so, and left out of the sanitizer run.
+// made once per run, and full replays; the memory test simulates a 240 s drive of its own): labelled
+// so, and left out of the sanitizer run.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <regex>
@@ -147,6 +149,35 @@ TEST_F(DaemonEndToEnd, ImuWithoutOdometryKeepsTheCorners) {
   EXPECT_LE(j["ate_rmse"].get<double>(), 0.05);
   EXPECT_LE(j["yaw_rmse_deg"].get<double>(), 0.2);
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+}
+
+// Nothing grows with running time: a drive four times the demo's length (the route driven on round
+// the town, tests/runtime/long_route.yaml) peaks within 5 % of the demo drive's resident memory.
+// Each run is its own process, so each peak is its own. What the long drive does carry more of is
+// its ground truth and odometry file, read whole (recorded inputs; a live daemon has neither).
+TEST_F(DaemonEndToEnd, PeakMemoryDoesNotGrowWithDriveLength) {
+  const auto sim = testing::run_command(cli("sim drive --world " + std::string(NDTLOC_SOURCE_DIR) +
+                                            "/maps/demo/world.yaml --route " + NDTLOC_SOURCE_DIR +
+                                            "/tests/runtime/long_route.yaml --sensor vlp32c --duration 240 --out " +
+                                            dir_->file("long_drive")));
+  ASSERT_EQ(sim.status, 0) << sim.out;
+  const auto short_run = run(config("memory_short", "ground_truth"));
+  std::string long_config;
+  {
+    std::ifstream in(config("memory_long", "ground_truth"));
+    std::stringstream text;
+    text << in.rdbuf();
+    long_config = std::regex_replace(text.str(), std::regex("drive/"), "long_drive/");
+  }
+  std::ofstream(dir_->file("memory_long.yaml")) << long_config;
+  const auto long_run = run(dir_->file("memory_long.yaml"));
+  EXPECT_EQ(short_run["processed"], 600);
+  EXPECT_EQ(long_run["processed"], 2400);
+  EXPECT_GE(long_run["tracking"].get<int>(), 2300);
+  const double short_mb = short_run["peak_rss_mb"].get<double>(), long_mb = long_run["peak_rss_mb"].get<double>();
+  std::cout << "peak RSS: 60 s drive " << short_mb << " MB, 240 s drive " << long_mb << " MB\n";
+  EXPECT_GT(short_mb, 0);
+  EXPECT_LE(long_mb, 1.05 * short_mb);
 }
 
 // A replay sped up beyond what the machine can match: the queue drops the oldest scans and counts

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -33,6 +34,13 @@ void print_scan(const runtime::ScanRecord& r) {
               r.latency_ms, r.match_ms, r.reason.empty() ? "" : "  ", std::string(r.reason).c_str());
 }
 
+// The process's peak resident set (getrusage: kilobytes on Linux).
+double peak_rss_bytes() {
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) * 1024.0;
+}
+
 int run(const RunArgs& a) {
   runtime::install_stop_handlers();
   runtime::RunConfig c = runtime::read_run_config(a.config);
@@ -43,10 +51,17 @@ int run(const RunArgs& a) {
   if (a.quiet) c.print_scans = false;
   // The estimate is streamed to its file as it comes (the daemon keeps nothing that grows); the
   // report against a ground truth reads it back, from a file of its own if none was asked for.
-  std::filesystem::path scratch_trajectory;
+  // Removed however run() leaves, a throw included.
+  struct Scratch {
+    std::filesystem::path path;
+    ~Scratch() {
+      std::error_code ignored;
+      if (!path.empty()) std::filesystem::remove(path, ignored);
+    }
+  } scratch_trajectory;
   if (c.trajectory_out.empty() && !c.ground_truth.empty()) {
-    scratch_trajectory = std::filesystem::temp_directory_path() / ("ndtloc-run-" + std::to_string(::getpid()) + ".tum");
-    c.trajectory_out = scratch_trajectory.string();
+    scratch_trajectory.path = std::filesystem::temp_directory_path() / ("ndtloc-run-" + std::to_string(::getpid()) + ".tum");
+    c.trajectory_out = scratch_trajectory.path.string();
   }
   runtime::Daemon daemon(c);
   std::fprintf(stderr, "ndtloc: localizing %s in %s at %s real time%s\n", c.source == "pcap" ? c.pcap.c_str() : c.source.c_str(),
@@ -66,6 +81,8 @@ int run(const RunArgs& a) {
               static_cast<unsigned long long>(summary.lost), static_cast<unsigned long long>(summary.initializing));
   std::printf("latency: median %.2f ms, p99 %.2f ms, max %.2f ms\n", summary.latency_ms.median, summary.latency_ms.p99,
               summary.latency_ms.max);
+  const double peak_rss_mb = peak_rss_bytes() / 1e6;
+  std::printf("peak resident memory: %.1f MB\n", peak_rss_mb);
   for (const auto& [reason, n] : summary.skipped_packets)
     std::printf("skipped packets: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
   if (summary.rejected_clouds) std::printf("skipped clouds: %llu\n", static_cast<unsigned long long>(summary.rejected_clouds));
@@ -74,7 +91,6 @@ int run(const RunArgs& a) {
   if (summary.rejected_transforms)
     std::printf("refused transforms on /tf: %llu\n", static_cast<unsigned long long>(summary.rejected_transforms));
   const Trajectory estimate = c.ground_truth.empty() ? Trajectory{} : io::read_tum(c.trajectory_out);
-  if (!scratch_trajectory.empty()) std::filesystem::remove(scratch_trajectory);
   if (!estimate.poses.empty()) {
     const Trajectory truth = io::read_tum(c.ground_truth);
     const EvalOptions options;
@@ -94,6 +110,7 @@ int run(const RunArgs& a) {
       j["queue_high_water"] = summary.queue_high_water;
       j["processed_after_source_end"] = summary.processed_after_source_end;
       j["max_tracked_error_m"] = summary.max_tracked_error_m;
+      j["peak_rss_mb"] = peak_rss_mb;
       std::ofstream(c.report_json) << j.dump(2) << "\n";
     }
   }

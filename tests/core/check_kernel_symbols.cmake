@@ -14,9 +14,14 @@ foreach(object IN LISTS objects)
   string(REPLACE "\n" ";" lines "${symbols}")
   foreach(line IN LISTS lines)
     # Global definitions: T/D/B/R (strong) or W/V/u (weak, unique). Local ones (lower case) are private.
+    # DW.ref.__gxx_personality_v0 (with exception tables, e.g. the sanitizer build) is a pointer to
+    # the C++ runtime's personality routine: data, no code of ours.
     if(line MATCHES "^[0-9a-f]+ ([TDBRWVu]) (.*)$")
-      if(NOT CMAKE_MATCH_2 MATCHES "^ndtloc::detail::kernel_(avx2|avx512)::accumulate\\(")
-        message(FATAL_ERROR "${object} exports ${CMAKE_MATCH_1} ${CMAKE_MATCH_2}")
+      set(kind "${CMAKE_MATCH_1}")
+      set(name "${CMAKE_MATCH_2}")
+      if(NOT name MATCHES "^ndtloc::detail::kernel_(avx2|avx512)::accumulate\\(" AND
+         NOT name STREQUAL "DW.ref.__gxx_personality_v0")
+        message(FATAL_ERROR "${object} exports ${kind} ${name}")
       endif()
     endif()
   endforeach()

@@ -160,21 +160,17 @@ const int registered = [] {
                                  [simd](benchmark::State& s) {
                                    const NdtConstants k = ndt_constants(map.resolution(), NdtOptions{}.outlier_ratio);
                                    const Vector6d at = vector_from_pose(pair_ptr->reference);
+                                   tbb::task_arena one(1);
                                    const auto eval = [&](Simd level) {
                                      NdtEvaluation ev;
-                                     tbb::task_arena(1).execute([&] {
+                                     one.execute([&] {
                                        ev = evaluate_ndt(map, pair_ptr->source, at, NeighbourSearch::Direct7, k,
                                                          NdtTerms::Hessian, level);
                                      });
                                      return ev;
                                    };
                                    NdtEvaluation ev;
-                                   tbb::task_arena one(1);
-                                   for (auto _ : s)
-                                     one.execute([&] {
-                                       ev = evaluate_ndt(map, pair_ptr->source, at, NeighbourSearch::Direct7, k,
-                                                         NdtTerms::Hessian, simd);
-                                     });
+                                   for (auto _ : s) ev = eval(simd);
                                    const NdtEvaluation base = eval(Simd::Baseline);
                                    s.counters["ns_per_point"] = benchmark::Counter(
                                        static_cast<double>(pair_ptr->source.size()),

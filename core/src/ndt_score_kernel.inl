@@ -17,23 +17,23 @@ static_assert(alignof(ndtloc::Matrix6d) <= 16, "ISA kernels must keep the baseli
 namespace ndtloc::detail::NDTLOC_KERNEL_NAMESPACE {
 namespace {
 
-// A block of point-voxel pairs as columns.
+// A block of point-voxel pairs as columns (each 2 KB, so every column starts on a cache line).
 struct alignas(64) PairBlock {
   static constexpr std::size_t kCapacity = 256;
   // In: d = x' - mu, and the 6 distinct entries of the symmetric inverse covariance.
-  alignas(64) double dx[kCapacity], dy[kCapacity], dz[kCapacity];
-  alignas(64) double ixx[kCapacity], ixy[kCapacity], ixz[kCapacity], iyy[kCapacity], iyz[kCapacity], izz[kCapacity];
+  double dx[kCapacity], dy[kCapacity], dz[kCapacity];
+  double ixx[kCapacity], ixy[kCapacity], ixz[kCapacity], iyy[kCapacity], iyz[kCapacity], izz[kCapacity];
   // Out: s = -d1 e (eq. 6.9); with gradient, G = c b (c = d1 d2 e, b = Σ⁻¹d); with Hessian,
   // M = c (Σ⁻¹ - d2 b bᵀ) as its 6 distinct entries.
-  alignas(64) double s[kCapacity];
-  alignas(64) double gx[kCapacity], gy[kCapacity], gz[kCapacity];
-  alignas(64) double mxx[kCapacity], mxy[kCapacity], mxz[kCapacity], myy[kCapacity], myz[kCapacity], mzz[kCapacity];
+  double s[kCapacity];
+  double gx[kCapacity], gy[kCapacity], gz[kCapacity];
+  double mxx[kCapacity], mxy[kCapacity], mxz[kCapacity], myy[kCapacity], myz[kCapacity], mzz[kCapacity];
 };
 
 // exp(a) for the NDT exponent a = -d2/2 dᵀΣ⁻¹d <= 0 (a rounding-level positive a is fine), written so
 // it vectorizes: a = k ln2 + r with |r| <= ln2/2, exp(r) by its Taylor series to r^12 (truncation below
-// 2e-16 relative), 2^k built in the exponent bits. Below -708 (a Gaussian 37 sigma away) it returns
-// exp(-708), 3e-308: the term vanishes in any sum either way.
+// 2e-16 relative), 2^k built in the exponent bits. Below -708 (where 2^k would leave the normal
+// range) it returns exp(-708), 3e-308: the term vanishes in any sum either way.
 inline double exp_nonpositive(double a) {
   constexpr double kLog2e = 1.4426950408889634, kLn2Hi = 6.93147180369123816490e-01,
                    kLn2Lo = 1.90821492927058770002e-10, kShifter = 6755399441055744.0;  // 1.5 * 2^52
@@ -66,7 +66,7 @@ inline double exp_nonpositive(double a) {
 // The per-pair terms of a block (eq. 6.9, 6.12, 6.13 before the point Jacobians), one column at a time
 // so the loop vectorizes.
 template <NdtTerms kTerms> void evaluate_pairs(PairBlock& __restrict blk, std::size_t n, double d1, double d2) {
-  const double d1d2 = d1 * d2, half_d2 = -0.5 * d2;
+  const double d1d2 = d1 * d2, minus_half_d2 = -0.5 * d2;
   for (std::size_t j = 0; j < n; ++j) {
     const double dx = blk.dx[j], dy = blk.dy[j], dz = blk.dz[j];
     const double ixx = blk.ixx[j], ixy = blk.ixy[j], ixz = blk.ixz[j], iyy = blk.iyy[j], iyz = blk.iyz[j],
@@ -74,7 +74,7 @@ template <NdtTerms kTerms> void evaluate_pairs(PairBlock& __restrict blk, std::s
     const double bx = ixx * dx + ixy * dy + ixz * dz;  // b = Σ⁻¹ d
     const double by = ixy * dx + iyy * dy + iyz * dz;
     const double bz = ixz * dx + iyz * dy + izz * dz;
-    const double e = exp_nonpositive(half_d2 * (dx * bx + dy * by + dz * bz));  // eq. 6.9
+    const double e = exp_nonpositive(minus_half_d2 * (dx * bx + dy * by + dz * bz));  // eq. 6.9
     blk.s[j] = -d1 * e;
     if constexpr (kTerms != NdtTerms::Score) {
       const double c = d1d2 * e;  // eq. 6.12

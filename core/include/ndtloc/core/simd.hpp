@@ -1,6 +1,6 @@
 // Which instruction set the hot kernels (the NDT per-pair score terms) run on. The binary is built for
 // baseline x86-64 and carries AVX2+FMA and AVX-512 copies of those kernels, chosen when they run: the
-// best the CPU (and its OS) supports, or lower when asked. Results across levels agree to ~1e-12
+// best the CPU (and its OS) supports, or lower when asked. Results across levels agree to ~1e-15
 // relative (FMA contraction rounds once where the baseline rounds twice); within a level they are
 // bit-identical for any thread count.
 #pragma once

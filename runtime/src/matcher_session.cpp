@@ -29,7 +29,6 @@ double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono
 LocalizerOptions localizer_options(const SessionOptions& o) {
   LocalizerOptions l = o.localizer;
   l.ndt.threads = o.threads;
-  l.ndt.max_correction = kMaxCorrection;
   return l;
 }
 

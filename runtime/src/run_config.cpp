@@ -96,8 +96,6 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     if (!level) r.fail("ndt.simd", "'" + simd + "' is not one of auto, baseline, avx2, avx512");
     ndt.simd = *level;
   }
-  ndt.max_correction = kMaxCorrection;
-  ndt.threads = c.threads;
   if (const YAML::Node l = root["localizer"]) {
     LocalizerOptions& o = c.localizer;
     r.get(l, "localizer", "min_nvtl", o.min_nvtl);

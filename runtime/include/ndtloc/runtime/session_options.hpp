@@ -21,7 +21,12 @@ inline constexpr double kMaxCorrection = 5.0;
 
 struct SessionOptions {
   NdtMapOptions map;                     // map.resolution
-  LocalizerOptions localizer;            // ndt.*, localizer.*
+  // ndt.*, localizer.*; ndt.threads comes from `threads` when the session starts.
+  LocalizerOptions localizer = [] {
+    LocalizerOptions l;
+    l.ndt.max_correction = kMaxCorrection;
+    return l;
+  }();
 
   // REP-105 frames.
   std::string map_frame = "map", odom_frame = "odom", base_frame = "base_link", sensor_frame = "velodyne";

@@ -44,6 +44,7 @@ struct Town {
   NdtMap map;
   std::vector<Eigen::Vector3f> all;
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();  // 0.3 m and 2 degrees off the truth
   std::vector<Eigen::Vector3f> scan(std::size_t n) const {
     std::vector<Eigen::Vector3f> near;
     for (const auto& p : all)
@@ -65,21 +66,72 @@ const Town& town() {
     Vector6d p;
     p << 4, -6, 0, 0, 0, 0.5;
     town.truth = pose_from_vector(p);
+    p << 4.3, -5.8, 0.05, 0.01, -0.01, 0.5 + 0.035;
+    town.guess = pose_from_vector(p);
     return town;
   }();
   return t;
+}
+
+// One case for the kernel benchmarks, fetched when a benchmark runs (not at registration).
+struct KernelCase {
+  const NdtMap& map;
+  const std::vector<Eigen::Vector3f>& source;
+  Eigen::Isometry3d guess, reference;
+};
+
+// The score kernel per instruction set this CPU has, side by side in one run, on `data`: the whole
+// alignment at 2 threads from the guess (ns_per_point_iteration), and one Hessian evaluation at the
+// reference on one thread (ns_per_point, and rel_diff: the largest difference from the baseline copy
+// over score, gradient and Hessian, relative to each quantity's largest entry).
+void register_kernel_benchmarks(const std::string& data, KernelCase (*get)()) {
+  for (Simd simd : {Simd::Baseline, Simd::Avx2, Simd::Avx512}) {
+    if (resolve_simd(simd) != simd) continue;
+    const std::string prefix = "ndt_kernel/" + data + "/", level(to_string(simd));
+    benchmark::RegisterBenchmark((prefix + "align_2threads/" + level + "/ndtloc").c_str(), [get, simd](benchmark::State& s) {
+      const KernelCase c = get();
+      NdtOptions o;
+      o.threads = 2;
+      o.simd = simd;
+      align_bench(s, c.map, c.source, c.guess, o, &c.reference);
+    })->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark((prefix + "hessian_1thread/" + level + "/ndtloc").c_str(), [get, simd](benchmark::State& s) {
+      const KernelCase c = get();
+      const NdtConstants k = ndt_constants(c.map.resolution(), NdtOptions{}.outlier_ratio);
+      const Vector6d at = vector_from_pose(c.reference);
+      tbb::task_arena one(1);
+      const auto eval = [&](Simd level) {
+        NdtEvaluation ev;
+        one.execute([&] { ev = evaluate_ndt(c.map, c.source, at, NeighbourSearch::Direct7, k, NdtTerms::Hessian, level); });
+        return ev;
+      };
+      NdtEvaluation ev;
+      for (auto _ : s) ev = eval(simd);
+      const NdtEvaluation base = eval(Simd::Baseline);
+      s.counters["ns_per_point"] = benchmark::Counter(static_cast<double>(c.source.size()),
+                                                      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      s.counters["rel_diff"] =
+          std::max({std::abs(ev.score - base.score) / std::abs(base.score),
+                    (ev.gradient - base.gradient).cwiseAbs().maxCoeff() / base.gradient.cwiseAbs().maxCoeff(),
+                    (ev.hessian - base.hessian).cwiseAbs().maxCoeff() / base.hessian.cwiseAbs().maxCoeff()});
+    })->Unit(benchmark::kMicrosecond)->UseRealTime();
+  }
+}
+
+// The demo block with a 10k-point scan, as align/town/10k: always there.
+KernelCase town_case() {
+  static const std::vector<Eigen::Vector3f> scan = town().scan(10000);
+  return {town().map, scan, town().guess, town().truth};
 }
 
 const int registered = [] {
   for (std::size_t n : {std::size_t{1000}, std::size_t{10000}, std::size_t{100000}}) {
     benchmark::RegisterBenchmark(("align/town/" + count_label(n) + "/direct7/ndtloc").c_str(), [n](benchmark::State& s) {
       const Town& t = town();
-      const auto scan = t.scan(n);
-      Vector6d g;
-      g << 4.3, -5.8, 0.05, 0.01, -0.01, 0.5 + 0.035;
-      align_bench(s, t.map, scan, pose_from_vector(g), NdtOptions{}, &t.truth);
+      align_bench(s, t.map, t.scan(n), t.guess, NdtOptions{}, &t.truth);
     })->Unit(benchmark::kMillisecond)->UseRealTime();
   }
+  register_kernel_benchmarks("town_10k", &town_case);  // the real pair's below, with ../shared/data
   benchmark::RegisterBenchmark("voxel_grid/generated_124k/ndtloc", [](benchmark::State& s) {
     const PointCloud cloud = testing::make_xyzi_cloud(124000, 3);
     VoxelGridOptions o;
@@ -139,50 +191,9 @@ const int registered = [] {
     o.planar = true;
     align_bench(s, map, pair_ptr->source, Eigen::Isometry3d::Identity(), o, &pair_ptr->reference);
   })->Unit(benchmark::kMillisecond)->UseRealTime();
-  // The score kernel per instruction set, side by side in this run: the whole alignment at 2 threads
-  // (ns_per_point_iteration), and one Hessian evaluation at the reference pose (ns_per_point, and
-  // rel_diff: the largest difference from the baseline over score, gradient and Hessian, relative to
-  // each quantity's largest entry).
-  for (Simd simd : {Simd::Baseline, Simd::Avx2, Simd::Avx512}) {
-    if (resolve_simd(simd) != simd) continue;
-    const std::string level(to_string(simd));
-    benchmark::RegisterBenchmark(("ndt_kernel/ndt_pair/align_2threads/" + level + "/ndtloc").c_str(),
-                                 [simd](benchmark::State& s) {
-                                   NdtOptions o;
-                                   o.threads = 2;
-                                   o.simd = simd;
-                                   align_bench(s, map, pair_ptr->source, Eigen::Isometry3d::Identity(), o,
-                                               &pair_ptr->reference);
-                                 })
-        ->Unit(benchmark::kMillisecond)
-        ->UseRealTime();
-    benchmark::RegisterBenchmark(("ndt_kernel/ndt_pair/hessian_1thread/" + level + "/ndtloc").c_str(),
-                                 [simd](benchmark::State& s) {
-                                   const NdtConstants k = ndt_constants(map.resolution(), NdtOptions{}.outlier_ratio);
-                                   const Vector6d at = vector_from_pose(pair_ptr->reference);
-                                   tbb::task_arena one(1);
-                                   const auto eval = [&](Simd level) {
-                                     NdtEvaluation ev;
-                                     one.execute([&] {
-                                       ev = evaluate_ndt(map, pair_ptr->source, at, NeighbourSearch::Direct7, k,
-                                                         NdtTerms::Hessian, level);
-                                     });
-                                     return ev;
-                                   };
-                                   NdtEvaluation ev;
-                                   for (auto _ : s) ev = eval(simd);
-                                   const NdtEvaluation base = eval(Simd::Baseline);
-                                   s.counters["ns_per_point"] = benchmark::Counter(
-                                       static_cast<double>(pair_ptr->source.size()),
-                                       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-                                   s.counters["rel_diff"] = std::max(
-                                       {std::abs(ev.score - base.score) / std::abs(base.score),
-                                        (ev.gradient - base.gradient).cwiseAbs().maxCoeff() / base.gradient.cwiseAbs().maxCoeff(),
-                                        (ev.hessian - base.hessian).cwiseAbs().maxCoeff() / base.hessian.cwiseAbs().maxCoeff()});
-                                 })
-        ->Unit(benchmark::kMicrosecond)
-        ->UseRealTime();
-  }
+  register_kernel_benchmarks("ndt_pair", +[]() -> KernelCase {
+    return {map, pair_ptr->source, Eigen::Isometry3d::Identity(), pair_ptr->reference};
+  });
   return 0;
 }();
 

@@ -4,6 +4,7 @@ add_library(ndtloc_core
   src/deskew.cpp
   src/line_search.cpp
   src/localizer.cpp
+  src/relocalization_search.cpp
   src/ndt_map.cpp
   src/odometry.cpp
   src/ndt_registration.cpp

@@ -4,6 +4,7 @@ add_library(ndtloc_runtime
   src/daemon.cpp
   src/localization_publisher.cpp
   src/matcher_session.cpp
+  src/background_search.cpp
   src/node_main.cpp
   src/packet_source.cpp
   src/ros_parameters.cpp

@@ -23,6 +23,7 @@ add_executable(ndtloc_tests
   io/test_pcd_fuzz.cpp
   io/test_demo_map.cpp
   runtime/test_run_config.cpp
+  runtime/test_matcher_session.cpp
   sim/test_sim.cpp
   tools/test_cli.cpp
   transport/test_messages.cpp

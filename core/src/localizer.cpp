@@ -10,11 +10,6 @@ namespace {
 
 constexpr std::string_view kLowNvtl = "low nvtl";
 
-// A match that ended where it could be judged: converged, out of iterations, or dithering.
-bool usable(const NdtResult& m) {
-  return m.reason == StopReason::Converged || m.reason == StopReason::MaxIterations || m.reason == StopReason::Oscillation;
-}
-
 }  // namespace
 
 std::string_view to_string(TrackingState state) {
@@ -26,7 +21,11 @@ std::string_view to_string(TrackingState state) {
   return "?";
 }
 
-Localizer::Localizer(LocalizerOptions options) : options_(options), ndt_(options.ndt), voxel_grid_(options.filter) {}
+Localizer::Localizer(LocalizerOptions options)
+    : options_(options),
+      ndt_(options.ndt),
+      voxel_grid_(options.filter),
+      search_(SearchGrid{options.search_radius, options.search_yaw_deg, 3}) {}
 
 void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist) {
   std::span<const Eigen::Vector3f> source = points;
@@ -46,10 +45,10 @@ void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
   stamp_ = good_stamp_ = stamp;
   pose_ = good_pose_ = pose;
   has_pose_ = true;
+  anchored_ = false;
   state_ = TrackingState::Initializing;
   twist_ = {};
-  good_in_a_row_ = bad_in_a_row_ = 0;
-  next_start_ = 1;
+  search_.reset();
 }
 
 Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, stamp - stamp_); }
@@ -78,48 +77,19 @@ bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& predicti
   return true;
 }
 
-NdtResult Localizer::search(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess, double scale,
-                            int& starts) {
-  // x, y at 0 and +-radius * scale; yaw every search_yaw_deg out to +-search_yaw_deg * scale (the
-  // basin of a match is a few degrees wide in yaw, but metres in x and y). Built when the scale changes.
-  if (scale != starts_scale_) {
-    const double r = options_.search_radius * scale, a = options_.search_yaw_deg * M_PI / 180;
-    const int yaw_steps = static_cast<int>(std::ceil(scale));
-    starts_.clear();
-    for (int k = 0; k < 2 * yaw_steps + 1; ++k) {
-      const int step = (k + 1) / 2;                      // 0, 1, 1, 2, 2, ...
-      const double yaw = (k % 2 == 1 ? -step : step) * a;  // 0, -a, +a, -2a, +2a, ...
-      for (const double dx : {0.0, -r, r})
-        for (const double dy : {0.0, -r, r}) starts_.emplace_back(dx, dy, yaw);
-    }
-    starts_scale_ = scale;
-    next_start_ = 1;
-  }
-  auto align_at = [&](const Eigen::Vector3d& offset) {
-    Eigen::Isometry3d start = guess;
-    start.translate(Eigen::Vector3d(offset.x(), offset.y(), 0));
-    start.rotate(Eigen::AngleAxisd(offset.z(), Eigen::Vector3d::UnitZ()));
-    ++starts;
-    return ndt_.align(map_, points, start);
-  };
-  starts = 0;
-  // The guess itself first: when it is good the others rarely beat it (the usual case after a short loss).
-  NdtResult best = align_at(starts_[0]);
-  std::string_view why;
-  if (believable(best, guess, false, why)) return best;
-  bool have = usable(best);
-  // Then the others, from where the last scan stopped, while this scan's budget of iterations
-  // lasts. A start runs to its end (a match cut short cannot be judged by its NVTL).
-  const int budget = options_.search_iterations > 0 ? options_.search_iterations : std::numeric_limits<int>::max();
-  int spent = 0;
-  for (std::size_t tried = 1; tried < starts_.size() && spent < budget; ++tried) {
-    const Eigen::Vector3d& offset = starts_[next_start_];
-    next_start_ = next_start_ + 1 < starts_.size() ? next_start_ + 1 : 1;
-    const NdtResult m = align_at(offset);
-    spent += std::max(1, m.iterations);
-    if (usable(m) && (!have || m.nvtl > best.nvtl)) best = m, have = true;
-  }
-  return best;
+bool search_convinces(const NdtResult& r, const LocalizerOptions& options) {
+  return usable(r) && r.nvtl >= options.min_nvtl + options.relocalize_margin;
+}
+
+void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
+  if (!has_pose_ || state_ == TrackingState::Tracking) return;
+  // The estimate since `stamp` is the prediction then, carried on by the motion since: moved by
+  // the correction the match found, in the map frame.
+  pose_ = found * predicted.inverse() * pose_;
+  good_pose_ = found;
+  good_stamp_ = stamp;
+  anchored_ = true;
+  search_.reset();
 }
 
 bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
@@ -133,7 +103,7 @@ bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const flo
     return false;
   std::swap(first_pass_, filtered_);  // buffers swapped, not reallocated
   prepare(raw, dt, corrected);
-  NdtResult again = ndt_.align(map_, filtered_, out.ndt.pose);
+  NdtResult again = ndt_.align(*map_, filtered_, out.ndt.pose);
   std::string_view why;
   if (!believable(again, out.prediction, check_jump, why)) {
     std::swap(first_pass_, filtered_);  // matched_points() stays the scan the pose belongs to
@@ -160,19 +130,33 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   bool good = false;
   if (!has_pose_) {
     why = "no initial pose";
-  } else if (map_.empty()) {
+  } else if (map_->empty()) {
     why = "no map";
   } else if (state_ == TrackingState::Tracking) {
-    out.ndt = ndt_.align(map_, points, out.prediction);
+    out.ndt = ndt_.align(*map_, points, out.prediction);
     good = believable(out.ndt, out.prediction, true, why);
     // A match that only scored low may be a scan deskewed with the wrong motion (the first scan of a
     // turn, deskewed as if straight on): it gets the second pass too, and must pass every check then.
     if ((good || why == kLowNvtl) && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
   } else {
-    // Initializing or lost: a multi-start search around the prediction, wider after a while.
-    const double scale = std::min(3.0, 1.0 + static_cast<double>(bad_in_a_row_ / options_.search_scans));
-    out.ndt = search(points, out.prediction, scale, out.starts);
+    // Initializing or lost: the prediction first. Just lost, that is all: the prediction is still
+    // good, and a search around it would not do better (a turn's onset, a few poor scans).
+    const bool recent = anchored_ && stamp - good_stamp_ <= options_.recent_loss_s;
+    out.ndt = ndt_.align(*map_, points, out.prediction);
     good = believable(out.ndt, out.prediction, false, why);
+    const bool search = !good && !recent;
+    if (search && options_.background_search) {
+      out.search_wanted = true;
+    } else if (search) {
+      // Then a multi-start search around it, wider after a while, within this scan's budget.
+      const SearchOutcome found = search_.run(ndt_, *map_, points, out.prediction, options_.search_iterations, false,
+                                              [&](const NdtResult& m) { return search_convinces(m, options_); });
+      out.starts += found.starts;
+      if (found.usable && (!usable(out.ndt) || found.best.nvtl > out.ndt.nvtl)) {
+        out.ndt = found.best;
+        good = believable(out.ndt, out.prediction, false, why);
+      }
+    }
     // Lost in a turn the constant-velocity model did not see coming, every scan is deskewed wrongly:
     // the best start, deskewed with the motion it implies since the last good pose, may convince.
     if (!good && why == kLowNvtl && !measured && refine(raw, dt, motion, stamp, false, out)) good = true, why = "";
@@ -190,10 +174,9 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     }
     pose_ = good_pose_ = pose;
     stamp_ = good_stamp_ = stamp;
+    anchored_ = true;
     state_ = TrackingState::Tracking;
-    bad_in_a_row_ = 0;
-    next_start_ = 1;
-    ++good_in_a_row_;
+    search_.reset();
     out.pose = pose;
     out.covariance = out.ndt.covariance_valid ? out.ndt.covariance : Eigen::Matrix<double, 6, 6>::Identity() * 0.01;
   } else {
@@ -203,8 +186,6 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
       stamp_ = stamp;
     }
     if (state_ == TrackingState::Tracking) state_ = TrackingState::Lost;
-    ++bad_in_a_row_;
-    good_in_a_row_ = 0;
     out.pose = pose_;
     const double sigma = options_.lost_sigma + options_.lost_sigma_per_s * std::max(0.0, stamp - good_stamp_);
     out.covariance.setZero();

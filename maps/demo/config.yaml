@@ -48,7 +48,10 @@ localizer:
   min_nvtl: 1.2
   max_jump: 1.0
   max_jump_deg: 5.0
-  search_iterations: 40    # a lost scan's re-localization budget; the search goes on at the next scan
+  search_iterations: 40    # a re-localization search's step (Newton iterations); it goes on at the next lost scan
+  recent_loss_s: 0.5       # lost this recently: matched at the prediction only, no search yet
+  background_search: true  # search off the matching path at idle priority, publishing the prediction
+                           # meanwhile; a replay at speed 0 has no deadline and searches inline
 
 realtime:
   queue: 2

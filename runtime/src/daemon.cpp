@@ -86,6 +86,9 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   session.localizer.filter = c.filter;
   session.localizer.filter.min_range = 0, session.localizer.filter.max_range = std::numeric_limits<double>::infinity();
   session.localizer.deskew = c.deskew;
+  // A replay as fast as possible has no deadline to keep: every lost scan waits for its own search,
+  // and the run is the same every time.
+  if (c.source == "pcap" && c.speed == 0) session.localizer.background_search = false;
   try {
     d.session = std::make_unique<MatcherSession>(session, d.participant.get(), c.node_name + ": ndt_scan_matcher",
                                                  d.config.sensor_frame, base_from_imu, c.extrinsics_from_tf);

@@ -54,7 +54,8 @@ void LocalizationPublisher::publish_status(double stamp, const Localization& l, 
   diagnostic_msgs::msg::DiagnosticStatus s;
   s.level(l.good ? 0 : l.state == TrackingState::Lost ? 2 : 1);
   s.name(status_name_);
-  s.message(std::string(to_string(l.state)) + (l.reason.empty() ? "" : ": " + std::string(l.reason)));
+  s.message(std::string(to_string(l.state)) + (l.reason.empty() ? "" : ": " + std::string(l.reason)) +
+            (l.search_wanted ? " (the prediction; searching off the matching path)" : ""));
   s.hardware_id(hardware_id_);
   auto add = [&](const char* key, std::string value) {
     diagnostic_msgs::msg::KeyValue k;

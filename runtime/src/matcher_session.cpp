@@ -11,6 +11,7 @@
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "background_search.hpp"
 #include "ndtloc/runtime/localization_publisher.hpp"
 #include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/runtime/twist_subscription.hpp"
@@ -64,13 +65,21 @@ struct MatcherSession::Impl {
   bool stopping = false;
   std::thread builder;
 
+  // The re-localization search off the matching path (localizer.background_search), and the loss
+  // it works on: a new loss, map or initial pose makes what it finds for the old one stale.
+  std::optional<BackgroundSearch> search;
+  std::uint64_t search_epoch = 0;
+  bool searching = false;
+
   ScanRecord record;
   SessionStatistics stats;
 
   explicit Impl(SessionOptions o)
       : options(std::move(o)),
         arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic),
-        localizer(localizer_options(options)) {}
+        localizer(localizer_options(options)) {
+    if (options.localizer.background_search) search.emplace(options.localizer);
+  }
 
   NdtMap build(std::span<const Eigen::Vector3f> points) {
     NdtMap map;
@@ -234,9 +243,14 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   r.points = points.size();
   {
     std::lock_guard lock(s.pending_mutex);
+    const bool restart = s.pending_map || s.pending_pose;
     if (s.pending_map) localizer.set_map(std::move(*s.pending_map)), s.pending_map.reset();
     if (s.pending_pose) localizer.set_initial_pose(end, *s.pending_pose), s.pending_pose.reset();
+    if (restart && s.searching) s.search->cancel(), s.searching = false;
   }
+  if (!s.searching) ++s.search_epoch;  // what a search finds from here on is this loss's
+  if (s.search && s.searching)
+    if (const auto found = s.search->take(s.search_epoch)) localizer.relocalize(found->stamp, found->predicted, found->match.pose);
   if (!localizer.initialized()) {
     if (o.initial_pose)
       localizer.set_initial_pose(end, pose_from_vector(*o.initial_pose));
@@ -252,6 +266,9 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   s.arena.execute([&] { l = localizer.process(end, points, dt, measured); });
   s.has_pose = localizer.initialized();
   const std::vector<Eigen::Vector3f>& filtered = localizer.matched_points();
+  if (s.search && l.search_wanted) s.search->offer(s.search_epoch, end, l.prediction, filtered, localizer.shared_map());
+  if (s.search && s.searching && !l.search_wanted) s.search->cancel();
+  s.searching = l.search_wanted;
   r.filtered = filtered.size();
   r.match_ms = ms_between(match_start, Clock::now());
   r.pose = l.pose;
@@ -262,6 +279,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   r.transform_probability = l.ndt.transform_probability;
   r.iterations = l.ndt.iterations;
   r.starts = l.starts;
+  r.searching = l.search_wanted;
   r.prediction = l.prediction;
   r.matched_points = filtered;
   if (s.publisher && localizer.initialized()) s.publisher->publish(end, l, filtered, odom_from_base);

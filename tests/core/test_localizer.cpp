@@ -141,6 +141,7 @@ TEST_F(LocalizerOnATownBlock, TracksAndSaysLostWhenTheScanDoesNotFit) {
   const Localization back = localizer_.process(0.7, scan_from(truth(0.7)));
   EXPECT_TRUE(back.good) << back.reason;
   EXPECT_EQ(back.state, TrackingState::Tracking);
+  EXPECT_EQ(back.starts, 1);  // lost a moment ago: matched at the prediction, no search
   EXPECT_LT((back.pose.translation() - truth(0.7).translation()).norm(), 0.05);
   // An empty scan is no match, never an exception.
   const Localization empty = localizer_.process(0.8, {});
@@ -167,6 +168,38 @@ TEST_F(LocalizerOnATownBlock, ABudgetedSearchGoesOnOverScansAndFindsThePose) {
   ASSERT_TRUE(l.good) << l.reason;
   EXPECT_GT(scans, 1);  // the guess alone did not do it
   EXPECT_LT((l.pose.translation() - truth.translation()).norm(), 0.05);
+}
+
+// With background_search a lost scan is matched at the prediction only and asks for a search; what
+// a search run elsewhere finds for it moves the estimate, and the next scan tracks from there.
+TEST_F(LocalizerOnATownBlock, InTheBackgroundModeALostScanMatchesOnceAndTakesWhatTheSearchFinds) {
+  LocalizerOptions o = localizer_.options();
+  o.background_search = true;
+  Localizer l(o);
+  l.set_map(localizer_.map());
+  const Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
+  l.set_initial_pose(0, truth * pose_from_vector((Vector6d() << -2.0, 0.5, 0, 0, 0, -0.17).finished()));
+  const auto scan = scan_from(truth);
+  const Localization first = l.process(0.1, scan);
+  ASSERT_FALSE(first.good);
+  EXPECT_TRUE(first.search_wanted);
+  EXPECT_EQ(first.starts, 1);
+  EXPECT_LT((first.pose.translation() - first.prediction.translation()).norm(), 1e-9);
+  // The search, as a worker would run it: the scan as matched, around its prediction.
+  RelocalizationSearch search(SearchGrid{o.search_radius, o.search_yaw_deg, 3});
+  const NdtRegistration ndt(o.ndt);
+  const SearchOutcome found = search.run(ndt, l.map(), l.matched_points(), first.prediction, 0, false,
+                                         [&](const NdtResult& m) { return search_convinces(m, o); });
+  ASSERT_TRUE(found.accepted);
+  EXPECT_LT((found.best.pose.translation() - truth.translation()).norm(), 0.05);
+  const Localization still = l.process(0.2, scan);  // the search has not reported yet
+  EXPECT_FALSE(still.good);
+  EXPECT_EQ(still.starts, 1);
+  l.relocalize(0.1, first.prediction, found.best.pose);
+  const Localization next = l.process(0.3, scan);
+  EXPECT_TRUE(next.good) << next.reason;
+  EXPECT_EQ(next.starts, 1);
+  EXPECT_LT((next.pose.translation() - truth.translation()).norm(), 0.05);
 }
 
 TEST_F(LocalizerOnATownBlock, NoMapIsReportedNotMatched) {

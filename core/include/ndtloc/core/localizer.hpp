@@ -4,7 +4,9 @@
 //   Initializing - no good match yet since the initial pose (or a re-initialisation);
 //   Tracking     - the last match passed every check;
 //   Lost         - a match failed: the pose is the prediction, its covariance grows, and the next
-//                  scans re-localize with a multi-start search around it.
+//                  scans re-localize with a multi-start search around it (RelocalizationSearch):
+//                  inline, or - with background_search - off the matching path by the caller, each
+//                  scan then matching at the prediction only.
 // Each scan is deskewed with the predicted motion, downsampled and matched; when the match shows
 // that the motion changed (a turn begins or ends), the scan is deskewed again with the corrected
 // motion and matched once more - a constant-velocity deskew that lags a turn's onset otherwise
@@ -13,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -24,6 +27,7 @@
 #include "ndtloc/core/deskew.hpp"
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
+#include "ndtloc/core/relocalization_search.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 
 namespace ndtloc {
@@ -43,14 +47,19 @@ struct LocalizerOptions {
   double max_jump = 1.0;                  // metres a tracked match may move off the prediction
   double max_jump_deg = 5.0;              // ... degrees likewise
   // Re-localization: a grid of starts around the guess (x, y in its frame; yaw), best NVTL wins.
+  // Once every start of the grid has been tried, it widens (x, y to 2 r and 3 r; yaw to +-2 a, +-3 a).
   double search_radius = 2.0;             // metres: starts at -r, 0, +r in x and y
   double search_yaw_deg = 10.0;           // starts at -a, 0, +a
-  int search_scans = 5;                   // every this many bad scans in a row, the search widens
-                                          // (x, y to 2 r and 3 r; yaw to +-2 a and +-3 a)
   // Newton iterations after which a scan begins no further start of the search (0: no limit; a
   // begun start runs to its end). The search goes on with the next scan where it stopped, around
   // that scan's prediction, so a lost scan costs a few alignments, not 27 or more.
   int search_iterations = 40;
+  // A loss this recent (seconds since the last good match) is matched at the prediction only: it is
+  // still good, and a low scan at a turn's onset should not cost a search. Older, the search begins.
+  double recent_loss_s = 0.5;
+  // Run no search beyond the prediction here: the Localization asks for one (search_wanted) and the
+  // caller runs it off the matching path and hands back what it finds (relocalize).
+  bool background_search = false;
   // Covariance of a reported pose that is not a good match: grows with the time since the last one.
   double lost_sigma = 0.5;                // metres (and 0.1 rad) at once ...
   double lost_sigma_per_s = 1.0;          // ... plus this much a second
@@ -67,16 +76,23 @@ struct Localization {
   NdtResult ndt;                          // the match (the best start's when re-localizing)
   int starts = 1;                         // alignments run for this scan
   bool refined = false;                   // deskewed and matched a second time
+  bool search_wanted = false;             // background_search: not good, a search should run
   std::string_view reason;                // why not good ("", "no map", "low nvtl", "jump", ...)
 };
+
+// Whether a search's match is believed: usable, and its NVTL above min_nvtl by relocalize_margin
+// (tracking checks the jump off the prediction; a search has none to check, so it must score higher).
+bool search_convinces(const NdtResult& r, const LocalizerOptions& options);
 
 class Localizer {
  public:
   explicit Localizer(LocalizerOptions options = {});
 
   const LocalizerOptions& options() const { return options_; }
-  void set_map(NdtMap map) { map_ = std::move(map); }
-  const NdtMap& map() const { return map_; }
+  void set_map(NdtMap map) { map_ = std::make_shared<const NdtMap>(std::move(map)); }
+  const NdtMap& map() const { return *map_; }
+  // The map shared, for a search running beside the matcher (a later set_map leaves it intact).
+  std::shared_ptr<const NdtMap> shared_map() const { return map_; }
   // A pose to start from (configuration, /initialpose, a GNSS fix): the state goes to Initializing.
   void set_initial_pose(double stamp, const Eigen::Isometry3d& pose);
   bool initialized() const { return has_pose_; }
@@ -96,8 +112,12 @@ class Localizer {
   // The scan as last matched: deskewed and downsampled, in base_link.
   const std::vector<Eigen::Vector3f>& matched_points() const { return filtered_; }
 
+  // A search's match for the scan at `stamp`, which was predicted at `predicted`, found off the
+  // matching path (and convincing by search_convinces): the estimate moves by the correction it
+  // implies, and the next scan is matched from there. Ignored once tracking again.
+  void relocalize(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
+
  private:
-  NdtResult search(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess, double scale, int& starts);
   bool believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump, std::string_view& why) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
@@ -110,20 +130,16 @@ class Localizer {
   NdtRegistration ndt_;
   VoxelGrid voxel_grid_;
   std::vector<Eigen::Vector3f> deskewed_, filtered_, first_pass_;
-  NdtMap map_;
+  std::shared_ptr<const NdtMap> map_ = std::make_shared<const NdtMap>();
   TrackingState state_ = TrackingState::Initializing;
   bool has_pose_ = false;
   double stamp_ = 0;                       // of pose_
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();  // last reported
   double good_stamp_ = 0;                  // of the last good match
   Eigen::Isometry3d good_pose_ = Eigen::Isometry3d::Identity();
+  bool anchored_ = false;                  // good_pose_ is a match (not a given initial pose)
   Twist twist_;
-  int good_in_a_row_ = 0, bad_in_a_row_ = 0;
-  // The search's starts (x, y, yaw offsets from the guess; the guess first) and where the next
-  // scan goes on in them.
-  std::vector<Eigen::Vector3d> starts_;
-  double starts_scale_ = 0;
-  std::size_t next_start_ = 1;
+  RelocalizationSearch search_;           // the inline search, carried over from scan to scan
 };
 
 }  // namespace ndtloc

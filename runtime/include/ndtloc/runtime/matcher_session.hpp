@@ -41,6 +41,7 @@ struct ScanRecord {
   std::string_view reason;
   double nvtl = 0, transform_probability = 0;
   int iterations = 0, starts = 0;
+  bool searching = false;           // lost: the pose is the prediction, a search runs off the matching path
   std::size_t points = 0, filtered = 0;
   double latency_ms = 0;            // from the scan's last packet (or message) to its pose being published
   double match_ms = 0;

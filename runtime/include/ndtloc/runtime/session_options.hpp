@@ -22,9 +22,11 @@ inline constexpr double kMaxCorrection = 5.0;
 struct SessionOptions {
   NdtMapOptions map;                     // map.resolution
   // ndt.*, localizer.*; ndt.threads comes from `threads` when the session starts.
+  // A real-time matcher searches off the matching path (localizer.background_search).
   LocalizerOptions localizer = [] {
     LocalizerOptions l;
     l.ndt.max_correction = kMaxCorrection;
+    l.background_search = true;
     return l;
   }();
 

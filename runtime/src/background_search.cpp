@@ -1,0 +1,98 @@
+#include "background_search.hpp"
+
+#include <sched.h>
+
+#include <cstdio>
+
+namespace ndtloc::runtime {
+namespace {
+
+NdtOptions one_thread(NdtOptions o) {
+  o.threads = 1;
+  return o;
+}
+
+}  // namespace
+
+BackgroundSearch::BackgroundSearch(const LocalizerOptions& options)
+    : options_(options),
+      ndt_(one_thread(options.ndt)),
+      grid_(SearchGrid{options.search_radius, options.search_yaw_deg, 3}),
+      thread_([this] { loop(); }) {}
+
+BackgroundSearch::~BackgroundSearch() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wanted_.notify_all();
+  thread_.join();
+}
+
+void BackgroundSearch::offer(std::uint64_t epoch, double stamp, const Eigen::Isometry3d& predicted,
+                             std::span<const Eigen::Vector3f> points, std::shared_ptr<const NdtMap> map) {
+  {
+    std::lock_guard lock(mutex_);
+    Job job;
+    if (waiting_) job.points = std::move(waiting_->points);  // reuse a buffer rather than allocate
+    else job.points = std::move(spare_);
+    job.points.assign(points.begin(), points.end());
+    job.epoch = epoch, job.stamp = stamp, job.predicted = predicted, job.map = std::move(map);
+    waiting_ = std::move(job);
+    if (found_ && found_->epoch != epoch) found_.reset();
+  }
+  wanted_.notify_one();
+}
+
+std::optional<BackgroundSearch::Found> BackgroundSearch::take(std::uint64_t epoch) {
+  std::lock_guard lock(mutex_);
+  std::optional<Found> out;
+  if (found_ && found_->epoch == epoch) out = std::move(found_);
+  found_.reset();
+  return out;
+}
+
+void BackgroundSearch::cancel() {
+  std::lock_guard lock(mutex_);
+  if (waiting_) spare_ = std::move(waiting_->points);
+  waiting_.reset();
+  found_.reset();
+  cancelled_ = true;
+}
+
+void BackgroundSearch::loop() {
+  // Idle priority: the search gets a core only when the matcher (and everything else) leaves it one.
+  sched_param idle{};
+  if (sched_setscheduler(0, SCHED_IDLE, &idle) != 0)
+    std::fprintf(stderr, "ndtloc: the re-localization search runs at normal priority (SCHED_IDLE refused)\n");
+  std::uint64_t epoch = 0;
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock lock(mutex_);
+      wanted_.wait(lock, [&] { return stopping_ || waiting_.has_value(); });
+      if (stopping_) return;
+      job = std::move(*waiting_);
+      waiting_.reset();
+      cancelled_ = false;
+    }
+    if (job.epoch != epoch) grid_.reset(), epoch = job.epoch;
+    // One budget's worth of starts around this scan's prediction, then the newest scan's.
+    const SearchOutcome out =
+        grid_.run(ndt_, *job.map, job.points, job.predicted, options_.search_iterations, false,
+                  [&](const NdtResult& m) { return search_convinces(m, options_); });
+    std::lock_guard lock(mutex_);
+    if (cancelled_) {
+      spare_ = std::move(job.points);
+      continue;
+    }
+    if (out.accepted && (!waiting_ || waiting_->epoch == job.epoch))
+      found_ = Found{job.epoch, job.stamp, job.predicted, out.best};
+    // Nothing newer handed over: search on around this one until something is, or until the
+    // widest ring has been tried (then each new lost scan buys one more budget of it).
+    if (!out.accepted && !waiting_ && !grid_.exhausted()) waiting_ = std::move(job);
+    else spare_ = std::move(job.points);
+  }
+}
+
+}  // namespace ndtloc::runtime

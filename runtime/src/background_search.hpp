@@ -1,0 +1,74 @@
+// The re-localization search off the matching path: a thread of its own at idle priority (it runs
+// only when the matcher does not), one NDT thread, spread over the lost scans it is handed. The
+// matcher meanwhile reports the prediction for each lost scan, and takes a convincing match when
+// one comes back (Localizer::relocalize). A scan handed over while a search runs replaces the one
+// waiting, so the search always goes on around the newest prediction.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "ndtloc/core/localizer.hpp"
+#include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/ndt_registration.hpp"
+#include "ndtloc/core/relocalization_search.hpp"
+
+namespace ndtloc::runtime {
+
+class BackgroundSearch {
+ public:
+  struct Found {
+    std::uint64_t epoch = 0;  // the loss it belongs to (as handed over)
+    double stamp = 0;         // of the scan it matched
+    Eigen::Isometry3d predicted = Eigen::Isometry3d::Identity();  // that scan's prediction
+    NdtResult match;
+  };
+
+  explicit BackgroundSearch(const LocalizerOptions& options);
+  ~BackgroundSearch();
+  BackgroundSearch(const BackgroundSearch&) = delete;
+  BackgroundSearch& operator=(const BackgroundSearch&) = delete;
+
+  // A lost scan (its points as matched, in base_link) to search around `predicted`. A new `epoch`
+  // (a new loss, map or initial pose) starts the grid afresh and drops what the old one found.
+  void offer(std::uint64_t epoch, double stamp, const Eigen::Isometry3d& predicted,
+             std::span<const Eigen::Vector3f> points, std::shared_ptr<const NdtMap> map);
+  // What the search found for `epoch`, once (nothing if it found nothing yet).
+  std::optional<Found> take(std::uint64_t epoch);
+  // No search wanted any more (tracking again, a new map or pose): the waiting scan and anything
+  // found are dropped; a start already begun runs to its end unseen.
+  void cancel();
+
+ private:
+  struct Job {
+    std::uint64_t epoch = 0;
+    double stamp = 0;
+    Eigen::Isometry3d predicted = Eigen::Isometry3d::Identity();
+    std::vector<Eigen::Vector3f> points;
+    std::shared_ptr<const NdtMap> map;
+  };
+  void loop();
+
+  LocalizerOptions options_;
+  NdtRegistration ndt_;
+  RelocalizationSearch grid_;
+  std::mutex mutex_;
+  std::condition_variable wanted_;
+  std::optional<Job> waiting_;      // the newest scan handed over, not yet taken up
+  std::vector<Eigen::Vector3f> spare_;  // the buffer of the last job, for the next offer
+  std::optional<Found> found_;
+  bool stopping_ = false;
+  bool cancelled_ = false;              // cancel() came while a job ran
+  std::thread thread_;
+};
+
+}  // namespace ndtloc::runtime

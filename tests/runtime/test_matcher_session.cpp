@@ -1,0 +1,54 @@
+// The matcher session's re-localization off the matching path: a lost scan is matched at the
+// prediction only (one start), the search runs on the session's idle-priority worker, and the scan
+// after it reports in is tracked at the pose it found.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "ndtloc/core/point_cloud.hpp"
+#include "ndtloc/core/pose.hpp"
+#include "ndtloc/runtime/matcher_session.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+TEST(MatcherSession, SearchesOffTheMatchingPathAndTracksWhatItFinds) {
+  const std::vector<Eigen::Vector3f> world = finite_points(testing::make_town_block_cloud());
+  const Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
+  std::vector<Eigen::Vector3f> scan;
+  const Eigen::Isometry3f inv = truth.inverse().cast<float>();
+  for (std::size_t i = 0; i < world.size(); i += 7)
+    if (const Eigen::Vector3f p = inv * world[i]; p.head<2>().norm() < 30) scan.push_back(p);
+
+  runtime::SessionOptions o;
+  o.map.resolution = 1.0;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(0.5);
+  o.localizer.min_nvtl = 1.0;  // this block scores 1.32 when right
+  ASSERT_TRUE(o.localizer.background_search);  // a real-time session's default
+  o.initial_pose = vector_from_pose(truth * pose_from_vector((Vector6d() << -2.0, 0.5, 0, 0, 0, -0.17).finished()));
+  runtime::MatcherSession session(o, nullptr, "test");
+  session.build_map(world);
+
+  int searching = 0;
+  bool good = false;
+  for (int k = 0; k < 300 && !good; ++k) {
+    const double t = 0.1 * (k + 1);
+    const runtime::ScanRecord& r = session.process(k, t - 0.1, t, scan, {}, runtime::MatcherSession::Clock::now());
+    EXPECT_EQ(r.starts, 1) << k;  // never more than the prediction on the matching path
+    good = r.good;
+    if (!good) {
+      EXPECT_TRUE(r.searching) << k;
+      ++searching;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the time to the next scan
+    } else {
+      EXPECT_LT((r.pose.translation() - truth.translation()).norm(), 0.05);
+    }
+  }
+  EXPECT_TRUE(good);
+  EXPECT_GT(searching, 0);
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -161,7 +161,7 @@ NdtResult NdtRegistration::run(const NdtMap& map, std::span<const Eigen::Vector3
   if (ev.matched < min_matched) return finish(StopReason::NotEnoughOverlap, "too few source points fall on the map");
 
   Vector6d previous_step = Vector6d::Zero();
-  int turning_back = 0;
+  int turning_back = 0, stalled = 0;
   for (r.iterations = 0; r.iterations < o.max_iterations;) {
     Vector6d dir = newton_step(ev, mask);
     if (!dir.allFinite()) return finish(StopReason::Diverged, "the Newton step is not finite");
@@ -207,11 +207,16 @@ NdtResult NdtRegistration::run(const NdtMap& map, std::span<const Eigen::Vector3
     previous_step = applied;
     // Converged when Newton's own step is short: a line search cut short by a poor direction is not.
     if (norm < o.trans_epsilon) return finish(StopReason::Converged, "the step fell below trans_epsilon");
-    // At a voxel-border kink the Newton step can stay a little longer than trans_epsilon while no
-    // point along it scores better: the line search returns (almost) nothing, and every further
-    // iteration would repeat the same evaluation. That is the optimum along the only direction we have.
-    if (applied.norm() < 1e-3 * o.trans_epsilon)
-      return finish(StopReason::Converged, "no step along the Newton direction improves the score");
+    // Near the optimum the score is no longer quadratic at the scale of trans_epsilon (voxel-border
+    // kinks, Direct7's neighbour switches): the Newton step stays a little longer than trans_epsilon
+    // while the line search takes a tenth of it or less, and further iterations only creep by
+    // fractions of a millimetre (seen on straight drives: 9 iterations where 3 reach the same pose,
+    // and searches that crept for all max_iterations). Such a step is the optimum along the only
+    // direction we have when Newton puts it within two trans_epsilon, or when it keeps recurring.
+    stalled = applied.norm() < 0.1 * o.trans_epsilon ? stalled + 1 : 0;
+    if (stalled > 0 && (norm < 2 * o.trans_epsilon || applied.norm() < 1e-3 * o.trans_epsilon))
+      return finish(StopReason::Converged, "the line search stalled near the optimum");
+    if (stalled >= 3) return finish(StopReason::Converged, "the line search made no progress for 3 iterations");
   }
   return finish(StopReason::MaxIterations, "max_iterations reached");
 }

@@ -7,6 +7,7 @@ add_library(ndtloc_drivers
   src/udp.cpp
   src/velodyne.cpp
   src/velodyne_calibration.cpp
+  src/velodyne_models.cpp
   src/velodyne_position.cpp
 )
 add_library(ndtloc::drivers ALIAS ndtloc_drivers)

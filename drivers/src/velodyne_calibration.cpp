@@ -1,6 +1,9 @@
 // Velodyne calibration files: the YAML of the ROS velodyne driver and nebula.
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <string_view>
@@ -128,6 +131,25 @@ VelodyneCalibration read_velodyne_calibration(const std::string& path, VelodyneM
   // distance_resolution is not used.
   c.finalize();
   return c;
+}
+
+void VelodyneCalibration::finalize() {
+  std::vector<std::size_t> order(lasers.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return lasers[a].vertical < lasers[b].vertical; });
+  for (std::size_t r = 0; r < order.size(); ++r) lasers[order[r]].ring = static_cast<std::uint16_t>(r);
+  for (auto& l : lasers) {
+    l.cos_vertical = std::cos(l.vertical), l.sin_vertical = std::sin(l.vertical);
+    l.cos_rotation = std::cos(l.rotation), l.sin_rotation = std::sin(l.rotation);
+  }
+}
+
+VelodyneCalibration velodyne_calibration_for(VelodyneModel model, const std::string& path) {
+  if (!path.empty()) return read_velodyne_calibration(path, model);
+  auto calibration = default_velodyne_calibration(model);
+  if (!calibration) throw std::runtime_error(std::string(to_string(model)) + " has no built-in calibration: give its file");
+  return std::move(*calibration);
 }
 
 }  // namespace ndtloc::drivers

@@ -76,6 +76,10 @@ target_link_libraries(ndtloc_msgs PUBLIC fastcdr fastrtps)
 add_library(ndtloc_transport
   src/names.cpp
   src/participant.cpp
+  src/participant_options.cpp
+  src/dds_domain.cpp
+  src/dds_qos.cpp
+  src/dds_security.cpp
   src/point_cloud2.cpp
   src/geometry.cpp
   src/static_transforms.cpp

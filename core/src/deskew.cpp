@@ -16,20 +16,16 @@ Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
 
 Eigen::Isometry3d integrate(const Twist& twist, double dt) {
   const Eigen::Vector3d phi = twist.angular * dt, rho = twist.linear * dt;
-  const double theta = phi.norm();
+  const double theta = phi.norm(), t2 = theta * theta;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  if (theta > 0) t.linear() = Eigen::AngleAxisd(theta, phi / theta).toRotationMatrix();
+  // V = I + (1 - cos t) / t^2 K + (t - sin t) / t^3 K^2; under 1e-4 rad by the series, where the
+  // closed forms lose every digit (1 - cos t is 0 in doubles below about 1e-8).
+  const bool small = theta < 1e-4;
+  const double a = small ? 0.5 - t2 / 24 : (1 - std::cos(theta)) / t2;
+  const double b = small ? 1.0 / 6 - t2 / 120 : (theta - std::sin(theta)) / (t2 * theta);
   const Eigen::Matrix3d k = hat(phi);
-  Eigen::Matrix3d v;
-  if (theta < 1e-9) {
-    t.linear() = Eigen::Matrix3d::Identity() + k;
-    v = Eigen::Matrix3d::Identity() + 0.5 * k;
-  } else {
-    t.linear() = Eigen::AngleAxisd(theta, phi / theta).toRotationMatrix();
-    // V = I + (1 - cos t) / t^2 K + (t - sin t) / t^3 K^2
-    v = Eigen::Matrix3d::Identity() + (1 - std::cos(theta)) / (theta * theta) * k +
-        (theta - std::sin(theta)) / (theta * theta * theta) * k * k;
-  }
-  t.translation() = v * rho;
+  t.translation() = (Eigen::Matrix3d::Identity() + a * k + b * k * k) * rho;
   return t;
 }
 
@@ -37,11 +33,12 @@ Twist twist_between(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to, 
   const Eigen::Isometry3d delta = from.inverse() * to;
   const Eigen::AngleAxisd aa(delta.linear());
   const Eigen::Vector3d phi = aa.angle() * aa.axis();
-  const double theta = aa.angle();
+  const double theta = aa.angle(), t2 = theta * theta;
   const Eigen::Matrix3d k = hat(phi);
-  // V^-1 = I - K / 2 + (1 / t^2) (1 - (t sin t) / (2 (1 - cos t))) K^2
-  Eigen::Matrix3d v_inv = Eigen::Matrix3d::Identity() - 0.5 * k;
-  if (theta > 1e-9) v_inv += (1 - theta * std::sin(theta) / (2 * (1 - std::cos(theta)))) / (theta * theta) * k * k;
+  // V^-1 = I - K / 2 + (1 / t^2) (1 - (t sin t) / (2 (1 - cos t))) K^2; the coefficient by its
+  // series, 1/12 + t^2/720, under 1e-4 rad (two poses equal to the last bit gave 0/0 here: NaN).
+  const double c = theta < 1e-4 ? 1.0 / 12 + t2 / 720 : (1 - theta * std::sin(theta) / (2 * (1 - std::cos(theta)))) / t2;
+  const Eigen::Matrix3d v_inv = Eigen::Matrix3d::Identity() - 0.5 * k + c * k * k;
   Twist w;
   w.angular = phi / dt;
   w.linear = v_inv * delta.translation() / dt;

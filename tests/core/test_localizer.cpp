@@ -28,6 +28,20 @@ TEST(Deskew, IntegrateAndTwistBetweenAreInverse) {
   EXPECT_NEAR(q.translation().y(), 1, 1e-12);
 }
 
+// Rotations too small for the closed forms (1 - cos t is 0 in doubles below about 1e-8 rad): a
+// vehicle at rest matched to the same pose twice once gave a NaN twist, and every pose after it NaN.
+TEST(Deskew, TinyRotationsStayFiniteAndExact) {
+  for (const double angle : {0.0, 3e-9, 1e-8, 5e-8, 1e-6, 9e-5, 2e-4}) {
+    Twist w;
+    w.linear = {2, -1, 0.5}, w.angular = Eigen::Vector3d(0.3, -0.2, 1).normalized() * (angle / 0.1);
+    const Eigen::Isometry3d from = pose_from_vector((Vector6d() << 3, -2, 1, 0.1, -0.05, 1.2).finished());
+    const Twist back = twist_between(from, from * integrate(w, 0.1), 0.1);
+    ASSERT_TRUE(back.linear.allFinite() && back.angular.allFinite()) << angle;
+    EXPECT_LT((back.linear - w.linear).norm(), 1e-7) << angle;
+    EXPECT_LT((back.angular - w.angular).norm(), 1e-7) << angle;
+  }
+}
+
 // Points of a static world seen from a moving, turning body at their own times come out where the
 // body at the reference time sees them.
 TEST(Deskew, UndoesTheMotionOfAScan) {

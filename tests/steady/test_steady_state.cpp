@@ -7,7 +7,9 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <new>
+#include <thread>
 
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/point_cloud.hpp"
@@ -90,10 +92,13 @@ TEST(SteadyState, AWarmSessionAllocatesNothingAndTheHeapDoesNotGrow) {
   session.offer_initial_pose(Eigen::Translation3d(p[0], p[1], p[2]) * Eigen::AngleAxisd(p[3], Eigen::Vector3d::UnitX()) *
                              Eigen::AngleAxisd(p[4], Eigen::Vector3d::UnitY()) *
                              Eigen::AngleAxisd(p[5], Eigen::Vector3d::UnitZ()));
+  // Per-point times over the 0.1 s sweep: every scan is deskewed too.
+  std::vector<float> dt(scan.size());
+  for (std::size_t i = 0; i < dt.size(); ++i) dt[i] = -0.1f + 0.1f * static_cast<float>(i) / static_cast<float>(dt.size());
   double t = 1000;
   auto run = [&](int scans) {
     for (int i = 0; i < scans; ++i, t += 0.1) {
-      const auto& r = session.process(static_cast<std::uint64_t>(i), t - 0.1, t, scan, {}, std::chrono::steady_clock::now());
+      const auto& r = session.process(static_cast<std::uint64_t>(i), t - 0.1, t, scan, dt, std::chrono::steady_clock::now());
       ASSERT_TRUE(r.good) << "scan " << i << ": " << r.reason << ", nvtl " << r.nvtl;
     }
   };
@@ -114,6 +119,40 @@ TEST(SteadyState, AWarmSessionAllocatesNothingAndTheHeapDoesNotGrow) {
   // Nothing kept per scan: the heap is what it was when warm, 50 scans or 200 later.
   EXPECT_EQ(bytes_50, warm_bytes);
   EXPECT_EQ(bytes_200, warm_bytes);
+}
+
+std::size_t threads_of_this_process() {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& task : std::filesystem::directory_iterator("/proc/self/task")) ++n;
+  return n;
+}
+
+// ndt.threads bounds everything the session runs in parallel (map build, deskew, downsampling, NDT):
+// at one thread no worker thread is ever started. Anything run outside the session's arena would
+// start TBB's default pool (a worker per further core) and show here. Each ctest case is its own
+// process, so nothing before it started a pool.
+TEST(SteadyState, OneThreadStartsNoWorkerThread) {
+  if (std::thread::hardware_concurrency() < 2) GTEST_SKIP() << "one core: no worker would start either way";
+  const std::vector<Eigen::Vector3f> map_points = finite_points(testing::make_town_block_cloud());
+  const std::vector<Eigen::Vector3f> scan = finite_points(testing::make_town_block_scan());
+  const auto p = testing::demo_scan_pose();
+  runtime::SessionOptions o;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(1.0);
+  o.threads = 1;
+  o.localizer.min_nvtl = 1.0;
+  o.localizer.background_search = false;  // its thread would be the one expected
+  o.initial_pose = Vector6d();
+  *o.initial_pose << p[0], p[1], p[2], p[3], p[4], p[5];
+  const std::size_t before = threads_of_this_process();
+  runtime::MatcherSession session(o, nullptr, "threads");
+  session.build_map(map_points);
+  std::vector<float> dt(scan.size(), -0.05f);
+  for (int i = 0; i < 10; ++i) {
+    const double t = 1000 + 0.1 * i;
+    const auto& r = session.process(static_cast<std::uint64_t>(i), t - 0.1, t, scan, dt, std::chrono::steady_clock::now());
+    ASSERT_TRUE(r.good) << r.reason;
+  }
+  EXPECT_EQ(threads_of_this_process(), before);
 }
 
 }  // namespace

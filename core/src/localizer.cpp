@@ -45,7 +45,6 @@ void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
   stamp_ = good_stamp_ = stamp;
   pose_ = good_pose_ = pose;
   has_pose_ = true;
-  anchored_ = false;
   state_ = TrackingState::Initializing;
   twist_ = {};
   search_.reset();
@@ -88,7 +87,6 @@ void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, con
   pose_ = found * predicted.inverse() * pose_;
   good_pose_ = found;
   good_stamp_ = stamp;
-  anchored_ = true;
   search_.reset();
 }
 
@@ -139,15 +137,12 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     // turn, deskewed as if straight on): it gets the second pass too, and must pass every check then.
     if ((good || why == kLowNvtl) && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
   } else {
-    // Initializing or lost: the prediction first. Just lost, that is all: the prediction is still
-    // good, and a search around it would not do better (a turn's onset, a few poor scans).
-    const bool recent = anchored_ && stamp - good_stamp_ <= options_.recent_loss_s;
+    // Initializing or lost: the prediction first, then (inline, or asked of the caller) a search.
     out.ndt = ndt_.align(*map_, points, out.prediction);
     good = believable(out.ndt, out.prediction, false, why);
-    const bool search = !good && !recent;
-    if (search && options_.background_search) {
+    if (!good && options_.background_search) {
       out.search_wanted = true;
-    } else if (search) {
+    } else if (!good) {
       // Then a multi-start search around it, wider after a while, within this scan's budget.
       const SearchOutcome found = search_.run(ndt_, *map_, points, out.prediction, options_.search_iterations, false,
                                               [&](const NdtResult& m) { return search_convinces(m, options_); });
@@ -174,7 +169,6 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     }
     pose_ = good_pose_ = pose;
     stamp_ = good_stamp_ = stamp;
-    anchored_ = true;
     state_ = TrackingState::Tracking;
     search_.reset();
     out.pose = pose;

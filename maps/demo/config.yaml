@@ -49,7 +49,6 @@ localizer:
   max_jump: 1.0
   max_jump_deg: 5.0
   search_iterations: 40    # a re-localization search's step (Newton iterations); it goes on at the next lost scan
-  recent_loss_s: 0.5       # lost this recently: matched at the prediction only, no search yet
   background_search: true  # search off the matching path at idle priority, publishing the prediction
                            # meanwhile; a replay at speed 0 has no deadline and searches inline
 

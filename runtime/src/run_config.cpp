@@ -104,7 +104,6 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "search_radius", o.search_radius);
     r.get(l, "localizer", "search_yaw_deg", o.search_yaw_deg);
     r.get(l, "localizer", "search_iterations", o.search_iterations);
-    r.get(l, "localizer", "recent_loss_s", o.recent_loss_s);
     r.get(l, "localizer", "background_search", o.background_search);
   }
   if (const YAML::Node t = root["realtime"]) {

@@ -155,7 +155,7 @@ TEST_F(LocalizerOnATownBlock, TracksAndSaysLostWhenTheScanDoesNotFit) {
   const Localization back = localizer_.process(0.7, scan_from(truth(0.7)));
   EXPECT_TRUE(back.good) << back.reason;
   EXPECT_EQ(back.state, TrackingState::Tracking);
-  EXPECT_EQ(back.starts, 1);  // lost a moment ago: matched at the prediction, no search
+  EXPECT_EQ(back.starts, 1);  // the prediction convinced: no further start
   EXPECT_LT((back.pose.translation() - truth(0.7).translation()).norm(), 0.05);
   // An empty scan is no match, never an exception.
   const Localization empty = localizer_.process(0.8, {});

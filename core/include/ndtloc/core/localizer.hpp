@@ -54,9 +54,6 @@ struct LocalizerOptions {
   // begun start runs to its end). The search goes on with the next scan where it stopped, around
   // that scan's prediction, so a lost scan costs a few alignments, not 27 or more.
   int search_iterations = 40;
-  // A loss this recent (seconds since the last good match) is matched at the prediction only: it is
-  // still good, and a low scan at a turn's onset should not cost a search. Older, the search begins.
-  double recent_loss_s = 0.5;
   // Run no search beyond the prediction here: the Localization asks for one (search_wanted) and the
   // caller runs it off the matching path and hands back what it finds (relocalize).
   bool background_search = false;
@@ -137,7 +134,6 @@ class Localizer {
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();  // last reported
   double good_stamp_ = 0;                  // of the last good match
   Eigen::Isometry3d good_pose_ = Eigen::Isometry3d::Identity();
-  bool anchored_ = false;                  // good_pose_ is a match (not a given initial pose)
   Twist twist_;
   RelocalizationSearch search_;           // the inline search, carried over from scan to scan
 };

@@ -24,6 +24,7 @@ add_executable(ndtloc_tests
   io/test_demo_map.cpp
   runtime/test_run_config.cpp
   runtime/test_matcher_session.cpp
+  runtime/test_sensor_scan.cpp
   sim/test_sim.cpp
   tools/test_cli.cpp
   transport/test_messages.cpp

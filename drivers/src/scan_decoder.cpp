@@ -63,10 +63,14 @@ void ScanDecoder::emit(const Scan& scan, std::vector<SensorScan>& done) {
   s.start = scan.start, s.end = scan.end;
   s.points.reserve(scan.points.size());
   s.dt.reserve(scan.points.size());
+  s.intensity.reserve(scan.points.size());
+  s.ring.reserve(scan.points.size());
   for (const auto& p : scan.points) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.distance <= 0) continue;
     s.points.emplace_back(p.x, p.y, p.z);
     s.dt.push_back(static_cast<float>(p.stamp - scan.end));
+    s.intensity.push_back(p.intensity);
+    s.ring.push_back(p.ring);
   }
   s.sequence = sequence_++;
   s.completed = std::chrono::steady_clock::now();
@@ -81,6 +85,8 @@ void ScanDecoder::emit(const OusterFrame& f, std::vector<SensorScan>& done) {
   s.start = static_cast<double>(first) * 1e-9, s.end = static_cast<double>(last) * 1e-9;
   s.points.reserve(f.width * f.height);
   s.dt.reserve(f.width * f.height);
+  s.intensity.reserve(f.width * f.height);
+  s.ring.reserve(f.width * f.height);
   for (std::size_t u = 0; u < f.height; ++u)
     for (std::size_t v = 0; v < f.width; ++v) {
       const std::uint32_t r = f.range[u * f.width + v];
@@ -88,6 +94,8 @@ void ScanDecoder::emit(const OusterFrame& f, std::vector<SensorScan>& done) {
       const auto p = ouster_->xyz(u, v, r);
       s.points.emplace_back(static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]));
       s.dt.push_back(static_cast<float>(static_cast<double>(static_cast<std::int64_t>(f.timestamp[v] - last)) * 1e-9));
+      s.intensity.push_back(f.signal.empty() ? 0.0f : static_cast<float>(f.signal[u * f.width + v]));
+      s.ring.push_back(static_cast<std::uint16_t>(u));
     }
   s.sequence = sequence_++;
   s.completed = std::chrono::steady_clock::now();

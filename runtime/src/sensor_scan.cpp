@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <type_traits>
 
 #include "ndtloc/core/voxel_grid.hpp"
 
@@ -48,6 +49,22 @@ std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, s
     for (double& v : t) v -= stamp;
     last -= stamp, first = *std::min_element(t.begin(), t.end());
   }
+  // Intensity and ring, when the cloud has them (any numeric type), for the finite points alike.
+  auto finite_column = [&](const char* name, auto& out) {
+    const int i = cloud.field_index(name);
+    if (i < 0 || x.empty()) return;
+    using Out = typename std::decay_t<decltype(out)>::value_type;
+    visit_scalar_type(cloud.fields()[static_cast<std::size_t>(i)].type, [&](auto tag) {
+      using T = decltype(tag);
+      const auto column = cloud.column<T>(name);
+      out.reserve(xyz.size());
+      for (std::size_t k = 0; k < cloud.size(); ++k)
+        if (std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k])) out.push_back(static_cast<Out>(column[k]));
+    });
+    if (out.size() != xyz.size()) out.clear();
+  };
+  finite_column("intensity", s.intensity);
+  finite_column("ring", s.ring);
   s.points = std::move(xyz);
   s.dt.resize(t.size());
   for (std::size_t k = 0; k < t.size(); ++k) s.dt[k] = static_cast<float>(t[k] - last);
@@ -71,12 +88,20 @@ void to_base_frame(const SensorScan& scan, const Eigen::Isometry3d& base_from_se
 }
 
 PointCloud cloud_of_scan(const SensorScan& scan) {
+  // velodyne_pointcloud's layout (PointXYZIRT): what RViz, Autoware and LIO packages read.
+  const std::size_t n = scan.points.size();
   PointCloud c({{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1},
-                {"time", ScalarType::Float32, 1}},
-               scan.points.size());
+                {"intensity", ScalarType::Float32, 1}, {"ring", ScalarType::UInt16, 1}, {"time", ScalarType::Float32, 1}},
+               n);
   auto x = c.column<float>("x"), y = c.column<float>("y"), z = c.column<float>("z"), t = c.column<float>("time");
-  for (std::size_t i = 0; i < scan.points.size(); ++i)
+  auto intensity = c.column<float>("intensity");
+  auto ring = c.column<std::uint16_t>("ring");
+  const bool has_intensity = scan.intensity.size() == n, has_ring = scan.ring.size() == n;
+  for (std::size_t i = 0; i < n; ++i) {
     x[i] = scan.points[i].x(), y[i] = scan.points[i].y(), z[i] = scan.points[i].z(), t[i] = scan.dt[i];
+    intensity[i] = has_intensity ? scan.intensity[i] : 0.0f;
+    ring[i] = has_ring ? scan.ring[i] : 0;
+  }
   return c;
 }
 

@@ -23,6 +23,11 @@ namespace ndtloc::drivers {
 struct SensorScan {
   std::vector<Eigen::Vector3f> points;  // sensor frame, finite
   std::vector<float> dt;                // firing time of each point less `end`, seconds (<= 0)
+  // Per point, for /lidar_points (matching needs neither): Velodyne's calibrated intensity or
+  // Ouster's signal, and the ring (laser by elevation, 0 the lowest; Ouster's beam row, 0 the
+  // highest, as ouster-ros numbers it). Empty for a scan that came without them.
+  std::vector<float> intensity;
+  std::vector<std::uint16_t> ring;
   double start = 0, end = 0;            // first and last firing, seconds since the epoch
   std::uint64_t sequence = 0;           // scans made by the source so far
   std::chrono::steady_clock::time_point completed;  // when the last packet of it was in

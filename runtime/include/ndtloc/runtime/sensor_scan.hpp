@@ -35,8 +35,9 @@ using drivers::SensorScan;
 // the ROS drivers write them; absolute seconds are recognised). nullopt and `error` for a cloud
 // without finite points.
 std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, std::string& error);
-// The scan as a cloud of x, y, z and "time" (float32 seconds from `end`, <= 0), for /lidar_points
-// stamped at the scan's end.
+// The scan as a cloud for /lidar_points stamped at the scan's end: x, y, z, intensity (float32),
+// ring (uint16) and time (float32 seconds from `end`, <= 0), velodyne_pointcloud's PointXYZIRT
+// layout (zeros where the scan has no intensity or ring). scan_of_cloud reads intensity and ring back.
 PointCloud cloud_of_scan(const SensorScan& scan);
 
 // The scan's points within [min_range, max_range] of the sensor, in the base frame, with their times.

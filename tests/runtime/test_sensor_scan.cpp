@@ -1,0 +1,60 @@
+// Scans on /lidar_points: decoded with intensity and ring, published in velodyne_pointcloud's
+// PointXYZIRT layout, and read back from it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "ndtloc/runtime/sensor_scan.hpp"
+#include "ndtloc/sim/velodyne_encoder.hpp"
+
+namespace ndtloc {
+namespace {
+
+TEST(SensorScan, CarriesIntensityAndRingFromTheDecoderToTheCloudAndBack) {
+  // Two and a half rotations of a VLP-32C at 600 rpm, every return at 10 m with intensity = laser * 7.
+  sim::VelodyneEncoder encoder(drivers::VelodyneModel::VLP32C);
+  runtime::ScanDecoderOptions options;
+  options.sensor = "vlp32c";
+  runtime::ScanDecoder decoder(options);
+  std::vector<runtime::SensorScan> scans;
+  for (int k = 0; k < 2.5 * 1808; ++k) {
+    sim::VelodyneFiring f;
+    const double t_us = 1'000'000 + k * 55.296;
+    f.top_of_hour_us = static_cast<std::uint32_t>(std::lround(t_us));
+    f.azimuth_deg = std::fmod(3600.0 * 1e-6 * (t_us - 1'000'000), 360.0);
+    for (std::size_t j = 0; j < 32; ++j) f.range[j] = 10.0, f.intensity[j] = static_cast<std::uint8_t>(7 * j);
+    if (auto p = encoder.add(f)) decoder.add(*p, 1'700'000'000'000'000'000 + static_cast<std::int64_t>(t_us * 1e3), scans);
+  }
+  ASSERT_FALSE(scans.empty());
+  const runtime::SensorScan& scan = scans.back();
+  ASSERT_GT(scan.points.size(), 10000u);
+  ASSERT_EQ(scan.intensity.size(), scan.points.size());
+  ASSERT_EQ(scan.ring.size(), scan.points.size());
+  const auto calibration = *drivers::default_velodyne_calibration(drivers::VelodyneModel::VLP32C);
+  std::set<std::uint16_t> rings;
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    ASSERT_LT(scan.ring[i], 32);
+    rings.insert(scan.ring[i]);
+    // The intensity names the laser; the ring is that laser's rank by elevation.
+    const auto laser = static_cast<std::size_t>(std::lround(scan.intensity[i] / 7));
+    ASSERT_LT(laser, 32u);
+    EXPECT_EQ(scan.ring[i], calibration.lasers[laser].ring) << i;
+  }
+  EXPECT_EQ(rings.size(), 32u);
+
+  const PointCloud cloud = runtime::cloud_of_scan(scan);
+  std::vector<std::string> names;
+  for (const auto& f : cloud.fields()) names.push_back(f.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"x", "y", "z", "intensity", "ring", "time"}));
+  EXPECT_EQ(cloud.fields()[4].type, ScalarType::UInt16);
+  std::string error;
+  const auto back = runtime::scan_of_cloud(cloud, scan.end, error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->intensity, scan.intensity);
+  EXPECT_EQ(back->ring, scan.ring);
+  EXPECT_EQ(back->points.size(), scan.points.size());
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -60,7 +60,7 @@ namespace {
 
 // Mean and conditioned covariance of one voxel's points (Magnusson eq. 6.2, 6.3, 6.11); false when the
 // points do not span a valid Gaussian.
-bool fit_gaussian(std::span<const Eigen::Vector3f> points, std::span<const std::uint32_t> idx, double ratio,
+bool fit_gaussian(const PointView& points, std::span<const std::uint32_t> idx, double ratio,
                   NdtVoxel& voxel, Eigen::Matrix3d& covariance) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (std::uint32_t i : idx) mean += points[i].cast<double>();
@@ -88,7 +88,7 @@ bool fit_gaussian(std::span<const Eigen::Vector3f> points, std::span<const std::
 
 }  // namespace
 
-NdtMap NdtMap::build(std::span<const Eigen::Vector3f> points, const NdtMapOptions& options) {
+NdtMap NdtMap::build(PointView points, const NdtMapOptions& options) {
   if (!(options.resolution > 0) || !std::isfinite(options.resolution))
     throw std::invalid_argument("NdtMap: resolution must be positive");
   if (points.size() >= std::numeric_limits<std::uint32_t>::max())
@@ -103,7 +103,7 @@ NdtMap NdtMap::build(std::span<const Eigen::Vector3f> points, const NdtMapOption
       points.size(),
       [&](std::size_t i, Eigen::Vector3d& p) {
         p = points[i].cast<double>();
-        return true;
+        return points.finite(i);
       },
       Eigen::Vector3d::Constant(map.inv_resolution_), runs);
 

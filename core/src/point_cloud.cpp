@@ -1,5 +1,7 @@
 #include "ndtloc/core/point_cloud.hpp"
 
+#include "ndtloc/core/point_view.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -209,6 +211,19 @@ std::vector<double> column_as_double(const PointCloud& cloud, std::string_view n
     }
   });
   return out;
+}
+
+std::optional<PointView> PointView::of(const PointCloud& cloud) {
+  const float* xyz[3] = {};
+  for (int a = 0; a < 3; ++a) {
+    const char* name = a == 0 ? "x" : a == 1 ? "y" : "z";
+    const int i = cloud.field_index(name);
+    if (i < 0 || cloud.fields()[static_cast<std::size_t>(i)].type != ScalarType::Float32 ||
+        cloud.fields()[static_cast<std::size_t>(i)].count != 1)
+      return std::nullopt;
+    xyz[a] = cloud.column<float>(name).data();
+  }
+  return PointView(xyz[0], xyz[1], xyz[2], cloud.size());
 }
 
 }  // namespace ndtloc

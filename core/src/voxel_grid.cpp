@@ -14,8 +14,9 @@ namespace ndtloc {
 namespace {
 
 struct Columns {
-  std::span<const float> x, y, z, intensity;  // intensity may be empty
-  std::size_t size() const { return x.size(); }
+  PointView xyz;
+  std::span<const float> intensity;  // may be empty
+  std::size_t size() const { return xyz.size(); }
 };
 
 // Where the centroids go: x, y, z (and intensity) arrays of the output, one slot per kept voxel.
@@ -26,7 +27,6 @@ struct Output {
 struct Buffers {
   detail::VoxelRuns runs;
   std::vector<std::uint32_t> slot;  // output index of each voxel (kept ones)
-  std::vector<float> x, y, z;       // SoA copy of point input
   std::vector<float> cx, cy, cz;    // SoA centroids, before they go out as points
 };
 
@@ -40,7 +40,7 @@ std::size_t group(const Columns& in, const VoxelGridOptions& o, Buffers& scratch
   detail::group_by_voxel(
       in.size(),
       [&](std::size_t i, Eigen::Vector3d& p) {
-        const double x = in.x[i], y = in.y[i], z = in.z[i];
+        const double x = in.xyz.x(i), y = in.xyz.y(i), z = in.xyz.z(i);
         p = {x, y, z};
         const double d2 = x * x + y * y + z * z;
         return d2 >= min2 && d2 <= max2;  // false for NaN too
@@ -66,9 +66,9 @@ void centroids(const Columns& in, const VoxelGridOptions& o, const Buffers& scra
       double sx = 0, sy = 0, sz = 0, si = 0;
       for (std::uint32_t k = b; k < e; ++k) {
         const std::uint32_t i = runs.order[k];
-        sx += in.x[i];
-        sy += in.y[i];
-        sz += in.z[i];
+        sx += in.xyz.x(i);
+        sy += in.xyz.y(i);
+        sz += in.xyz.z(i);
         if (out.intensity) si += in.intensity[i];
       }
       const double n = e - b;
@@ -92,7 +92,7 @@ VoxelGrid& VoxelGrid::operator=(VoxelGrid&&) noexcept = default;
 
 PointCloud voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options) { return VoxelGrid(options).filter(cloud); }
 
-std::vector<Eigen::Vector3f> voxel_grid(std::span<const Eigen::Vector3f> points, const VoxelGridOptions& options) {
+std::vector<Eigen::Vector3f> voxel_grid(PointView points, const VoxelGridOptions& options) {
   return VoxelGrid(options).filter(points);
 }
 
@@ -103,7 +103,7 @@ PointCloud VoxelGrid::filter(const PointCloud& cloud) {
     if (i < 0 || cloud.fields()[i].type != ScalarType::Float32 || cloud.fields()[i].count != 1)
       throw std::invalid_argument(std::string("voxel_grid: the cloud needs a float32 field '") + axis + "'");
   }
-  Columns in{cloud.column<float>("x"), cloud.column<float>("y"), cloud.column<float>("z"), {}};
+  Columns in{*PointView::of(cloud), {}};
   const int ii = cloud.field_index("intensity");
   const bool intensity = options.intensity && ii >= 0 && cloud.fields()[ii].type == ScalarType::Float32 &&
                          cloud.fields()[ii].count == 1;
@@ -119,17 +119,15 @@ PointCloud VoxelGrid::filter(const PointCloud& cloud) {
   return out;
 }
 
-std::vector<Eigen::Vector3f> VoxelGrid::filter(std::span<const Eigen::Vector3f> points) {
+std::vector<Eigen::Vector3f> VoxelGrid::filter(PointView points) {
   std::vector<Eigen::Vector3f> out;
   filter(points, out);
   return out;
 }
 
-void VoxelGrid::filter(std::span<const Eigen::Vector3f> points, std::vector<Eigen::Vector3f>& out) {
+void VoxelGrid::filter(PointView points, std::vector<Eigen::Vector3f>& out) {
   Scratch& s = *scratch_;
-  s.x.resize(points.size()), s.y.resize(points.size()), s.z.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) s.x[i] = points[i].x(), s.y[i] = points[i].y(), s.z[i] = points[i].z();
-  const Columns in{s.x, s.y, s.z, {}};
+  const Columns in{points, {}};
   const std::size_t n = group(in, options_, s);
   s.cx.resize(n), s.cy.resize(n), s.cz.resize(n);
   centroids(in, options_, s, Output{s.cx.data(), s.cy.data(), s.cz.data(), nullptr});
@@ -146,6 +144,13 @@ std::vector<Eigen::Vector3f> finite_points(const PointCloud& cloud) {
     if (std::isfinite(x[i]) && std::isfinite(y[i]) && std::isfinite(z[i]))
       out.emplace_back(static_cast<float>(x[i]), static_cast<float>(y[i]), static_cast<float>(z[i]));
   return out;
+}
+
+PointCloud xyz_cloud(std::span<const Eigen::Vector3f> points) {
+  PointCloud c({{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1}}, points.size());
+  auto x = c.column<float>("x"), y = c.column<float>("y"), z = c.column<float>("z");
+  for (std::size_t i = 0; i < points.size(); ++i) x[i] = points[i].x(), y[i] = points[i].y(), z[i] = points[i].z();
+  return c;
 }
 
 }  // namespace ndtloc

@@ -60,7 +60,7 @@ struct Daemon::Impl {
 
   explicit Impl(RunConfig c) : config(std::move(c)) {}
 
-  void publish_map(std::vector<Eigen::Vector3f> points);
+  void publish_map(const PointCloud& map);
   const ScanRecord& process(const SensorScan& scan);
 };
 
@@ -78,8 +78,13 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   }
   d.have_extrinsics = !c.extrinsics_from_tf;
   // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
-  std::vector<Eigen::Vector3f> points = finite_points(io::read_pcd(c.map_pcd));
-  if (points.empty()) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
+  // Built from the PCD's own columns (one of doubles is converted to floats once).
+  PointCloud map = io::read_pcd(c.map_pcd);
+  if (!PointView::of(map)) map = xyz_cloud(finite_points(map));
+  const PointView map_points = *PointView::of(map);
+  bool finite = false;
+  for (std::size_t i = 0; i < map_points.size() && !finite; ++i) finite = map_points.finite(i);
+  if (!finite) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
   if (c.dds) d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));
   // The session's localizer deskews and downsamples; the range crop is done before, in the sensor frame.
   SessionOptions session = c;
@@ -95,7 +100,7 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(c.file + ": " + e.what());
   }
-  d.session->build_map(points);
+  d.session->build_map(map_points);
   if (d.session->map().empty())
     throw std::runtime_error(c.map_pcd + ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points");
   if (d.participant) {
@@ -108,17 +113,20 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     for (const auto& j : urdf_joints) d.static_tf->send(transport::to_transform_stamped(j.parent_from_child, 0, j.parent, j.child));
     if (urdf_joints.empty() && !c.extrinsics_from_tf)
       d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
-    d.publish_map(std::move(points));
+    d.publish_map(map);
   }
 }
 
 Daemon::~Daemon() = default;
 
-void Daemon::Impl::publish_map(std::vector<Eigen::Vector3f> points) {
+void Daemon::Impl::publish_map(const PointCloud& map) {
+  std::vector<Eigen::Vector3f> points;
   if (config.map_display_leaf > 0) {
     VoxelGridOptions o;
     o.leaf = Eigen::Vector3d::Constant(config.map_display_leaf);
-    points = ndtloc::voxel_grid(points, o);
+    points = ndtloc::voxel_grid(*PointView::of(map), o);
+  } else {
+    points = finite_points(map);
   }
   std_msgs::msg::Header h;
   h.frame_id(config.map_frame);

@@ -81,7 +81,7 @@ struct MatcherSession::Impl {
     if (options.localizer.background_search) search.emplace(options.localizer);
   }
 
-  NdtMap build(std::span<const Eigen::Vector3f> points) {
+  NdtMap build(PointView points) {
     NdtMap map;
     arena.execute([&] { map = NdtMap::build(points, options.map); });
     return map;
@@ -156,7 +156,7 @@ MatcherSession::~MatcherSession() = default;
 
 const SessionOptions& MatcherSession::options() const { return impl_->options; }
 void MatcherSession::set_map(NdtMap map) { impl_->localizer.set_map(std::move(map)); }
-void MatcherSession::build_map(std::span<const Eigen::Vector3f> points) { impl_->localizer.set_map(impl_->build(points)); }
+void MatcherSession::build_map(PointView points) { impl_->localizer.set_map(impl_->build(points)); }
 const NdtMap& MatcherSession::map() const { return impl_->localizer.map(); }
 const SessionStatistics& MatcherSession::statistics() const { return impl_->stats; }
 const Localizer& MatcherSession::localizer() const { return impl_->localizer; }

@@ -1,11 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include <Eigen/Eigenvalues>
 
 #include "ndtloc/core/line_search.hpp"
 #include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/point_view.hpp"
+#include "ndtloc/core/voxel_grid.hpp"
+#include "test_support.hpp"
 
 namespace ndtloc {
 namespace {
@@ -98,6 +102,44 @@ TEST(LineSearch, FindsAStrongWolfeStep) {
     // From 10 the first trial already satisfies both conditions (as in Moré & Thuente's table 1).
     if (start <= 1.0) EXPECT_NEAR(r.step, std::sqrt(beta), 0.5);
   }
+}
+
+}  // namespace
+}  // namespace ndtloc
+
+namespace ndtloc {
+namespace {
+
+// A cloud's own float columns, NaN rows and all, give the map and the voxel grid that its finite
+// points copied out give - bit for bit: the rows left out are the non-finite ones, the rest are
+// summed in the same order.
+TEST(PointView, ColumnsOfACloudBuildWhatItsFinitePointsBuild) {
+  PointCloud cloud = testing::make_town_block_cloud();
+  auto x = cloud.column<float>("x");
+  for (std::size_t i = 0; i < cloud.size(); i += 97) x[i] = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<Eigen::Vector3f> finite = finite_points(cloud);
+  const auto view = PointView::of(cloud);
+  ASSERT_TRUE(view);
+  ASSERT_GT(view->size(), finite.size());
+  NdtMapOptions m;
+  m.resolution = 1.0;
+  const NdtMap from_view = NdtMap::build(*view, m), from_points = NdtMap::build(finite, m);
+  ASSERT_EQ(from_view.size(), from_points.size());
+  ASSERT_GT(from_view.size(), 1000u);
+  for (std::size_t v = 0; v < from_view.size(); ++v) {
+    ASSERT_EQ(from_view.voxel(v).mean, from_points.voxel(v).mean) << v;
+    ASSERT_EQ(from_view.covariance(v), from_points.covariance(v)) << v;
+  }
+  VoxelGridOptions g;
+  g.leaf = Eigen::Vector3d::Constant(0.5);
+  EXPECT_EQ(voxel_grid(*view, g), voxel_grid(finite, g));
+  // A view of a Vector3f array reads the same points as the array.
+  const PointView strided(finite);
+  ASSERT_EQ(strided.size(), finite.size());
+  for (std::size_t i = 0; i < finite.size(); i += 1000) EXPECT_EQ(strided[i], finite[i]);
+  // Not float32: no view (finite_points converts).
+  PointCloud doubles({{"x", ScalarType::Float64, 1}, {"y", ScalarType::Float64, 1}, {"z", ScalarType::Float64, 1}}, 3);
+  EXPECT_FALSE(PointView::of(doubles));
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "ndtloc/core/point_view.hpp"
 #include "ndtloc/core/voxel_key.hpp"
 
 namespace ndtloc {
@@ -61,9 +62,9 @@ struct NdtKdTree;
 class NdtMap {
  public:
   NdtMap() = default;
-  // Parallel build; the result does not depend on the thread count. Throws std::invalid_argument for a
-  // resolution that is not positive.
-  static NdtMap build(std::span<const Eigen::Vector3f> points, const NdtMapOptions& options = {});
+  // Parallel build; the result does not depend on the thread count. Non-finite points are left out.
+  // Throws std::invalid_argument for a resolution that is not positive.
+  static NdtMap build(PointView points, const NdtMapOptions& options = {});
 
   double resolution() const { return options_.resolution; }
   const NdtMapOptions& options() const { return options_; }

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "ndtloc/core/point_cloud.hpp"
+#include "ndtloc/core/point_view.hpp"
 
 namespace ndtloc {
 
@@ -38,10 +39,11 @@ class VoxelGrid {
   // x, y, z (float32) and, when requested and present, intensity (float32). Non-finite points are
   // dropped. Throws std::invalid_argument for a cloud without float32 x/y/z or a leaf that is not positive.
   PointCloud filter(const PointCloud& cloud);
-  std::vector<Eigen::Vector3f> filter(std::span<const Eigen::Vector3f> points);
+  // Points read where they lie (a cloud's columns, an array of Vector3f); non-finite ones dropped.
+  std::vector<Eigen::Vector3f> filter(PointView points);
   // The same into the caller's buffer (resized): once it and the grid are warm, no allocation.
   // `points` must not alias `out`.
-  void filter(std::span<const Eigen::Vector3f> points, std::vector<Eigen::Vector3f>& out);
+  void filter(PointView points, std::vector<Eigen::Vector3f>& out);
 
  private:
   struct Scratch;
@@ -51,9 +53,11 @@ class VoxelGrid {
 
 // One-off forms of VoxelGrid::filter.
 PointCloud voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options);
-std::vector<Eigen::Vector3f> voxel_grid(std::span<const Eigen::Vector3f> points, const VoxelGridOptions& options);
+std::vector<Eigen::Vector3f> voxel_grid(PointView points, const VoxelGridOptions& options);
 
 // The finite x/y/z of a cloud (float32 or float64 fields) as points.
 std::vector<Eigen::Vector3f> finite_points(const PointCloud& cloud);
+// The points as a cloud of float32 x, y, z.
+PointCloud xyz_cloud(std::span<const Eigen::Vector3f> points);
 
 }  // namespace ndtloc

@@ -22,6 +22,7 @@
 
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/point_view.hpp"
 #include "ndtloc/core/running_statistics.hpp"
 #include "ndtloc/runtime/session_options.hpp"
 
@@ -81,7 +82,7 @@ class MatcherSession {
   const SessionOptions& options() const;
   // The map, set before matching starts: given, or built here (within the session's threads).
   void set_map(NdtMap map);
-  void build_map(std::span<const Eigen::Vector3f> points);
+  void build_map(PointView points);
   // A new map's points from any thread (a /map message): built on the session's own thread, swapped
   // in before the next scan once built; a newer offer replaces one not yet built.
   void offer_map(std::vector<Eigen::Vector3f> points);

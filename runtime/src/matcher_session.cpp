@@ -194,13 +194,16 @@ std::optional<Twist> MatcherSession::Impl::measured_motion(double start, double 
   const double from = std::min(localizer.stamp(), start);
   std::optional<Twist> wheel;
   if (odometry_replay && localizer.initialized()) wheel = odometry_replay->mean_twist(from, end);
-  if (odometry_live) {
-    // The prediction wants the wheels' motion up to this scan: wait a little for it.
+  // The prediction wants the motion up to this scan: wait a little for it - once there is a pose
+  // to predict from (before, the scan is not matched and would only wait).
+  const bool predicting = localizer.initialized();
+  if (odometry_live && predicting) {
     odometry_live->wait_past(end, wait);
-    if (localizer.initialized()) wheel = odometry_live->mean_twist(from, end);
+    wheel = odometry_live->mean_twist(from, end);
   }
   if (tf_listener && (options.odometry_from_tf || options.publish_map_to_odom)) {
-    odom_from_base = tf_listener->wait_for(options.odom_frame, options.base_frame, end, wait);
+    odom_from_base = predicting ? tf_listener->wait_for(options.odom_frame, options.base_frame, end, wait)
+                                : tf_listener->lookup(options.odom_frame, options.base_frame, end);
     if (options.odometry_from_tf && odom_from_base && localizer.initialized())
       if (const auto before = tf_listener->lookup(options.odom_frame, options.base_frame, from); before && end - from > 1e-3)
         wheel = twist_between(*before, *odom_from_base, end - from);

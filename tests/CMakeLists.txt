@@ -62,7 +62,7 @@ gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 90
 # Steady state, counted: allocations a scan and the heap in use over hundreds of scans. Its own
 # executable, since it replaces the global operator new.
 add_executable(ndtloc_steady_tests steady/test_steady_state.cpp)
-target_link_libraries(ndtloc_steady_tests PRIVATE ndtloc::runtime ndtloc::core ndtloc_testsupport GTest::gtest_main)
+target_link_libraries(ndtloc_steady_tests PRIVATE ndtloc::runtime ndtloc::transport ndtloc::core ndtloc_testsupport GTest::gtest_main)
 gtest_discover_tests(ndtloc_steady_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # What `cmake --install` puts where the systemd unit expects it.

@@ -14,16 +14,19 @@
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/runtime/matcher_session.hpp"
+#include "ndtloc/transport/participant.hpp"
 #include "test_support.hpp"
 
 namespace {
 
 std::atomic<std::uint64_t> g_allocations{0};
+thread_local std::uint64_t t_allocations = 0;  // this thread's: the matcher's, not the middleware's
 std::atomic<std::int64_t> g_bytes_in_use{0};
 
 void* counted(void* p) {
   if (!p) throw std::bad_alloc();
   ++g_allocations;
+  ++t_allocations;
   g_bytes_in_use += static_cast<std::int64_t>(malloc_usable_size(p));
   return p;
 }
@@ -119,6 +122,42 @@ TEST(SteadyState, AWarmSessionAllocatesNothingAndTheHeapDoesNotGrow) {
   // Nothing kept per scan: the heap is what it was when warm, 50 scans or 200 later.
   EXPECT_EQ(bytes_50, warm_bytes);
   EXPECT_EQ(bytes_200, warm_bytes);
+}
+
+// With DDS: what publishing the pose, /tf and the status costs the matching thread per scan once
+// warm (the middleware's own threads are not counted). Before the publisher kept its messages it
+// was 24 a scan.
+TEST(SteadyState, PublishingCostsTheMatcherThread) {
+  const std::vector<Eigen::Vector3f> map_points = finite_points(testing::make_town_block_cloud());
+  const std::vector<Eigen::Vector3f> scan = finite_points(testing::make_town_block_scan());
+  const auto p = testing::demo_scan_pose();
+  runtime::SessionOptions o;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(1.0);
+  o.localizer.min_nvtl = 1.0;
+  o.initial_pose = Vector6d();
+  *o.initial_pose << p[0], p[1], p[2], p[3], p[4], p[5];
+  transport::ParticipantOptions po;
+  po.node_name = "steady";
+  po.domain_id = testing::test_domain_id();
+  transport::Participant participant(po);
+  runtime::MatcherSession session(o, &participant, "steady");
+  session.build_map(map_points);
+  double t = 1000;
+  auto run = [&](int scans) {
+    for (int i = 0; i < scans; ++i, t += 0.1) {
+      const auto& r = session.process(static_cast<std::uint64_t>(i), t - 0.1, t, scan, {}, std::chrono::steady_clock::now());
+      ASSERT_TRUE(r.good) << r.reason;
+    }
+  };
+  run(20);
+  const std::uint64_t a0 = t_allocations;
+  run(50);
+  const std::uint64_t allocations = t_allocations - a0;
+  std::printf("matcher thread: %llu allocations in 50 published scans\n", static_cast<unsigned long long>(allocations));
+  // Ours are none: the publisher refills its messages in place. What remains (15 a scan with Fast DDS
+  // 2.9, traced) is the middleware's reliable writers - StatefulWriter::check_acked_status's
+  // std::function over the matched readers - five for each of /localized_pose, /tf, /ndt_status.
+  EXPECT_LE(allocations, 50u * 3 * 5);
 }
 
 std::size_t threads_of_this_process() {

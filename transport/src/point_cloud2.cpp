@@ -118,24 +118,23 @@ sensor_msgs::msg::PointCloud2 to_point_cloud2(const PointCloud& cloud, const std
   return m;
 }
 
-sensor_msgs::msg::PointCloud2 to_point_cloud2(std::span<const Eigen::Vector3f> points, const std_msgs::msg::Header& header,
-                                              const Eigen::Matrix4f& transform) {
-  sensor_msgs::msg::PointCloud2 m;
+void to_point_cloud2(std::span<const Eigen::Vector3f> points, const std_msgs::msg::Header& header,
+                     const Eigen::Matrix4f& transform, sensor_msgs::msg::PointCloud2& m) {
   m.header(header);
   m.height(1);
   m.width(static_cast<std::uint32_t>(points.size()));
+  m.fields().resize(3);
   for (std::uint32_t k = 0; k < 3; ++k) {
-    sensor_msgs::msg::PointField pf;
-    pf.name(std::string(1, static_cast<char>('x' + k)));
+    sensor_msgs::msg::PointField& pf = m.fields()[k];
+    pf.name().assign(1, static_cast<char>('x' + k));
     pf.offset(4 * k);
     pf.datatype(point_field_datatype(ScalarType::Float32));
     pf.count(1);
-    m.fields().push_back(std::move(pf));
   }
   m.is_bigendian(false);
   m.point_step(12);
   m.row_step(static_cast<std::uint32_t>(12 * points.size()));
-  m.data().resize(12 * points.size());
+  m.data().resize(12 * points.size());  // a message used again keeps its buffer
   const Eigen::Matrix3f r = transform.topLeftCorner<3, 3>();
   const Eigen::Vector3f t = transform.topRightCorner<3, 1>();
   bool finite = true;
@@ -145,6 +144,12 @@ sensor_msgs::msg::PointCloud2 to_point_cloud2(std::span<const Eigen::Vector3f> p
     std::memcpy(m.data().data() + 12 * i, p.data(), 12);
   }
   m.is_dense(finite);
+}
+
+sensor_msgs::msg::PointCloud2 to_point_cloud2(std::span<const Eigen::Vector3f> points, const std_msgs::msg::Header& header,
+                                              const Eigen::Matrix4f& transform) {
+  sensor_msgs::msg::PointCloud2 m;
+  to_point_cloud2(points, header, transform, m);
   return m;
 }
 

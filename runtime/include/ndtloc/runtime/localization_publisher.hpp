@@ -37,6 +37,12 @@ class LocalizationPublisher {
   transport::Writer<tf2_msgs::msg::TFMessage> tf_;
   transport::Writer<sensor_msgs::msg::PointCloud2> matched_;
   transport::Writer<diagnostic_msgs::msg::DiagnosticArray> status_;
+  // The messages, kept and refilled: a warm publisher allocates nothing of its own per scan.
+  geometry_msgs::msg::PoseWithCovarianceStamped pose_message_;
+  tf2_msgs::msg::TFMessage tf_message_;
+  sensor_msgs::msg::PointCloud2 cloud_message_;
+  diagnostic_msgs::msg::DiagnosticArray status_message_;
+  std::string text_;  // the status message, built here
 };
 
 }  // namespace ndtloc::runtime

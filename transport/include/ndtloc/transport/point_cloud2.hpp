@@ -27,6 +27,9 @@ sensor_msgs::msg::PointCloud2 to_point_cloud2(const PointCloud& cloud, const std
 // x, y, z (float32) points, optionally moved by `transform` on the way: what the pipeline publishes.
 sensor_msgs::msg::PointCloud2 to_point_cloud2(std::span<const Eigen::Vector3f> points, const std_msgs::msg::Header& header,
                                               const Eigen::Matrix4f& transform = Eigen::Matrix4f::Identity());
+// The same into a message kept from scan to scan: its buffers are reused, nothing allocated once warm.
+void to_point_cloud2(std::span<const Eigen::Vector3f> points, const std_msgs::msg::Header& header,
+                     const Eigen::Matrix4f& transform, sensor_msgs::msg::PointCloud2& out);
 
 // PointField datatype of a scalar type (0 for the 64-bit integers), and back (nullopt if unknown).
 std::uint8_t point_field_datatype(ScalarType type);

@@ -146,6 +146,15 @@ std::vector<Eigen::Vector3f> finite_points(const PointCloud& cloud) {
   return out;
 }
 
+bool has_finite_point(const PointCloud& cloud) {
+  if (const auto view = PointView::of(cloud)) {
+    for (std::size_t i = 0; i < view->size(); ++i)
+      if (view->finite(i)) return true;
+    return false;
+  }
+  return !finite_points(cloud).empty();
+}
+
 PointCloud xyz_cloud(std::span<const Eigen::Vector3f> points) {
   PointCloud c({{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1}}, points.size());
   auto x = c.column<float>("x"), y = c.column<float>("y"), z = c.column<float>("z");

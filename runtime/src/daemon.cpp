@@ -81,10 +81,8 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   // Built from the PCD's own columns (one of doubles is converted to floats once).
   PointCloud map = io::read_pcd(c.map_pcd);
   if (!PointView::of(map)) map = xyz_cloud(finite_points(map));
+  if (!has_finite_point(map)) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
   const PointView map_points = *PointView::of(map);
-  bool finite = false;
-  for (std::size_t i = 0; i < map_points.size() && !finite; ++i) finite = map_points.finite(i);
-  if (!finite) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
   if (c.dds) d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));
   // The session's localizer deskews and downsamples; the range crop is done before, in the sensor frame.
   SessionOptions session = c;

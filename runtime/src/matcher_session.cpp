@@ -10,6 +10,7 @@
 
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/core/trajectory.hpp"
+#include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "background_search.hpp"
 #include "ndtloc/runtime/localization_publisher.hpp"
@@ -61,7 +62,7 @@ struct MatcherSession::Impl {
   // The map builder: a thread of its own, so that neither matching nor delivery waits for a build.
   std::mutex build_mutex;
   std::condition_variable build_wanted;
-  std::optional<std::vector<Eigen::Vector3f>> to_build;
+  std::optional<PointCloud> to_build;
   bool stopping = false;
   std::thread builder;
 
@@ -102,11 +103,13 @@ struct MatcherSession::Impl {
       std::unique_lock lock(build_mutex);
       build_wanted.wait(lock, [&] { return stopping || to_build.has_value(); });
       if (stopping) return;
-      std::vector<Eigen::Vector3f> points = std::move(*to_build);
+      PointCloud cloud = std::move(*to_build);
       to_build.reset();
       lock.unlock();
-      NdtMap map = build(points);
-      std::fprintf(stderr, "%s: map of %zu points, %zu voxels\n", log_name.c_str(), points.size(), map.size());
+      // From the message's own columns (a cloud of doubles is converted once).
+      if (!PointView::of(cloud)) cloud = xyz_cloud(finite_points(cloud));
+      NdtMap map = build(*PointView::of(cloud));
+      std::fprintf(stderr, "%s: map of %zu points, %zu voxels\n", log_name.c_str(), cloud.size(), map.size());
       std::lock_guard swap(pending_mutex);
       pending_map = std::move(map);
     }
@@ -162,7 +165,7 @@ const SessionStatistics& MatcherSession::statistics() const { return impl_->stat
 const Localizer& MatcherSession::localizer() const { return impl_->localizer; }
 transport::TransformListener* MatcherSession::transforms() { return impl_->tf_listener.get(); }
 
-void MatcherSession::offer_map(std::vector<Eigen::Vector3f> points) {
+void MatcherSession::offer_map(PointCloud points) {
   Impl& s = *impl_;
   std::lock_guard lock(s.build_mutex);
   if (!s.builder.joinable()) s.builder = std::thread([&s] { s.build_maps(); });

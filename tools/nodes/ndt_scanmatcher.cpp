@@ -45,13 +45,12 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   auto map_reader = participant.reader<sensor_msgs::msg::PointCloud2>(
       "/map", transport::Qos::latched(), [&](const sensor_msgs::msg::PointCloud2& m, const transport::ReceiveInfo&) {
         std::string error;
-        const auto cloud = transport::to_point_cloud(m, error);
-        auto points = cloud ? finite_points(*cloud) : std::vector<Eigen::Vector3f>{};
-        if (points.empty()) {
+        auto cloud = transport::to_point_cloud(m, error);
+        if (!cloud || !has_finite_point(*cloud)) {
           std::fprintf(stderr, "ndt_scanmatcher: ignored a /map without points%s%s\n", error.empty() ? "" : ": ", error.c_str());
           return;
         }
-        session.offer_map(std::move(points));
+        session.offer_map(std::move(*cloud));  // built from its columns, not copied out
       });
   auto scan_reader = participant.reader<sensor_msgs::msg::PointCloud2>(
       input_topic, runtime::scan_qos(p.flag("reliable", false)),

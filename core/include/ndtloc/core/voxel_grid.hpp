@@ -57,6 +57,8 @@ std::vector<Eigen::Vector3f> voxel_grid(PointView points, const VoxelGridOptions
 
 // The finite x/y/z of a cloud (float32 or float64 fields) as points.
 std::vector<Eigen::Vector3f> finite_points(const PointCloud& cloud);
+// Whether the cloud has a point with finite x, y, z (float32 or float64 fields).
+bool has_finite_point(const PointCloud& cloud);
 // The points as a cloud of float32 x, y, z.
 PointCloud xyz_cloud(std::span<const Eigen::Vector3f> points);
 

@@ -22,6 +22,7 @@
 
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/core/point_view.hpp"
 #include "ndtloc/core/running_statistics.hpp"
 #include "ndtloc/runtime/session_options.hpp"
@@ -85,7 +86,7 @@ class MatcherSession {
   void build_map(PointView points);
   // A new map's points from any thread (a /map message): built on the session's own thread, swapped
   // in before the next scan once built; a newer offer replaces one not yet built.
-  void offer_map(std::vector<Eigen::Vector3f> points);
+  void offer_map(PointCloud points);
   const NdtMap& map() const;
   // A pose to (re)start from, from any thread (/initialpose does this): taken before the next scan.
   void offer_initial_pose(const Eigen::Isometry3d& pose);

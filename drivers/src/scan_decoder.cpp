@@ -7,6 +7,7 @@
 namespace ndtloc::drivers {
 
 ScanDecoder::ScanDecoder(ScanDecoderOptions options) : options_(std::move(options)), assembler_(options_.cut_azimuth) {
+  if (options_.to_base) base_from_sensor_ = options_.to_base->base_from_sensor.cast<float>();
   if (options_.sensor == "ouster" || !options_.metadata.empty()) {
     if (options_.metadata.empty()) throw std::runtime_error("an Ouster source needs its metadata JSON");
     ouster_ = std::make_unique<OusterDecoder>(read_ouster_metadata(options_.metadata));
@@ -57,20 +58,34 @@ void ScanDecoder::add(std::span<const std::byte> payload, std::int64_t capture_n
   for (const auto& s : scans_) emit(s, done);
 }
 
+void ScanDecoder::reserve(SensorScan& s, std::size_t n) const {
+  s.base_frame = options_.to_base.has_value();
+  s.points.reserve(n);
+  s.dt.reserve(n);
+  if (options_.point_fields) s.intensity.reserve(n), s.ring.reserve(n);
+}
+
+void ScanDecoder::append(SensorScan& s, const Eigen::Vector3f& p, float dt, float intensity, std::uint16_t ring) const {
+  if (const auto& b = options_.to_base) {
+    // The crop and the move as runtime::to_base_frame does them, to the bit.
+    const double r2 = p.squaredNorm();
+    if (r2 < b->min_range * b->min_range || r2 > b->max_range * b->max_range) return;
+    s.points.push_back(base_from_sensor_ * p);
+  } else {
+    s.points.push_back(p);
+  }
+  s.dt.push_back(dt);
+  if (options_.point_fields) s.intensity.push_back(intensity), s.ring.push_back(ring);
+}
+
 void ScanDecoder::emit(const Scan& scan, std::vector<SensorScan>& done) {
   if (scan.partial || scan.points.empty()) return;  // a stream's first, cut-short rotation
   SensorScan& s = done.emplace_back();
   s.start = scan.start, s.end = scan.end;
-  s.points.reserve(scan.points.size());
-  s.dt.reserve(scan.points.size());
-  s.intensity.reserve(scan.points.size());
-  s.ring.reserve(scan.points.size());
+  reserve(s, scan.points.size());
   for (const auto& p : scan.points) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.distance <= 0) continue;
-    s.points.emplace_back(p.x, p.y, p.z);
-    s.dt.push_back(static_cast<float>(p.stamp - scan.end));
-    s.intensity.push_back(p.intensity);
-    s.ring.push_back(p.ring);
+    append(s, {p.x, p.y, p.z}, static_cast<float>(p.stamp - scan.end), p.intensity, p.ring);
   }
   s.sequence = sequence_++;
   s.completed = std::chrono::steady_clock::now();
@@ -83,19 +98,15 @@ void ScanDecoder::emit(const OusterFrame& f, std::vector<SensorScan>& done) {
   for (const std::uint64_t t : f.timestamp)
     if (t) first = first ? std::min(first, t) : t, last = std::max(last, t);
   s.start = static_cast<double>(first) * 1e-9, s.end = static_cast<double>(last) * 1e-9;
-  s.points.reserve(f.width * f.height);
-  s.dt.reserve(f.width * f.height);
-  s.intensity.reserve(f.width * f.height);
-  s.ring.reserve(f.width * f.height);
+  reserve(s, f.width * f.height);
   for (std::size_t u = 0; u < f.height; ++u)
     for (std::size_t v = 0; v < f.width; ++v) {
       const std::uint32_t r = f.range[u * f.width + v];
       if (r == 0 || f.timestamp[v] == 0) continue;
       const auto p = ouster_->xyz(u, v, r);
-      s.points.emplace_back(static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]));
-      s.dt.push_back(static_cast<float>(static_cast<double>(static_cast<std::int64_t>(f.timestamp[v] - last)) * 1e-9));
-      s.intensity.push_back(f.signal.empty() ? 0.0f : static_cast<float>(f.signal[u * f.width + v]));
-      s.ring.push_back(static_cast<std::uint16_t>(u));
+      append(s, {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])},
+             static_cast<float>(static_cast<double>(static_cast<std::int64_t>(f.timestamp[v] - last)) * 1e-9),
+             f.signal.empty() ? 0.0f : static_cast<float>(f.signal[u * f.width + v]), static_cast<std::uint16_t>(u));
     }
   s.sequence = sequence_++;
   s.completed = std::chrono::steady_clock::now();

@@ -77,6 +77,11 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
       base_from_imu = extrinsics_from_urdf(c.urdf_file, urdf_joints, c.base_frame, c.imu_frame).linear();
   }
   d.have_extrinsics = !c.extrinsics_from_tf;
+  // The matcher takes base_link points and nothing else of them: with the mount known now, the
+  // decoder crops and moves each point as it fills the scan (one copy, not two).
+  d.config.decoder.point_fields = false;
+  if (d.have_extrinsics)
+    d.config.decoder.to_base = ScanDecoderOptions::BaseFrame{d.config.base_from_sensor, c.filter.min_range, c.filter.max_range};
   // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
   // Built from the PCD's own columns (one of doubles is converted to floats once).
   PointCloud map = io::read_pcd(c.map_pcd);
@@ -154,9 +159,12 @@ const ScanRecord& Daemon::Impl::process(const SensorScan& scan) {
                            "no " + config.base_frame + " -> " + config.sensor_frame + " transform yet (" + error + ")");
     }
   }
-  // Range crop in the sensor frame, then into base_link.
-  to_base_frame(scan, config.base_from_sensor, config.filter.min_range, config.filter.max_range, base_points, base_dt);
-  const ScanRecord& r = session->process(scan.sequence, start, end, base_points, base_dt, scan.completed);
+  // Range crop in the sensor frame, then into base_link (done by the decoder when it knew the mount).
+  if (!scan.base_frame)
+    to_base_frame(scan, config.base_from_sensor, config.filter.min_range, config.filter.max_range, base_points, base_dt);
+  const std::span<const Eigen::Vector3f> points = scan.base_frame ? scan.points : base_points;
+  const std::span<const float> dt = scan.base_frame ? scan.dt : base_dt;
+  const ScanRecord& r = session->process(scan.sequence, start, end, points, dt, scan.completed);
   if (r.skipped.empty() && session->localizer().initialized() && downsampled_writer.matched() > 0) {
     // The cloud costs a conversion: only for someone listening.
     std_msgs::msg::Header h;

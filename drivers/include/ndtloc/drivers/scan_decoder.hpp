@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "ndtloc/drivers/ouster.hpp"
 #include "ndtloc/drivers/scan_assembler.hpp"
@@ -28,6 +29,7 @@ struct SensorScan {
   // highest, as ouster-ros numbers it). Empty for a scan that came without them.
   std::vector<float> intensity;
   std::vector<std::uint16_t> ring;
+  bool base_frame = false;              // the points are in the base frame, cropped (ScanDecoderOptions::to_base)
   double start = 0, end = 0;            // first and last firing, seconds since the epoch
   std::uint64_t sequence = 0;           // scans made by the source so far
   std::chrono::steady_clock::time_point completed;  // when the last packet of it was in
@@ -38,6 +40,15 @@ struct ScanDecoderOptions {
   std::string calibration;         // Velodyne calibration YAML (default: the model's built-in one)
   std::string metadata;            // Ouster metadata JSON (required for ouster)
   double cut_azimuth = 0;          // Velodyne: where one rotation ends, degrees
+  bool point_fields = true;        // fill SensorScan::intensity and ring (a matcher needs neither)
+  // Applied while each scan is filled, so its points are copied once (the daemon's, whose matcher
+  // wants base_link points): a point outside [min_range, max_range] of the sensor is left out, the
+  // rest go into the base frame.
+  struct BaseFrame {
+    Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
+    double min_range = 0, max_range = 1e9;
+  };
+  std::optional<BaseFrame> to_base;
 };
 
 // Decodes packets into scans. Bad packets are counted by reason and skipped, never thrown.
@@ -61,8 +72,12 @@ class ScanDecoder {
  private:
   void emit(const Scan& scan, std::vector<SensorScan>& done);
   void emit(const OusterFrame& frame, std::vector<SensorScan>& done);
+  // One point into the scan being emitted, cropped and moved as the options say.
+  void append(SensorScan& s, const Eigen::Vector3f& p, float dt, float intensity, std::uint16_t ring) const;
+  void reserve(SensorScan& s, std::size_t n) const;
 
   ScanDecoderOptions options_;
+  Eigen::Isometry3f base_from_sensor_ = Eigen::Isometry3f::Identity();  // options_.to_base's, in float
   std::unique_ptr<VelodyneDecoder> velodyne_;
   std::unique_ptr<OusterDecoder> ouster_;
   ScanAssembler assembler_;

@@ -140,9 +140,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     // Initializing or lost: the prediction first, then (inline, or asked of the caller) a search.
     out.ndt = ndt_.align(*map_, points, out.prediction);
     good = believable(out.ndt, out.prediction, false, why);
-    if (!good && options_.background_search) {
-      out.search_wanted = true;
-    } else if (!good) {
+    if (!good && !options_.background_search) {
       // Then a multi-start search around it, wider after a while, within this scan's budget.
       const SearchOutcome found = search_.run(ndt_, *map_, points, out.prediction, options_.search_iterations, false,
                                               [&](const NdtResult& m) { return search_convinces(m, options_); });
@@ -155,6 +153,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     // Lost in a turn the constant-velocity model did not see coming, every scan is deskewed wrongly:
     // the best start, deskewed with the motion it implies since the last good pose, may convince.
     if (!good && why == kLowNvtl && !measured && refine(raw, dt, motion, stamp, false, out)) good = true, why = "";
+    out.search_wanted = !good && options_.background_search;
   }
   out.good = good;
   out.reason = why;

@@ -49,7 +49,7 @@ localizer:
   max_jump: 1.0
   max_jump_deg: 5.0
   search_iterations: 40    # a re-localization search's step (Newton iterations); it goes on at the next lost scan
-  background_search: true  # search off the matching path at idle priority, publishing the prediction
+  background_search: true  # search off the matching path at low priority, publishing the prediction
                            # meanwhile; a replay at speed 0 has no deadline and searches inline
 
 realtime:

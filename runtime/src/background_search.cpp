@@ -1,11 +1,14 @@
 #include "background_search.hpp"
 
-#include <sched.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <cstdio>
 
 namespace ndtloc::runtime {
 namespace {
+
+constexpr int kNice = 10;
 
 NdtOptions one_thread(NdtOptions o) {
   o.threads = 1;
@@ -61,10 +64,11 @@ void BackgroundSearch::cancel() {
 }
 
 void BackgroundSearch::loop() {
-  // Idle priority: the search gets a core only when the matcher (and everything else) leaves it one.
-  sched_param idle{};
-  if (sched_setscheduler(0, SCHED_IDLE, &idle) != 0)
-    std::fprintf(stderr, "ndtloc: the re-localization search runs at normal priority (SCHED_IDLE refused)\n");
+  // Low priority (nice 10: about a tenth of a core against one normal thread): the matcher keeps
+  // its cores. Not SCHED_IDLE: on a vehicle whose other processes keep the CPU busy, an idle-class
+  // thread gets almost nothing, and a lost localizer would never find itself again.
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), kNice) != 0)
+    std::fprintf(stderr, "ndtloc: the re-localization search runs at normal priority (nice refused)\n");
   std::uint64_t epoch = 0;
   for (;;) {
     Job job;

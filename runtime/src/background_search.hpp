@@ -1,5 +1,5 @@
-// The re-localization search off the matching path: a thread of its own at idle priority (it runs
-// only when the matcher does not), one NDT thread, spread over the lost scans it is handed. The
+// The re-localization search off the matching path: a thread of its own at low priority (nice 10:
+// it runs mostly when the matcher does not), one NDT thread, spread over the lost scans it is handed. The
 // matcher meanwhile reports the prediction for each lost scan, and takes a convincing match when
 // one comes back (Localizer::relocalize). A scan handed over while a search runs replaces the one
 // waiting, so the search always goes on around the newest prediction.

@@ -1,5 +1,5 @@
 // The matcher session's re-localization off the matching path: a lost scan is matched at the
-// prediction only (one start), the search runs on the session's idle-priority worker, and the scan
+// prediction only (one start), the search runs on the session's low-priority worker, and the scan
 // after it reports in is tracked at the pose it found.
 #include <gtest/gtest.h>
 
@@ -33,7 +33,10 @@ TEST(MatcherSession, SearchesOffTheMatchingPathAndTracksWhatItFinds) {
 
   int searching = 0;
   bool good = false;
-  for (int k = 0; k < 300 && !good; ++k) {
+  // Scans keep coming until the search reports in; a generous bound only so a broken search cannot
+  // hang the suite (under a loaded CI machine the low-priority worker gets little of the CPU).
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  for (int k = 0; !good && std::chrono::steady_clock::now() < give_up; ++k) {
     const double t = 0.1 * (k + 1);
     const runtime::ScanRecord& r = session.process(k, t - 0.1, t, scan, {}, runtime::MatcherSession::Clock::now());
     EXPECT_EQ(r.starts, 1) << k;  // never more than the prediction on the matching path

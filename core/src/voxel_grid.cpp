@@ -155,6 +155,11 @@ bool has_finite_point(const PointCloud& cloud) {
   return !finite_points(cloud).empty();
 }
 
+PointCloud with_float_xyz(PointCloud cloud) {
+  if (PointView::of(cloud)) return cloud;
+  return xyz_cloud(finite_points(cloud));
+}
+
 PointCloud xyz_cloud(std::span<const Eigen::Vector3f> points) {
   PointCloud c({{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1}}, points.size());
   auto x = c.column<float>("x"), y = c.column<float>("y"), z = c.column<float>("z");

@@ -7,7 +7,6 @@
 namespace ndtloc::drivers {
 
 ScanDecoder::ScanDecoder(ScanDecoderOptions options) : options_(std::move(options)), assembler_(options_.cut_azimuth) {
-  if (options_.to_base) base_from_sensor_ = options_.to_base->base_from_sensor.cast<float>();
   if (options_.sensor == "ouster" || !options_.metadata.empty()) {
     if (options_.metadata.empty()) throw std::runtime_error("an Ouster source needs its metadata JSON");
     ouster_ = std::make_unique<OusterDecoder>(read_ouster_metadata(options_.metadata));
@@ -66,11 +65,10 @@ void ScanDecoder::reserve(SensorScan& s, std::size_t n) const {
 }
 
 void ScanDecoder::append(SensorScan& s, const Eigen::Vector3f& p, float dt, float intensity, std::uint16_t ring) const {
-  if (const auto& b = options_.to_base) {
-    // The crop and the move as runtime::to_base_frame does them, to the bit.
-    const double r2 = p.squaredNorm();
-    if (r2 < b->min_range * b->min_range || r2 > b->max_range * b->max_range) return;
-    s.points.push_back(base_from_sensor_ * p);
+  if (options_.to_base) {
+    Eigen::Vector3f moved;
+    if (!options_.to_base->apply(p, moved)) return;
+    s.points.push_back(moved);
   } else {
     s.points.push_back(p);
   }

@@ -81,11 +81,10 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   // decoder crops and moves each point as it fills the scan (one copy, not two).
   d.config.decoder.point_fields = false;
   if (d.have_extrinsics)
-    d.config.decoder.to_base = ScanDecoderOptions::BaseFrame{d.config.base_from_sensor, c.filter.min_range, c.filter.max_range};
+    d.config.decoder.to_base = BaseFrameCrop(d.config.base_from_sensor, c.filter.min_range, c.filter.max_range);
   // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
   // Built from the PCD's own columns (one of doubles is converted to floats once).
-  PointCloud map = io::read_pcd(c.map_pcd);
-  if (!PointView::of(map)) map = xyz_cloud(finite_points(map));
+  const PointCloud map = with_float_xyz(io::read_pcd(c.map_pcd));
   if (!has_finite_point(map)) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
   const PointView map_points = *PointView::of(map);
   if (c.dds) d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));

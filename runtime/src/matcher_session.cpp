@@ -103,11 +103,11 @@ struct MatcherSession::Impl {
       std::unique_lock lock(build_mutex);
       build_wanted.wait(lock, [&] { return stopping || to_build.has_value(); });
       if (stopping) return;
-      PointCloud cloud = std::move(*to_build);
+      PointCloud offered = std::move(*to_build);
       to_build.reset();
       lock.unlock();
       // From the message's own columns (a cloud of doubles is converted once).
-      if (!PointView::of(cloud)) cloud = xyz_cloud(finite_points(cloud));
+      const PointCloud cloud = with_float_xyz(std::move(offered));
       NdtMap map = build(*PointView::of(cloud));
       std::fprintf(stderr, "%s: map of %zu points, %zu voxels\n", log_name.c_str(), cloud.size(), map.size());
       std::lock_guard swap(pending_mutex);

@@ -32,36 +32,33 @@ std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, s
     });
     break;
   }
-  // Keep the times of the finite points only, in the same order as finite_points.
-  const auto x = cloud.column<float>("x"), y = cloud.column<float>("y"), z = cloud.column<float>("z");
-  std::vector<double> t;
-  t.reserve(xyz.size());
-  if (!x.empty()) {
-    for (std::size_t k = 0; k < cloud.size(); ++k)
-      if (std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k])) t.push_back(offset[k]);
-  } else {
-    t.assign(xyz.size(), 0.0);
+  // The rows finite_points kept, in its order (float32 x, y, z; other clouds get no per-point fields).
+  std::vector<std::size_t> kept;
+  if (const auto view = PointView::of(cloud)) {
+    kept.reserve(xyz.size());
+    for (std::size_t k = 0; k < view->size(); ++k)
+      if (view->finite(k)) kept.push_back(k);
   }
-  if (t.size() != xyz.size()) t.assign(xyz.size(), 0.0);
+  if (kept.size() != xyz.size()) kept.clear();
+  std::vector<double> t(xyz.size(), 0.0);
+  for (std::size_t j = 0; j < kept.size(); ++j) t[j] = offset[kept[j]];
   double last = 0, first = 0;
   for (const double v : t) last = std::max(last, v), first = std::min(first, v);
   if (last > 1e6) {  // absolute stamps: relative to the header
     for (double& v : t) v -= stamp;
     last -= stamp, first = *std::min_element(t.begin(), t.end());
   }
-  // Intensity and ring, when the cloud has them (any numeric type), for the finite points alike.
+  // Intensity and ring, when the cloud has them (any numeric type), for the kept rows alike.
   auto finite_column = [&](const char* name, auto& out) {
     const int i = cloud.field_index(name);
-    if (i < 0 || x.empty()) return;
+    if (i < 0 || kept.empty()) return;
     using Out = typename std::decay_t<decltype(out)>::value_type;
     visit_scalar_type(cloud.fields()[static_cast<std::size_t>(i)].type, [&](auto tag) {
       using T = decltype(tag);
       const auto column = cloud.column<T>(name);
-      out.reserve(xyz.size());
-      for (std::size_t k = 0; k < cloud.size(); ++k)
-        if (std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k])) out.push_back(static_cast<Out>(column[k]));
+      out.reserve(kept.size());
+      for (const std::size_t k : kept) out.push_back(static_cast<Out>(column[k]));
     });
-    if (out.size() != xyz.size()) out.clear();
   };
   finite_column("intensity", s.intensity);
   finite_column("ring", s.ring);
@@ -75,16 +72,12 @@ std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, s
 
 void to_base_frame(const SensorScan& scan, const Eigen::Isometry3d& base_from_sensor, double min_range, double max_range,
                    std::vector<Eigen::Vector3f>& points, std::vector<float>& dt) {
-  const Eigen::Isometry3f extrinsic = base_from_sensor.cast<float>();
-  const double min2 = min_range * min_range, max2 = max_range * max_range;
+  const BaseFrameCrop crop(base_from_sensor, min_range, max_range);
   points.clear();
   dt.clear();
-  for (std::size_t i = 0; i < scan.points.size(); ++i) {
-    const double r2 = scan.points[i].squaredNorm();
-    if (r2 < min2 || r2 > max2) continue;
-    points.push_back(extrinsic * scan.points[i]);
-    dt.push_back(scan.dt[i]);
-  }
+  Eigen::Vector3f moved;
+  for (std::size_t i = 0; i < scan.points.size(); ++i)
+    if (crop.apply(scan.points[i], moved)) points.push_back(moved), dt.push_back(scan.dt[i]);
 }
 
 PointCloud cloud_of_scan(const SensorScan& scan) {

@@ -69,7 +69,7 @@ TEST(SensorScan, TheDecoderCropsAndMovesAsToBaseFrameDoes) {
   runtime::ScanDecoderOptions base = sensor;
   const Eigen::Isometry3d base_from_sensor =
       Eigen::Translation3d(0.8, -0.1, 1.9) * Eigen::AngleAxisd(0.03, Eigen::Vector3d(0.2, 1, 0.1).normalized());
-  base.to_base = runtime::ScanDecoderOptions::BaseFrame{base_from_sensor, 2.0, 50.0};
+  base.to_base = runtime::BaseFrameCrop(base_from_sensor, 2.0, 50.0);
   base.point_fields = false;
   const auto a = decode_vlp32c(sensor), b = decode_vlp32c(base);
   ASSERT_EQ(a.size(), b.size());

@@ -61,5 +61,8 @@ std::vector<Eigen::Vector3f> finite_points(const PointCloud& cloud);
 bool has_finite_point(const PointCloud& cloud);
 // The points as a cloud of float32 x, y, z.
 PointCloud xyz_cloud(std::span<const Eigen::Vector3f> points);
+// The cloud itself when its x, y, z are float32 (PointView::of sees it), else its finite points as
+// xyz_cloud: a map is built from what this returns, converted at most once.
+PointCloud with_float_xyz(PointCloud cloud);
 
 }  // namespace ndtloc

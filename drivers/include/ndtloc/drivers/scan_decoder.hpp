@@ -35,6 +35,25 @@ struct SensorScan {
   std::chrono::steady_clock::time_point completed;  // when the last packet of it was in
 };
 
+// The range crop in the sensor frame and the move into the base frame, one point at a time: the
+// decoder's while it fills a scan (ScanDecoderOptions::to_base), runtime::to_base_frame's after.
+class BaseFrameCrop {
+ public:
+  BaseFrameCrop(const Eigen::Isometry3d& base_from_sensor, double min_range, double max_range)
+      : extrinsic_(base_from_sensor.cast<float>()), min2_(min_range * min_range), max2_(max_range * max_range) {}
+  // False for a point outside [min_range, max_range] of the sensor; else `out` is it in the base frame.
+  bool apply(const Eigen::Vector3f& p, Eigen::Vector3f& out) const {
+    const double r2 = p.squaredNorm();
+    if (r2 < min2_ || r2 > max2_) return false;
+    out = extrinsic_ * p;
+    return true;
+  }
+
+ private:
+  Eigen::Isometry3f extrinsic_;
+  double min2_, max2_;
+};
+
 struct ScanDecoderOptions {
   std::string sensor = "auto";     // auto (Velodyne by product id), vlp16, vlp32c, ..., ouster
   std::string calibration;         // Velodyne calibration YAML (default: the model's built-in one)
@@ -42,13 +61,8 @@ struct ScanDecoderOptions {
   double cut_azimuth = 0;          // Velodyne: where one rotation ends, degrees
   bool point_fields = true;        // fill SensorScan::intensity and ring (a matcher needs neither)
   // Applied while each scan is filled, so its points are copied once (the daemon's, whose matcher
-  // wants base_link points): a point outside [min_range, max_range] of the sensor is left out, the
-  // rest go into the base frame.
-  struct BaseFrame {
-    Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
-    double min_range = 0, max_range = 1e9;
-  };
-  std::optional<BaseFrame> to_base;
+  // wants base_link points).
+  std::optional<BaseFrameCrop> to_base;
 };
 
 // Decodes packets into scans. Bad packets are counted by reason and skipped, never thrown.
@@ -77,7 +91,6 @@ class ScanDecoder {
   void reserve(SensorScan& s, std::size_t n) const;
 
   ScanDecoderOptions options_;
-  Eigen::Isometry3f base_from_sensor_ = Eigen::Isometry3f::Identity();  // options_.to_base's, in float
   std::unique_ptr<VelodyneDecoder> velodyne_;
   std::unique_ptr<OusterDecoder> ouster_;
   ScanAssembler assembler_;

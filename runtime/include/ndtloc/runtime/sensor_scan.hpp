@@ -26,6 +26,7 @@ using ndtloc::from_ns;
 using ndtloc::to_ns;
 
 // Scans and their decoding are the drivers': the runtime's names for them.
+using drivers::BaseFrameCrop;
 using drivers::ScanDecoder;
 using drivers::ScanDecoderOptions;
 using drivers::SensorScan;

@@ -10,6 +10,11 @@ namespace {
 
 constexpr std::string_view kLowNvtl = "low nvtl";
 
+// Tracking checks the jump off the prediction; a search has none to check, so it must score higher.
+double required_nvtl(const LocalizerOptions& o, bool check_jump) {
+  return check_jump ? o.min_nvtl : o.min_nvtl + o.relocalize_margin;
+}
+
 }  // namespace
 
 std::string_view to_string(TrackingState state) {
@@ -25,7 +30,7 @@ Localizer::Localizer(LocalizerOptions options)
     : options_(options),
       ndt_(options.ndt),
       voxel_grid_(options.filter),
-      search_(SearchGrid{options.search_radius, options.search_yaw_deg, 3}) {}
+      search_(search_grid(options)) {}
 
 void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist) {
   std::span<const Eigen::Vector3f> source = points;
@@ -54,8 +59,7 @@ Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integr
 
 bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump,
                            std::string_view& why) const {
-  // Tracking checks the jump; a search has none to check, so it must score higher instead.
-  const double min_nvtl = check_jump ? options_.min_nvtl : options_.min_nvtl + options_.relocalize_margin;
+  const double min_nvtl = required_nvtl(options_, check_jump);
   if (!usable(r)) {
     why = to_string(r.reason);
     return false;
@@ -77,8 +81,10 @@ bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& predicti
 }
 
 bool search_convinces(const NdtResult& r, const LocalizerOptions& options) {
-  return usable(r) && r.nvtl >= options.min_nvtl + options.relocalize_margin;
+  return usable(r) && r.nvtl >= required_nvtl(options, false);
 }
+
+SearchGrid search_grid(const LocalizerOptions& options) { return {options.search_radius, options.search_yaw_deg, 3}; }
 
 void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
   if (!has_pose_ || state_ == TrackingState::Tracking) return;

@@ -20,7 +20,7 @@ NdtOptions one_thread(NdtOptions o) {
 BackgroundSearch::BackgroundSearch(const LocalizerOptions& options)
     : options_(options),
       ndt_(one_thread(options.ndt)),
-      grid_(SearchGrid{options.search_radius, options.search_yaw_deg, 3}),
+      grid_(search_grid(options)),
       thread_([this] { loop(); }) {}
 
 BackgroundSearch::~BackgroundSearch() {

@@ -200,7 +200,7 @@ TEST_F(LocalizerOnATownBlock, InTheBackgroundModeALostScanMatchesOnceAndTakesWha
   EXPECT_EQ(first.starts, 1);
   EXPECT_LT((first.pose.translation() - first.prediction.translation()).norm(), 1e-9);
   // The search, as a worker would run it: the scan as matched, around its prediction.
-  RelocalizationSearch search(SearchGrid{o.search_radius, o.search_yaw_deg, 3});
+  RelocalizationSearch search(search_grid(o));
   const NdtRegistration ndt(o.ndt);
   const SearchOutcome found = search.run(ndt, l.map(), l.matched_points(), first.prediction, 0, false,
                                          [&](const NdtResult& m) { return search_convinces(m, o); });

@@ -80,6 +80,8 @@ struct Localization {
 // Whether a search's match is believed: usable, and its NVTL above min_nvtl by relocalize_margin
 // (tracking checks the jump off the prediction; a search has none to check, so it must score higher).
 bool search_convinces(const NdtResult& r, const LocalizerOptions& options);
+// The search's grid from the options (search_radius, search_yaw_deg; three rings), for every search.
+SearchGrid search_grid(const LocalizerOptions& options);
 
 class Localizer {
  public:

@@ -46,7 +46,6 @@ class RelocalizationSearch {
                     const Eigen::Isometry3d& guess, int budget, bool with_guess,
                     const std::function<bool(const NdtResult&)>& accept);
 
-  int ring() const { return ring_; }
   // Every start of the widest ring has been tried since the last reset.
   bool exhausted() const { return exhausted_; }
 

@@ -25,22 +25,21 @@ Domain::~Domain() {
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
 }
 
-void Domain::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
+template <class Proxy>
+void Domain::note_endpoint(const Proxy& proxy, bool removed, bool writer) {
   std::lock_guard lock(seen_mutex);
-  using S = rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
-  if (info.status == S::REMOVED_WRITER)
-    seen.erase(info.info.guid());
+  if (removed)
+    seen.erase(proxy.guid());
   else
-    seen[info.info.guid()] = {info.info.topicName().to_string(), info.info.typeName().to_string(), true};
+    seen[proxy.guid()] = {proxy.topicName().to_string(), proxy.typeName().to_string(), writer};
+}
+
+void Domain::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
+  note_endpoint(info.info, info.status == rtps::WriterDiscoveryInfo::DISCOVERY_STATUS::REMOVED_WRITER, true);
 }
 
 void Domain::on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) {
-  std::lock_guard lock(seen_mutex);
-  using S = rtps::ReaderDiscoveryInfo::DISCOVERY_STATUS;
-  if (info.status == S::REMOVED_READER)
-    seen.erase(info.info.guid());
-  else
-    seen[info.info.guid()] = {info.info.topicName().to_string(), info.info.typeName().to_string(), false};
+  note_endpoint(info.info, info.status == rtps::ReaderDiscoveryInfo::DISCOVERY_STATUS::REMOVED_READER, false);
 }
 
 dds::Topic* Domain::acquire_topic(const std::string& name, dds::TypeSupport type) {

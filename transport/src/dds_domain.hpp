@@ -51,6 +51,9 @@ struct Domain : dds::DomainParticipantListener {
   ~Domain() override;
   void on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override;
   void on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override;
+  // A remote or local writer or reader that discovery reported, or reported gone.
+  template <class Proxy>
+  void note_endpoint(const Proxy& proxy, bool removed, bool writer);
 
   // A topic of this name and type, made on first use (caller holds the mutex).
   dds::Topic* acquire_topic(const std::string& name, dds::TypeSupport type);

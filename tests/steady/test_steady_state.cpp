@@ -124,18 +124,24 @@ TEST(SteadyState, AWarmSessionAllocatesNothingAndTheHeapDoesNotGrow) {
   EXPECT_EQ(bytes_200, warm_bytes);
 }
 
+// A session on the generated town block, started where its scan was taken.
+runtime::SessionOptions block_session_options() {
+  const auto p = testing::demo_scan_pose();
+  runtime::SessionOptions o;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(1.0);
+  o.localizer.min_nvtl = 1.0;  // this generated block scores 1.27 at 1 m voxels
+  o.initial_pose = Vector6d();
+  *o.initial_pose << p[0], p[1], p[2], p[3], p[4], p[5];
+  return o;
+}
+
 // With DDS: what publishing the pose, /tf and the status costs the matching thread per scan once
 // warm (the middleware's own threads are not counted). Before the publisher kept its messages it
 // was 24 a scan.
 TEST(SteadyState, PublishingCostsTheMatcherThread) {
   const std::vector<Eigen::Vector3f> map_points = finite_points(testing::make_town_block_cloud());
   const std::vector<Eigen::Vector3f> scan = finite_points(testing::make_town_block_scan());
-  const auto p = testing::demo_scan_pose();
-  runtime::SessionOptions o;
-  o.localizer.filter.leaf = Eigen::Vector3d::Constant(1.0);
-  o.localizer.min_nvtl = 1.0;
-  o.initial_pose = Vector6d();
-  *o.initial_pose << p[0], p[1], p[2], p[3], p[4], p[5];
+  const runtime::SessionOptions o = block_session_options();
   transport::ParticipantOptions po;
   po.node_name = "steady";
   po.domain_id = testing::test_domain_id();
@@ -174,14 +180,9 @@ TEST(SteadyState, OneThreadStartsNoWorkerThread) {
   if (std::thread::hardware_concurrency() < 2) GTEST_SKIP() << "one core: no worker would start either way";
   const std::vector<Eigen::Vector3f> map_points = finite_points(testing::make_town_block_cloud());
   const std::vector<Eigen::Vector3f> scan = finite_points(testing::make_town_block_scan());
-  const auto p = testing::demo_scan_pose();
-  runtime::SessionOptions o;
-  o.localizer.filter.leaf = Eigen::Vector3d::Constant(1.0);
+  runtime::SessionOptions o = block_session_options();
   o.threads = 1;
-  o.localizer.min_nvtl = 1.0;
   o.localizer.background_search = false;  // its thread would be the one expected
-  o.initial_pose = Vector6d();
-  *o.initial_pose << p[0], p[1], p[2], p[3], p[4], p[5];
   const std::size_t before = threads_of_this_process();
   runtime::MatcherSession session(o, nullptr, "threads");
   session.build_map(map_points);

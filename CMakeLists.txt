@@ -38,6 +38,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyxml2 REQUIRED)  # URDF robot descriptions: the XML parser urdfdom itself uses
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+# Recordings: ROS 1 bag chunks (bz2, lz4), MCAP chunks (zstd, lz4), rosbag2's sqlite3 storage.
+find_package(BZip2 REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 
 # Layering: core depends on nothing of ours; io and drivers on core; transport on core; tools on all.
 add_subdirectory(core)

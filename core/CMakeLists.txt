@@ -7,6 +7,7 @@ add_library(ndtloc_core
   src/relocalization_search.cpp
   src/ndt_map.cpp
   src/odometry.cpp
+  src/packed_cloud.cpp
   src/ndt_registration.cpp
   src/ndt_score_kernel_baseline.cpp
   src/ndt_score.cpp

@@ -1,5 +1,11 @@
-# io: files (PCD, pcap, trajectories, URDF, odometry and IMU CSVs). Depends on core only.
+# io: files (PCD, pcap, recordings, trajectories, URDF, odometry and IMU CSVs). Depends on core only.
 add_library(ndtloc_io
+  src/bag_open.cpp
+  src/bag_ros1.cpp
+  src/bag_sqlite.cpp
+  src/ros_messages.cpp
+  src/compression.cpp
+  src/mcap_reader.cpp
   src/mapped_file.cpp
   src/odometry_csv.cpp
   src/pcap.cpp
@@ -12,4 +18,5 @@ add_library(ndtloc_io
 )
 add_library(ndtloc::io ALIAS ndtloc_io)
 target_include_directories(ndtloc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ndtloc_io PUBLIC ndtloc::core PRIVATE liblzf::liblzf TBB::tbb PkgConfig::PCAP tinyxml2::tinyxml2)
+target_link_libraries(ndtloc_io PUBLIC ndtloc::core PRIVATE liblzf::liblzf TBB::tbb PkgConfig::PCAP tinyxml2::tinyxml2 yaml-cpp
+                                          PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::SQLITE3 BZip2::BZip2)

@@ -10,6 +10,8 @@ packages=(
   libeigen3-dev libtbb-dev libnanoflann-dev   # core: math, threads, kd-tree
   liblzf-dev                                  # io: LZF, the codec of PCD binary_compressed
   libpcap-dev                                 # io: pcap and pcapng captures
+  libbz2-dev liblz4-dev libzstd-dev           # io: ROS 1 bag chunks (bz2, lz4), MCAP chunks (zstd, lz4)
+  libsqlite3-dev                              # io: rosbag2's sqlite3 storage
   libyaml-cpp-dev                             # drivers: Velodyne calibration files (ROS/nebula YAML)
   libtinyxml2-dev                             # io: URDF robot descriptions (the parser urdfdom uses)
   nlohmann-json3-dev                          # drivers: Ouster sensor metadata (JSON)

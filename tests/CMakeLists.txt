@@ -19,6 +19,7 @@ add_executable(ndtloc_tests
   io/test_pcd_generated.cpp
   io/test_pcd_real.cpp
   io/test_pcap.cpp
+  io/test_bags_real.cpp
   io/test_urdf.cpp
   io/test_pcd_fuzz.cpp
   io/test_demo_map.cpp

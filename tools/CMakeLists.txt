@@ -5,6 +5,7 @@ add_subdirectory(nodes)
 add_executable(ndtloc
   ndtloc/main.cpp
   ndtloc/cmd_align.cpp
+  ndtloc/cmd_bag.cpp
   ndtloc/cmd_decode.cpp
   ndtloc/cmd_eval.cpp
   ndtloc/cmd_pcd.cpp

@@ -22,6 +22,7 @@ void add_topic_commands(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_sim_commands(CLI::App& app);  // sim map|drive
 void add_run_command(CLI::App& app);   // the daemon
+void add_bag_commands(CLI::App& app);  // bag info|play|record|convert
 
 // `ndtloc eval`'s report, for the daemon's final report too.
 nlohmann::ordered_json evaluation_json(const TrajectoryErrors& errors, const EvalOptions& options);

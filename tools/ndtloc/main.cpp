@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   ndtloc::tools::add_eval_command(app);
   ndtloc::tools::add_sim_commands(app);
   ndtloc::tools::add_run_command(app);
+  ndtloc::tools::add_bag_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,6 @@
 // sensor_msgs/PointCloud2 <-> core PointCloud, for any field layout a ROS driver produces (offsets,
-// INT8..FLOAT64, count, padding in point_step and row_step, big-endian data, organized clouds).
+// INT8..FLOAT64, count, padding in point_step and row_step, big-endian data, organized clouds); the
+// layout itself is read by core/packed_cloud, which recordings share.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "ndtloc/core/packed_cloud.hpp"
 #include "ndtloc/core/point_cloud.hpp"
 #include "sensor_msgs/msg/PointCloud2.h"
 
@@ -31,8 +33,8 @@ sensor_msgs::msg::PointCloud2 to_point_cloud2(std::span<const Eigen::Vector3f> p
 void to_point_cloud2(std::span<const Eigen::Vector3f> points, const std_msgs::msg::Header& header,
                      const Eigen::Matrix4f& transform, sensor_msgs::msg::PointCloud2& out);
 
-// PointField datatype of a scalar type (0 for the 64-bit integers), and back (nullopt if unknown).
-std::uint8_t point_field_datatype(ScalarType type);
-std::optional<ScalarType> scalar_type_of_datatype(std::uint8_t datatype);
+// PointField datatypes (core/packed_cloud), named here as well for the transport's users.
+using ndtloc::point_field_datatype;
+using ndtloc::scalar_type_of_datatype;
 
 }  // namespace ndtloc::transport

@@ -1,9 +1,12 @@
 # io: files (PCD, pcap, recordings, trajectories, URDF, odometry and IMU CSVs). Depends on core only.
 add_library(ndtloc_io
+  src/bag_convert.cpp
   src/bag_open.cpp
   src/bag_ros1.cpp
   src/bag_sqlite.cpp
   src/ros_messages.cpp
+  src/ros2_definitions.cpp
+  src/mcap_writer.cpp
   src/compression.cpp
   src/mcap_reader.cpp
   src/mapped_file.cpp

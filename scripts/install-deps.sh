@@ -33,9 +33,17 @@ for p in "${packages[@]}"; do
 done
 if [[ ${#missing[@]} -eq 0 ]]; then
   echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-echo "install-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
-$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+
+# Independent peers the tests check our files against (Foxglove's MCAP reader), pinned by
+# tests/js/package-lock.json; where there is no Node.js those tests skip.
+js="$(dirname "$0")/../tests/js"
+if command -v npm >/dev/null 2>&1 && [[ ! -d "$js/node_modules/@mcap/core" ]]; then
+  echo "install-deps: npm ci in tests/js"
+  npm ci --prefix "$js" --no-audit --no-fund --loglevel=error >/dev/null || echo "install-deps: npm ci failed; the MCAP peer test will skip"
+fi

@@ -122,6 +122,13 @@ std::vector<std::string> directory_files(const fs::path& dir) {
 
 }  // namespace
 
+std::vector<bool> wanted_topics(const BagSummary& summary, const std::vector<std::string>& topics) {
+  std::vector<bool> wanted(summary.topics.size());
+  for (std::size_t i = 0; i < wanted.size(); ++i)
+    wanted[i] = topics.empty() || std::find(topics.begin(), topics.end(), summary.topics[i].name) != topics.end();
+  return wanted;
+}
+
 int BagSummary::topic_index(const std::string& name) const {
   for (std::size_t i = 0; i < topics.size(); ++i)
     if (topics[i].name == name) return static_cast<int>(i);

@@ -3,10 +3,14 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ndtloc/io/bag.hpp"
 
 namespace ndtloc::io {
+
+// Which of the summary's topics a filter keeps (an empty filter keeps all).
+std::vector<bool> wanted_topics(const BagSummary& summary, const std::vector<std::string>& topics);
 
 std::unique_ptr<BagReader> open_mcap(const std::string& path);
 std::unique_ptr<BagReader> open_ros1_bag(const std::string& path);

@@ -99,6 +99,9 @@ class Ros1BagReader final : public BagReader {
     const auto index_pos = rec.number<std::uint64_t>("index_pos", path_);
     const auto chunk_count = rec.number<std::uint32_t>("chunk_count", path_);
     records_begin_ = r.offset();
+    if (index_pos == 0 || index_pos >= bytes.size())
+      summary_.warnings.push_back(path + ": no index (index_pos " + std::to_string(index_pos) +
+                                  "): the bag was not closed; read by walking the chunks");
     if (index_pos == 0 || index_pos >= bytes.size() || !read_index(index_pos, chunk_count)) linear_scan();
     wanted_.assign(summary_.topics.size(), true);
     std::vector<ChunkMerger::Pending> pending;
@@ -108,8 +111,7 @@ class Ros1BagReader final : public BagReader {
 
   const BagSummary& summary() const override { return summary_; }
   void set_topic_filter(const std::vector<std::string>& topics) override {
-    for (std::size_t i = 0; i < summary_.topics.size(); ++i)
-      wanted_[i] = topics.empty() || std::find(topics.begin(), topics.end(), summary_.topics[i].name) != topics.end();
+    wanted_ = wanted_topics(summary_, topics);
   }
   bool next(BagMessage& out) override { return merger_.next(out); }
 

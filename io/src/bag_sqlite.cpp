@@ -134,8 +134,7 @@ class SqliteBagReader final : public BagReader {
 
   const BagSummary& summary() const override { return summary_; }
   void set_topic_filter(const std::vector<std::string>& topics) override {
-    for (std::size_t i = 0; i < summary_.topics.size(); ++i)
-      wanted_[i] = topics.empty() || std::find(topics.begin(), topics.end(), summary_.topics[i].name) != topics.end();
+    wanted_ = wanted_topics(summary_, topics);
   }
 
   bool next(BagMessage& out) override {

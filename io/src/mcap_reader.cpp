@@ -76,8 +76,7 @@ class McapReader final : public BagReader {
   const BagSummary& summary() const override { return summary_; }
 
   void set_topic_filter(const std::vector<std::string>& topics) override {
-    for (std::size_t i = 0; i < summary_.topics.size(); ++i)
-      wanted_[i] = topics.empty() || std::find(topics.begin(), topics.end(), summary_.topics[i].name) != topics.end();
+    wanted_ = wanted_topics(summary_, topics);
   }
 
   bool next(BagMessage& out) override { return merger_.next(out); }
@@ -140,6 +139,7 @@ class McapReader final : public BagReader {
     const std::uint64_t footer_at = n - kMagic.size() - kFooterRecord;
     ByteReader f(bytes.subspan(footer_at, kFooterRecord), path_, footer_at);
     if (f.read<std::uint8_t>("Footer opcode") != kFooter || f.read<std::uint64_t>("Footer length") != kFooterContent) return false;
+    has_footer_ = true;
     const auto summary_start = f.read<std::uint64_t>("Footer summary_start");
     f.read<std::uint64_t>("Footer summary_offset_start");
     const auto summary_crc = f.read<std::uint32_t>("Footer summary_crc");
@@ -270,8 +270,10 @@ class McapReader final : public BagReader {
       summary_.warnings.push_back(path_ + ": cut off at byte " + std::to_string(r.offset()) +
                                   " inside a record; read up to the last complete record (" +
                                   std::to_string(summary_.messages) + " messages)");
-    else if (!ended)
-      summary_.warnings.push_back(path_ + ": no DataEnd record or footer: the recording was not closed");
+    else if (!ended || !has_footer_)
+      summary_.warnings.push_back(path_ + ": ends at byte " + std::to_string(bytes.size()) +
+                                  " without a footer: the recording was not closed; read by a linear scan (" +
+                                  std::to_string(summary_.messages) + " messages)");
     std::stable_sort(chunks_.begin(), chunks_.end(), [](const Span& a, const Span& b) { return a.start_time < b.start_time; });
   }
 
@@ -338,6 +340,7 @@ class McapReader final : public BagReader {
   MappedFile file_;
   std::string path_, profile_;
   std::uint64_t data_begin_ = 0;
+  bool has_footer_ = false;
   BagSummary summary_;
   std::map<std::uint16_t, Schema> schemas_;
   std::unordered_map<std::uint16_t, std::uint32_t> channels_;

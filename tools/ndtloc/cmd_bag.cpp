@@ -10,6 +10,9 @@
 
 #include "commands.hpp"
 #include "ndtloc/io/bag.hpp"
+#include "ndtloc/io/bag_convert.hpp"
+#include "ndtloc/io/mcap_writer.hpp"
+#include "progress.hpp"
 
 namespace ndtloc::tools {
 namespace {
@@ -86,6 +89,37 @@ void run_info(const InfoArgs& a) {
   for (const auto& w : s.warnings) std::fprintf(stderr, "ndtloc: warning: %s\n", w.c_str());
 }
 
+struct ConvertArgs {
+  std::string in, out, compression = "zstd";
+  bool json = false;
+};
+
+void run_convert(const ConvertArgs& a) {
+  const auto bag = io::open_bag(a.in);
+  for (const auto& w : bag->summary().warnings) std::fprintf(stderr, "ndtloc: warning: %s\n", w.c_str());
+  io::McapWriterOptions options;
+  options.compression = a.compression == "none" ? "" : a.compression;
+  io::McapWriter out(a.out, options);
+  Progress progress("converting " + a.in, a.json);
+  const auto report = io::convert_to_mcap(*bag, out, [&](std::uint64_t done, std::uint64_t total) {
+    progress.update(static_cast<double>(done), static_cast<double>(total), "messages");
+  });
+  out.close();
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["in"] = a.in;
+    j["out"] = a.out;
+    j["messages"] = report.written;
+    j["skipped_messages"] = report.skipped_messages;
+    j["skipped_topics"] = report.skipped_topics;
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  for (const auto& t : report.skipped_topics) std::fprintf(stderr, "ndtloc: skipped %s\n", t.c_str());
+  std::fprintf(stderr, "%s: %llu messages written (%llu skipped)\n", a.out.c_str(),
+               static_cast<unsigned long long>(report.written), static_cast<unsigned long long>(report.skipped_messages));
+}
+
 }  // namespace
 
 void add_bag_commands(CLI::App& app) {
@@ -97,6 +131,14 @@ void add_bag_commands(CLI::App& app) {
   cmd->add_option("path", info->path, "a .bag, .db3 or .mcap file, or a rosbag2 directory")->required();
   cmd->add_flag("--json", info->json, "machine-readable output");
   cmd->callback([info] { run_info(*info); });
+
+  auto convert = std::make_shared<ConvertArgs>();
+  cmd = bag->add_subcommand("convert", "A ROS 1 bag or rosbag2 recording as MCAP (ROS 2 profile, CDR)");
+  cmd->add_option("in", convert->in, "a .bag, .db3 or .mcap file, or a rosbag2 directory")->required();
+  cmd->add_option("out", convert->out, "the MCAP file to write")->required();
+  cmd->add_option("--compression", convert->compression, "chunk compression")->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  cmd->add_flag("--json", convert->json, "machine-readable report, no progress line");
+  cmd->callback([convert] { run_convert(*convert); });
 }
 
 }  // namespace ndtloc::tools

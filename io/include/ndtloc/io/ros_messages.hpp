@@ -1,4 +1,4 @@
-// The ROS message types ndtloc reads out of recordings, decoded from either wire format they are
+// The ROS message types ndtloc reads out of and writes into recordings, in either wire format they are
 // recorded in: ROS 1 serialization (bags) or CDR (rosbag2, MCAP with the ROS 2 profile). One decoder
 // per type serves both; the formats differ only in alignment, string terminators, the Header's seq
 // and the width of a time's seconds. Byte arrays (a cloud's data, a packet) point into the message.
@@ -32,6 +32,8 @@ enum class Type : std::uint8_t {
 // The type of a recorded type name, ROS 1 ("sensor_msgs/Imu") or ROS 2 ("sensor_msgs/msg/Imu").
 Type type_of(std::string_view name);
 std::string_view ros2_name(Type type);  // "sensor_msgs/msg/Imu"; "" for Unknown
+// The type's ROS 2 definition with the types it uses, as MCAP's ros2msg schemas hold it.
+std::string ros2msg_definition(Type type);
 
 struct Header {
   std::int64_t stamp_ns = 0;
@@ -99,6 +101,7 @@ struct PointCloud2 {
   Header header;
   std::vector<PackedField> fields;
   PackedCloud layout;  // its `fields` and `data` point into this message and the recorded bytes
+  bool is_dense = false;
 };
 
 // velodyne_msgs/VelodyneScan: the 1206-byte UDP payloads of one rotation, as velodyne_driver and nebula record them.
@@ -126,6 +129,22 @@ void decode(std::span<const std::byte> bytes, MessageEncoding encoding, TwistWit
 void decode(std::span<const std::byte> bytes, MessageEncoding encoding, TFMessage& out);
 void decode(std::span<const std::byte> bytes, MessageEncoding encoding, VelodyneScan& out);
 void decode(std::span<const std::byte> bytes, MessageEncoding encoding, OusterPacket& out);
+
+// The message in either wire format (CDR: little-endian, with its encapsulation header); `out` is
+// overwritten. A span field must point to bytes that outlive the call.
+void encode(const PointCloud2& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const Imu& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const NavSatFix& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const Odometry& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const PoseWithCovarianceStamped& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const TwistWithCovarianceStamped& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const TFMessage& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const VelodyneScan& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const OusterPacket& m, MessageEncoding encoding, std::vector<std::byte>& out);
+
+// A message of a known type re-serialized from one wire format to the other (ROS 1 -> CDR for
+// `bag convert`). Throws MessageError for a malformed message or an Unknown type.
+void transcode(Type type, std::span<const std::byte> in, MessageEncoding from, MessageEncoding to, std::vector<std::byte>& out);
 
 template <class M>
 M decode_as(std::span<const std::byte> bytes, MessageEncoding encoding) {

@@ -6,6 +6,7 @@ add_library(ndtloc_core
   src/localizer.cpp
   src/relocalization_search.cpp
   src/ndt_map.cpp
+  src/map_accumulator.cpp
   src/odometry.cpp
   src/packed_cloud.cpp
   src/ndt_registration.cpp

@@ -14,6 +14,7 @@ add_library(ndtloc_io
   src/pcap.cpp
   src/pcap_writer.cpp
   src/trajectory.cpp
+  src/scan_folder.cpp
   src/pcd_header.cpp
   src/pcd_read.cpp
   src/pcd_write.cpp

@@ -7,6 +7,7 @@ add_library(ndtloc_runtime
   src/background_search.cpp
   src/node_main.cpp
   src/packet_source.cpp
+  src/recorded_source.cpp
   src/ros_parameters.cpp
   src/run_config.cpp
   src/sensor_scan.cpp

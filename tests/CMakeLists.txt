@@ -30,6 +30,7 @@ add_executable(ndtloc_tests
   runtime/test_sensor_scan.cpp
   sim/test_sim.cpp
   tools/test_cli.cpp
+  tools/test_recorded_cli.cpp
   transport/test_messages.cpp
   transport/test_dds.cpp
   transport/test_interop.cpp

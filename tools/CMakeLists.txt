@@ -6,11 +6,14 @@ add_executable(ndtloc
   ndtloc/main.cpp
   ndtloc/cmd_align.cpp
   ndtloc/cmd_bag.cpp
+  ndtloc/cmd_localize.cpp
+  ndtloc/cmd_map.cpp
   ndtloc/cmd_decode.cpp
   ndtloc/cmd_eval.cpp
   ndtloc/cmd_pcd.cpp
   ndtloc/cmd_replay.cpp
   ndtloc/cmd_run.cpp
+  ndtloc/run_report.cpp
   ndtloc/cmd_sim.cpp
   ndtloc/cmd_topic.cpp
   ndtloc/message_json.cpp

@@ -7,11 +7,13 @@
 
 namespace ndtloc {
 
-std::optional<Eigen::Isometry3d> pose_at(const Trajectory& trajectory, double t, double max_gap) {
+std::optional<Eigen::Isometry3d> pose_at(const Trajectory& trajectory, double t, double max_gap, double same_stamp) {
   const auto& p = trajectory.poses;
-  if (p.empty() || t < p.front().t || t > p.back().t) return std::nullopt;
+  if (p.empty() || t < p.front().t - same_stamp || t > p.back().t + same_stamp) return std::nullopt;
   const auto after = std::lower_bound(p.begin(), p.end(), t, [](const StampedPose& s, double x) { return s.t < x; });
-  if (after->t == t) return after->pose;
+  if (after != p.end() && after->t - t <= same_stamp) return after->pose;
+  if (after != p.begin() && t - (after - 1)->t <= same_stamp) return (after - 1)->pose;
+  if (after == p.end() || after == p.begin()) return std::nullopt;
   const auto before = after - 1;  // t > p.front().t, so after > begin
   const double span = after->t - before->t;
   if (span > max_gap) return std::nullopt;
@@ -48,7 +50,7 @@ TrajectoryErrors evaluate(const Trajectory& estimate, const Trajectory& referenc
   std::vector<Eigen::Isometry3d> est, ref;  // matched pairs, in time order
   std::size_t within = 0;
   for (const StampedPose& s : estimate.poses) {
-    const auto r = pose_at(reference, s.t, o.max_gap);
+    const auto r = pose_at(reference, s.t, o.max_gap, kSameStamp);
     if (!r) continue;
     const double dt = (s.pose.translation() - r->translation()).norm();
     const double dyaw = std::abs(angle_difference(yaw_of(s.pose), yaw_of(*r))) * 180.0 / M_PI;

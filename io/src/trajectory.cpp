@@ -23,7 +23,76 @@ std::vector<std::string_view> tokens(std::string_view line) {
   return out;
 }
 
+template <class Fail>
+std::vector<double> parse_numbers(const std::vector<std::string_view>& cols, const Fail& fail) {
+  std::vector<double> v(cols.size());
+  for (std::size_t k = 0; k < cols.size(); ++k) {
+    const auto [end, ec] = std::from_chars(cols[k].data(), cols[k].data() + cols[k].size(), v[k]);
+    if (ec != std::errc() || end != cols[k].data() + cols[k].size())
+      fail("column " + std::to_string(k + 1) + " '" + std::string(cols[k]) + "' is not a number");
+  }
+  return v;
+}
+
+// Every line with numbers, '#' comments and blank lines passed over: row(numbers, fail).
+template <class Row>
+void read_rows(const std::string& path, const Row& row) {
+  std::ifstream in(path);
+  if (!in) throw TrajectoryError(path + ": cannot open");
+  std::string line;
+  std::size_t number = 0;
+  auto fail = [&](const std::string& why) { throw TrajectoryError(path + ":" + std::to_string(number) + ": " + why); };
+  while (std::getline(in, line)) {
+    ++number;
+    if (const std::size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    const auto cols = tokens(line);
+    if (!cols.empty()) row(parse_numbers(cols, fail), fail);
+  }
+}
+
 }  // namespace
+
+std::vector<double> read_times(const std::string& path) {
+  std::vector<double> times;
+  read_rows(path, [&](const std::vector<double>& v, const auto& fail) {
+    if (v.size() != 1) fail(std::to_string(v.size()) + " columns, a time is one number (seconds)");
+    if (!std::isfinite(v[0])) fail("the time is not finite");
+    if (!times.empty() && v[0] < times.back()) fail("time comes before the previous line's");
+    times.push_back(v[0]);
+  });
+  return times;
+}
+
+Trajectory read_kitti_poses(const std::string& path, std::span<const double> times) {
+  Trajectory t;
+  read_rows(path, [&](const std::vector<double>& v, const auto& fail) {
+    if (v.size() != 12) fail(std::to_string(v.size()) + " columns, a KITTI pose is a 3x4 matrix of 12 numbers");
+    Eigen::Matrix3d r;
+    r << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
+    if (!r.allFinite() || std::abs(r.determinant() - 1.0) > 0.01) fail("the rotation is not a rotation (determinant " + std::to_string(r.determinant()) + ")");
+    StampedPose s;
+    const std::size_t i = t.poses.size();
+    if (!times.empty() && i >= times.size()) fail("more poses than the " + std::to_string(times.size()) + " times");
+    s.t = times.empty() ? static_cast<double>(i) : times[i];
+    s.pose.linear() = Eigen::Quaterniond(r).normalized().toRotationMatrix();  // printed rotations are not quite orthonormal
+    s.pose.translation() = Eigen::Vector3d(v[3], v[7], v[11]);
+    t.poses.push_back(std::move(s));
+  });
+  if (!times.empty() && t.poses.size() != times.size())
+    throw TrajectoryError(path + ": " + std::to_string(t.poses.size()) + " poses for " + std::to_string(times.size()) + " times");
+  return t;
+}
+
+PoseFormat parse_pose_format(const std::string& name) {
+  if (name == "tum") return PoseFormat::Tum;
+  if (name == "kitti") return PoseFormat::Kitti;
+  throw TrajectoryError("pose format '" + name + "': tum or kitti");
+}
+
+Trajectory read_poses(const std::string& path, PoseFormat format, const std::string& times_path) {
+  if (format == PoseFormat::Tum) return read_tum(path);
+  return read_kitti_poses(path, times_path.empty() ? std::vector<double>{} : read_times(times_path));
+}
 
 Trajectory read_tum(const std::string& path) {
   std::ifstream in(path);
@@ -57,12 +126,7 @@ Trajectory read_tum(const std::string& path) {
     } else if (cols.size() != columns) {
       fail(std::to_string(cols.size()) + " columns, the lines before have " + std::to_string(columns));
     }
-    std::vector<double> v(cols.size());
-    for (std::size_t k = 0; k < cols.size(); ++k) {
-      const auto [end, ec] = std::from_chars(cols[k].data(), cols[k].data() + cols[k].size(), v[k]);
-      if (ec != std::errc() || end != cols[k].data() + cols[k].size())
-        fail("column " + std::to_string(k + 1) + " '" + std::string(cols[k]) + "' is not a number");
-    }
+    const std::vector<double> v = parse_numbers(cols, fail);
     Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (!(q.norm() > 1e-9)) fail("the quaternion is zero");
     StampedPose s;

@@ -14,6 +14,7 @@
 #include "ndtloc/runtime/matcher_session.hpp"
 #include "ndtloc/runtime/qos.hpp"
 #include "ndtloc/runtime/packet_source.hpp"
+#include "ndtloc/runtime/recorded_source.hpp"
 #include "ndtloc/runtime/scan_queue.hpp"
 #include "ndtloc/transport/cloud_subscriber.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -95,7 +96,7 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   session.localizer.deskew = c.deskew;
   // A replay as fast as possible has no deadline to keep: every lost scan waits for its own search,
   // and the run is the same every time.
-  if (c.source == "pcap" && c.speed == 0) session.localizer.background_search = false;
+  if (c.replays() && c.speed == 0) session.localizer.background_search = false;
   try {
     d.session = std::make_unique<MatcherSession>(session, d.participant.get(), c.node_name + ": ndt_scan_matcher",
                                                  d.config.sensor_frame, base_from_imu, c.extrinsics_from_tf);
@@ -178,7 +179,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   Impl& d = *impl_;
   const RunConfig& c = d.config;
   DaemonSummary summary;
-  const bool pausable = c.source == "pcap" && c.speed == 0;
+  const bool pausable = c.replays() && c.speed == 0;
   BoundedQueue<SensorScan> queue(c.queue, !pausable);
   std::atomic<std::uint64_t> scans{0}, dropped{0}, rejected{0};
   std::mutex skipped_mutex;
@@ -214,21 +215,31 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
         for (auto& s : done) offer(std::move(s));
         done.clear();
       };
+      std::map<std::string, std::uint64_t> skipped_messages;
       try {
-        PacketSourceOptions source;
-        if (c.source == "pcap") source.pcap = c.pcap, source.speed = c.speed;
-        source.port = c.source == "udp" && c.port ? c.port : decoder.lidar_port();
-        read_packets(source, [&] { return stop.load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
-          decoder.add(payload, ns, done);
-          deliver();
-          return true;
-        });
-        if (auto last = decoder.flush()) offer(std::move(*last));
+        if (c.source == "scans" || c.source == "bag") {
+          const RecordedSourceOptions recorded{c.scans, c.scan_times, c.bag, c.bag_topic, c.speed};
+          read_recorded_scans(recorded, [&] { return stop.load(); }, decoder, [&](SensorScan&& s) {
+            s.sequence = scans;
+            offer(std::move(s));
+          }, skipped_messages);
+        } else {
+          PacketSourceOptions source;
+          if (c.source == "pcap") source.pcap = c.pcap, source.speed = c.speed;
+          source.port = c.source == "udp" && c.port ? c.port : decoder.lidar_port();
+          read_packets(source, [&] { return stop.load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
+            decoder.add(payload, ns, done);
+            deliver();
+            return true;
+          });
+          if (auto last = decoder.flush()) offer(std::move(*last));
+        }
       } catch (const std::exception& e) {
         std::fprintf(stderr, "ndtloc: source stopped: %s\n", e.what());
       }
       std::lock_guard lock(skipped_mutex);
       summary.skipped_packets = decoder.skipped();
+      for (const auto& [why, n] : skipped_messages) summary.skipped_packets[why] += n;
       queue.close();
     });
   }

@@ -261,7 +261,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
     if (o.initial_pose)
       localizer.set_initial_pose(end, pose_from_vector(*o.initial_pose));
     else if (o.initial_pose_from_ground_truth)
-      if (const auto p = pose_at(s.ground_truth, end, 0.5)) localizer.set_initial_pose(end, *p);
+      if (const auto p = pose_at(s.ground_truth, end, 0.5, kSameStamp)) localizer.set_initial_pose(end, *p);
   }
   if (localizer.map().empty()) return skip(sequence, end, "no map yet");
   // Deskew (to the scan's last firing), downsample and match: the localizer's.
@@ -292,7 +292,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   r.latency_ms = ms_between(received, Clock::now());
   if (s.publisher) s.publisher->publish_status(end, l, r.filtered, r.match_ms, r.latency_ms);
   if (!s.ground_truth.poses.empty())
-    if (const auto truth = pose_at(s.ground_truth, end, 0.5)) {
+    if (const auto truth = pose_at(s.ground_truth, end, 0.5, kSameStamp)) {
       r.error_m = (truth->translation() - l.pose.translation()).norm();
       r.error_deg = Eigen::AngleAxisd(truth->linear().transpose() * l.pose.linear()).angle() * 180 / M_PI;
     }

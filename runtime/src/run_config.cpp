@@ -116,7 +116,7 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
 
 }  // namespace detail
 
-RunConfig read_run_config(const std::string& file) {
+RunConfig read_run_config(const std::string& file, bool need_source) {
   Reader r{file, std::filesystem::path(file).parent_path()};
   YAML::Node root;
   try {
@@ -135,17 +135,28 @@ RunConfig read_run_config(const std::string& file) {
   c.file = file;
   detail::read_session_sections(root, r, c);
   const YAML::Node map = root["map"];
-  if (!map) r.fail("map", "missing (map: {pcd: FILE, resolution: 1.0})");
-  r.path(map, "map", "pcd", c.map_pcd);
-  if (c.map_pcd.empty()) r.fail("map.pcd", "missing");
-  r.get(map, "map", "display_leaf", c.map_display_leaf);
+  if (!map && need_source) r.fail("map", "missing (map: {pcd: FILE, resolution: 1.0})");
+  if (map) {
+    r.path(map, "map", "pcd", c.map_pcd);
+    r.get(map, "map", "display_leaf", c.map_display_leaf);
+  }
+  if (c.map_pcd.empty() && need_source) r.fail("map.pcd", "missing");
 
-  const YAML::Node s = root["source"];
-  if (!s) r.fail("source", "missing (source: {type: pcap, pcap: FILE})");
+  // An absent section reads as an empty map: every key keeps its default.
+  const YAML::Node s = root["source"] ? root["source"] : YAML::Node(YAML::NodeType::Map);
+  if (!root["source"] && need_source) r.fail("source", "missing (source: {type: pcap, pcap: FILE})");
   r.get(s, "source", "type", c.source);
-  if (c.source != "pcap" && c.source != "udp" && c.source != "topic") r.fail("source.type", "pcap, udp or topic");
+  if (c.source != "pcap" && c.source != "udp" && c.source != "topic" && c.source != "scans" && c.source != "bag")
+    r.fail("source.type", "pcap, udp, topic, scans or bag");
   r.path(s, "source", "pcap", c.pcap);
-  if (c.source == "pcap" && c.pcap.empty()) r.fail("source.pcap", "missing");
+  if (c.source == "pcap" && c.pcap.empty() && need_source) r.fail("source.pcap", "missing");
+  r.path(s, "source", "scans", c.scans);
+  r.path(s, "source", "times", c.scan_times);
+  if (c.source == "scans" && c.scans.empty()) r.fail("source.scans", "missing (a folder of .pcd or KITTI .bin scans)");
+  r.path(s, "source", "bag", c.bag);
+  r.get(s, "source", "cloud_topic", c.bag_topic);
+  if (c.source == "bag" && c.bag.empty()) r.fail("source.bag", "missing (a .bag, .db3, .mcap or rosbag2 directory)");
+  if (c.source == "bag" && c.bag_topic.empty()) r.fail("source.cloud_topic", "missing (the PointCloud2, VelodyneScan or Ouster packet topic)");
   r.get(s, "source", "speed", c.speed);
   if (c.speed < 0) r.fail("source.speed", "must not be negative");
   int port = 0;

@@ -91,7 +91,9 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
   };
   const std::string base = "map: {pcd: m.pcd}\nsource: {type: pcap, pcap: p.pcap}\n";
   for (const Case& c : {Case{"source: {type: pcap, pcap: p.pcap}\n", "map: missing"},
-                        Case{"map: {pcd: m.pcd}\nsource: {type: serial}\n", "source.type: pcap, udp or topic"},
+                        Case{"map: {pcd: m.pcd}\nsource: {type: serial}\n", "source.type: pcap, udp, topic, scans or bag"},
+                        Case{"map: {pcd: m.pcd}\nsource: {type: scans}\n", "source.scans: missing"},
+                        Case{"map: {pcd: m.pcd}\nsource: {type: bag, bag: b.mcap}\n", "source.cloud_topic: missing"},
                         Case{"map: {pcd: m.pcd, resolution: -1}\nsource: {pcap: p.pcap}\n", "map.resolution: must be positive"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap, speed: fast}\n", "source.speed: 'fast' is not a valid value"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nfilter: {leaf: [1, 2]}\n", "filter.leaf: needs 3 numbers"},

@@ -18,6 +18,7 @@ namespace {
 
 struct EvalArgs {
   std::string estimate, reference, plot, map;
+  std::string estimate_format = "tum", reference_format = "tum", estimate_times, reference_times;
   bool json = false;
   EvalOptions options;
 };
@@ -105,7 +106,8 @@ void write_plot(const std::string& path, const Trajectory& estimate, const Traje
 }
 
 int run_eval(const EvalArgs& a) {
-  const Trajectory estimate = io::read_tum(a.estimate), reference = io::read_tum(a.reference);
+  const Trajectory estimate = io::read_poses(a.estimate, io::parse_pose_format(a.estimate_format), a.estimate_times);
+  const Trajectory reference = io::read_poses(a.reference, io::parse_pose_format(a.reference_format), a.reference_times);
   const TrajectoryErrors e = evaluate(estimate, reference, a.options);
   if (a.json)
     std::printf("%s\n", evaluation_json(e, a.options).dump().c_str());
@@ -148,11 +150,16 @@ void print_evaluation(const TrajectoryErrors& e, const EvalOptions& options) {
 
 void add_eval_command(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
-  CLI::App* cmd = app.add_subcommand("eval", "Error of an estimated trajectory against a reference (TUM files)");
+  CLI::App* cmd = app.add_subcommand("eval", "Error of an estimated trajectory against a reference (TUM or KITTI files)");
   cmd->add_option("--estimate", a->estimate, "Estimated trajectory (TUM; extra columns such as latency_ms)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--reference", a->reference, "Ground truth (TUM)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--reference", a->reference, "Ground truth (TUM, or KITTI with --reference-format)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--reference-format", a->reference_format, "tum, or kitti (3x4 rows; times from --reference-times)")
+      ->check(CLI::IsMember({"tum", "kitti"}));
+  cmd->add_option("--reference-times", a->reference_times, "KITTI reference: its times, one a line (times.txt)")->check(CLI::ExistingFile);
+  cmd->add_option("--estimate-format", a->estimate_format, "tum or kitti")->check(CLI::IsMember({"tum", "kitti"}));
+  cmd->add_option("--estimate-times", a->estimate_times, "KITTI estimate: its times")->check(CLI::ExistingFile);
   cmd->add_flag("--json", a->json, "One JSON object (ate_rmse, ate_median, ate_max, yaw_rmse_deg, rpe_10m, "
                                    "within_0p1m_0p5deg, matched, ...)");
   cmd->add_option("--plot", a->plot, "Write an SVG: trajectories from above and the error over time");

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   ndtloc::tools::add_sim_commands(app);
   ndtloc::tools::add_run_command(app);
   ndtloc::tools::add_bag_commands(app);
+  ndtloc::tools::add_map_commands(app);
+  ndtloc::tools::add_localize_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

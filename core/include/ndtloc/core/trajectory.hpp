@@ -25,7 +25,12 @@ struct Trajectory {
 
 // The pose at time t, interpolated (linear translation, slerp rotation) between the two poses around
 // it when they are at most max_gap seconds apart; nullopt outside the trajectory or across a gap.
-std::optional<Eigen::Isometry3d> pose_at(const Trajectory& trajectory, double t, double max_gap);
+// A t within `same_stamp` seconds of a pose is that pose, however far its neighbours are.
+std::optional<Eigen::Isometry3d> pose_at(const Trajectory& trajectory, double t, double max_gap, double same_stamp = 0);
+
+// Stamps that went through text files and messages (~0.2 us of rounding near 1.5e9 s) and are the
+// same stamp: how an estimate finds the reference pose of its own keyframe, keyframes far apart.
+inline constexpr double kSameStamp = 1e-6;
 
 // Yaw (rotation about z, radians) of a pose, and the wrapped difference a - b in (-pi, pi].
 double yaw_of(const Eigen::Isometry3d& pose);

@@ -1,4 +1,7 @@
-// Trajectory files in the TUM format: one pose a line, "t x y z qx qy qz qw" (seconds, metres, unit
+// Trajectory files in the TUM format (read and written) and the KITTI format (read: one 3x4 world <-
+// body matrix a line, row-major, with the times in a file of their own, one a line).
+//
+// TUM: one pose a line, "t x y z qx qy qz qw" (seconds, metres, unit
 // quaternion), '#' comments. Extra columns (latency, iterations, ...) follow qw; a header comment
 // "# t x y z qx qy qz qw name..." names them.
 #pragma once
@@ -22,6 +25,16 @@ struct TrajectoryError : std::runtime_error {
 Trajectory read_tum(const std::string& path);
 // Writes with a header naming the extra columns; 9 significant digits for times, 6 decimals for poses.
 void write_tum(const std::string& path, const Trajectory& trajectory);
+
+// Times in seconds, one a line ('#' comments), non-decreasing: KITTI's times.txt.
+std::vector<double> read_times(const std::string& path);
+// KITTI poses stamped with `times` (as many as there are poses), or 0, 1, 2, ... when it is empty.
+Trajectory read_kitti_poses(const std::string& path, std::span<const double> times);
+
+enum class PoseFormat { Tum, Kitti };
+PoseFormat parse_pose_format(const std::string& name);  // "tum" or "kitti"; throws TrajectoryError
+// Either format; times_path only for KITTI (empty: poses stamped 0, 1, 2, ...).
+Trajectory read_poses(const std::string& path, PoseFormat format, const std::string& times_path = "");
 
 // The same format a pose at a time, for an estimate that grows as long as a daemon runs: each line
 // is written (and flushed) as it comes, nothing is kept. Throws TrajectoryError naming the file.

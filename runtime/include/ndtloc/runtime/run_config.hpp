@@ -26,9 +26,11 @@ struct RunConfig : SessionOptions {
   std::string map_pcd;
   double map_display_leaf = 0.5;  // /map is published downsampled to this (0: as loaded)
 
-  std::string source = "pcap";    // pcap | udp | topic
+  std::string source = "pcap";    // pcap | udp | topic | scans | bag
   std::string pcap;
-  double speed = 1.0;             // pcap: factor of real time; 0 = as fast as possible (nothing dropped)
+  std::string scans, scan_times;  // scans: a folder of .pcd / KITTI .bin and its times ("": its times.txt)
+  std::string bag, bag_topic;     // bag: a recording and its cloud or packet topic
+  double speed = 1.0;             // pcap, scans, bag: factor of real time; 0 = as fast as possible (nothing dropped)
   std::uint16_t port = 0;         // udp: 0 = the sensor's default
   std::string lidar_topic = "/lidar_points";  // topic: PointCloud2 with a per-point time field
   bool reliable = false;          // topic: reliable, deep history (a replay that must lose nothing);
@@ -50,10 +52,14 @@ struct RunConfig : SessionOptions {
 
   bool dds = true;
   std::string node_name = "ndtloc";
+
+  // A recording replayed (which may then run as fast as possible) rather than a live sensor.
+  bool replays() const { return source == "pcap" || source == "scans" || source == "bag"; }
 };
 
-// Throws std::runtime_error naming the file and the key that is wrong.
-RunConfig read_run_config(const std::string& path);
+// Throws std::runtime_error naming the file and the key that is wrong. Without `need_source` the
+// file may leave out the map and the source (`ndtloc localize` gives them on its command line).
+RunConfig read_run_config(const std::string& path, bool need_source = true);
 // A node's session options from its ROS parameters (the same sections and names as the daemon's
 // file). Throws std::runtime_error naming the file, the node and the parameter.
 class RosParameters;

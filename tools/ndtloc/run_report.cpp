@@ -1,0 +1,104 @@
+#include "run_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/runtime/stop_signal.hpp"
+
+namespace ndtloc::tools {
+namespace {
+
+// The process's peak resident set (getrusage: kilobytes on Linux).
+double peak_rss_bytes() {
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) * 1024.0;
+}
+
+}  // namespace
+
+void print_scan(const runtime::ScanRecord& r) {
+  const Eigen::Vector3d t = r.pose.translation();
+  const double yaw = std::atan2(r.pose.linear()(1, 0), r.pose.linear()(0, 0)) * 180 / M_PI;
+  char error[64] = "";
+  if (r.error_m) std::snprintf(error, sizeof error, "  err %6.3f m %5.2f deg", *r.error_m, *r.error_deg);
+  std::printf("%.3f  %-12s x %9.3f y %9.3f z %7.3f yaw %7.2f%s  nvtl %5.2f it %2d  latency %6.2f ms (match %5.2f)%s%s%s\n", r.stamp,
+              std::string(to_string(r.state)).c_str(), t.x(), t.y(), t.z(), yaw, error, r.nvtl, r.iterations,
+              r.latency_ms, r.match_ms, r.reason.empty() ? "" : "  ", std::string(r.reason).c_str(),
+              r.searching ? ", searching" : "");
+}
+
+runtime::DaemonSummary run_daemon(const runtime::RunConfig& c) {
+  runtime::Daemon daemon(c);
+  const auto summary = daemon.run(runtime::stop_requested(), [&](const runtime::ScanRecord& r) {
+    if (c.print_scans) print_scan(r);
+  });
+  std::fflush(stdout);
+  return summary;
+}
+
+ScratchFile::ScratchFile(const std::string& stem) {
+  if (!stem.empty()) path = std::filesystem::temp_directory_path() / (stem + "-" + std::to_string(::getpid()) + ".tum");
+}
+
+ScratchFile::~ScratchFile() {
+  std::error_code ignored;
+  if (!path.empty()) std::filesystem::remove(path, ignored);
+}
+
+nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const runtime::RunConfig& c, const char* title, bool quiet) {
+  const double peak_rss_mb = peak_rss_bytes() / 1e6;
+  if (!quiet) {
+    std::printf("\n== %s: %llu scans in %.1f s of data, %.1f s of wall time\n",
+                title, static_cast<unsigned long long>(summary.scans), summary.data_s, summary.wall_s);
+    std::printf("processed %llu, dropped %llu (queue full), late %llu (> %.0f ms)\n",
+                static_cast<unsigned long long>(summary.processed), static_cast<unsigned long long>(summary.dropped),
+                static_cast<unsigned long long>(summary.late), c.deadline_ms);
+    std::printf("tracking %llu, lost %llu, initializing %llu\n", static_cast<unsigned long long>(summary.good),
+                static_cast<unsigned long long>(summary.lost), static_cast<unsigned long long>(summary.initializing));
+    std::printf("latency: median %.2f ms, p99 %.2f ms, max %.2f ms\n", summary.latency_ms.median, summary.latency_ms.p99,
+                summary.latency_ms.max);
+    std::printf("peak resident memory: %.1f MB\n", peak_rss_mb);
+    for (const auto& [reason, n] : summary.skipped_packets)
+      std::printf("skipped packets: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
+    if (summary.rejected_clouds) std::printf("skipped clouds: %llu\n", static_cast<unsigned long long>(summary.rejected_clouds));
+    for (const auto& [reason, n] : summary.skipped_scans)
+      std::printf("skipped scans: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
+    if (summary.rejected_transforms)
+      std::printf("refused transforms on /tf: %llu\n", static_cast<unsigned long long>(summary.rejected_transforms));
+  }
+  nlohmann::ordered_json j;
+  const Trajectory estimate = c.ground_truth.empty() ? Trajectory{} : io::read_tum(c.trajectory_out);
+  if (!estimate.poses.empty()) {
+    const Trajectory truth = io::read_tum(c.ground_truth);
+    const EvalOptions options;
+    const TrajectoryErrors e = evaluate(estimate, truth, options);
+    if (!quiet) {
+      std::printf("\n== against the ground truth (%s)\n", c.ground_truth.c_str());
+      print_evaluation(e, options);
+    }
+    j = evaluation_json(e, options);
+  }
+  j["scans"] = summary.scans, j["processed"] = summary.processed, j["dropped"] = summary.dropped;
+  j["late"] = summary.late, j["tracking"] = summary.good, j["lost"] = summary.lost;
+  j["initializing"] = summary.initializing;
+  std::uint64_t skipped = 0;
+  for (const auto& [reason, n] : summary.skipped_scans) skipped += n;
+  j["skipped_scans"] = skipped;
+  j["latency_median_ms"] = summary.latency_ms.median, j["latency_p99_ms"] = summary.latency_ms.p99;
+  j["latency_max_ms"] = summary.latency_ms.max, j["wall_s"] = summary.wall_s, j["data_s"] = summary.data_s;
+  j["queue_high_water"] = summary.queue_high_water;
+  j["processed_after_source_end"] = summary.processed_after_source_end;
+  j["max_tracked_error_m"] = summary.max_tracked_error_m;
+  j["peak_rss_mb"] = peak_rss_mb;
+  if (!c.report_json.empty() && !estimate.poses.empty()) std::ofstream(c.report_json) << j.dump(2) << "\n";
+  return j;
+}
+
+}  // namespace ndtloc::tools

@@ -6,6 +6,7 @@ add_executable(ndtloc
   ndtloc/main.cpp
   ndtloc/cmd_align.cpp
   ndtloc/cmd_bag.cpp
+  ndtloc/cmd_bag_dds.cpp
   ndtloc/cmd_localize.cpp
   ndtloc/cmd_map.cpp
   ndtloc/cmd_decode.cpp

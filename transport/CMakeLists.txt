@@ -17,13 +17,15 @@ set(NDTLOC_MESSAGES
   std_msgs/msg/Header std_msgs/msg/String
   geometry_msgs/msg/Point geometry_msgs/msg/Vector3 geometry_msgs/msg/Quaternion geometry_msgs/msg/Pose
   geometry_msgs/msg/PoseWithCovariance geometry_msgs/msg/PoseWithCovarianceStamped geometry_msgs/msg/Twist
-  geometry_msgs/msg/TwistWithCovariance geometry_msgs/msg/Transform geometry_msgs/msg/TransformStamped
+  geometry_msgs/msg/TwistWithCovariance geometry_msgs/msg/TwistWithCovarianceStamped geometry_msgs/msg/Transform
+  geometry_msgs/msg/TransformStamped
   sensor_msgs/msg/PointField sensor_msgs/msg/PointCloud2 sensor_msgs/msg/Imu sensor_msgs/msg/NavSatStatus
   sensor_msgs/msg/NavSatFix
   tf2_msgs/msg/TFMessage
   nav_msgs/msg/Odometry
   rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo rmw_dds_common/msg/ParticipantEntitiesInfo
   diagnostic_msgs/msg/KeyValue diagnostic_msgs/msg/DiagnosticStatus diagnostic_msgs/msg/DiagnosticArray
+  rosgraph_msgs/msg/Clock
 )
 # Parts of other messages that no topic carries on its own: generated, but not in the topic list.
 set(NDTLOC_PART_MESSAGES rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo)

@@ -65,6 +65,15 @@ const std::vector<Definition>& definitions() {
       {"velodyne_msgs/VelodyneScan", "std_msgs/Header header\nVelodynePacket[] packets\n",
        {"std_msgs/Header", "velodyne_msgs/VelodynePacket"}},
       {"ouster_sensor_msgs/PacketMsg", "uint8[] buf\n", {}},
+      {"std_msgs/String", "string data\n", {}},
+      {"rosgraph_msgs/Clock", "builtin_interfaces/Time clock\n", {"builtin_interfaces/Time"}},
+      {"diagnostic_msgs/KeyValue", "string key\nstring value\n", {}},
+      {"diagnostic_msgs/DiagnosticStatus",
+       "byte OK=0\nbyte WARN=1\nbyte ERROR=2\nbyte STALE=3\nbyte level\nstring name\nstring message\nstring hardware_id\n"
+       "KeyValue[] values\n",
+       {"diagnostic_msgs/KeyValue"}},
+      {"diagnostic_msgs/DiagnosticArray", "std_msgs/Header header\nDiagnosticStatus[] status\n",
+       {"std_msgs/Header", "diagnostic_msgs/DiagnosticStatus"}},
   };
   return d;
 }
@@ -87,10 +96,13 @@ void collect(const Definition& d, std::set<std::string>& seen, std::vector<const
 
 }  // namespace
 
-std::string ros2msg_definition(Type type) {
-  std::string name(ros2_name(type));
-  if (name.empty()) return {};
-  name.erase(name.find("/msg/"), 4);
+std::string ros2msg_definition(Type type) { return ros2msg_definition(ros2_name(type)); }
+
+std::string ros2msg_definition(std::string_view ros2_type) {
+  std::string name(ros2_type);
+  const auto msg = name.find("/msg/");
+  if (msg == std::string::npos) return {};
+  name.erase(msg, 4);
   const Definition* d = find(name);
   if (!d) return {};
   std::string text = d->text;

@@ -139,6 +139,8 @@ void add_bag_commands(CLI::App& app) {
   cmd->add_option("--compression", convert->compression, "chunk compression")->check(CLI::IsMember({"zstd", "lz4", "none"}));
   cmd->add_flag("--json", convert->json, "machine-readable report, no progress line");
   cmd->callback([convert] { run_convert(*convert); });
+
+  add_bag_dds_commands(bag);
 }
 
 }  // namespace ndtloc::tools

@@ -15,6 +15,7 @@
 
 #include "commands.hpp"
 #include "ndtloc/runtime/stop_signal.hpp"
+#include "dds_tools.hpp"
 #include "message_json.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -32,64 +33,6 @@ using Clock = std::chrono::steady_clock;
 void run_until_stopped(double seconds) {
   const auto until = Clock::now() + std::chrono::duration<double>(seconds);
   while (!runtime::stop_requested() && (seconds <= 0 || Clock::now() < until)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-}
-
-struct DomainArgs {
-  int domain = -1;  // -1: ROS_DOMAIN_ID or 0
-  bool localhost = false;
-  std::string transport = "default";
-};
-
-void add_domain_options(CLI::App* cmd, DomainArgs& a) {
-  cmd->add_option("--domain", a.domain, "DDS domain id (default: ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
-  cmd->add_flag("--localhost", a.localhost, "Stay on 127.0.0.1 (also ROS_LOCALHOST_ONLY=1)");
-  cmd->add_option("--transport", a.transport, "default | udp | shm")->check(CLI::IsMember({"default", "udp", "shm"}));
-}
-
-transport::ParticipantOptions participant_options(const DomainArgs& a, const std::string& node) {
-  auto o = transport::ParticipantOptions::from_environment(node);
-  if (a.domain >= 0) o.domain_id = a.domain;
-  o.localhost_only = o.localhost_only || a.localhost;
-  o.transport = a.transport == "udp" ? transport::TransportMode::Udp
-                : a.transport == "shm" ? transport::TransportMode::SharedMemory
-                                       : transport::TransportMode::Default;
-  return o;
-}
-
-// Calls f(std::type_identity<T>{}) with the message type whose DDS name is `dds_type`.
-template <class F>
-bool with_message_type(std::string_view dds_type, F&& f) {
-#define NDTLOC_DISPATCH(T, ros)                 \
-  if (dds_type == *transport::dds_type_name(ros)) { \
-    f(std::type_identity<T>{});                 \
-    return true;                                \
-  }
-  NDTLOC_TOPIC_MESSAGES(NDTLOC_DISPATCH)
-#undef NDTLOC_DISPATCH
-  return false;
-}
-
-// The DDS type of a topic: given (--type pkg/msg/Name) or the first one discovery reports.
-std::string topic_type(transport::Participant& p, const std::string& topic, const std::string& given, double wait) {
-  if (!given.empty()) {
-    auto t = transport::dds_type_name(given);
-    if (!t) throw std::invalid_argument("--type " + given + " is not a ROS type name (pkg/msg/Name)");
-    return *t;
-  }
-  const std::string dds = transport::dds_topic_name(topic);
-  const auto until = Clock::now() + std::chrono::duration<double>(wait);
-  while (!runtime::stop_requested() && Clock::now() < until) {
-    for (const auto& t : p.topics())
-      if (t.topic == dds && t.writers > 0) return t.type;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  throw std::runtime_error("no publisher of " + topic + " seen within " + std::to_string(wait) +
-                           " s (give --type to wait for one)");
-}
-
-std::string ros_type_or_raw(const std::string& dds_type) {
-  auto r = transport::ros_type_name(dds_type);
-  return r ? *r : dds_type;
 }
 
 // ---- list ----------------------------------------------------------------------------------------

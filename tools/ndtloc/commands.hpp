@@ -23,6 +23,7 @@ void add_eval_command(CLI::App& app);
 void add_sim_commands(CLI::App& app);  // sim map|drive
 void add_run_command(CLI::App& app);   // the daemon
 void add_bag_commands(CLI::App& app);  // bag info|play|record|convert
+void add_bag_dds_commands(CLI::App* bag);  // bag play|record
 void add_map_commands(CLI::App& app);  // map build
 void add_localize_command(CLI::App& app);  // the daemon over a recording, as fast as it can
 

@@ -32,6 +32,7 @@ json to_json(const std_msgs::msg::Header& m, const JsonOptions& o) {
   return {{"stamp", to_json(m.stamp(), o)}, {"frame_id", m.frame_id()}};
 }
 json to_json(const std_msgs::msg::String& m, const JsonOptions&) { return {{"data", m.data()}}; }
+json to_json(const rosgraph_msgs::msg::Clock& m, const JsonOptions& o) { return {{"clock", to_json(m.clock(), o)}}; }
 json to_json(const geometry_msgs::msg::Point& m, const JsonOptions&) {
   return {{"x", m.x()}, {"y", m.y()}, {"z", m.z()}};
 }
@@ -55,6 +56,9 @@ json to_json(const geometry_msgs::msg::Twist& m, const JsonOptions& o) {
 }
 json to_json(const geometry_msgs::msg::TwistWithCovariance& m, const JsonOptions& o) {
   return {{"twist", to_json(m.twist(), o)}, {"covariance", array(m.covariance(), "double", o)}};
+}
+json to_json(const geometry_msgs::msg::TwistWithCovarianceStamped& m, const JsonOptions& o) {
+  return {{"header", to_json(m.header(), o)}, {"twist", to_json(m.twist(), o)}};
 }
 json to_json(const geometry_msgs::msg::Transform& m, const JsonOptions& o) {
   return {{"translation", to_json(m.translation(), o)}, {"rotation", to_json(m.rotation(), o)}};

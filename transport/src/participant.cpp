@@ -3,6 +3,8 @@
 // dds_domain, the QoS in dds_qos, security in dds_security, the environment in participant_options.
 #include "ndtloc/transport/participant.hpp"
 
+#include <cstring>
+
 #include <algorithm>
 #include <map>
 #include <mutex>
@@ -27,6 +29,7 @@
 #include "geometry_msgs/msg/TransformStampedPubSubTypes.h"
 #include "geometry_msgs/msg/TwistPubSubTypes.h"
 #include "geometry_msgs/msg/TwistWithCovariancePubSubTypes.h"
+#include "geometry_msgs/msg/TwistWithCovarianceStampedPubSubTypes.h"
 #include "geometry_msgs/msg/Vector3PubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "dds_domain.hpp"
@@ -34,6 +37,7 @@
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/names.hpp"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
+#include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
 #include "sensor_msgs/msg/NavSatStatusPubSubTypes.h"
@@ -236,8 +240,33 @@ std::size_t serialized_size(const Message& message) {
   return type.getSerializedSizeProvider(const_cast<Message*>(&message))();
 }
 
+template <class Message>
+void to_cdr(const Message& message, std::vector<std::byte>& out) {
+  typename PubSubTypeOf<Message>::type type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(const_cast<Message*>(&message))());
+  if (!type.serialize(const_cast<Message*>(&message), &payload))
+    throw std::runtime_error(std::string("CDR: cannot serialize a ") + type.getName());
+  const auto* b = reinterpret_cast<const std::byte*>(payload.data);
+  out.assign(b, b + payload.length);
+}
+
+template <class Message>
+bool from_cdr(std::span<const std::byte> bytes, Message& out) {
+  typename PubSubTypeOf<Message>::type type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(bytes.size()));
+  std::memcpy(payload.data, bytes.data(), bytes.size());
+  payload.length = static_cast<std::uint32_t>(bytes.size());
+  try {
+    return type.deserialize(&payload, &out);
+  } catch (const std::exception&) {  // Fast CDR throws on a buffer that ends early
+    return false;
+  }
+}
+
 #define NDTLOC_INSTANTIATE(T, ros)                                                          \
   template std::size_t serialized_size<T>(const T&);                                        \
+  template void to_cdr<T>(const T&, std::vector<std::byte>&);                               \
+  template bool from_cdr<T>(std::span<const std::byte>, T&);                                \
   template class Writer<T>;                                                                 \
   template class Reader<T>;                                                                 \
   template Writer<T> Participant::writer<T>(std::string_view, const Qos&);                  \

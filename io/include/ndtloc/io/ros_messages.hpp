@@ -33,7 +33,10 @@ enum class Type : std::uint8_t {
 Type type_of(std::string_view name);
 std::string_view ros2_name(Type type);  // "sensor_msgs/msg/Imu"; "" for Unknown
 // The type's ROS 2 definition with the types it uses, as MCAP's ros2msg schemas hold it.
+// "" for a type ndtloc has no definition of. By name, it also knows std_msgs/String,
+// rosgraph_msgs/Clock and diagnostic_msgs/DiagnosticArray (what `bag record` may meet on our graph).
 std::string ros2msg_definition(Type type);
+std::string ros2msg_definition(std::string_view ros2_type);
 
 struct Header {
   std::int64_t stamp_ns = 0;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -119,5 +120,12 @@ class Participant {
 // Bytes of the message's CDR encoding (what a topic's bandwidth counts).
 template <class Message>
 std::size_t serialized_size(const Message& message);
+
+// The message as CDR with its encapsulation header, as it goes on the wire and as rosbag2 and MCAP
+// record it; and back (false for bytes that do not hold a whole message of the type).
+template <class Message>
+void to_cdr(const Message& message, std::vector<std::byte>& out);
+template <class Message>
+bool from_cdr(std::span<const std::byte> bytes, Message& out);
 
 }  // namespace ndtloc::transport

@@ -2,6 +2,7 @@
 add_library(ndtloc_io
   src/bag_convert.cpp
   src/bag_open.cpp
+  src/bag_twists.cpp
   src/bag_ros1.cpp
   src/bag_sqlite.cpp
   src/ros_messages.cpp

@@ -14,6 +14,7 @@
 #include "ndtloc/io/trajectory.hpp"
 #include "background_search.hpp"
 #include "ndtloc/runtime/localization_publisher.hpp"
+#include "ndtloc/io/bag_twists.hpp"
 #include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/runtime/twist_subscription.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -129,12 +130,14 @@ MatcherSession::MatcherSession(SessionOptions options, transport::Participant* p
   if (!o.ground_truth.empty()) s.ground_truth = io::read_tum(o.ground_truth);
   if (!o.odometry_csv.empty()) s.odometry_replay = io::read_odometry_csv(o.odometry_csv);
   if (!o.imu_csv.empty()) s.imu_replay = io::read_imu_csv(o.imu_csv);
+  if (!o.odometry_bag_topic.empty()) s.odometry_replay = io::read_odometry_bag(o.odometry_bag, o.odometry_bag_topic);
+  if (!o.imu_bag_topic.empty()) s.imu_replay = io::read_imu_bag(o.imu_bag, o.imu_bag_topic);
   if (!participant && (!o.odometry_topic.empty() || !o.imu_topic.empty() || o.needs_tf()))
     throw std::runtime_error("odometry or IMU topics and /tf need DDS");
   // The gyro's axes: the caller's, base_link's own, or /tf_static (looked up as scans come).
   s.base_from_imu = base_from_imu;
   if (!s.base_from_imu && (o.imu_frame.empty() || o.imu_frame == o.base_frame)) s.base_from_imu = Eigen::Matrix3d::Identity();
-  const bool imu = !o.imu_csv.empty() || !o.imu_topic.empty();
+  const bool imu = !o.imu_csv.empty() || !o.imu_topic.empty() || !o.imu_bag_topic.empty();
   if (imu && !s.base_from_imu && !participant)
     throw std::runtime_error("imu.frame " + o.imu_frame + ": not " + o.base_frame +
                              " and no URDF gives it; from /tf_static it needs DDS");

@@ -63,14 +63,19 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(o, "odometry", "topic", c.odometry_topic);
     r.get(o, "odometry", "tf", c.odometry_from_tf);
     r.get(o, "odometry", "wait_ms", c.odometry_wait_ms);
-    if (int{!c.odometry_csv.empty()} + int{!c.odometry_topic.empty()} + int{c.odometry_from_tf} != 1)
-      r.fail("odometry", "give one of csv, topic or tf: true");
+    r.path(o, "odometry", "bag", c.odometry_bag);
+    r.get(o, "odometry", "bag_topic", c.odometry_bag_topic);
+    if (int{!c.odometry_csv.empty()} + int{!c.odometry_topic.empty()} + int{c.odometry_from_tf} + int{!c.odometry_bag_topic.empty()} != 1)
+      r.fail("odometry", "give one of csv, topic, bag_topic or tf: true");
   }
   if (const YAML::Node i = root["imu"]) {
     r.path(i, "imu", "csv", c.imu_csv);
     r.get(i, "imu", "topic", c.imu_topic);
     r.get(i, "imu", "frame", c.imu_frame);
-    if (c.imu_csv.empty() == c.imu_topic.empty()) r.fail("imu", "give one of csv or topic");
+    r.path(i, "imu", "bag", c.imu_bag);
+    r.get(i, "imu", "bag_topic", c.imu_bag_topic);
+    if (int{!c.imu_csv.empty()} + int{!c.imu_topic.empty()} + int{!c.imu_bag_topic.empty()} != 1)
+      r.fail("imu", "give one of csv, topic or bag_topic");
   }
   if (const YAML::Node i = root["initial_pose"]) {
     if (i.IsScalar() && i.as<std::string>() == "ground_truth") {
@@ -157,6 +162,11 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   r.get(s, "source", "cloud_topic", c.bag_topic);
   if (c.source == "bag" && c.bag.empty()) r.fail("source.bag", "missing (a .bag, .db3, .mcap or rosbag2 directory)");
   if (c.source == "bag" && c.bag_topic.empty()) r.fail("source.cloud_topic", "missing (the PointCloud2, VelodyneScan or Ouster packet topic)");
+  // Odometry and a gyro from a recording: the source's own unless named.
+  if (c.odometry_bag.empty()) c.odometry_bag = c.bag;
+  if (c.imu_bag.empty()) c.imu_bag = c.bag;
+  if (!c.odometry_bag_topic.empty() && c.odometry_bag.empty()) r.fail("odometry.bag", "missing (no source.bag to take it from)");
+  if (!c.imu_bag_topic.empty() && c.imu_bag.empty()) r.fail("imu.bag", "missing (no source.bag to take it from)");
   r.get(s, "source", "speed", c.speed);
   if (c.speed < 0) r.fail("source.speed", "must not be negative");
   int port = 0;

@@ -21,6 +21,11 @@
 #include <nlohmann/json.hpp>
 
 #include "ndtloc/core/pose.hpp"
+#include "ndtloc/core/stamp.hpp"
+#include "ndtloc/io/mcap_writer.hpp"
+#include "ndtloc/io/odometry_csv.hpp"
+#include "ndtloc/io/pcap.hpp"
+#include "ndtloc/io/ros_messages.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
 #include "ndtloc/transport/messages.hpp"
@@ -114,6 +119,77 @@ TEST_F(DaemonEndToEnd, LocalizesTheDemoDrive) {
 
 // A start 2 m and 10 degrees off: the multi-start search finds the pose, or the daemon says lost;
 // no scan is ever published as tracking with a wrong pose.
+// The same drive recorded as a bag - VelodyneScan messages of the capture's packets, Odometry
+// messages of its CSV - and replayed from it (source.type: bag, odometry.bag_topic):
+// the poses of the pcap and CSV run, bit for bit.
+TEST_F(DaemonEndToEnd, ABagOfTheDriveGivesThePcapRunsPoses) {
+  const std::string bag = dir_->file("drive.mcap");
+  {
+    io::McapWriter w(bag);
+    const auto scans = w.add_channel({"/velodyne_packets", "velodyne_msgs/msg/VelodyneScan", io::msg::ros2msg_definition(io::msg::Type::VelodyneScan)});
+    const auto odom = w.add_channel({"/odom", "nav_msgs/msg/Odometry", io::msg::ros2msg_definition(io::msg::Type::Odometry)});
+    std::vector<std::byte> bytes;
+    io::PcapReader pcap(dir_->file("drive/packets.pcap"));
+    std::vector<std::vector<std::byte>> payloads;
+    io::msg::VelodyneScan scan;
+    io::UdpDatagram d;
+    const auto flush = [&] {
+      if (scan.packets.empty()) return;
+      scan.header.stamp_ns = scan.packets.back().stamp_ns;
+      io::msg::encode(scan, io::MessageEncoding::Cdr, bytes);
+      w.write(scans, scan.header.stamp_ns, scan.header.stamp_ns, bytes);
+      scan.packets.clear();
+      payloads.clear();
+    };
+    payloads.reserve(64);
+    while (pcap.next(d)) {
+      if (d.payload.size() != 1206) continue;
+      payloads.emplace_back(d.payload.begin(), d.payload.end());
+      scan.packets.push_back({d.stamp_ns, payloads.back()});
+      if (scan.packets.size() == 60) flush();  // not a whole rotation: the decoder cuts the scans
+    }
+    flush();
+    for (const auto& s : io::read_odometry_samples(dir_->file("drive/odom.csv"))) {
+      io::msg::Odometry o;
+      o.header.stamp_ns = to_ns(s.t);
+      o.twist.linear.x() = s.speed;
+      o.twist.angular.z() = s.yaw_rate;
+      io::msg::encode(o, io::MessageEncoding::Cdr, bytes);
+      w.write(odom, o.header.stamp_ns, o.header.stamp_ns, bytes);
+    }
+    w.close();
+  }
+  const auto pcap_run = run(config("pcap_for_bag", "ground_truth"));
+  std::string path = config("bag", "ground_truth", "odometry: {bag_topic: /odom}\n");
+  {
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::ofstream(path) << std::regex_replace(text.str(), std::regex("source: \\{[^}]*\\}"),
+                                              "source: {type: bag, bag: drive.mcap, cloud_topic: /velodyne_packets, speed: 0}");
+  }
+  const auto bag_run = run(path);
+  EXPECT_EQ(bag_run["processed"], pcap_run["processed"]);
+  EXPECT_EQ(bag_run["tracking"], pcap_run["tracking"]);
+  // Poses (t x y z q) equal as written; the latency columns differ from run to run.
+  const auto poses = [](const std::string& file) {
+    std::ifstream in(file);
+    std::vector<std::string> out;
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream cols(line);
+      std::string c, kept;
+      for (int k = 0; k < 8 && cols >> c; ++k) kept += c + " ";
+      out.push_back(kept);
+    }
+    return out;
+  };
+  const auto a = poses(dir_->file("pcap_for_bag.tum")), b = poses(dir_->file("bag.tum"));
+  ASSERT_EQ(a.size(), 600u);
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "scan " << i;
+}
+
 TEST_F(DaemonEndToEnd, WrongInitialPoseIsRecoveredNeverReportedAsGood) {
   const Trajectory truth = io::read_tum(dir_->file("drive/ground_truth.tum"));
   Vector6d p = vector_from_pose(truth.poses.front().pose);

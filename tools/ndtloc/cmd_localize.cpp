@@ -54,6 +54,8 @@ int run_localize(const LocalizeArgs& a) {
     c.source = "scans", c.scans = a.scans, c.scan_times = a.times;
   } else {
     c.source = "bag", c.bag = a.bag, c.bag_topic = a.cloud_topic;
+    if (c.odometry_bag.empty()) c.odometry_bag = a.bag;  // the config's odometry / imu bag_topic: of this recording
+    if (c.imu_bag.empty()) c.imu_bag = a.bag;
   }
   c.speed = 0;
   c.dds = false;

@@ -37,12 +37,14 @@ struct SessionOptions {
 
   std::string odometry_csv;              // t,speed,yaw_rate (as `ndtloc sim drive` writes): replayed
   std::string odometry_topic;            // nav_msgs/Odometry (twist in base_link): live
+  std::string odometry_bag, odometry_bag_topic;  // nav_msgs/Odometry from a recording: replayed
   bool odometry_from_tf = false;         // odom -> base_link on /tf (a wheel-odometry node's)
   double odometry_wait_ms = 50;          // live odometry: how long a scan waits for the samples covering it
   // A gyro: its angular velocity over each scan predicts and deskews the rotation (the linear part
   // stays the wheel odometry's, or the constant-velocity model's).
   std::string imu_csv;                   // as `ndtloc sim drive` writes it: replayed
   std::string imu_topic;                 // sensor_msgs/Imu: live
+  std::string imu_bag, imu_bag_topic;    // sensor_msgs/Imu from a recording: replayed
   std::string imu_frame;                 // the gyro's frame (default base_link); else from the URDF or /tf_static
 
   std::optional<Vector6d> initial_pose;  // x y z (m) roll pitch yaw (rad)

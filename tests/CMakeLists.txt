@@ -22,6 +22,7 @@ add_executable(ndtloc_tests
   io/test_bags_real.cpp
   io/test_mcap.cpp
   io/test_bags_generated.cpp
+  io/test_bags_sqlite.cpp
   io/test_urdf.cpp
   io/test_pcd_fuzz.cpp
   io/test_demo_map.cpp
@@ -38,7 +39,7 @@ add_executable(ndtloc_tests
   transport/test_bag_dds.cpp
   transport/test_security.cpp
 )
-target_link_libraries(ndtloc_tests PRIVATE yaml-cpp BZip2::BZip2 PkgConfig::LZ4 nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
+target_link_libraries(ndtloc_tests PRIVATE yaml-cpp PkgConfig::SQLITE3 BZip2::BZip2 PkgConfig::LZ4 nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
 add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer)

@@ -3,6 +3,7 @@ find_package(benchmark REQUIRED)
 add_executable(ndtloc_bench
   main.cpp
   bench_support.cpp
+  bench_bags.cpp
   bench_drivers.cpp
   bench_ndt.cpp
   bench_pcd.cpp

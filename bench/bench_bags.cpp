@@ -15,6 +15,7 @@
 #include "ndtloc/io/ros_messages.hpp"
 #include "ndtloc/io/scan_folder.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/runtime/bag_player.hpp"
 #include "ndtloc/runtime/daemon.hpp"
 #include "test_support.hpp"
 
@@ -113,7 +114,49 @@ void localize_sequence(benchmark::State& state, const std::filesystem::path& seq
   state.counters["tracked_fraction"] = scans ? static_cast<double>(tracked) / static_cast<double>(scans) : 0.0;
 }
 
+// 2 s of a drive's topics at their rates (IMU 200 Hz, 64k-point clouds 10 Hz) played at real time over
+// DDS with nobody subscribed: how far behind its recorded time each message goes out.
+void play_pacing(benchmark::State& state) {
+  const std::string path = (scratch_dir() / "pacing.mcap").string();
+  if (!std::filesystem::exists(path)) {
+    io::McapWriter w(path);
+    const auto imu = w.add_channel({"/imu", "sensor_msgs/msg/Imu", io::msg::ros2msg_definition(io::msg::Type::Imu)});
+    const auto cloud = w.add_channel({"/points", "sensor_msgs/msg/PointCloud2", io::msg::ros2msg_definition(io::msg::Type::PointCloud2)});
+    std::vector<float> points(4 * 65536, 1.0f);
+    std::vector<std::byte> bytes;
+    io::msg::PointCloud2 c;
+    for (std::uint32_t f = 0; f < 4; ++f) c.fields.push_back({std::string(1, "xyzi"[f]), 4 * f, 7, 1});
+    c.layout.width = 65536, c.layout.height = 1, c.layout.point_step = 16, c.layout.row_step = 16 * 65536;
+    c.layout.data = std::as_bytes(std::span(points));
+    const std::int64_t t0 = 1'700'000'000'000'000'000;
+    for (int i = 0; i < 400; ++i) {
+      const std::int64_t t = t0 + i * 5'000'000;
+      io::msg::Imu m;
+      m.header.stamp_ns = t;
+      io::msg::encode(m, io::MessageEncoding::Cdr, bytes);
+      w.write(imu, t, t, bytes);
+      if (i % 20 == 0) {
+        c.header.stamp_ns = t;
+        io::msg::encode(c, io::MessageEncoding::Cdr, bytes);
+        w.write(cloud, t, t, bytes);
+      }
+    }
+    w.close();
+  }
+  auto options = transport::ParticipantOptions::from_environment("ndtloc_bench_play");
+  options.domain_id = testing::test_domain_id();
+  options.localhost_only = true;
+  transport::Participant p(options);
+  runtime::BagPlayReport report;
+  for (auto _ : state) report = runtime::play_bag(p, {path, 1.0, {}, false, false, 40, 0.0}, [] { return false; });
+  state.counters["messages"] = static_cast<double>(report.played);
+  state.counters["late_median_ms"] = report.late_ms.median;
+  state.counters["late_p99_ms"] = report.late_ms.p99;
+  state.counters["late_max_ms"] = report.late_ms.max;
+}
+
 const int registered = [] {
+  benchmark::RegisterBenchmark("bag_play/pacing/imu200hz_clouds10hz/ndtloc", play_pacing)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
   for (const char* compression : {"zstd", "lz4", ""})
     register_container(std::string("mcap_") + (*compression ? compression : "none") + "/50MB", [compression] { return generated_mcap(compression); });
   if (const auto data = testing::shared_data()) {

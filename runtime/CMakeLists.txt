@@ -5,6 +5,7 @@ add_library(ndtloc_runtime
   src/localization_publisher.cpp
   src/matcher_session.cpp
   src/background_search.cpp
+  src/bag_player.cpp
   src/node_main.cpp
   src/packet_source.cpp
   src/recorded_source.cpp

@@ -18,34 +18,12 @@
 #include "ndtloc/io/bag.hpp"
 #include "ndtloc/io/mcap_writer.hpp"
 #include "ndtloc/io/ros_messages.hpp"
-#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/runtime/bag_player.hpp"
 
 namespace ndtloc::tools {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// The QoS a recording says its publisher offered (rosbag2's offered_qos_profiles: reliability 1
-// reliable / 2 best effort, durability 1 transient local / 2 volatile), else what ROS 2 uses for
-// the topic by name.
-transport::Qos recorded_qos(const io::BagTopic& t) {
-  transport::Qos q = t.name == "/tf_static" ? transport::Qos::tf_static()
-                     : t.name == "/tf"      ? transport::Qos::tf()
-                     : t.name == "/map"     ? transport::Qos::latched()
-                                            : transport::Qos::system_default();
-  if (t.offered_qos.empty()) return q;
-  try {
-    const YAML::Node profiles = YAML::Load(t.offered_qos);
-    if (profiles.IsSequence() && profiles.size() > 0) {
-      const YAML::Node p = profiles[0];
-      if (p["reliability"]) q.reliability = p["reliability"].as<int>() == 2 ? transport::Reliability::BestEffort : transport::Reliability::Reliable;
-      if (p["durability"]) q.durability = p["durability"].as<int>() == 1 ? transport::Durability::TransientLocal : transport::Durability::Volatile;
-      if (p["depth"] && p["depth"].as<int>() > 0) q.depth = p["depth"].as<int>();
-    }
-  } catch (const YAML::Exception&) {
-  }
-  return q;
-}
 
 std::string qos_yaml(const transport::Qos& q) {
   return "- history: 1\n  depth: " + std::to_string(q.depth) + "\n  reliability: " +
@@ -67,100 +45,15 @@ struct PlayArgs {
   double wait = 1.0;
 };
 
-// A topic's writer behind a type-erased call: CDR bytes in, the generated message out on the wire.
-struct Player {
-  std::function<bool(std::span<const std::byte>)> write;
-  io::msg::Type transcode_from_ros1 = io::msg::Type::Unknown;
-  std::uint64_t sent = 0, refused = 0;
-};
-
 int run_play(const PlayArgs& a) {
   runtime::install_stop_handlers();
   transport::Participant p(participant_options(a.domain, "ndtloc_bag_play"));
-  auto bag = io::open_bag(a.path);
-  for (const auto& w : bag->summary().warnings) std::fprintf(stderr, "ndtloc: warning: %s\n", w.c_str());
-  std::vector<std::unique_ptr<Player>> players(bag->summary().topics.size());
-  std::vector<std::shared_ptr<void>> writers;
-  for (std::size_t i = 0; i < players.size(); ++i) {
-    const io::BagTopic& t = bag->summary().topics[i];
-    if (!a.topics.empty() && std::find(a.topics.begin(), a.topics.end(), t.name) == a.topics.end()) continue;
-    const std::string ros2 = io::ros2_type_name(t.type);
-    const auto dds = transport::dds_type_name(ros2);
-    auto player = std::make_unique<Player>();
-    if (t.encoding == io::MessageEncoding::Ros1) player->transcode_from_ros1 = io::msg::type_of(t.type);
-    const bool usable = t.encoding == io::MessageEncoding::Cdr ||
-                        (t.encoding == io::MessageEncoding::Ros1 && player->transcode_from_ros1 != io::msg::Type::Unknown);
-    const bool known = usable && dds && with_message_type(*dds, [&]<class T>(std::type_identity<T>) {
-      auto w = std::make_shared<transport::Writer<T>>(p.writer<T>(t.name, recorded_qos(t)));
-      auto m = std::make_shared<T>();
-      writers.push_back(w);
-      player->write = [w, m](std::span<const std::byte> cdr) { return transport::from_cdr(cdr, *m) && w->write(*m); };
-    });
-    if (!known) {
-      std::fprintf(stderr, "ndtloc: not playing %s (%s): no DDS type for it in ndtloc\n", t.name.c_str(), t.type.c_str());
-      continue;
-    }
-    players[i] = std::move(player);
-  }
-  transport::Writer<rosgraph_msgs::msg::Clock> clock_writer;
-  if (a.clock) clock_writer = p.writer<rosgraph_msgs::msg::Clock>("/clock", transport::Qos{transport::Reliability::BestEffort, transport::Durability::Volatile, 1});
-  // Subscribers that are already up get the first messages too: a moment for discovery.
-  std::this_thread::sleep_for(std::chrono::duration<double>(a.wait));
-  const auto clock_period = std::chrono::duration<double>(1.0 / std::max(1.0, a.clock_hz));
-  std::vector<std::byte> cdr;
-  std::uint64_t played = 0;
-  double worst_late_ms = 0;
-  for (bool first_round = true; first_round || a.loop; first_round = false) {
-    if (!first_round) bag = io::open_bag(a.path);
-    if (!a.topics.empty()) bag->set_topic_filter(a.topics);
-    const Clock::time_point start = Clock::now();
-    std::int64_t t0 = 0;
-    bool started = false;
-    Clock::time_point next_tick = start;
-    io::BagMessage m;
-    while (!runtime::stop_requested() && bag->next(m)) {
-      Player* player = players[m.topic].get();
-      if (!player) continue;
-      if (!started) t0 = m.log_time_ns, started = true;
-      // Due at the recording's pace; /clock ticks meanwhile with the playback time.
-      const auto due = a.rate > 0 ? start + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>(static_cast<double>(m.log_time_ns - t0) * 1e-9 / a.rate))
-                                  : Clock::now();
-      for (;;) {
-        const auto now = Clock::now();
-        if (a.clock && now >= next_tick) {
-          rosgraph_msgs::msg::Clock c;
-          const double played_s = std::chrono::duration<double>(now - start).count() * (a.rate > 0 ? a.rate : 1.0);
-          c.clock(transport::to_time(std::min(m.log_time_ns, t0 + static_cast<std::int64_t>(played_s * 1e9))));
-          clock_writer.write(c);
-          next_tick = now + std::chrono::duration_cast<Clock::duration>(clock_period);
-        }
-        if (now >= due || runtime::stop_requested()) break;
-        std::this_thread::sleep_until(a.clock ? std::min(due, next_tick) : due);
-      }
-      worst_late_ms = std::max(worst_late_ms, std::chrono::duration<double, std::milli>(Clock::now() - due).count());
-      std::span<const std::byte> bytes = m.data;
-      try {
-        if (player->transcode_from_ros1 != io::msg::Type::Unknown) {
-          io::msg::transcode(player->transcode_from_ros1, m.data, io::MessageEncoding::Ros1, io::MessageEncoding::Cdr, cdr);
-          bytes = cdr;
-        }
-      } catch (const io::msg::MessageError& e) {
-        ++player->refused;
-        std::fprintf(stderr, "ndtloc: skipped a message: %s\n", e.what());
-        continue;
-      }
-      if (player->write(bytes)) ++player->sent, ++played;
-      else ++player->refused;
-    }
-    if (runtime::stop_requested()) break;
-  }
-  std::fprintf(stderr, "ndtloc: played %llu messages from %s (worst %.1f ms behind the recording's pace)\n",
-               static_cast<unsigned long long>(played), a.path.c_str(), worst_late_ms);
-  for (std::size_t i = 0; i < players.size(); ++i)
-    if (players[i] && players[i]->refused)
-      std::fprintf(stderr, "ndtloc: %s: %llu messages did not go out\n", bag->summary().topics[i].name.c_str(),
-                   static_cast<unsigned long long>(players[i]->refused));
+  const runtime::BagPlayOptions o{a.path, a.rate, a.topics, a.loop, a.clock, a.clock_hz, a.wait};
+  const auto report = runtime::play_bag(p, o, [] { return runtime::stop_requested().load(); });
+  for (const auto& t : report.skipped_topics) std::fprintf(stderr, "ndtloc: not playing %s\n", t.c_str());
+  std::fprintf(stderr, "ndtloc: played %llu messages from %s (%llu refused); behind the recording's pace: median %.2f ms, p99 %.2f ms, max %.2f ms\n",
+               static_cast<unsigned long long>(report.played), a.path.c_str(), static_cast<unsigned long long>(report.refused),
+               report.late_ms.median, report.late_ms.p99, report.late_ms.max);
   // Reliable readers get what is still in the writers' history before the participant goes.
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   return 0;
@@ -266,7 +159,7 @@ int run_record(const RecordArgs& a) {
                                      ? transport::Qos::latched()
                                      : transport::Qos{transport::Reliability::BestEffort, transport::Durability::Volatile, 100};
       std::uint16_t channel = 0;
-      const bool known = !schema.empty() && with_message_type(t.type, [&]<class T>(std::type_identity<T>) {
+      const bool known = !schema.empty() && transport::with_message_type(t.type, [&]<class T>(std::type_identity<T>) {
         channel = writer.add_channel({*ros, *ros_type, schema, "ros2msg", "cdr", qos_yaml(qos)});
         readers[*ros] = std::make_shared<transport::Reader<T>>(
             p.reader<T>(*ros, qos, [&inbox, channel](const T& m, const transport::ReceiveInfo& info) {

@@ -93,7 +93,7 @@ int run_echo(const EchoArgs& a) {
   Lines lines;
   const JsonOptions options{a.max_array};
   std::shared_ptr<void> reader;
-  const bool known = with_message_type(type, [&]<class T>(std::type_identity<T>) {
+  const bool known = transport::with_message_type(type, [&]<class T>(std::type_identity<T>) {
     auto r = p.reader<T>(a.topic, qos, [&](const T& m, const transport::ReceiveInfo&) {
       const auto tree = to_json(m, options);
       lines.push(a.json ? tree.dump() + "\n" : to_yaml(tree));
@@ -143,7 +143,7 @@ int run_hz(const HzArgs& a) {
   Arrivals arrivals;
   std::shared_ptr<void> reader;
   const transport::Qos qos{transport::Reliability::BestEffort, transport::Durability::Volatile, 100};
-  const bool known = with_message_type(type, [&]<class T>(std::type_identity<T>) {
+  const bool known = transport::with_message_type(type, [&]<class T>(std::type_identity<T>) {
     auto r = p.reader<T>(a.topic, qos, [&](const T& m, const transport::ReceiveInfo&) {
       const double t = std::chrono::duration<double>(Clock::now() - start).count();
       const std::size_t n = transport::serialized_size(m);

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "ndtloc/runtime/stop_signal.hpp"
+#include "ndtloc/transport/message_dispatch.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/names.hpp"
 #include "ndtloc/transport/participant.hpp"
@@ -38,19 +39,6 @@ inline transport::ParticipantOptions participant_options(const DomainArgs& a, co
                 : a.transport == "shm" ? transport::TransportMode::SharedMemory
                                        : transport::TransportMode::Default;
   return o;
-}
-
-// Calls f(std::type_identity<T>{}) with the message type whose DDS name is `dds_type`.
-template <class F>
-bool with_message_type(std::string_view dds_type, F&& f) {
-#define NDTLOC_DISPATCH(T, ros)                 \
-  if (dds_type == *transport::dds_type_name(ros)) { \
-    f(std::type_identity<T>{});                 \
-    return true;                                \
-  }
-  NDTLOC_TOPIC_MESSAGES(NDTLOC_DISPATCH)
-#undef NDTLOC_DISPATCH
-  return false;
 }
 
 // The DDS type of a topic: given (--type pkg/msg/Name) or the first one discovery reports.

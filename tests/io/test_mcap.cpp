@@ -210,6 +210,30 @@ TEST(BagsMutated, SharedRecordingsReadOrFailWithTheFileAndOffset) {
   }
 }
 
+// The real ROS 1 bag (bz2 chunks, 7.5 MB uncompressed), fewer copies: each read decompresses it all.
+TEST(BagsMutated, HuskyRos1BagCutAndMutated) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  testing::TempDir dir;
+  const auto bytes = read_file((data / "bags/ros1/robot_localization_test1.bag").string());
+  mutate_and_read(bytes, dir.file("m.bag"), 20, 31);
+  std::size_t warned = 0;
+  for (std::size_t k = 1; k <= 20; ++k) {
+    const std::size_t cut = bytes.size() * k / 21;
+    write_file(dir.file("c.bag"), std::span(bytes).first(cut));
+    try {
+      const auto bag = io::open_bag(dir.file("c.bag"));
+      io::BagMessage m;
+      std::uint64_t n = 0;
+      while (bag->next(m)) ++n;
+      EXPECT_LT(n, 16806u);
+      warned += !bag->summary().warnings.empty();
+    } catch (const io::BagError& e) {
+      EXPECT_NE(std::string(e.what()).find(dir.file("c.bag")), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(warned, 20u);  // the index is at the end: every cut reads by walking its chunks, and says so
+}
+
 // The ROS 1 bag converted: every count and stamp kept, every message the same values in CDR.
 TEST(BagConvert, HuskyRos1BagToMcapKeepsEveryMessage) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);

@@ -17,8 +17,16 @@ namespace {
 class Database {
  public:
   explicit Database(const std::string& path) : path_(path) {
-    // immutable: no locks, journals or -shm files beside a recording we only read.
-    const std::string uri = "file:" + path + "?immutable=1";
+    // immutable: no locks, journals or -shm files beside a recording we only read. The path goes
+    // into a URI: '%', '?' and '#' in it are escaped.
+    std::string uri = "file:";
+    for (const char c : path) {
+      if (c == '%') uri += "%25";
+      else if (c == '?') uri += "%3f";
+      else if (c == '#') uri += "%23";
+      else uri += c;
+    }
+    uri += "?immutable=1";
     if (sqlite3_open_v2(uri.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) != SQLITE_OK) {
       const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
       sqlite3_close(db_);

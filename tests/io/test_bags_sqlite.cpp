@@ -90,7 +90,8 @@ void expect_in_order(io::BagReader& bag, std::int64_t t0, int n) {
 TEST(BagSqlite, EverySchemaGenerationReads) {
   testing::TempDir dir;
   for (const Schema schema : {Schema::Dashing, Schema::Humble, Schema::Jazzy}) {
-    const std::string path = dir.file("b" + std::to_string(static_cast<int>(schema)) + ".db3");
+    // A name a URI would misread unescaped.
+    const std::string path = dir.file("b#" + std::to_string(static_cast<int>(schema)) + "?%20.db3");
     make_db3(path, schema, 1'000'000'000, 100);
     const auto bag = io::open_bag(path);
     const auto& s = bag->summary();

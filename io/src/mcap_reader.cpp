@@ -165,7 +165,8 @@ class McapReader final : public BagReader {
           c.read<std::uint64_t>("ChunkIndex message_end_time");
           const auto offset = c.read<std::uint64_t>("ChunkIndex chunk_start_offset");
           const auto length = c.read<std::uint64_t>("ChunkIndex chunk_length");
-          if (offset < data_begin_ || length < kRecordPrefix || offset + length > summary_start)
+          // Written so that no sum can wrap around, whatever a corrupt index holds.
+          if (offset < data_begin_ || offset > summary_start || length < kRecordPrefix || length > summary_start - offset)
             throw_at(path_, rec.offset, "ChunkIndex points outside the data section");
           indexed.push_back({offset + kRecordPrefix, offset + length, true, static_cast<std::int64_t>(start)});
           break;

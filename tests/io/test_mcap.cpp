@@ -3,6 +3,7 @@
 // checked by Foxglove's own reader (@mcap/core, run by node when it is installed).
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -187,6 +188,32 @@ TEST(McapMutated, ReadsOrFailsWithTheOffset) {
   o.compression = "";
   write_sample(dir.file("b.mcap"), o, 120);
   mutate_and_read(read_file(dir.file("b.mcap")), dir.file("m.mcap"), 1500, 12);
+}
+
+// A chunk index whose offset and length wrap around 2^64 when added is refused, not followed.
+TEST(McapMutated, ChunkIndexThatWrapsAroundIsRefused) {
+  testing::TempDir dir;
+  write_sample(dir.file("a.mcap"), {}, 30);
+  auto bytes = read_file(dir.file("a.mcap"));
+  const auto u64 = [&](std::size_t at) {
+    std::uint64_t v;
+    std::memcpy(&v, bytes.data() + at, 8);
+    return v;
+  };
+  const std::size_t footer = bytes.size() - 8 - 29;
+  std::size_t at = u64(footer + 9);  // summary_start
+  while (static_cast<std::uint8_t>(bytes[at]) != 0x08) at += 9 + u64(at + 1);
+  const std::uint64_t offset = ~std::uint64_t{0} - 15, length = 64;
+  std::memcpy(bytes.data() + at + 9 + 16, &offset, 8);
+  std::memcpy(bytes.data() + at + 9 + 24, &length, 8);
+  std::memset(bytes.data() + footer + 25, 0, 4);  // summary_crc 0: not checked
+  write_file(dir.file("b.mcap"), bytes);
+  try {
+    read_back(dir.file("b.mcap"));
+    ADD_FAILURE() << "a wrapping chunk index was followed";
+  } catch (const io::BagError& e) {
+    EXPECT_NE(std::string(e.what()).find("ChunkIndex points outside the data section"), std::string::npos) << e.what();
+  }
 }
 
 // The shared recordings, cut and mutated.

@@ -235,6 +235,7 @@ class Ros1BagReader final : public BagReader {
         records = rec.data;
         if (size != rec.data.size()) throw std::runtime_error("size " + std::to_string(size) + " is not the data's length " + std::to_string(rec.data.size()));
       } else {
+        if (size > kMaxChunkBytes) throw std::runtime_error("size " + std::to_string(size) + " is implausible (over 1 GiB)");
         if (compression == "bz2") decompress_bz2(rec.data, size, out.storage);
         else if (compression == "lz4") decompress_lz4_frame(rec.data, size, out.storage);
         else throw std::runtime_error("unknown compression '" + compression + "'");

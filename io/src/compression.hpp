@@ -10,6 +10,10 @@
 
 namespace ndtloc::io {
 
+// The largest chunk a recording may declare (writers use 768 KiB to a few MiB): a corrupt size field
+// is refused before gigabytes are allocated for it.
+inline constexpr std::size_t kMaxChunkBytes = std::size_t{1} << 30;
+
 void decompress_bz2(std::span<const std::byte> in, std::size_t size, std::vector<std::byte>& out);
 void decompress_lz4_frame(std::span<const std::byte> in, std::size_t size, std::vector<std::byte>& out);
 void decompress_zstd(std::span<const std::byte> in, std::size_t size, std::vector<std::byte>& out);

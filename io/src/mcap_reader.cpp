@@ -299,7 +299,7 @@ class McapReader final : public BagReader {
           records = compressed;
           if (size != n) throw std::runtime_error("uncompressed_size " + std::to_string(size) + " is not the records' length " + std::to_string(n));
         } else {
-          if (size > (std::uint64_t{1} << 34)) throw std::runtime_error("uncompressed_size " + std::to_string(size) + " is implausible");
+          if (size > kMaxChunkBytes) throw std::runtime_error("uncompressed_size " + std::to_string(size) + " is implausible (over 1 GiB)");
           if (compression == "zstd") decompress_zstd(compressed, size, out.storage);
           else if (compression == "lz4") decompress_lz4_frame(compressed, size, out.storage);
           else throw std::runtime_error("unknown compression '" + compression + "'");

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <thread>
 
 #include <yaml-cpp/yaml.h>
@@ -49,13 +51,23 @@ TEST(BagPlayRecord, EveryMessageOfARecordingGoesThroughTheGraph) {
     }
     w.close();
   }
-  testing::CommandResult recorded;
-  std::thread recorder([&] { recorded = testing::run_command(cli("bag record --all --max-duration 7 -o " + dir.file("out"))); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  const auto played = testing::run_command(cli("bag play --clock " + dir.file("in.mcap")));
-  recorder.join();
+  // The recorder runs until SIGINT (as a user stops it), so a slow start of either process on a busy
+  // machine cannot cut the recording short.
+  const auto started = testing::run_command(cli("bag record --all -o " + dir.file("out")) + " > " + dir.file("record.log") +
+                                            " 2>&1 & echo $! > " + dir.file("record.pid"));
+  ASSERT_EQ(started.status, 0) << started.out;
+  int pid = 0;
+  std::ifstream(dir.file("record.pid")) >> pid;
+  ASSERT_GT(pid, 0);
+  // play waits for discovery (--wait) before its first message.
+  const auto played = testing::run_command(cli("bag play --clock --wait 3 " + dir.file("in.mcap")));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const std::string p = std::to_string(pid);
+  testing::run_command("kill -INT " + p + "; while kill -0 " + p + " 2>/dev/null; do sleep 0.1; done");
   ASSERT_EQ(played.status, 0) << played.out;
-  ASSERT_EQ(recorded.status, 0) << recorded.out;
+  std::ifstream log(dir.file("record.log"));
+  const std::string record_log((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  ASSERT_TRUE(std::filesystem::exists(dir.file("out/metadata.yaml"))) << record_log;
 
   // A rosbag2 directory: metadata.yaml names the file and the counts.
   const YAML::Node meta = YAML::LoadFile(dir.file("out/metadata.yaml"))["rosbag2_bagfile_information"];

@@ -2,6 +2,7 @@
 // type_description_hash), `messages`, and, in newer files, `schema`, `metadata` and
 // `message_definitions`. Split bags are read file after file.
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <string>
@@ -129,12 +130,9 @@ class SqliteBagReader final : public BagReader {
         summary_.end_ns = first ? t1 : std::max(summary_.end_ns, t1);
         first = false;
       });
-      std::FILE* fp = std::fopen(f.c_str(), "rb");
-      if (fp) {
-        std::fseek(fp, 0, SEEK_END);
-        summary_.bytes += static_cast<std::uint64_t>(std::ftell(fp));
-        std::fclose(fp);
-      }
+      std::error_code ec;
+      const auto size = std::filesystem::file_size(f, ec);
+      if (!ec) summary_.bytes += size;
       dbs_.push_back(std::move(db));
     }
     wanted_.assign(summary_.topics.size(), true);

@@ -2,6 +2,12 @@
 add_library(ndtloc_core
   src/byte_buffer.cpp
   src/deskew.cpp
+  src/fusion/chi_square.cpp
+  src/fusion/ekf.cpp
+  src/fusion/inputs.cpp
+  src/fusion/motion_model.cpp
+  src/fusion/state_estimator.cpp
+  src/fusion/ukf.cpp
   src/line_search.cpp
   src/localizer.cpp
   src/relocalization_search.cpp

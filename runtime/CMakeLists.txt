@@ -10,6 +10,9 @@ add_library(ndtloc_runtime
   src/packet_source.cpp
   src/recorded_source.cpp
   src/ros_parameters.cpp
+  src/fusion_config.cpp
+  src/fusion_session.cpp
+  src/recorded_fusion.cpp
   src/run_config.cpp
   src/sensor_scan.cpp
   src/stop_signal.cpp

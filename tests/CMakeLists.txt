@@ -11,6 +11,7 @@ add_executable(ndtloc_tests
   core/test_running_statistics.cpp
   core/test_transform_buffer.cpp
   core/test_localizer.cpp
+  core/test_fusion.cpp
   drivers/test_ouster.cpp
   drivers/test_udp.cpp
   drivers/test_velodyne.cpp
@@ -29,6 +30,7 @@ add_executable(ndtloc_tests
   runtime/test_run_config.cpp
   runtime/test_matcher_session.cpp
   runtime/test_sensor_scan.cpp
+  runtime/test_fusion_real.cpp
   sim/test_sim.cpp
   tools/test_cli.cpp
   tools/test_recorded_cli.cpp

@@ -45,6 +45,29 @@ std::vector<double> RosParameters::numbers(const std::string& name, std::vector<
 std::vector<std::string> RosParameters::texts(const std::string& name, std::vector<std::string> fallback) const {
   return impl_->get(name, std::move(fallback));
 }
+std::vector<std::string> RosParameters::names() const {
+  std::vector<std::string> out;
+  if (impl_->params.IsMap())
+    for (const auto& kv : impl_->params) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+const std::string& RosParameters::file() const { return impl_->file; }
+const std::string& RosParameters::node() const { return impl_->node; }
+
+std::vector<std::string> RosParameters::nodes(const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(file + ": " + e.what());
+  }
+  std::vector<std::string> out;
+  if (root.IsMap())
+    for (const auto& kv : root)
+      if (kv.second.IsMap() && kv.second["ros__parameters"]) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
 namespace {
 std::string resolve(const std::string& file, const std::string& p) {
   if (p.empty() || std::filesystem::path(p).is_absolute()) return p;

@@ -26,6 +26,7 @@ void add_bag_commands(CLI::App& app);  // bag info|play|record|convert
 void add_bag_dds_commands(CLI::App* bag);  // bag play|record
 void add_map_commands(CLI::App& app);  // map build
 void add_localize_command(CLI::App& app);  // the daemon over a recording, as fast as it can
+void add_fuse_command(CLI::App& app);  // a robot_localization filter over a recording
 
 // `ndtloc eval`'s report, for the daemon's final report too.
 nlohmann::ordered_json evaluation_json(const TrajectoryErrors& errors, const EvalOptions& options);

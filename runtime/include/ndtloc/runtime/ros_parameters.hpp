@@ -9,6 +9,7 @@
 namespace ndtloc::runtime {
 
 struct SessionOptions;
+struct FusionConfig;
 
 class RosParameters {
  public:
@@ -29,6 +30,14 @@ class RosParameters {
   // A file parameter, relative to the parameter file's directory.
   std::string path(const std::string& name, const std::string& fallback = "") const;
   std::vector<std::string> paths(const std::string& name) const;
+
+ // The node's parameter names, in file order.
+  std::vector<std::string> names() const;
+  const std::string& file() const;
+  const std::string& node() const;
+
+  // The node sections of a parameter file, in file order.
+  static std::vector<std::string> nodes(const std::string& file);
 
  private:
   friend SessionOptions read_session_options(const RosParameters&);

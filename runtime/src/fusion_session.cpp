@@ -1,0 +1,163 @@
+#include "ndtloc/runtime/fusion_session.hpp"
+
+#include "ndtloc/core/stamp.hpp"
+
+namespace ndtloc::runtime {
+namespace {
+
+// tf2 ignores a leading slash ("/gps" is "gps").
+std::string frame_name(const std::string& f, const std::string& fallback) {
+  if (f.empty()) return fallback;
+  return f.front() == '/' ? f.substr(1) : f;
+}
+
+template <int N> Eigen::Matrix<double, N, N> matrix_of(const std::array<double, N * N>& a) {
+  return Eigen::Map<const Eigen::Matrix<double, N, N, Eigen::RowMajor>>(a.data());
+}
+
+}  // namespace
+
+fusion::PoseReading to_reading(const io::msg::Header& h, const io::msg::PoseWithCovariance& p) {
+  fusion::PoseReading r;
+  r.stamp = from_ns(h.stamp_ns);
+  r.position = p.position;
+  r.orientation = p.orientation;
+  r.covariance = matrix_of<6>(p.covariance);
+  return r;
+}
+
+fusion::TwistReading to_reading(const io::msg::Header& h, const io::msg::TwistWithCovariance& t) {
+  fusion::TwistReading r;
+  r.stamp = from_ns(h.stamp_ns);
+  r.linear = t.linear;
+  r.angular = t.angular;
+  r.covariance = matrix_of<6>(t.covariance);
+  return r;
+}
+
+fusion::ImuReading to_reading(const io::msg::Imu& m) {
+  fusion::ImuReading r;
+  r.stamp = from_ns(m.header.stamp_ns);
+  r.orientation = m.orientation;
+  r.orientation_covariance = matrix_of<3>(m.orientation_covariance);
+  r.angular_velocity = m.angular_velocity;
+  r.angular_velocity_covariance = matrix_of<3>(m.angular_velocity_covariance);
+  r.linear_acceleration = m.linear_acceleration;
+  r.linear_acceleration_covariance = matrix_of<3>(m.linear_acceleration_covariance);
+  return r;
+}
+
+Eigen::Isometry3d FusionOutput::world_from_base() const {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = state.x.segment<3>(fusion::kX);
+  t.linear() = fusion::from_rpy(state.x(fusion::kRoll), state.x(fusion::kPitch), state.x(fusion::kYaw));
+  return t;
+}
+
+FusionSession::FusionSession(FusionConfig config, const TransformBuffer& tf)
+    : config_(std::move(config)),
+      tf_(tf),
+      estimator_(config_.estimator, static_cast<int>(config_.inputs.size())),
+      memory_(config_.inputs.size()),
+      refusals_(config_.inputs.size()) {}
+
+int FusionSession::input_of(const std::string& topic) const {
+  for (std::size_t i = 0; i < config_.inputs.size(); ++i)
+    if (config_.inputs[i].topic == topic) return static_cast<int>(i);
+  return -1;
+}
+
+std::optional<Eigen::Isometry3d> FusionSession::lookup(const std::string& target, const std::string& source,
+                                                       double stamp) const {
+  if (target == source) return Eigen::Isometry3d::Identity();
+  return tf_.lookup(target, source, stamp + config_.transform_time_offset);
+}
+
+void FusionSession::submit(const fusion::PreparedInput& p, int input) {
+  InputRefusals& r = refusals_[static_cast<std::size_t>(input)];
+  switch (p.status) {
+    case fusion::InputStatus::Ok: estimator_.enqueue(p.measurement); break;
+    case fusion::InputStatus::NotFinite: ++r.not_finite; break;
+    case fusion::InputStatus::BadCovariance: ++r.bad_covariance; break;
+    case fusion::InputStatus::NoTransform: ++r.no_transform; break;
+    case fusion::InputStatus::NotSelected:
+    case fusion::InputStatus::FirstDifferential: break;
+  }
+}
+
+template <class Prepare>
+void FusionSession::through(int input, const std::string& target, const std::string& frame, double stamp,
+                            Prepare&& prepare) {
+  if (const auto t = lookup(target, frame_name(frame, target), stamp))
+    submit(prepare(*t), input);
+  else
+    submit({fusion::InputStatus::NoTransform, {}}, input);
+}
+
+bool FusionSession::add(int input, const io::msg::Odometry& m) {
+  const FusionInput& in = config_.inputs.at(static_cast<std::size_t>(input));
+  if (in.kind != FusionInputKind::Odometry) return false;
+  const double stamp = from_ns(m.header.stamp_ns);
+  const fusion::StateVector& x = estimator_.state().x;
+  // The pose part in its header frame, the twist part in the child frame (nav_msgs/Odometry's contract).
+  through(input, config_.world_frame, m.header.frame_id, stamp, [&](const Eigen::Isometry3d& t) {
+    return fusion::prepare_pose(to_reading(m.header, m.pose), t, in.config, memory_[input], x);
+  });
+  through(input, config_.base_link_frame, m.child_frame_id, stamp, [&](const Eigen::Isometry3d& t) {
+    return fusion::prepare_twist(to_reading(m.header, m.twist), t, in.config, x);
+  });
+  return true;
+}
+
+bool FusionSession::add(int input, const io::msg::Imu& m) {
+  const FusionInput& in = config_.inputs.at(static_cast<std::size_t>(input));
+  if (in.kind != FusionInputKind::Imu) return false;
+  const auto t = lookup(config_.base_link_frame, frame_name(m.header.frame_id, config_.base_link_frame),
+                        from_ns(m.header.stamp_ns));
+  if (!t) {
+    submit({fusion::InputStatus::NoTransform, {}}, input);
+    return true;
+  }
+  const fusion::PreparedImu p = fusion::prepare_imu(to_reading(m), *t, in.config, memory_[input], estimator_.state().x);
+  submit(p.orientation, input);
+  submit(p.rates, input);
+  submit(p.acceleration, input);
+  return true;
+}
+
+bool FusionSession::add(int input, const io::msg::PoseWithCovarianceStamped& m) {
+  const FusionInput& in = config_.inputs.at(static_cast<std::size_t>(input));
+  if (in.kind != FusionInputKind::Pose) return false;
+  through(input, config_.world_frame, m.header.frame_id, from_ns(m.header.stamp_ns), [&](const Eigen::Isometry3d& t) {
+    return fusion::prepare_pose(to_reading(m.header, m.pose), t, in.config, memory_[input], estimator_.state().x);
+  });
+  return true;
+}
+
+bool FusionSession::add(int input, const io::msg::TwistWithCovarianceStamped& m) {
+  const FusionInput& in = config_.inputs.at(static_cast<std::size_t>(input));
+  if (in.kind != FusionInputKind::Twist) return false;
+  through(input, config_.base_link_frame, m.header.frame_id, from_ns(m.header.stamp_ns),
+          [&](const Eigen::Isometry3d& t) {
+            return fusion::prepare_twist(to_reading(m.header, m.twist), t, in.config, estimator_.state().x);
+          });
+  return true;
+}
+
+bool FusionSession::update(double now) {
+  estimator_.integrate(now);
+  return estimator_.initialized();
+}
+
+std::optional<FusionOutput> FusionSession::output() const {
+  if (!estimator_.initialized()) return std::nullopt;
+  FusionOutput out;
+  out.state = estimator_.state();
+  if (config_.is_map_instance()) {
+    if (const auto odom_from_base = tf_.lookup(config_.odom_frame, config_.base_link_frame, out.state.stamp))
+      out.map_from_odom = out.world_from_base() * odom_from_base->inverse();
+  }
+  return out;
+}
+
+}  // namespace ndtloc::runtime

@@ -1,0 +1,159 @@
+#include "ndtloc/runtime/recorded_fusion.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "ndtloc/core/stamp.hpp"
+#include "ndtloc/io/bag.hpp"
+
+namespace ndtloc::runtime {
+namespace {
+
+double parse_number(const std::string& s) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+  }
+  if (used == 0 || used != s.size()) throw std::invalid_argument("'" + s + "' is not a number");
+  return v;
+}
+
+std::string strip_slash(const std::string& f) { return !f.empty() && f.front() == '/' ? f.substr(1) : f; }
+
+}  // namespace
+
+StaticTransform parse_static_transform(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  if (w.size() != 8 && w.size() != 9)
+    throw std::invalid_argument("static transform '" + text +
+                                "': needs 'x y z roll pitch yaw parent child' or 'x y z qx qy qz qw parent child'");
+  std::vector<double> v;
+  for (std::size_t i = 0; i + 2 < w.size(); ++i) v.push_back(parse_number(w[i]));
+  StaticTransform t;
+  t.parent = strip_slash(w[w.size() - 2]);
+  t.child = strip_slash(w[w.size() - 1]);
+  if (t.parent == t.child) throw std::invalid_argument("static transform '" + text + "': parent and child are the same frame");
+  t.parent_from_child.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  if (v.size() == 6) {
+    t.parent_from_child.linear() = fusion::from_rpy(v[3], v[4], v[5]);
+  } else {
+    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+    if (q.norm() < 1e-9) throw std::invalid_argument("static transform '" + text + "': the quaternion is zero");
+    t.parent_from_child.linear() = q.normalized().toRotationMatrix();
+  }
+  return t;
+}
+
+RecordedFusionReport fuse_recording(const RecordedFusionOptions& o) {
+  const std::unique_ptr<io::BagReader> bag = io::open_bag(o.bag);
+  const io::BagSummary& summary = bag->summary();
+  RecordedFusionReport report;
+  report.warnings = summary.warnings;
+
+  TransformBuffer tf(TransformBufferOptions{.history_s = 30.0, .extrapolation_s = 0});
+  for (const StaticTransform& s : o.static_transforms) {
+    std::string error;
+    if (!tf.set(s.parent, s.child, 0, s.parent_from_child, true, &error))
+      throw std::invalid_argument("static transform " + s.parent + " -> " + s.child + ": " + error);
+  }
+  FusionSession session(o.config, tf);
+
+  // The recording's topics for each input, checked against what the input takes.
+  std::vector<int> input_of_topic(summary.topics.size(), -1);
+  std::vector<bool> is_tf(summary.topics.size(), false);
+  std::vector<std::string> wanted;
+  for (std::size_t i = 0; i < summary.topics.size(); ++i) {
+    const io::BagTopic& t = summary.topics[i];
+    if (t.name == "/tf" || t.name == "/tf_static") {
+      is_tf[i] = true;
+      wanted.push_back(t.name);
+    } else if (const int in = session.input_of(t.name); in >= 0) {
+      input_of_topic[i] = in;
+      wanted.push_back(t.name);
+    }
+  }
+  report.inputs.resize(o.config.inputs.size());
+  for (std::size_t i = 0; i < o.config.inputs.size(); ++i) {
+    report.inputs[i].name = o.config.inputs[i].name;
+    report.inputs[i].topic = o.config.inputs[i].topic;
+    if (summary.topic_index(o.config.inputs[i].topic) < 0)
+      report.warnings.push_back(o.config.inputs[i].name + ": topic '" + o.config.inputs[i].topic + "' is not in " + o.bag);
+  }
+  bag->set_topic_filter(wanted);
+
+  const double period = 1.0 / std::max(o.config.frequency, 1e-3);
+  double next_tick = -1, last_output_stamp = -1, clock = 0;
+  const double start = from_ns(summary.start_ns), total = summary.duration_s();
+  const auto emit = [&](double now) {
+    session.update(now);
+    const auto out = session.output();
+    if (!out || out->state.stamp <= last_output_stamp) return;
+    last_output_stamp = out->state.stamp;
+    ++report.outputs;
+    if (o.on_output) o.on_output(*out);
+  };
+
+  std::vector<bool> warned(o.config.inputs.size(), false);
+  io::BagMessage m;
+  while (bag->next(m)) {
+    clock = from_ns(m.log_time_ns);
+    if (next_tick < 0) next_tick = clock;
+    for (; next_tick <= clock; next_tick += period) emit(next_tick);
+    if (o.on_progress) o.on_progress(clock - start, total);
+    const io::BagTopic& topic = summary.topics[m.topic];
+    try {
+      if (is_tf[m.topic]) {
+        const auto msg = io::msg::decode_as<io::msg::TFMessage>(m.data, topic.encoding);
+        for (const io::msg::TransformStamped& t : msg.transforms) {
+          Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
+          iso.translation() = t.translation;
+          iso.linear() = t.rotation.normalized().toRotationMatrix();
+          tf.set(strip_slash(t.header.frame_id), strip_slash(t.child_frame_id), from_ns(t.header.stamp_ns), iso,
+                 topic.name == "/tf_static");
+        }
+        continue;
+      }
+      const int in = input_of_topic[m.topic];
+      ++report.inputs[in].messages;
+      const std::string type = io::ros2_type_name(topic.type);
+      bool taken = false;
+      if (type == "nav_msgs/msg/Odometry")
+        taken = session.add(in, io::msg::decode_as<io::msg::Odometry>(m.data, topic.encoding));
+      else if (type == "sensor_msgs/msg/Imu")
+        taken = session.add(in, io::msg::decode_as<io::msg::Imu>(m.data, topic.encoding));
+      else if (type == "geometry_msgs/msg/PoseWithCovarianceStamped")
+        taken = session.add(in, io::msg::decode_as<io::msg::PoseWithCovarianceStamped>(m.data, topic.encoding));
+      else if (type == "geometry_msgs/msg/TwistWithCovarianceStamped")
+        taken = session.add(in, io::msg::decode_as<io::msg::TwistWithCovarianceStamped>(m.data, topic.encoding));
+      if (!taken && !warned[in]) {
+        warned[in] = true;
+        report.warnings.push_back(report.inputs[in].name + ": topic " + topic.name + " has type " + topic.type +
+                                  ", which this input does not take");
+      }
+    } catch (const io::msg::MessageError& e) {
+      if (is_tf[m.topic]) continue;
+      const int in = input_of_topic[m.topic];
+      ++report.inputs[in].malformed;
+      if (!warned[in]) {
+        warned[in] = true;
+        report.warnings.push_back(report.inputs[in].name + ": " + topic.name + ": " + e.what());
+      }
+    }
+  }
+  // The last period's measurements; then the filter holds what the last output said.
+  for (; next_tick <= clock + period; next_tick += period) emit(next_tick);
+  report.final = session.output();
+  for (std::size_t i = 0; i < report.inputs.size(); ++i) {
+    report.inputs[i].counters = session.estimator().counters()[i];
+    report.inputs[i].refusals = session.refusals()[i];
+  }
+  report.time_jumps = session.estimator().time_jumps();
+  return report;
+}
+
+}  // namespace ndtloc::runtime

@@ -23,6 +23,7 @@ using Clock = std::chrono::steady_clock;
 // A topic's writer behind a type-erased call: CDR bytes in, the generated message out on the wire.
 struct Player {
   std::function<bool(std::span<const std::byte>)> write;
+  std::function<void(std::chrono::milliseconds)> drain;  // waits for reliable readers to acknowledge
   io::msg::Type from_ros1 = io::msg::Type::Unknown;  // a ROS 1 type to transcode first
 };
 
@@ -67,6 +68,7 @@ BagPlayReport play_bag(transport::Participant& p, const BagPlayOptions& o, const
       auto w = std::make_shared<transport::Writer<T>>(p.writer<T>(t.name, recorded_qos(t)));
       auto m = std::make_shared<T>();
       player->write = [w, m](std::span<const std::byte> cdr) { return transport::from_cdr(cdr, *m) && w->write(*m); };
+      player->drain = [w](std::chrono::milliseconds timeout) { w->wait_for_acknowledgments(timeout); };
     });
     if (!known) {
       report.skipped_topics.push_back(t.name + " (" + t.type + "): no DDS type for it in ndtloc");
@@ -124,6 +126,15 @@ BagPlayReport play_bag(transport::Participant& p, const BagPlayOptions& o, const
       }
     }
   }
+  // The last messages are still on their way when playback ends: reliable readers acknowledge
+  // them; best-effort ones (a recorder) get a moment, since over shared memory a sample whose
+  // writer is gone is never taken (the last message of a play went missing in ~1 of 4 runs).
+  const auto drain_until = Clock::now() + std::chrono::seconds(2);
+  for (const auto& player : players)
+    if (player && player->drain)
+      player->drain(std::chrono::duration_cast<std::chrono::milliseconds>(
+          std::max(drain_until - Clock::now(), Clock::duration::zero())));
+  if (report.played > 0 && !stop()) std::this_thread::sleep_for(std::chrono::milliseconds(300));
   report.late_ms = late.summary();
   return report;
 }

@@ -87,7 +87,13 @@ TEST(BagPlayRecord, EveryMessageOfARecordingGoesThroughTheGraph) {
     got[t.name].emplace_back(m.data.begin(), m.data.end());
   }
   for (const auto& [topic, messages] : sent) {
-    ASSERT_EQ(got[topic].size(), messages.size()) << topic;
+    // On a loss, name the first message that is missing (the first, the last, or one inside).
+    std::size_t first_missing = 0;
+    while (first_missing < got[topic].size() && first_missing < messages.size() &&
+           got[topic][first_missing] == messages[first_missing])
+      ++first_missing;
+    ASSERT_EQ(got[topic].size(), messages.size()) << topic << ": first missing or different: " << first_missing
+                                                  << "\n" << record_log;
     for (std::size_t i = 0; i < messages.size(); ++i) EXPECT_TRUE(got[topic][i] == messages[i]) << topic << " " << i;
   }
   // /clock ran with the recording's seconds, at about 40 Hz over the 2 s.

@@ -226,6 +226,13 @@ bool Writer<Message>::wait_for_readers(std::size_t count, std::chrono::milliseco
   return endpoint_ && endpoint_->wait_matched(count, timeout);
 }
 template <class Message>
+bool Writer<Message>::wait_for_acknowledgments(std::chrono::milliseconds timeout) const {
+  if (!endpoint_) return false;
+  const auto ms = timeout.count();
+  const eprosima::fastrtps::Duration_t wait(static_cast<std::int32_t>(ms / 1000), static_cast<std::uint32_t>(ms % 1000) * 1'000'000u);
+  return endpoint_->writer->wait_for_acknowledgments(wait) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+}
+template <class Message>
 std::size_t Reader<Message>::matched() const {
   return endpoint_ ? endpoint_->matched() : 0;
 }

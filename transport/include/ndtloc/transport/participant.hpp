@@ -67,6 +67,9 @@ class Writer {
   std::size_t matched() const;  // readers matched now
   // Waits until at least `count` readers matched; false on timeout.
   bool wait_for_readers(std::size_t count, std::chrono::milliseconds timeout) const;
+  // Waits until every reliable reader acknowledged what was written (best-effort readers do not
+  // acknowledge); false on timeout.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
   explicit operator bool() const { return endpoint_ != nullptr; }
 
  private:

@@ -12,6 +12,8 @@ add_library(ndtloc_runtime
   src/ros_parameters.cpp
   src/fusion_config.cpp
   src/fusion_session.cpp
+  src/fusion_messages.cpp
+  src/fusion_node.cpp
   src/recorded_fusion.cpp
   src/run_config.cpp
   src/sensor_scan.cpp

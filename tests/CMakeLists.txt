@@ -39,12 +39,13 @@ add_executable(ndtloc_tests
   transport/test_interop.cpp
   transport/test_topic_cli.cpp
   transport/test_bag_dds.cpp
+  transport/test_fusion_dds.cpp
   transport/test_security.cpp
 )
 target_link_libraries(ndtloc_tests PRIVATE yaml-cpp PkgConfig::SQLITE3 BZip2::BZip2 PkgConfig::LZ4 nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
-add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer)
+add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer ekf_node ukf_node)
 gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # End to end through the daemon: a simulated drive and full replays (about a minute); labelled slow,

@@ -18,7 +18,8 @@ set(NDTLOC_MESSAGES
   geometry_msgs/msg/Point geometry_msgs/msg/Vector3 geometry_msgs/msg/Quaternion geometry_msgs/msg/Pose
   geometry_msgs/msg/PoseWithCovariance geometry_msgs/msg/PoseWithCovarianceStamped geometry_msgs/msg/Twist
   geometry_msgs/msg/TwistWithCovariance geometry_msgs/msg/TwistWithCovarianceStamped geometry_msgs/msg/Transform
-  geometry_msgs/msg/TransformStamped
+  geometry_msgs/msg/TransformStamped geometry_msgs/msg/Accel geometry_msgs/msg/AccelWithCovariance
+  geometry_msgs/msg/AccelWithCovarianceStamped
   sensor_msgs/msg/PointField sensor_msgs/msg/PointCloud2 sensor_msgs/msg/Imu sensor_msgs/msg/NavSatStatus
   sensor_msgs/msg/NavSatFix
   tf2_msgs/msg/TFMessage

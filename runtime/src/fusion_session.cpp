@@ -54,9 +54,15 @@ Eigen::Isometry3d FusionOutput::world_from_base() const {
   return t;
 }
 
-FusionSession::FusionSession(FusionConfig config, const TransformBuffer& tf)
+TransformLookup lookup_in(const TransformBuffer& tf) {
+  return [&tf](const std::string& target, const std::string& source, double stamp) {
+    return tf.lookup(target, source, stamp);
+  };
+}
+
+FusionSession::FusionSession(FusionConfig config, TransformLookup lookup)
     : config_(std::move(config)),
-      tf_(tf),
+      tf_(std::move(lookup)),
       estimator_(config_.estimator, static_cast<int>(config_.inputs.size())),
       memory_(config_.inputs.size()),
       refusals_(config_.inputs.size()) {}
@@ -70,7 +76,7 @@ int FusionSession::input_of(const std::string& topic) const {
 std::optional<Eigen::Isometry3d> FusionSession::lookup(const std::string& target, const std::string& source,
                                                        double stamp) const {
   if (target == source) return Eigen::Isometry3d::Identity();
-  return tf_.lookup(target, source, stamp + config_.transform_time_offset);
+  return tf_(target, source, stamp + config_.transform_time_offset);
 }
 
 void FusionSession::submit(const fusion::PreparedInput& p, int input) {
@@ -144,6 +150,16 @@ bool FusionSession::add(int input, const io::msg::TwistWithCovarianceStamped& m)
   return true;
 }
 
+void FusionSession::set_pose(const io::msg::PoseWithCovarianceStamped& m) {
+  fusion::FilterState s;
+  s.stamp = from_ns(m.header.stamp_ns);
+  s.x.segment<3>(fusion::kX) = m.pose.position;
+  s.x.segment<3>(fusion::kRoll) = fusion::to_rpy(m.pose.orientation.normalized().toRotationMatrix());
+  s.P = config_.estimator.initial_covariance;
+  s.P.topLeftCorner<6, 6>() = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(m.pose.covariance.data());
+  estimator_.set_state(s);
+}
+
 bool FusionSession::update(double now) {
   estimator_.integrate(now);
   return estimator_.initialized();
@@ -154,7 +170,7 @@ std::optional<FusionOutput> FusionSession::output() const {
   FusionOutput out;
   out.state = estimator_.state();
   if (config_.is_map_instance()) {
-    if (const auto odom_from_base = tf_.lookup(config_.odom_frame, config_.base_link_frame, out.state.stamp))
+    if (const auto odom_from_base = tf_(config_.odom_frame, config_.base_link_frame, out.state.stamp))
       out.map_from_odom = out.world_from_base() * odom_from_base->inverse();
   }
   return out;

@@ -1,5 +1,6 @@
 #include "ndtloc/runtime/node_main.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -9,11 +10,15 @@
 
 namespace ndtloc::runtime {
 
-int node_main(int argc, char** argv, const std::string& node_name, const std::string& description, const NodeBody& body) {
-  std::string params;
+int node_main(int argc, char** argv, const std::string& default_name, const std::string& description, const NodeBody& body,
+              const SectionFallback& fallback) {
+  std::string params, node_name = default_name;
   for (int i = 1; i < argc; ++i) {
     if ((std::strcmp(argv[i], "--params-file") == 0) && i + 1 < argc) params = argv[++i];
     else if (std::strcmp(argv[i], "--ros-args") == 0) continue;
+    else if ((std::strcmp(argv[i], "-r") == 0 || std::strcmp(argv[i], "--remap") == 0) && i + 1 < argc &&
+             std::strncmp(argv[i + 1], "__node:=", 8) == 0)
+      node_name = argv[++i] + 8;
     else if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::printf("%s: %s\nusage: %s --params-file FILE  (ROS 2 parameter file, section '%s: ros__parameters:')\n",
                   node_name.c_str(), description.c_str(), node_name.c_str(), node_name.c_str());
@@ -30,7 +35,14 @@ int node_main(int argc, char** argv, const std::string& node_name, const std::st
   }
   install_stop_handlers();
   try {
-    const RosParameters p(params, node_name);
+    std::string section = node_name;
+    const std::vector<std::string> sections = fallback ? RosParameters::nodes(params) : std::vector<std::string>{};
+    if (fallback && std::find(sections.begin(), sections.end(), section) == sections.end() &&
+        std::find(sections.begin(), sections.end(), "/" + section) == sections.end()) {
+      const std::string picked = fallback(params);
+      if (!picked.empty()) section = picked;
+    }
+    const RosParameters p(params, section);
     transport::Participant participant(transport::ParticipantOptions::from_environment(node_name));
     body(p, participant);
   } catch (const std::exception& e) {

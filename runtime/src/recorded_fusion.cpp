@@ -61,7 +61,7 @@ RecordedFusionReport fuse_recording(const RecordedFusionOptions& o) {
     if (!tf.set(s.parent, s.child, 0, s.parent_from_child, true, &error))
       throw std::invalid_argument("static transform " + s.parent + " -> " + s.child + ": " + error);
   }
-  FusionSession session(o.config, tf);
+  FusionSession session(o.config, lookup_in(tf));
 
   // The recording's topics for each input, checked against what the input takes.
   std::vector<int> input_of_topic(summary.topics.size(), -1);

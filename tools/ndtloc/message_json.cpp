@@ -51,14 +51,23 @@ json to_json(const geometry_msgs::msg::PoseWithCovariance& m, const JsonOptions&
 json to_json(const geometry_msgs::msg::PoseWithCovarianceStamped& m, const JsonOptions& o) {
   return {{"header", to_json(m.header(), o)}, {"pose", to_json(m.pose(), o)}};
 }
-json to_json(const geometry_msgs::msg::Twist& m, const JsonOptions& o) {
+// Twist and Accel have the same fields; so have their covariance and stamped forms but the name.
+template <class M> json linear_angular(const M& m, const JsonOptions& o) {
   return {{"linear", to_json(m.linear(), o)}, {"angular", to_json(m.angular(), o)}};
 }
+json to_json(const geometry_msgs::msg::Twist& m, const JsonOptions& o) { return linear_angular(m, o); }
+json to_json(const geometry_msgs::msg::Accel& m, const JsonOptions& o) { return linear_angular(m, o); }
 json to_json(const geometry_msgs::msg::TwistWithCovariance& m, const JsonOptions& o) {
   return {{"twist", to_json(m.twist(), o)}, {"covariance", array(m.covariance(), "double", o)}};
 }
+json to_json(const geometry_msgs::msg::AccelWithCovariance& m, const JsonOptions& o) {
+  return {{"accel", to_json(m.accel(), o)}, {"covariance", array(m.covariance(), "double", o)}};
+}
 json to_json(const geometry_msgs::msg::TwistWithCovarianceStamped& m, const JsonOptions& o) {
   return {{"header", to_json(m.header(), o)}, {"twist", to_json(m.twist(), o)}};
+}
+json to_json(const geometry_msgs::msg::AccelWithCovarianceStamped& m, const JsonOptions& o) {
+  return {{"header", to_json(m.header(), o)}, {"accel", to_json(m.accel(), o)}};
 }
 json to_json(const geometry_msgs::msg::Transform& m, const JsonOptions& o) {
   return {{"translation", to_json(m.translation(), o)}, {"rotation", to_json(m.rotation(), o)}};

@@ -5,3 +5,10 @@ foreach(node lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher)
   add_executable(${node} ${node}.cpp)
   target_link_libraries(${node} PRIVATE ndtloc::runtime)
 endforeach()
+
+# robot_localization's filter nodes: one source, the filter chosen by the executable.
+add_executable(ekf_node filter_node.cpp)
+target_link_libraries(ekf_node PRIVATE ndtloc::runtime)
+add_executable(ukf_node filter_node.cpp)
+target_link_libraries(ukf_node PRIVATE ndtloc::runtime)
+target_compile_definitions(ukf_node PRIVATE NDTLOC_FILTER_UKF=1)

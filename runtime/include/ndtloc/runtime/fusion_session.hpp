@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,11 +34,16 @@ struct FusionOutput {
   Eigen::Isometry3d world_from_base() const;
 };
 
+// target <- source at a stamp (seconds), or empty: a TransformBuffer's or a TF listener's lookup.
+using TransformLookup =
+    std::function<std::optional<Eigen::Isometry3d>(const std::string& target, const std::string& source, double stamp)>;
+TransformLookup lookup_in(const TransformBuffer& tf);  // `tf` must outlive the lookup
+
 class FusionSession {
  public:
-  // `tf` holds the transforms between the sensors' frames and base_link (static ones, and for a map
-  // instance odom -> base_link); the caller fills it and outlives the session.
-  FusionSession(FusionConfig config, const TransformBuffer& tf);
+  // `lookup` resolves the sensors' frames to base_link (static ones), and for a map instance
+  // odom -> base_link.
+  FusionSession(FusionConfig config, TransformLookup lookup);
 
   const FusionConfig& config() const { return config_; }
 
@@ -48,6 +54,9 @@ class FusionSession {
   bool add(int input, const io::msg::Imu& m);
   bool add(int input, const io::msg::PoseWithCovarianceStamped& m);
   bool add(int input, const io::msg::TwistWithCovarianceStamped& m);
+  // robot_localization's set_pose: the estimate becomes this pose (in world_frame) with its
+  // covariance, at rest; the history before it is forgotten.
+  void set_pose(const io::msg::PoseWithCovarianceStamped& m);
   // The input whose topic is `topic`, or -1.
   int input_of(const std::string& topic) const;
 
@@ -66,7 +75,7 @@ class FusionSession {
   void through(int input, const std::string& target, const std::string& frame, double stamp, Prepare&& prepare);
 
   FusionConfig config_;
-  const TransformBuffer& tf_;
+  TransformLookup tf_;
   fusion::StateEstimator estimator_;
   std::vector<fusion::InputMemory> memory_;
   std::vector<InputRefusals> refusals_;

@@ -12,7 +12,11 @@
 namespace ndtloc::runtime {
 
 using NodeBody = std::function<void(const RosParameters& params, transport::Participant& participant)>;
-int node_main(int argc, char** argv, const std::string& node_name, const std::string& description, const NodeBody& body);
+// `-r __node:=NAME` (after --ros-args, as ros2 run and launch files pass it) renames the node. When the
+// file has no section for the node's name, `fallback` (if given) picks one from the file, or "".
+using SectionFallback = std::function<std::string(const std::string& file)>;
+int node_main(int argc, char** argv, const std::string& node_name, const std::string& description, const NodeBody& body,
+              const SectionFallback& fallback = {});
 
 // Sleeps in short steps until SIGINT/SIGTERM (or `seconds` when positive).
 void spin(double seconds = 0);

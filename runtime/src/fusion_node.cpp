@@ -1,0 +1,246 @@
+#include "ndtloc/runtime/fusion_node.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "fusion_messages.hpp"
+#include "ndtloc/core/stamp.hpp"
+#include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/transform_listener.hpp"
+
+namespace ndtloc::runtime {
+
+struct FusionNode::State {
+  FusionNodeOptions options;
+  transport::TransformListener tf;
+  mutable std::mutex mutex;  // the session: middleware threads add, the filter's thread updates
+  FusionSession session;
+  std::optional<FusionOutput> latest;
+  std::uint64_t published = 0;
+  std::atomic<std::int64_t> clock_ns{0};
+  std::atomic<bool> stop{false};
+
+  std::vector<transport::Reader<nav_msgs::msg::Odometry>> odometry;
+  std::vector<transport::Reader<sensor_msgs::msg::Imu>> imu;
+  std::vector<transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped>> poses;
+  std::vector<transport::Reader<geometry_msgs::msg::TwistWithCovarianceStamped>> twists;
+  transport::Reader<rosgraph_msgs::msg::Clock> clock;
+  transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped> set_pose;
+  transport::Writer<nav_msgs::msg::Odometry> odometry_writer;
+  transport::Writer<geometry_msgs::msg::AccelWithCovarianceStamped> acceleration_writer;
+  transport::Writer<tf2_msgs::msg::TFMessage> tf_writer;
+  transport::Writer<diagnostic_msgs::msg::DiagnosticArray> diagnostics_writer;
+  std::thread thread;
+
+  State(transport::Participant& p, FusionNodeOptions o)
+      : options(std::move(o)),
+        tf(p, TransformBufferOptions{.history_s = 30.0, .extrapolation_s = 0}),
+        session(options.config, [this](const std::string& target, const std::string& source, double stamp) {
+          return tf.lookup(target, source, stamp);
+        }) {}
+
+  double now() const {
+    if (options.use_sim_time) return from_ns(clock_ns.load());
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  }
+  void run();
+  void publish(const FusionOutput& out, nav_msgs::msg::Odometry& odom, geometry_msgs::msg::AccelWithCovarianceStamped& accel,
+               tf2_msgs::msg::TFMessage& tf_message);
+  void publish_diagnostics(double stamp);
+};
+
+void FusionNode::State::publish(const FusionOutput& out, nav_msgs::msg::Odometry& odom,
+                                geometry_msgs::msg::AccelWithCovarianceStamped& accel, tf2_msgs::msg::TFMessage& tf_message) {
+  const FusionConfig& c = options.config;
+  detail::to_odometry(out, c, odom);
+  odometry_writer.write(odom);
+  if (c.publish_acceleration) {
+    detail::to_acceleration(out, c, accel);
+    acceleration_writer.write(accel);
+  }
+  if (c.publish_tf) {
+    const std::int64_t ns = to_ns(out.state.stamp);
+    if (!c.is_map_instance()) {
+      tf_message.transforms()[0] = transport::to_transform_stamped(out.world_from_base(), ns, c.world_frame, c.base_link_frame);
+      tf_writer.write(tf_message);
+    } else if (out.map_from_odom) {
+      tf_message.transforms()[0] = transport::to_transform_stamped(*out.map_from_odom, ns, c.map_frame, c.odom_frame);
+      tf_writer.write(tf_message);
+    }
+  }
+}
+
+std::string FusionNode::counts_text() const {
+  std::lock_guard lock(state_->mutex);
+  std::string text;
+  const auto& inputs = state_->options.config.inputs;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const fusion::InputCounters& c = state_->session.estimator().counters()[i];
+    const InputRefusals& r = state_->session.refusals()[i];
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "%s%s: used %llu, rejected %llu, late %llu, too old %llu, bad stamp %llu, invalid %llu, no transform %llu",
+                  text.empty() ? "" : "; ", inputs[i].name.c_str(), static_cast<unsigned long long>(c.used),
+                  static_cast<unsigned long long>(c.rejected), static_cast<unsigned long long>(c.late),
+                  static_cast<unsigned long long>(c.too_old), static_cast<unsigned long long>(c.bad_stamp),
+                  static_cast<unsigned long long>(c.invalid + r.not_finite + r.bad_covariance),
+                  static_cast<unsigned long long>(r.no_transform));
+    text += line;
+  }
+  return text;
+}
+
+void FusionNode::State::publish_diagnostics(double stamp) {
+  diagnostic_msgs::msg::DiagnosticArray a;
+  a.header().stamp(transport::to_time(to_ns(stamp)));
+  diagnostic_msgs::msg::DiagnosticStatus& s = a.status().emplace_back();
+  s.name(options.node_name + ": filter");
+  s.hardware_id("none");
+  std::uint64_t refused = 0;
+  {
+    std::lock_guard lock(mutex);
+    const auto& inputs = options.config.inputs;
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      const fusion::InputCounters& c = session.estimator().counters()[i];
+      const InputRefusals& r = session.refusals()[i];
+      const std::pair<const char*, std::uint64_t> values[] = {
+          {"used", c.used},           {"rejected", c.rejected},   {"late", c.late},
+          {"too_old", c.too_old},     {"bad_stamp", c.bad_stamp}, {"invalid", c.invalid + r.not_finite + r.bad_covariance},
+          {"no_transform", r.no_transform}};
+      for (const auto& [key, value] : values) {
+        diagnostic_msgs::msg::KeyValue& kv = s.values().emplace_back();
+        kv.key(inputs[i].name + " " + key);
+        kv.value(std::to_string(value));
+      }
+      refused += c.not_fused() + r.total();
+    }
+    diagnostic_msgs::msg::KeyValue& kv = s.values().emplace_back();
+    kv.key("time_jumps");
+    kv.value(std::to_string(session.estimator().time_jumps()));
+    s.level(session.estimator().initialized() ? (refused ? 1 : 0) : 1);
+    s.message(!session.estimator().initialized() ? "waiting for a measurement"
+              : refused                          ? "some measurements were not fused (see the counts)"
+                                                 : "ok");
+  }
+  diagnostics_writer.write(a);
+}
+
+void FusionNode::State::run() {
+  const double period = 1.0 / std::max(options.config.frequency, 1e-3);
+  nav_msgs::msg::Odometry odom;
+  geometry_msgs::msg::AccelWithCovarianceStamped accel;
+  tf2_msgs::msg::TFMessage tf_message;
+  tf_message.transforms().resize(1);
+  double last_stamp = -1, last_diagnostics = -1;
+  const auto step = [&](double t) {
+    std::optional<FusionOutput> out;
+    {
+      std::lock_guard lock(mutex);
+      session.update(t);
+      out = session.output();
+      if (out) latest = out;
+    }
+    if (out && out->state.stamp > last_stamp) {
+      last_stamp = out->state.stamp;
+      publish(*out, odom, accel, tf_message);
+      std::lock_guard lock(mutex);
+      ++published;
+    }
+    if (t - last_diagnostics >= 1.0 || t < last_diagnostics) {
+      last_diagnostics = t;
+      publish_diagnostics(t);
+    }
+  };
+  // The period is on the filter's clock, as a ROS timer's: under sim time a recording played at 40x
+  // gets its 30 estimates per recorded second, not per wall second.
+  const auto wall_period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options.use_sim_time ? std::min(period, 0.002) : period));
+  auto next_wake = std::chrono::steady_clock::now();
+  double next_tick = -1;
+  while (!stop.load()) {
+    next_wake += wall_period;
+    std::this_thread::sleep_until(next_wake);
+    if (std::chrono::steady_clock::now() > next_wake + std::chrono::seconds(1)) next_wake = std::chrono::steady_clock::now();
+    const double t = now();
+    if (t <= 0) continue;  // no /clock yet
+    if (!options.use_sim_time) {
+      step(t);
+      continue;
+    }
+    if (next_tick < 0 || t < next_tick - period) next_tick = t;  // the first clock, or the clock went back
+    for (int n = 0; next_tick <= t && n < 1000; ++n, next_tick += period) step(next_tick);
+    if (next_tick <= t) next_tick = t;  // far behind (a clock jump): resume from now
+  }
+}
+
+FusionNode::FusionNode(transport::Participant& p, FusionNodeOptions options)
+    : state_(std::make_unique<State>(p, std::move(options))) {
+  State& s = *state_;
+  const FusionConfig& c = s.options.config;
+  for (std::size_t i = 0; i < c.inputs.size(); ++i) {
+    const FusionInput& in = c.inputs[i];
+    const int index = static_cast<int>(i);
+    const transport::Qos qos{transport::Reliability::Reliable, transport::Durability::Volatile, std::max(in.queue_size, 1)};
+    const auto add = [&s, index](const auto& message) {
+      const auto m = detail::from_dds(message);
+      std::lock_guard lock(s.mutex);
+      s.session.add(index, m);
+    };
+    switch (in.kind) {
+      case FusionInputKind::Odometry:
+        s.odometry.push_back(p.reader<nav_msgs::msg::Odometry>(in.topic, qos, [add](const auto& m, const auto&) { add(m); }));
+        break;
+      case FusionInputKind::Imu:
+        s.imu.push_back(p.reader<sensor_msgs::msg::Imu>(in.topic, qos, [add](const auto& m, const auto&) { add(m); }));
+        break;
+      case FusionInputKind::Pose:
+        s.poses.push_back(p.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+            in.topic, qos, [add](const auto& m, const auto&) { add(m); }));
+        break;
+      case FusionInputKind::Twist:
+        s.twists.push_back(p.reader<geometry_msgs::msg::TwistWithCovarianceStamped>(
+            in.topic, qos, [add](const auto& m, const auto&) { add(m); }));
+        break;
+    }
+  }
+  if (s.options.use_sim_time)
+    s.clock = p.reader<rosgraph_msgs::msg::Clock>(
+        "/clock", {transport::Reliability::BestEffort, transport::Durability::Volatile, 1},
+        [&s](const rosgraph_msgs::msg::Clock& m, const auto&) { s.clock_ns.store(transport::to_nanoseconds(m.clock())); });
+  s.set_pose = p.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+      s.options.set_pose_topic, transport::Qos::system_default(),
+      [&s](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const auto&) {
+        const auto pose = detail::from_dds(m);
+        std::lock_guard lock(s.mutex);
+        s.session.set_pose(pose);
+      });
+  s.odometry_writer = p.writer<nav_msgs::msg::Odometry>(s.options.odometry_topic, transport::Qos::system_default());
+  if (c.publish_acceleration)
+    s.acceleration_writer =
+        p.writer<geometry_msgs::msg::AccelWithCovarianceStamped>(s.options.acceleration_topic, transport::Qos::system_default());
+  if (c.publish_tf) s.tf_writer = p.writer<tf2_msgs::msg::TFMessage>("/tf", transport::Qos::tf());
+  s.diagnostics_writer = p.writer<diagnostic_msgs::msg::DiagnosticArray>(s.options.diagnostics_topic, transport::Qos::system_default());
+  s.thread = std::thread([&s] { s.run(); });
+}
+
+FusionNode::~FusionNode() {
+  state_->stop.store(true);
+  if (state_->thread.joinable()) state_->thread.join();
+}
+
+std::optional<FusionOutput> FusionNode::latest() const {
+  std::lock_guard lock(state_->mutex);
+  return state_->latest;
+}
+
+std::uint64_t FusionNode::published() const {
+  std::lock_guard lock(state_->mutex);
+  return state_->published;
+}
+
+}  // namespace ndtloc::runtime

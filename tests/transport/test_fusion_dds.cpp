@@ -1,0 +1,102 @@
+// robot_localization's acceptance test as it runs there: the Husky bag played with /clock into
+// ekf_node (and ukf_node) with the test's parameter files and static transform, over DDS, in separate
+// processes; the last /odometry/filtered must be within the test's tolerance of its final position.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include "dds_test_support.hpp"
+#include "ndtloc/transport/messages.hpp"
+#include "test_support.hpp"
+
+namespace ndtloc {
+namespace {
+
+std::string bin(const std::string& name) { return (std::filesystem::path(NDTLOC_CLI).parent_path() / name).string(); }
+std::string env() { return "ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " "; }
+
+int start(const std::string& command, const std::string& log) {
+  const std::string pid_file = log + ".pid";
+  std::system((command + " >" + log + " 2>&1 & echo $! > " + pid_file).c_str());
+  int pid = 0;
+  std::ifstream(pid_file) >> pid;
+  return pid;
+}
+void stop(int pid) {
+  const std::string p = std::to_string(pid);
+  std::system(("kill -INT " + p + "; while kill -0 " + p + " 2>/dev/null; do sleep 0.1; done").c_str());
+}
+std::string read(const std::string& path) {
+  std::ifstream f(path);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+struct Case {
+  const char* node;
+  const char* params;
+  Eigen::Vector3d final;
+  double tolerance;
+};
+
+TEST(FusionOverDds, HuskyBagThroughTheFilterNodesEndsWithinTheTolerance) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  const auto dir = data / "bags/ros1";
+  testing::TempDir tmp;
+  transport::Participant p(testing::loopback("fusion_test"));
+  std::mutex mutex;
+  std::optional<nav_msgs::msg::Odometry> last;
+  std::atomic<int> received{0};
+  auto reader = p.reader<nav_msgs::msg::Odometry>("/odometry/filtered", transport::Qos::system_default(),
+                                                  [&](const nav_msgs::msg::Odometry& m, const auto&) {
+                                                    std::lock_guard lock(mutex);
+                                                    last = m;
+                                                    ++received;
+                                                  });
+  // The test launch's static transform base_link -> imu_link (x y z qx qy qz qw of roll -pi/2, yaw pi/2).
+  const int tf_pid = start(env() + NDTLOC_CLI + " static-tf 0 -0.3 0.52 -0.5 -0.5 0.5 0.5 base_link imu_link",
+                           tmp.file("static_tf.log"));
+  for (const Case& c : {Case{"ekf_node", "robot_localization_test1_ekf.yaml", {-40.0454, -76.9988, -2.6974}, 1.0452},
+                        Case{"ukf_node", "robot_localization_test1_ukf.yaml", {-39.7333, -76.9820, -2.4427}, 1.2910}}) {
+    SCOPED_TRACE(c.node);
+    {
+      std::lock_guard lock(mutex);
+      last.reset();
+    }
+    const std::string log = tmp.file(std::string(c.node) + ".log");
+    const int node_pid = start(env() + bin(c.node) + " --ros-args --params-file " + (dir / c.params).string(), log);
+    ASSERT_TRUE(reader.wait_for_writers(1, std::chrono::seconds(30))) << read(log);
+    // 395 s of recording at 40x; play waits for its subscribers to be discovered first.
+    const auto played = testing::run_command(std::string(NDTLOC_CLI) + " bag play --clock --clock-hz 200 --rate 40 --wait 2 " +
+                                             (dir / "robot_localization_test1.bag").string() +
+                                             " --localhost --domain " + std::to_string(testing::test_domain_id()));
+    ASSERT_EQ(played.status, 0) << played.out;
+    // The filter publishes what it fused last within a period or two of the last message.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    stop(node_pid);
+    std::optional<nav_msgs::msg::Odometry> odom;
+    {
+      std::lock_guard lock(mutex);
+      odom = last;
+    }
+    ASSERT_TRUE(odom) << read(log);
+    const auto& q = odom->pose().pose().position();
+    const double distance = (Eigen::Vector3d(q.x(), q.y(), q.z()) - c.final).norm();
+    std::printf("%s over DDS: final (%.4f, %.4f, %.4f), %.3f m from the reference (tolerance %.4f)\n%s", c.node, q.x(),
+                q.y(), q.z(), distance, c.tolerance, read(log).c_str());
+    EXPECT_LT(distance, c.tolerance) << read(log);
+    EXPECT_EQ(odom->header().frame_id(), "odom");
+    EXPECT_EQ(odom->child_frame_id(), "base_link");
+  }
+  stop(tf_pid);
+  EXPECT_GT(received.load(), 1000);
+}
+
+}  // namespace
+}  // namespace ndtloc

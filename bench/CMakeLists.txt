@@ -4,6 +4,7 @@ add_executable(ndtloc_bench
   main.cpp
   bench_support.cpp
   bench_bags.cpp
+  bench_fusion.cpp
   bench_drivers.cpp
   bench_ndt.cpp
   bench_pcd.cpp

@@ -7,6 +7,7 @@ add_library(ndtloc_core
   src/fusion/inputs.cpp
   src/fusion/motion_model.cpp
   src/fusion/state_estimator.cpp
+  src/fusion/track_alignment.cpp
   src/fusion/ukf.cpp
   src/line_search.cpp
   src/localizer.cpp

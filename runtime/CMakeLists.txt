@@ -14,6 +14,7 @@ add_library(ndtloc_runtime
   src/fusion_session.cpp
   src/fusion_messages.cpp
   src/fusion_node.cpp
+  src/navsat_transform.cpp
   src/recorded_fusion.cpp
   src/run_config.cpp
   src/sensor_scan.cpp
@@ -22,5 +23,9 @@ add_library(ndtloc_runtime
 )
 add_library(ndtloc::runtime ALIAS ndtloc_runtime)
 target_include_directories(ndtloc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# GeographicLib (Debian libgeographiclib-dev) for navsat_transform's UTM and local ENU conversions.
+find_library(GEOGRAPHICLIB_LIBRARY NAMES GeographicLib REQUIRED)
+find_path(GEOGRAPHICLIB_INCLUDE GeographicLib/UTMUPS.hpp REQUIRED)
 target_link_libraries(ndtloc_runtime PUBLIC ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core
-                                      PRIVATE yaml-cpp)
+                                      PRIVATE yaml-cpp ${GEOGRAPHICLIB_LIBRARY})
+target_include_directories(ndtloc_runtime SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE})

@@ -16,6 +16,7 @@ packages=(
   libtinyxml2-dev                             # io: URDF robot descriptions (the parser urdfdom uses)
   nlohmann-json3-dev                          # drivers: Ouster sensor metadata (JSON)
   libcli11-dev                                # tools: command line parsing
+  libgeographiclib-dev                        # runtime: GNSS fixes to UTM / local ENU (navsat_transform)
   libfastrtps-dev libfastcdr-dev fastddsgen   # transport: Fast DDS, its CDR, the IDL code generator
   cyclonedds-dev cyclonedds-tools openssl     # tests: an independent DDS peer (idlc), certificates
   libgtest-dev libbenchmark-dev               # tests/, bench/

@@ -11,6 +11,7 @@
 #include "ndtloc/core/fusion/inputs.hpp"
 #include "ndtloc/core/fusion/motion_model.hpp"
 #include "ndtloc/core/fusion/state_estimator.hpp"
+#include "ndtloc/core/fusion/track_alignment.hpp"
 
 namespace ndtloc::fusion {
 namespace {
@@ -286,6 +287,31 @@ TEST(Inputs, DifferentialPosesBecomeBodyVelocities) {
   EXPECT_NEAR(p.measurement.z(kVy), 0.0, 1e-9);
   EXPECT_NEAR(p.measurement.z(kVyaw), 0.2, 1e-9);
   EXPECT_TRUE(p.measurement.mask[kVx] && p.measurement.mask[kVyaw] && !p.measurement.mask[kX]);
+}
+
+}  // namespace
+}  // namespace ndtloc::fusion
+
+namespace ndtloc::fusion {
+namespace {
+
+TEST(TrackAlignment, RecoversTheYawAndOffsetOfANoisyTrack) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::vector<Eigen::Vector2d> from, to;
+  const Eigen::Rotation2Dd r(2.1);  // 120 degrees: a north-referenced, magnetic compass
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector2d p(0.5 * i, 10 * std::sin(0.03 * i));
+    from.push_back(p);
+    to.push_back(r * p + Eigen::Vector2d(300, -40) + Eigen::Vector2d(noise(rng), noise(rng)));
+  }
+  const PlanarAlignment a = align_tracks(from, to);
+  EXPECT_NEAR(a.yaw, 2.1, 0.01);
+  EXPECT_NEAR(a.translation.x(), 300, 0.5);
+  EXPECT_NEAR(a.translation.y(), -40, 0.5);
+  EXPECT_NEAR(a.rms, 0.5 * std::sqrt(2.0), 0.1);
+  EXPECT_EQ(a.pairs, 200);
+  EXPECT_EQ(align_tracks({}, {}).pairs, 0);
 }
 
 }  // namespace

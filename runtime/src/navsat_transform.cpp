@@ -18,6 +18,19 @@ struct NavSatTransform::Geo {
   bool north = true;
   GeographicLib::LocalCartesian enu;
 
+  // The projection for a route starting at (lat, lon, alt): its UTM zone, or ENU there.
+  static std::unique_ptr<Geo> at(bool local, double lat, double lon, double alt) {
+    auto g = std::make_unique<Geo>();
+    g->local = local;
+    if (local) {
+      g->enu.Reset(lat, lon, alt);
+    } else {
+      double x = 0, y = 0;
+      GeographicLib::UTMUPS::Forward(lat, lon, g->zone, g->north, x, y);
+    }
+    return g;
+  }
+
   Eigen::Vector3d forward(double lat, double lon, double alt) const {
     if (local) {
       Eigen::Vector3d p;
@@ -69,14 +82,7 @@ NavSatTransform& NavSatTransform::operator=(NavSatTransform&&) noexcept = defaul
 
 void NavSatTransform::set_datum(double latitude_deg, double longitude_deg, double heading_rad) {
   // The world frame's origin is at the datum, base_link there facing `heading`.
-  geo_ = std::make_unique<Geo>();
-  geo_->local = options_.use_local_cartesian;
-  if (geo_->local) {
-    geo_->enu.Reset(latitude_deg, longitude_deg, 0.0);
-  } else {
-    double x = 0, y = 0;
-    GeographicLib::UTMUPS::Forward(latitude_deg, longitude_deg, geo_->zone, geo_->north, x, y);
-  }
+  geo_ = Geo::at(options_.use_local_cartesian, latitude_deg, longitude_deg, 0.0);
   const Eigen::Vector3d origin = geo_->forward(latitude_deg, longitude_deg, 0.0);
   world_from_cartesian_ = planar(Eigen::Vector3d::Zero(), 0.0) * planar(origin, heading_rad).inverse();
   options_.datum = std::array<double, 3>{latitude_deg, longitude_deg, heading_rad};
@@ -101,14 +107,7 @@ void NavSatTransform::try_compute() {
       !odometry_)
     return;
   const io::msg::NavSatFix& f = *first_fix_;
-  geo_ = std::make_unique<Geo>();
-  geo_->local = options_.use_local_cartesian;
-  if (geo_->local) {
-    geo_->enu.Reset(f.latitude, f.longitude, f.altitude);
-  } else {
-    double x = 0, y = 0;
-    GeographicLib::UTMUPS::Forward(f.latitude, f.longitude, geo_->zone, geo_->north, x, y);
-  }
+  geo_ = Geo::at(options_.use_local_cartesian, f.latitude, f.longitude, f.altitude);
   // The robot's origin in the cartesian frame: the antenna's position less its lever arm, turned by
   // the heading. Then world <- cartesian = (robot in world, yaw only) (robot in cartesian)^-1, the
   // odometry's roll and pitch left out as the heading has none.
@@ -130,16 +129,7 @@ std::optional<io::msg::Odometry> NavSatTransform::add_fix(const io::msg::NavSatF
     return std::nullopt;
   }
   if (options_.align_by_track && !options_.wait_for_datum && !options_.datum) {
-    if (!geo_) {
-      geo_ = std::make_unique<Geo>();
-      geo_->local = options_.use_local_cartesian;
-      if (geo_->local) {
-        geo_->enu.Reset(m.latitude, m.longitude, m.altitude);
-      } else {
-        double x = 0, y = 0;
-        GeographicLib::UTMUPS::Forward(m.latitude, m.longitude, geo_->zone, geo_->north, x, y);
-      }
-    }
+    if (!geo_) geo_ = Geo::at(options_.use_local_cartesian, m.latitude, m.longitude, m.altitude);
     // Every fix with a filtered position refines the fit, up to track_max_pairs (then it stays).
     if (odometry_ && track_cartesian_.size() < options_.track_max_pairs) {
       const Eigen::Vector3d c = geo_->forward(m.latitude, m.longitude, m.altitude);

@@ -45,7 +45,7 @@ add_executable(ndtloc_tests
 target_link_libraries(ndtloc_tests PRIVATE yaml-cpp PkgConfig::SQLITE3 BZip2::BZip2 PkgConfig::LZ4 nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
-add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer ekf_node ukf_node)
+add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer ekf_node ukf_node navsat_transform_node)
 gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # End to end through the daemon: a simulated drive and full replays (about a minute); labelled slow,

@@ -1,4 +1,4 @@
-#include "fusion_messages.hpp"
+#include "ndtloc/runtime/fusion_messages.hpp"
 
 #include "ndtloc/core/stamp.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -61,6 +61,41 @@ io::msg::PoseWithCovarianceStamped from_dds(const geometry_msgs::msg::PoseWithCo
 
 io::msg::TwistWithCovarianceStamped from_dds(const geometry_msgs::msg::TwistWithCovarianceStamped& m) {
   return {header(m.header()), twist(m.twist())};
+}
+
+io::msg::NavSatFix from_dds(const sensor_msgs::msg::NavSatFix& m) {
+  io::msg::NavSatFix out;
+  out.header = header(m.header());
+  out.status = m.status().status();
+  out.service = m.status().service();
+  out.latitude = m.latitude(), out.longitude = m.longitude(), out.altitude = m.altitude();
+  out.position_covariance = m.position_covariance();
+  out.position_covariance_type = m.position_covariance_type();
+  return out;
+}
+
+void to_dds(const io::msg::Odometry& m, nav_msgs::msg::Odometry& out) {
+  out.header().stamp(transport::to_time(m.header.stamp_ns));
+  out.header().frame_id(m.header.frame_id);
+  out.child_frame_id(m.child_frame_id);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = m.pose.position;
+  pose.linear() = m.pose.orientation.normalized().toRotationMatrix();
+  out.pose().pose(transport::to_pose(pose));
+  out.pose().covariance(m.pose.covariance);
+  set(out.twist().twist().linear(), m.twist.linear);
+  set(out.twist().twist().angular(), m.twist.angular);
+  out.twist().covariance(m.twist.covariance);
+}
+
+void to_dds(const io::msg::NavSatFix& m, sensor_msgs::msg::NavSatFix& out) {
+  out.header().stamp(transport::to_time(m.header.stamp_ns));
+  out.header().frame_id(m.header.frame_id);
+  out.status().status(m.status);
+  out.status().service(m.service);
+  out.latitude(m.latitude), out.longitude(m.longitude), out.altitude(m.altitude);
+  out.position_covariance(m.position_covariance);
+  out.position_covariance_type(m.position_covariance_type);
 }
 
 void to_odometry(const FusionOutput& o, const FusionConfig& c, nav_msgs::msg::Odometry& out) {

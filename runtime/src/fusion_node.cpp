@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-#include "fusion_messages.hpp"
+#include "ndtloc/runtime/fusion_messages.hpp"
 #include "ndtloc/core/stamp.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"

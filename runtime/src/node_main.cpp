@@ -13,12 +13,19 @@ namespace ndtloc::runtime {
 int node_main(int argc, char** argv, const std::string& default_name, const std::string& description, const NodeBody& body,
               const SectionFallback& fallback) {
   std::string params, node_name = default_name;
+  std::vector<std::pair<std::string, std::string>> remaps;  // topics, `-r from:=to`
   for (int i = 1; i < argc; ++i) {
     if ((std::strcmp(argv[i], "--params-file") == 0) && i + 1 < argc) params = argv[++i];
     else if (std::strcmp(argv[i], "--ros-args") == 0) continue;
     else if ((std::strcmp(argv[i], "-r") == 0 || std::strcmp(argv[i], "--remap") == 0) && i + 1 < argc &&
              std::strncmp(argv[i + 1], "__node:=", 8) == 0)
       node_name = argv[++i] + 8;
+    else if ((std::strcmp(argv[i], "-r") == 0 || std::strcmp(argv[i], "--remap") == 0) && i + 1 < argc &&
+             std::strstr(argv[i + 1], ":=")) {
+      const std::string r = argv[++i];
+      const std::size_t at = r.find(":=");
+      remaps.emplace_back(r.substr(0, at), r.substr(at + 2));
+    }
     else if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::printf("%s: %s\nusage: %s --params-file FILE  (ROS 2 parameter file, section '%s: ros__parameters:')\n",
                   node_name.c_str(), description.c_str(), node_name.c_str(), node_name.c_str());
@@ -43,7 +50,9 @@ int node_main(int argc, char** argv, const std::string& default_name, const std:
       if (!picked.empty()) section = picked;
     }
     const RosParameters p(params, section);
-    transport::Participant participant(transport::ParticipantOptions::from_environment(node_name));
+    transport::ParticipantOptions options = transport::ParticipantOptions::from_environment(node_name);
+    options.remaps = remaps;
+    transport::Participant participant(options);
     body(p, participant);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", node_name.c_str(), e.what());

@@ -59,6 +59,15 @@ TEST(FusionOverDds, HuskyBagThroughTheFilterNodesEndsWithinTheTolerance) {
                                                     last = m;
                                                     ++received;
                                                   });
+  // navsat_transform_node beside the EKF: the bag's /imu/data and /fix remapped to its /imu and
+  // /gps/fix, the heading from the track (this IMU's yaw is not ENU).
+  std::atomic<int> gps_fixes{0};
+  auto gps_reader = p.reader<nav_msgs::msg::Odometry>("/odometry/gps", transport::Qos::system_default(),
+                                                      [&](const nav_msgs::msg::Odometry&, const auto&) { ++gps_fixes; });
+  {
+    std::ofstream f(tmp.file("navsat.yaml"));
+    f << "navsat_transform_node:\n  ros__parameters:\n    align_by_track: true\n    use_sim_time: true\n";
+  }
   // The test launch's static transform base_link -> imu_link (x y z qx qy qz qw of roll -pi/2, yaw pi/2).
   const int tf_pid = start(env() + NDTLOC_CLI + " static-tf 0 -0.3 0.52 -0.5 -0.5 0.5 0.5 base_link imu_link",
                            tmp.file("static_tf.log"));
@@ -72,6 +81,13 @@ TEST(FusionOverDds, HuskyBagThroughTheFilterNodesEndsWithinTheTolerance) {
     const std::string log = tmp.file(std::string(c.node) + ".log");
     const int node_pid = start(env() + bin(c.node) + " --ros-args --params-file " + (dir / c.params).string(), log);
     ASSERT_TRUE(reader.wait_for_writers(1, std::chrono::seconds(30))) << read(log);
+    const bool with_navsat = std::string(c.node) == "ekf_node";
+    const std::string navsat_log = tmp.file("navsat.log");
+    const int navsat_pid = with_navsat ? start(env() + bin("navsat_transform_node") + " --ros-args --params-file " +
+                                                   tmp.file("navsat.yaml") + " -r /imu:=/imu/data -r /gps/fix:=/fix",
+                                               navsat_log)
+                                       : 0;
+    if (with_navsat) ASSERT_TRUE(gps_reader.wait_for_writers(1, std::chrono::seconds(30))) << read(navsat_log);
     // 395 s of recording at 40x; play waits for its subscribers to be discovered first.
     const auto played = testing::run_command(std::string(NDTLOC_CLI) + " bag play --clock --clock-hz 200 --rate 40 --wait 2 " +
                                              (dir / "robot_localization_test1.bag").string() +
@@ -80,6 +96,12 @@ TEST(FusionOverDds, HuskyBagThroughTheFilterNodesEndsWithinTheTolerance) {
     // The filter publishes what it fused last within a period or two of the last message.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     stop(node_pid);
+    if (with_navsat) {
+      stop(navsat_pid);
+      // 989 fixes, the first ~77 before the fixes span 15 m of track.
+      std::printf("navsat_transform_node: %d fixes on /odometry/gps\n%s", gps_fixes.load(), read(navsat_log).c_str());
+      EXPECT_GT(gps_fixes.load(), 800) << read(navsat_log);
+    }
     std::optional<nav_msgs::msg::Odometry> odom;
     {
       std::lock_guard lock(mutex);

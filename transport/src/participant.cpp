@@ -124,8 +124,12 @@ struct ReaderListener : dds::DataReaderListener {
   }
 };
 
-std::string dds_name(std::string_view topic) {
+std::string dds_name(std::string_view topic, const ParticipantOptions& options) {
   if (topic.substr(0, 4) == "dds:") return std::string(topic.substr(4));
+  // Names compare as absolute ("imu" is "/imu" for a node in the root namespace).
+  const auto absolute = [](std::string_view n) { return n.empty() || n.front() == '/' ? std::string(n) : "/" + std::string(n); };
+  for (const auto& [from, to] : options.remaps)
+    if (absolute(topic) == absolute(from)) return dds_topic_name(absolute(to));
   return dds_topic_name(topic);
 }
 
@@ -162,7 +166,7 @@ Writer<Message> Participant::writer(std::string_view topic, const Qos& qos) {
   auto e = std::make_shared<detail::Endpoint>();
   e->domain = domain_;
   std::lock_guard lock(domain_->mutex);
-  e->topic = domain_->acquire_topic(detail::dds_name(topic), dds::TypeSupport(new typename PubSubTypeOf<Message>::type()));
+  e->topic = domain_->acquire_topic(detail::dds_name(topic, domain_->options), dds::TypeSupport(new typename PubSubTypeOf<Message>::type()));
   e->writer = domain_->publisher->create_datawriter(e->topic, detail::writer_qos(qos));
   if (!e->writer) {
     domain_->release_topic(e->topic);
@@ -183,7 +187,7 @@ Reader<Message> Participant::reader(std::string_view topic, const Qos& qos,
   auto listener = std::make_unique<detail::ReaderListener<Message>>();
   listener->callback = std::move(on_message);
   std::lock_guard lock(domain_->mutex);
-  e->topic = domain_->acquire_topic(detail::dds_name(topic), dds::TypeSupport(new typename PubSubTypeOf<Message>::type()));
+  e->topic = domain_->acquire_topic(detail::dds_name(topic, domain_->options), dds::TypeSupport(new typename PubSubTypeOf<Message>::type()));
   e->reader = domain_->subscriber->create_datareader(e->topic, detail::reader_qos(qos), listener.get(),
                                                      dds::StatusMask::data_available());
   if (!e->reader) {

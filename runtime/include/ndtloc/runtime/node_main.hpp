@@ -12,7 +12,8 @@
 namespace ndtloc::runtime {
 
 using NodeBody = std::function<void(const RosParameters& params, transport::Participant& participant)>;
-// `-r __node:=NAME` (after --ros-args, as ros2 run and launch files pass it) renames the node. When the
+// `-r __node:=NAME` (after --ros-args, as ros2 run and launch files pass it) renames the node;
+// `-r /from:=/to` remaps a topic. When the
 // file has no section for the node's name, `fallback` (if given) picks one from the file, or "".
 using SectionFallback = std::function<std::string(const std::string& file)>;
 int node_main(int argc, char** argv, const std::string& node_name, const std::string& description, const NodeBody& body,

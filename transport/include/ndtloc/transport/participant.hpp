@@ -11,6 +11,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "ndtloc/transport/qos.hpp"
@@ -34,6 +35,8 @@ struct ParticipantOptions {
   // DDS Security: an sros2 enclave directory (identity_ca.cert.pem, cert.pem, key.pem,
   // permissions_ca.cert.pem, governance.p7s, permissions.p7s). Empty: security off.
   std::string security_enclave;
+  // ROS remapping (`-r /imu:=/imu/data`): a reader or writer asked for `from` uses `to`.
+  std::vector<std::pair<std::string, std::string>> remaps;
 
   // Defaults with ROS_DOMAIN_ID and ROS_LOCALHOST_ONLY=1 honoured, as a ROS 2 node would.
   // Throws std::invalid_argument for a ROS_DOMAIN_ID that is not an integer in 0..232.

@@ -191,3 +191,59 @@ TEST(Datasets, KittiPosesTimesAndBinsAreCheckedAndNamed) {
 
 }  // namespace
 }  // namespace ndtloc
+
+namespace ndtloc {
+namespace {
+
+// `ndtloc fuse` as robot_localization's users would run it on its own test bag and files.
+TEST(FuseCli, HuskyBagJsonAndTrajectory) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  testing::TempDir dir;
+  const auto d = data / "bags/ros1";
+  const auto j = run_json("fuse --bag " + (d / "robot_localization_test1.bag").string() + " --params-file " +
+                          (d / "robot_localization_test1_ukf.yaml").string() +
+                          " --static-tf '0 -0.3 0.52 -1.5707963267948966 0 1.5707963267948966 base_link imu_link' --out " +
+                          dir.file("filtered.tum") + " --json");
+  EXPECT_EQ(j["filter"], "ukf");
+  EXPECT_EQ(j["node"], "test_ukf_localization_node_bag1_ukf");
+  const Eigen::Vector3d final(j["final"]["x"].get<double>(), j["final"]["y"].get<double>(), j["final"]["z"].get<double>());
+  EXPECT_LT((final - Eigen::Vector3d(-39.7333, -76.9820, -2.4427)).norm(), 1.2910);
+  EXPECT_EQ(j["messages"]["odom0"]["received"], 3952);
+  EXPECT_EQ(j["messages"]["imu0"]["received"], 11865);
+  for (const char* key : {"used", "rejected", "late", "too_old", "bad_stamp", "invalid", "no_transform", "malformed"})
+    EXPECT_TRUE(j["messages"]["imu0"].contains(key)) << key;
+  // The trajectory: one TUM line per estimate, ending at the final position.
+  const Trajectory t = io::read_poses(dir.file("filtered.tum"), io::PoseFormat::Tum);
+  EXPECT_EQ(t.poses.size(), j["outputs"].get<std::size_t>());
+  ASSERT_FALSE(t.poses.empty());
+  EXPECT_LT((t.poses.back().pose.translation() - final).norm(), 1e-6);
+
+  // Without the IMU's mounting every IMU reading is refused for want of a transform, and said so.
+  const auto no_tf = run_json("fuse --bag " + (d / "robot_localization_test1.bag").string() + " --params-file " +
+                              (d / "robot_localization_test1_ekf.yaml").string() + " --json");
+  EXPECT_EQ(no_tf["messages"]["imu0"]["no_transform"], 11865);
+  EXPECT_EQ(no_tf["messages"]["imu0"]["used"], 0);
+}
+
+TEST(FuseCli, BadParameterFilesAreNamed) {
+  testing::TempDir dir;
+  {
+    std::ofstream f(dir.file("bad.yaml"));
+    f << "my_ekf:\n  ros__parameters:\n    odom0: /odom\n    odom0_config: [true, false]\n    frequncy: 30\n";
+  }
+  const auto r = run("fuse --bag " + dir.file("missing.bag") + " --params-file " + dir.file("bad.yaml") + " 2>&1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("odom0_config"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("15 booleans"), std::string::npos) << r.out;
+  {
+    std::ofstream f(dir.file("typo.yaml"));
+    f << "my_ekf:\n  ros__parameters:\n    odom0: /odom\n    frequncy: 30\n";
+  }
+  const auto typo = run("fuse --bag " + dir.file("missing.bag") + " --params-file " + dir.file("typo.yaml") + " 2>&1");
+  EXPECT_NE(typo.status, 0);  // the bag is missing
+  EXPECT_NE(typo.out.find("unknown parameter 'frequncy'"), std::string::npos) << typo.out;
+  EXPECT_NE(typo.out.find("missing.bag"), std::string::npos) << typo.out;
+}
+
+}  // namespace
+}  // namespace ndtloc

@@ -15,6 +15,7 @@ add_library(ndtloc_runtime
   src/fusion_messages.cpp
   src/fusion_node.cpp
   src/navsat_transform.cpp
+  src/map_datum.cpp
   src/recorded_fusion.cpp
   src/run_config.cpp
   src/sensor_scan.cpp

@@ -2,6 +2,7 @@
 # sensors), and the packet encoders the drives write (test and demo infrastructure: not in the
 # production drivers). Depends on core and drivers (the decoders' tables).
 add_library(ndtloc_sim
+  src/gnss.cpp
   src/inertial.cpp
   src/map_sampling.cpp
   src/ouster_encoder.cpp

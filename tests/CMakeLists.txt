@@ -31,6 +31,7 @@ add_executable(ndtloc_tests
   runtime/test_matcher_session.cpp
   runtime/test_sensor_scan.cpp
   runtime/test_fusion_real.cpp
+  runtime/test_gnss.cpp
   sim/test_sim.cpp
   tools/test_cli.cpp
   tools/test_recorded_cli.cpp

@@ -9,6 +9,9 @@
 # has only the ground to go on.
 name: demo town
 seed: 20261212
+# Where the town lies on the earth (WGS84): the map frame is east-north-up at this point. Simulated
+# drives write GNSS fixes from it, and `sim map` writes it beside the map (MAP.datum.yaml).
+datum: {latitude: 48.137154, longitude: 11.576124, altitude: 519.0}
 ground: {slope: [0.012, -0.006], amplitude: 0.35, wavelength: 90, extent: [-150, -150, 150, 150]}
 
 boxes:

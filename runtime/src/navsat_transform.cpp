@@ -74,18 +74,19 @@ bool finite(const io::msg::NavSatFix& m) {
 }  // namespace
 
 NavSatTransform::NavSatTransform(NavSatOptions options) : options_(std::move(options)) {
-  if (options_.datum) set_datum((*options_.datum)[0], (*options_.datum)[1], (*options_.datum)[2]);
+  if (options_.datum) set_datum((*options_.datum)[0], (*options_.datum)[1], (*options_.datum)[2], options_.datum_altitude);
 }
 NavSatTransform::~NavSatTransform() = default;
 NavSatTransform::NavSatTransform(NavSatTransform&&) noexcept = default;
 NavSatTransform& NavSatTransform::operator=(NavSatTransform&&) noexcept = default;
 
-void NavSatTransform::set_datum(double latitude_deg, double longitude_deg, double heading_rad) {
-  // The world frame's origin is at the datum, base_link there facing `heading`.
-  geo_ = Geo::at(options_.use_local_cartesian, latitude_deg, longitude_deg, 0.0);
-  const Eigen::Vector3d origin = geo_->forward(latitude_deg, longitude_deg, 0.0);
+void NavSatTransform::set_datum(double latitude_deg, double longitude_deg, double heading_rad, double altitude) {
+  // The world frame's origin is at the datum, its x axis at ENU heading `heading`.
+  geo_ = Geo::at(options_.use_local_cartesian, latitude_deg, longitude_deg, altitude);
+  const Eigen::Vector3d origin = geo_->forward(latitude_deg, longitude_deg, altitude);
   world_from_cartesian_ = planar(Eigen::Vector3d::Zero(), 0.0) * planar(origin, heading_rad).inverse();
   options_.datum = std::array<double, 3>{latitude_deg, longitude_deg, heading_rad};
+  options_.datum_altitude = altitude;
 }
 
 void NavSatTransform::add_imu(const io::msg::Imu& m, const Eigen::Isometry3d& base_from_imu) {

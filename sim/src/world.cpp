@@ -117,6 +117,16 @@ World parse_world(const std::string& yaml, const std::string& name) {
   World w;
   w.name = text(root, "name", name, c);
   w.seed = static_cast<std::uint32_t>(number(root, "seed", 1, c));
+  if (const YAML::Node d = root["datum"]) {
+    c.where = "datum";
+    GeoDatum g;
+    g.latitude = number(d, "latitude", 0, c);
+    g.longitude = number(d, "longitude", 0, c);
+    g.altitude = number(d, "altitude", 0, c);
+    if (!d["latitude"] || !d["longitude"]) c.fail("needs latitude and longitude (degrees)");
+    if (std::abs(g.latitude) > 90 || std::abs(g.longitude) > 180) c.fail("latitude is within +-90 degrees, longitude +-180");
+    w.datum = g;
+  }
   if (const YAML::Node g = root["ground"]) {
     c.where = "ground";
     if (g["slope"]) {

@@ -14,7 +14,9 @@
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
+#include "ndtloc/runtime/map_datum.hpp"
 #include "ndtloc/runtime/run_config.hpp"
+#include "ndtloc/sim/gnss.hpp"
 #include "ndtloc/sim/inertial.hpp"
 #include "ndtloc/sim/ouster_encoder.hpp"
 #include "ndtloc/sim/map_sampling.hpp"
@@ -40,6 +42,9 @@ void run_sim_map(const SimMapArgs& a) {
                                                                                        : io::PcdData::BinaryCompressed;
   if (const auto dir = std::filesystem::path(a.out).parent_path(); !dir.empty()) std::filesystem::create_directories(dir);
   io::write_pcd(a.out, map, data);
+  // The world's place on the earth goes with the map (ENU at the datum: yaw 0).
+  if (world.datum)
+    runtime::write_map_datum(a.out, {{world.datum->latitude, world.datum->longitude, world.datum->altitude}, 0.0});
   std::fprintf(stderr, "ndtloc: %s: %zu boxes, %zu poles and trunks, %zu crowns -> %zu points in %s (%.2f s)\n",
                world.name.c_str(), world.boxes.size(), world.cylinders.size(), world.crowns.size(), map.size(),
                a.out.c_str(),
@@ -54,6 +59,7 @@ struct SimDriveArgs {
   double imu_rate = 200, odom_rate = 50;
   sim::ImuNoise imu;
   sim::OdometryNoise odom;
+  sim::GnssNoise gnss;
 };
 
 std::vector<Eigen::Vector2d> read_route(const std::string& path, sim::RouteOptions& o) {
@@ -162,6 +168,19 @@ void run_sim_drive(const SimDriveArgs& a) {
       std::snprintf(line, sizeof line, "%.6f,%.5f,%.6f\n", m.t, m.speed, m.yaw_rate);
       odom << line;
     }
+    // GNSS fixes (sensor_msgs/NavSatFix's fields), when the world says where it is on the earth.
+    if (world.datum) {
+      const runtime::GeoPoint origin{world.datum->latitude, world.datum->longitude, world.datum->altitude};
+      std::ofstream gnss(dir / "gnss.csv");
+      gnss << "t,latitude,longitude,altitude,status,variance_east,variance_north,variance_up,multipath\n";
+      for (const auto& m : sim::simulate_gnss(truth, a.gnss, a.seed)) {
+        const runtime::GeoPoint g = runtime::wgs84_of_enu(origin, m.position);
+        const double h = m.sigma_horizontal * m.sigma_horizontal, v = m.sigma_vertical * m.sigma_vertical;
+        std::snprintf(line, sizeof line, "%.6f,%.9f,%.9f,%.4f,%d,%.4f,%.4f,%.4f,%d\n", m.t, g.latitude, g.longitude,
+                      g.altitude, m.status, h, h, v, m.multipath ? 1 : 0);
+        gnss << line;
+      }
+    }
   }
   std::ofstream ext(dir / "extrinsics.yaml");
   ext << "# base_link -> sensor, metres and degrees (roll, pitch, yaw about x, y, z, applied z y x)\n"
@@ -210,7 +229,7 @@ void add_sim_commands(CLI::App& app) {
   route->excludes(traj);
   drive->add_option("--duration", d->duration, "Seconds to drive")->check(CLI::PositiveNumber);
   drive->add_option("--out", d->out, "Output directory (packets.pcap, ground_truth.tum, extrinsics.yaml, robot.urdf, imu.csv, "
-                                     "odom.csv; metadata.json for Ouster)")
+                                     "odom.csv, gnss.csv with the world's datum; metadata.json for Ouster)")
       ->required();
   drive->add_option("--seed", d->seed, "Seed of the noise and dropouts");
   drive->add_option("--noise", d->noise, "Range noise, standard deviation (m)");
@@ -230,6 +249,14 @@ void add_sim_commands(CLI::App& app) {
   drive->add_option("--wheel-scale", d->odom.speed_scale, "Odometry: wheel-radius error (speed x (1 + scale))");
   drive->add_option("--speed-noise", d->odom.speed_noise, "Odometry: speed white noise (m/s)");
   drive->add_option("--yaw-rate-noise", d->odom.yaw_rate_noise, "Odometry: yaw-rate white noise (rad/s)");
+  drive->add_option("--gnss-rate", d->gnss.rate, "gnss.csv fixes a second (the world needs a datum)")->check(CLI::PositiveNumber);
+  drive->add_option("--gnss-sigma", d->gnss.sigma_horizontal, "GNSS: horizontal white noise (m)");
+  drive->add_option("--gnss-sigma-up", d->gnss.sigma_vertical, "GNSS: vertical white noise (m)");
+  drive->add_option("--gnss-bias-walk", d->gnss.bias_walk, "GNSS: bias random walk (m per sqrt s)");
+  drive->add_option("--gnss-outage-every", d->gnss.outage_every_s, "GNSS: an outage every this many seconds (0: none)");
+  drive->add_option("--gnss-outage", d->gnss.outage_s, "GNSS: how long an outage lasts (s)");
+  drive->add_option("--gnss-multipath-per-min", d->gnss.multipath_per_minute, "GNSS: multipath jumps a minute");
+  drive->add_option("--gnss-multipath", d->gnss.multipath_m, "GNSS: how far a multipath jump is (m)");
   drive->callback([d] {
     if (d->route.empty() && d->trajectory.empty()) throw std::invalid_argument("give --route or --trajectory");
     run_sim_drive(*d);

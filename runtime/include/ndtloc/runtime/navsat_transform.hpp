@@ -36,6 +36,7 @@ struct NavSatOptions {
   // [latitude, longitude, heading]: degrees, degrees, radians (ENU yaw of base_link); the world
   // frame's origin is there. wait_for_datum: no transform until a datum is given (set_datum).
   std::optional<std::array<double, 3>> datum;
+  double datum_altitude = 0;  // the datum's ellipsoidal height (a map's datum file has one)
   bool wait_for_datum = false;
   std::string world_frame = "odom", base_link_frame = "base_link";
 };
@@ -55,7 +56,7 @@ class NavSatTransform {
   NavSatTransform(NavSatTransform&&) noexcept;
   NavSatTransform& operator=(NavSatTransform&&) noexcept;
 
-  void set_datum(double latitude_deg, double longitude_deg, double heading_rad);
+  void set_datum(double latitude_deg, double longitude_deg, double heading_rad, double altitude = 0);
   // base_from_imu: the IMU's mounting (base_link <- imu frame); its yaw is removed from the reading.
   void add_imu(const io::msg::Imu& m, const Eigen::Isometry3d& base_from_imu);
   void add_odometry(const io::msg::Odometry& m);

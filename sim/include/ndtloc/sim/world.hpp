@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,9 +48,16 @@ struct Crown {
   double density = 1.5;                  // 1/m
 };
 
+// Where the world's frame is on the earth: its origin's WGS84 latitude and longitude (degrees) and
+// ellipsoidal height (m); x east, y north, z up there (a local ENU frame).
+struct GeoDatum {
+  double latitude = 0, longitude = 0, altitude = 0;
+};
+
 struct World {
   std::string name;
   std::uint32_t seed = 1;
+  std::optional<GeoDatum> datum;  // GNSS in simulated drives needs it
   Ground ground;
   std::vector<Box> boxes;
   std::vector<Cylinder> cylinders;

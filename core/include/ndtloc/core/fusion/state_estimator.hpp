@@ -31,7 +31,10 @@ struct EstimatorOptions {
   double sensor_timeout_s = 1.0 / 30;  // with no measurement for this long, predict to the clock
   bool smooth_lagged_data = false;
   double history_length_s = 0;         // how far back a late measurement can be fused
-  double future_tolerance_s = 0.5;     // a stamp further ahead of the clock than this is refused
+  // A queued stamp further ahead of the clock than this is refused (counted as a bad stamp); nearer
+  // ones wait for the clock. Generous: under sim time /clock may lag the data by its tick (a bag at
+  // 40x with /clock at 40 Hz: 1 s).
+  double future_tolerance_s = 5.0;
   bool reset_on_time_jump = false;     // the clock going backwards resets (else: refused until it catches up)
   std::size_t queue_capacity = 1024;
   std::size_t history_capacity = 4096;

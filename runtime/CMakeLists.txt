@@ -14,6 +14,7 @@ add_library(ndtloc_runtime
   src/fusion_session.cpp
   src/fusion_messages.cpp
   src/fusion_node.cpp
+  src/fusion_publisher.cpp
   src/navsat_transform.cpp
   src/map_datum.cpp
   src/recorded_fusion.cpp

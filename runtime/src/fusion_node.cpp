@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ndtloc/runtime/fusion_messages.hpp"
+#include "ndtloc/runtime/fusion_publisher.hpp"
 #include "ndtloc/core/stamp.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
@@ -31,111 +32,34 @@ struct FusionNode::State {
   std::vector<transport::Reader<geometry_msgs::msg::TwistWithCovarianceStamped>> twists;
   transport::Reader<rosgraph_msgs::msg::Clock> clock;
   transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped> set_pose;
-  transport::Writer<nav_msgs::msg::Odometry> odometry_writer;
-  transport::Writer<geometry_msgs::msg::AccelWithCovarianceStamped> acceleration_writer;
-  transport::Writer<tf2_msgs::msg::TFMessage> tf_writer;
-  transport::Writer<diagnostic_msgs::msg::DiagnosticArray> diagnostics_writer;
+  FusionPublisher publisher;
   std::thread thread;
 
   State(transport::Participant& p, FusionNodeOptions o)
       : options(std::move(o)),
         tf(p, TransformBufferOptions{.history_s = 30.0, .extrapolation_s = 0}),
-        session(options.config, [this](const std::string& target, const std::string& source, double stamp) {
-          return tf.lookup(target, source, stamp);
-        }) {}
+        session(options.config,
+                [this](const std::string& target, const std::string& source, double stamp) {
+                  return tf.lookup(target, source, stamp);
+                }),
+        publisher(p, options.config,
+                  FusionTopics{options.odometry_topic, options.acceleration_topic, options.diagnostics_topic},
+                  options.node_name) {}
 
   double now() const {
     if (options.use_sim_time) return from_ns(clock_ns.load());
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   }
   void run();
-  void publish(const FusionOutput& out, nav_msgs::msg::Odometry& odom, geometry_msgs::msg::AccelWithCovarianceStamped& accel,
-               tf2_msgs::msg::TFMessage& tf_message);
-  void publish_diagnostics(double stamp);
 };
-
-void FusionNode::State::publish(const FusionOutput& out, nav_msgs::msg::Odometry& odom,
-                                geometry_msgs::msg::AccelWithCovarianceStamped& accel, tf2_msgs::msg::TFMessage& tf_message) {
-  const FusionConfig& c = options.config;
-  detail::to_odometry(out, c, odom);
-  odometry_writer.write(odom);
-  if (c.publish_acceleration) {
-    detail::to_acceleration(out, c, accel);
-    acceleration_writer.write(accel);
-  }
-  if (c.publish_tf) {
-    const std::int64_t ns = to_ns(out.state.stamp);
-    if (!c.is_map_instance()) {
-      tf_message.transforms()[0] = transport::to_transform_stamped(out.world_from_base(), ns, c.world_frame, c.base_link_frame);
-      tf_writer.write(tf_message);
-    } else if (out.map_from_odom) {
-      tf_message.transforms()[0] = transport::to_transform_stamped(*out.map_from_odom, ns, c.map_frame, c.odom_frame);
-      tf_writer.write(tf_message);
-    }
-  }
-}
 
 std::string FusionNode::counts_text() const {
   std::lock_guard lock(state_->mutex);
-  std::string text;
-  const auto& inputs = state_->options.config.inputs;
-  for (std::size_t i = 0; i < inputs.size(); ++i) {
-    const fusion::InputCounters& c = state_->session.estimator().counters()[i];
-    const InputRefusals& r = state_->session.refusals()[i];
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "%s%s: used %llu, rejected %llu, late %llu, too old %llu, bad stamp %llu, invalid %llu, no transform %llu",
-                  text.empty() ? "" : "; ", inputs[i].name.c_str(), static_cast<unsigned long long>(c.used),
-                  static_cast<unsigned long long>(c.rejected), static_cast<unsigned long long>(c.late),
-                  static_cast<unsigned long long>(c.too_old), static_cast<unsigned long long>(c.bad_stamp),
-                  static_cast<unsigned long long>(c.invalid + r.not_finite + r.bad_covariance),
-                  static_cast<unsigned long long>(r.no_transform));
-    text += line;
-  }
-  return text;
-}
-
-void FusionNode::State::publish_diagnostics(double stamp) {
-  diagnostic_msgs::msg::DiagnosticArray a;
-  a.header().stamp(transport::to_time(to_ns(stamp)));
-  diagnostic_msgs::msg::DiagnosticStatus& s = a.status().emplace_back();
-  s.name(options.node_name + ": filter");
-  s.hardware_id("none");
-  std::uint64_t refused = 0;
-  {
-    std::lock_guard lock(mutex);
-    const auto& inputs = options.config.inputs;
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      const fusion::InputCounters& c = session.estimator().counters()[i];
-      const InputRefusals& r = session.refusals()[i];
-      const std::pair<const char*, std::uint64_t> values[] = {
-          {"used", c.used},           {"rejected", c.rejected},   {"late", c.late},
-          {"too_old", c.too_old},     {"bad_stamp", c.bad_stamp}, {"invalid", c.invalid + r.not_finite + r.bad_covariance},
-          {"no_transform", r.no_transform}};
-      for (const auto& [key, value] : values) {
-        diagnostic_msgs::msg::KeyValue& kv = s.values().emplace_back();
-        kv.key(inputs[i].name + " " + key);
-        kv.value(std::to_string(value));
-      }
-      refused += c.not_fused() + r.total();
-    }
-    diagnostic_msgs::msg::KeyValue& kv = s.values().emplace_back();
-    kv.key("time_jumps");
-    kv.value(std::to_string(session.estimator().time_jumps()));
-    s.level(session.estimator().initialized() ? (refused ? 1 : 0) : 1);
-    s.message(!session.estimator().initialized() ? "waiting for a measurement"
-              : refused                          ? "some measurements were not fused (see the counts)"
-                                                 : "ok");
-  }
-  diagnostics_writer.write(a);
+  return runtime::counts_text(state_->session);
 }
 
 void FusionNode::State::run() {
   const double period = 1.0 / std::max(options.config.frequency, 1e-3);
-  nav_msgs::msg::Odometry odom;
-  geometry_msgs::msg::AccelWithCovarianceStamped accel;
-  tf2_msgs::msg::TFMessage tf_message;
-  tf_message.transforms().resize(1);
   double last_stamp = -1, last_diagnostics = -1;
   const auto step = [&](double t) {
     std::optional<FusionOutput> out;
@@ -147,13 +71,14 @@ void FusionNode::State::run() {
     }
     if (out && out->state.stamp > last_stamp) {
       last_stamp = out->state.stamp;
-      publish(*out, odom, accel, tf_message);
+      publisher.publish(*out);
       std::lock_guard lock(mutex);
       ++published;
     }
     if (t - last_diagnostics >= 1.0 || t < last_diagnostics) {
       last_diagnostics = t;
-      publish_diagnostics(t);
+      std::lock_guard lock(mutex);
+      publisher.publish_diagnostics(t, session);
     }
   };
   // The period is on the filter's clock, as a ROS timer's: under sim time a recording played at 40x
@@ -219,12 +144,6 @@ FusionNode::FusionNode(transport::Participant& p, FusionNodeOptions options)
         std::lock_guard lock(s.mutex);
         s.session.set_pose(pose);
       });
-  s.odometry_writer = p.writer<nav_msgs::msg::Odometry>(s.options.odometry_topic, transport::Qos::system_default());
-  if (c.publish_acceleration)
-    s.acceleration_writer =
-        p.writer<geometry_msgs::msg::AccelWithCovarianceStamped>(s.options.acceleration_topic, transport::Qos::system_default());
-  if (c.publish_tf) s.tf_writer = p.writer<tf2_msgs::msg::TFMessage>("/tf", transport::Qos::tf());
-  s.diagnostics_writer = p.writer<diagnostic_msgs::msg::DiagnosticArray>(s.options.diagnostics_topic, transport::Qos::system_default());
   s.thread = std::thread([&s] { s.run(); });
 }
 

@@ -88,8 +88,10 @@ TEST(FusionOverDds, HuskyBagThroughTheFilterNodesEndsWithinTheTolerance) {
                                                navsat_log)
                                        : 0;
     if (with_navsat) ASSERT_TRUE(gps_reader.wait_for_writers(1, std::chrono::seconds(30))) << read(navsat_log);
-    // 395 s of recording at 40x; play waits for its subscribers to be discovered first.
-    const auto played = testing::run_command(std::string(NDTLOC_CLI) + " bag play --clock --clock-hz 200 --rate 40 --wait 2 " +
+    // 395 s of recording at 10x (a sanitizer build beside another test keeps up; at 40x it lost half
+    // the messages); play waits 8 s for its subscribers to be discovered first (2 s missed the first
+    // 7 s of the drive once on a loaded machine, 5.6 m at the end).
+    const auto played = testing::run_command(std::string(NDTLOC_CLI) + " bag play --clock --clock-hz 100 --rate 10 --wait 8 " +
                                              (dir / "robot_localization_test1.bag").string() +
                                              " --localhost --domain " + std::to_string(testing::test_domain_id()));
     ASSERT_EQ(played.status, 0) << played.out;

@@ -5,12 +5,6 @@
 namespace ndtloc::runtime {
 namespace {
 
-// tf2 ignores a leading slash ("/gps" is "gps").
-std::string frame_name(const std::string& f, const std::string& fallback) {
-  if (f.empty()) return fallback;
-  return f.front() == '/' ? f.substr(1) : f;
-}
-
 template <int N> Eigen::Matrix<double, N, N> matrix_of(const std::array<double, N * N>& a) {
   return Eigen::Map<const Eigen::Matrix<double, N, N, Eigen::RowMajor>>(a.data());
 }
@@ -54,6 +48,11 @@ Eigen::Isometry3d FusionOutput::world_from_base() const {
   return t;
 }
 
+std::string tf_frame(const std::string& frame, const std::string& fallback) {
+  if (frame.empty()) return fallback;
+  return frame.front() == '/' ? frame.substr(1) : frame;
+}
+
 TransformLookup lookup_in(const TransformBuffer& tf) {
   return [&tf](const std::string& target, const std::string& source, double stamp) {
     return tf.lookup(target, source, stamp);
@@ -94,7 +93,7 @@ void FusionSession::submit(const fusion::PreparedInput& p, int input) {
 template <class Prepare>
 void FusionSession::through(int input, const std::string& target, const std::string& frame, double stamp,
                             Prepare&& prepare) {
-  if (const auto t = lookup(target, frame_name(frame, target), stamp))
+  if (const auto t = lookup(target, tf_frame(frame, target), stamp))
     submit(prepare(*t), input);
   else
     submit({fusion::InputStatus::NoTransform, {}}, input);
@@ -118,7 +117,7 @@ bool FusionSession::add(int input, const io::msg::Odometry& m) {
 bool FusionSession::add(int input, const io::msg::Imu& m) {
   const FusionInput& in = config_.inputs.at(static_cast<std::size_t>(input));
   if (in.kind != FusionInputKind::Imu) return false;
-  const auto t = lookup(config_.base_link_frame, frame_name(m.header.frame_id, config_.base_link_frame),
+  const auto t = lookup(config_.base_link_frame, tf_frame(m.header.frame_id, config_.base_link_frame),
                         from_ns(m.header.stamp_ns));
   if (!t) {
     submit({fusion::InputStatus::NoTransform, {}}, input);

@@ -21,8 +21,6 @@ double parse_number(const std::string& s) {
   return v;
 }
 
-std::string strip_slash(const std::string& f) { return !f.empty() && f.front() == '/' ? f.substr(1) : f; }
-
 }  // namespace
 
 StaticTransform parse_static_transform(const std::string& text) {
@@ -35,8 +33,8 @@ StaticTransform parse_static_transform(const std::string& text) {
   std::vector<double> v;
   for (std::size_t i = 0; i + 2 < w.size(); ++i) v.push_back(parse_number(w[i]));
   StaticTransform t;
-  t.parent = strip_slash(w[w.size() - 2]);
-  t.child = strip_slash(w[w.size() - 1]);
+  t.parent = tf_frame(w[w.size() - 2]);
+  t.child = tf_frame(w[w.size() - 1]);
   if (t.parent == t.child) throw std::invalid_argument("static transform '" + text + "': parent and child are the same frame");
   t.parent_from_child.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
   if (v.size() == 6) {
@@ -113,7 +111,7 @@ RecordedFusionReport fuse_recording(const RecordedFusionOptions& o) {
           Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
           iso.translation() = t.translation;
           iso.linear() = t.rotation.normalized().toRotationMatrix();
-          tf.set(strip_slash(t.header.frame_id), strip_slash(t.child_frame_id), from_ns(t.header.stamp_ns), iso,
+          tf.set(tf_frame(t.header.frame_id), tf_frame(t.child_frame_id), from_ns(t.header.stamp_ns), iso,
                  topic.name == "/tf_static");
         }
         continue;

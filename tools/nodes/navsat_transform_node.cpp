@@ -7,6 +7,7 @@
 #include <mutex>
 
 #include "ndtloc/runtime/fusion_messages.hpp"
+#include "ndtloc/runtime/fusion_session.hpp"
 #include "ndtloc/runtime/navsat_transform.hpp"
 #include "ndtloc/runtime/node_main.hpp"
 #include "ndtloc/runtime/stop_signal.hpp"
@@ -18,11 +19,6 @@
 namespace {
 
 using namespace ndtloc;
-
-std::string frame_or(const std::string& f, const std::string& fallback) {
-  if (f.empty()) return fallback;
-  return f.front() == '/' ? f.substr(1) : f;
-}
 
 void run(const runtime::RosParameters& p, transport::Participant& participant) {
   runtime::NavSatOptions o;
@@ -61,7 +57,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   const transport::Qos input_qos{transport::Reliability::BestEffort, transport::Durability::Volatile, 10};
   auto imu_reader = participant.reader<sensor_msgs::msg::Imu>("/imu", input_qos, [&](const sensor_msgs::msg::Imu& m, const auto&) {
     const auto imu = runtime::detail::from_dds(m);
-    const Eigen::Isometry3d base_from_imu = mount(frame_or(imu.header.frame_id, base_frame));
+    const Eigen::Isometry3d base_from_imu = mount(runtime::tf_frame(imu.header.frame_id, base_frame));
     std::lock_guard lock(mutex);
     navsat.add_imu(imu, base_from_imu);
   });
@@ -72,7 +68,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
         navsat.add_odometry(odom);
         if (!have_frames) {
           // The world frame is the filtered odometry's: fixes come out in it.
-          world_frame = frame_or(odom.header.frame_id, world_frame);
+          world_frame = runtime::tf_frame(odom.header.frame_id, world_frame);
           have_frames = true;
         }
       });
@@ -80,7 +76,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   auto fix_reader = participant.reader<sensor_msgs::msg::NavSatFix>(
       "/gps/fix", input_qos, [&](const sensor_msgs::msg::NavSatFix& m, const auto&) {
         const auto fix = runtime::detail::from_dds(m);
-        const Eigen::Isometry3d base_from_gps = mount(frame_or(fix.header.frame_id, base_frame));
+        const Eigen::Isometry3d base_from_gps = mount(runtime::tf_frame(fix.header.frame_id, base_frame));
         std::lock_guard lock(mutex);
         if (auto odom = navsat.add_fix(fix, base_from_gps)) {
           odom->header.frame_id = world_frame;

@@ -34,6 +34,9 @@ struct FusionOutput {
   Eigen::Isometry3d world_from_base() const;
 };
 
+// A message's frame as tf2 names it: a leading slash dropped ("/gps" is "gps"); `fallback` when empty.
+std::string tf_frame(const std::string& frame, const std::string& fallback = "");
+
 // target <- source at a stamp (seconds), or empty: a TransformBuffer's or a TF listener's lookup.
 using TransformLookup =
     std::function<std::optional<Eigen::Isometry3d>(const std::string& target, const std::string& source, double stamp)>;

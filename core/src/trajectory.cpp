@@ -82,6 +82,11 @@ TrajectoryErrors evaluate(const Trajectory& estimate, const Trajectory& referenc
   }
   e.rpe = statistics(std::move(rpe));
 
+  std::vector<double> steps;
+  for (std::size_t k = 1; k < est.size(); ++k)
+    steps.push_back(((est[k].translation() - ref[k].translation()) - (est[k - 1].translation() - ref[k - 1].translation())).norm());
+  e.error_step = statistics(std::move(steps));
+
   for (std::size_t c = 0; c < estimate.extra_names.size(); ++c) {
     std::vector<double> v;
     for (const StampedPose& s : estimate.poses)

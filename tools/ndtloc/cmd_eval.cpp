@@ -129,6 +129,8 @@ nlohmann::ordered_json evaluation_json(const TrajectoryErrors& e, const EvalOpti
                            {"rpe_10m", e.rpe.rmse},
                            {"rpe_distance_m", options.rpe_distance},
                            {"rpe_pairs", e.rpe.count},
+                           {"error_step_p99", e.error_step.p99},
+                           {"error_step_max", e.error_step.max},
                            {"within_0p1m_0p5deg", e.within_bound},
                            {"matched", e.matched},
                            {"estimated", e.estimated}};
@@ -142,6 +144,7 @@ void print_evaluation(const TrajectoryErrors& e, const EvalOptions& options) {
               e.translation.mean, e.translation.median, e.translation.max);
   std::printf("ATE yaw: rmse %.4f deg, max %.4f deg\n", e.yaw_deg.rmse, e.yaw_deg.max);
   std::printf("RPE over %g m: rmse %.4f m (%zu pairs)\n", options.rpe_distance, e.rpe.rmse, e.rpe.count);
+  std::printf("error step between consecutive poses: p99 %.4f m, max %.4f\n", e.error_step.p99, e.error_step.max);
   std::printf("within %g m and %g deg: %.1f %%\n", options.bound_translation, options.bound_yaw_deg,
               100.0 * e.within_bound);
   for (const auto& [name, s] : e.extras)

@@ -53,6 +53,9 @@ struct TrajectoryErrors {
   Statistics translation;                  // metres, per matched pose
   Statistics yaw_deg;                      // |yaw error|, degrees
   Statistics rpe;                          // metres, translation error of motion over rpe_distance
+  // metres: how much the translation error changes from one matched pose to the next (|e_k - e_k-1|),
+  // the jumps a consumer of the pose sees beyond the true motion, at whatever rate the estimate has.
+  Statistics error_step;
   double within_bound = 0;                 // fraction of matched poses within both bounds
   std::vector<double> times, translation_errors, yaw_errors_deg;  // per matched pose, for plots
   std::vector<std::pair<std::string, Statistics>> extras;         // of the estimate's extra columns

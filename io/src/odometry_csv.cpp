@@ -53,14 +53,39 @@ TwistBuffer read_odometry_csv(const std::string& path) {
   return buffer;
 }
 
+std::vector<ImuRow> read_imu_samples(const std::string& path) {
+  std::vector<ImuRow> rows;
+  read_csv_rows<7>(path, "t,wx,wy,wz,ax,ay,az", [&](const std::array<double, 7>& v) {
+    rows.push_back({v[0], Eigen::Vector3d(v[1], v[2], v[3]), Eigen::Vector3d(v[4], v[5], v[6])});
+  });
+  return rows;
+}
+
 TwistBuffer read_imu_csv(const std::string& path) {
   TwistBuffer buffer(std::numeric_limits<double>::infinity());
-  read_csv_rows<7>(path, "t,wx,wy,wz,ax,ay,az", [&](const std::array<double, 7>& v) {
+  for (const ImuRow& r : read_imu_samples(path)) {
     Twist w;
-    w.angular = Eigen::Vector3d(v[1], v[2], v[3]);
-    buffer.add(as_message_time(v[0]), w);
-  });
+    w.angular = r.angular_velocity;
+    buffer.add(as_message_time(r.t), w);
+  }
   return buffer;
+}
+
+std::vector<msg::NavSatFix> read_gnss_csv(const std::string& path, const std::string& frame_id) {
+  std::vector<msg::NavSatFix> fixes;
+  read_csv_rows<9>(path, "t,latitude,longitude,altitude,status,variance_east,variance_north,variance_up,multipath",
+                   [&](const std::array<double, 9>& v) {
+                     msg::NavSatFix f;
+                     f.header.stamp_ns = to_ns(as_message_time(v[0]));
+                     f.header.frame_id = frame_id;
+                     f.latitude = v[1], f.longitude = v[2], f.altitude = v[3];
+                     f.status = static_cast<std::int8_t>(v[4]);
+                     f.service = 1;  // GPS
+                     f.position_covariance = {v[5], 0, 0, 0, v[6], 0, 0, 0, v[7]};
+                     f.position_covariance_type = 2;  // COVARIANCE_TYPE_DIAGONAL_KNOWN
+                     fixes.push_back(std::move(f));
+                   });
+  return fixes;
 }
 
 }  // namespace ndtloc::io

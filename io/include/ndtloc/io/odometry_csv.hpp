@@ -1,10 +1,14 @@
-// Wheel odometry and IMU rates as `ndtloc sim drive` writes them (odom.csv, imu.csv), for replays.
+// Wheel odometry, IMU and GNSS as `ndtloc sim drive` writes them (odom.csv, imu.csv, gnss.csv), for
+// replays.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "ndtloc/core/odometry.hpp"
+#include "ndtloc/io/ros_messages.hpp"
 
 namespace ndtloc::io {
 
@@ -18,5 +22,18 @@ std::vector<OdometrySample> read_odometry_samples(const std::string& path);
 // t,angular_velocity_x,_y,_z,linear_acceleration_x,_y,_z; rates in rad/s in the IMU's frame), as
 // twists with no linear part. Throws std::runtime_error naming the file and the line.
 TwistBuffer read_imu_csv(const std::string& path);
+
+struct ImuRow {
+  double t = 0;
+  Eigen::Vector3d angular_velocity{0, 0, 0};     // rad/s, the IMU's frame
+  Eigen::Vector3d linear_acceleration{0, 0, 0};  // m/s^2, specific force (+9.81 up at rest)
+};
+// The rows as written, stamps as in the file.
+std::vector<ImuRow> read_imu_samples(const std::string& path);
+
+// gnss.csv (t,latitude,longitude,altitude,status,variance_east,variance_north,variance_up,multipath)
+// as NavSatFix messages of frame `frame_id`, stamped as a message carries them, the covariance
+// diagonal and of type "diagonal known". The multipath column is the simulator's truth, not read.
+std::vector<msg::NavSatFix> read_gnss_csv(const std::string& path, const std::string& frame_id = "gps");
 
 }  // namespace ndtloc::io

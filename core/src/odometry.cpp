@@ -17,10 +17,11 @@ Twist twist_of(const OdometrySample& s) {
   return w;
 }
 
-std::optional<Twist> TwistBuffer::mean_twist(double t0, double t1, double max_gap) const {
-  if (samples_.size() < 2 || !(t1 > t0)) return std::nullopt;
-  if (samples_.front().t > t0 + max_gap || samples_.back().t < t1 - max_gap) return std::nullopt;
-  // Integrate each rate, linear between samples and held beyond the ends (the trapezoid rule).
+template <class Segment>
+bool TwistBuffer::for_each_segment(double t0, double t1, double max_gap, Segment&& segment) const {
+  if (samples_.size() < 2 || !(t1 > t0)) return false;
+  if (samples_.front().t > t0 + max_gap || samples_.back().t < t1 - max_gap) return false;
+  // Each rate linear between samples and held beyond the ends; a segment's mean by the trapezoid rule.
   using Vector6d = Eigen::Matrix<double, 6, 1>;
   auto rates = [](const Twist& w) { return (Vector6d() << w.linear, w.angular).finished(); };
   auto value_at = [&](double t) -> Vector6d {
@@ -31,21 +32,40 @@ std::optional<Twist> TwistBuffer::mean_twist(double t0, double t1, double max_ga
     const double f = (t - lo->t) / (hi->t - lo->t);
     return (1 - f) * rates(lo->twist) + f * rates(hi->twist);
   };
-  Vector6d sum = Vector6d::Zero();
   double a = t0;
   auto step = [&](double b) {
     if (b <= a) return;
-    sum += 0.5 * (value_at(a) + value_at(b)) * (b - a);
+    const Vector6d mean = 0.5 * (value_at(a) + value_at(b));
+    Twist w;
+    w.linear = mean.head<3>();
+    w.angular = mean.tail<3>();
+    segment(w, b - a);
     a = b;
   };
   for (const auto& s : samples_)
     if (s.t > t0 && s.t < t1) step(s.t);
   step(t1);
-  sum /= t1 - t0;
-  Twist w;
-  w.linear = sum.head<3>();
-  w.angular = sum.tail<3>();
-  return w;
+  return true;
+}
+
+std::optional<Twist> TwistBuffer::mean_twist(double t0, double t1, double max_gap) const {
+  Twist sum;
+  sum.linear.setZero(), sum.angular.setZero();
+  const bool covered = for_each_segment(t0, t1, max_gap, [&](const Twist& w, double dt) {
+    sum.linear += w.linear * dt;
+    sum.angular += w.angular * dt;
+  });
+  if (!covered) return std::nullopt;
+  sum.linear /= t1 - t0;
+  sum.angular /= t1 - t0;
+  return sum;
+}
+
+std::optional<Eigen::Isometry3d> TwistBuffer::motion(double t0, double t1, double max_gap) const {
+  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+  const bool covered = for_each_segment(t0, t1, max_gap, [&](const Twist& w, double dt) { m = m * integrate(w, dt); });
+  if (!covered) return std::nullopt;
+  return m;
 }
 
 Eigen::Isometry3d motion_between(const OdometrySample& a, const OdometrySample& b) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "ndtloc/core/deskew.hpp"
 #include "ndtloc/core/localizer.hpp"
@@ -86,6 +87,27 @@ TEST(Odometry, MeanTwistOverAnInterval) {
   EXPECT_NEAR(g->angular.y(), -0.02 * 30, 1e-9);  // -0.02 * 200 t at the interval's middle, 0.15
   EXPECT_NEAR(g->angular.z(), 0.5, 1e-12);
   EXPECT_EQ(g->linear, Eigen::Vector3d::Zero());
+}
+
+// Over a long span through a curve the buffer's dead reckoning stays on the path where the mean
+// twist, taken as constant, does not: a half circle (10 m radius, 5 m/s, 6.3 s) after 2 s straight.
+TEST(Odometry, MotionOverALongSpanDeadReckonsWhereTheMeanTwistCannot) {
+  TwistBuffer b(std::numeric_limits<double>::infinity());
+  const double v = 5, r = 10, turn = M_PI * r / v;
+  for (int i = 0; i * 0.02 <= 2 + turn + 1e-9; ++i) {
+    const double t = i * 0.02;
+    b.add({t, v, t < 2 ? 0.0 : v / r});
+  }
+  const double t1 = 2 + turn;
+  const auto m = b.motion(0, t1);
+  ASSERT_TRUE(m);
+  // 10 m straight, then the half circle: 10 m ahead, 20 m to the left, heading back.
+  // (within the 0.1 m the 50 Hz samples blur the curve's onset by)
+  EXPECT_LT((m->translation() - Eigen::Vector3d(10, 20, 0)).norm(), 0.15) << m->translation().transpose();
+  EXPECT_NEAR(std::abs(Eigen::AngleAxisd(m->linear()).angle()), M_PI, 0.02);
+  const Eigen::Isometry3d mean = integrate(*b.mean_twist(0, t1), t1);
+  EXPECT_GT((mean.translation() - Eigen::Vector3d(10, 20, 0)).norm(), 5.0);  // what the mean gives
+  EXPECT_FALSE(b.motion(0, t1 + 1));  // beyond the samples
 }
 
 // Dead reckoning a quarter circle of radius 10 m at 5 m/s from 50 Hz samples stays on the circle.

@@ -36,11 +36,17 @@ class TwistBuffer {
   // The mean body twist over [t0, t1] (trapezoids between samples), when samples cover it to within
   // max_gap seconds at both ends; nullopt otherwise.
   std::optional<Twist> mean_twist(double t0, double t1, double max_gap = 0.1) const;
+  // The body's motion over [t0, t1], each interval's mean twist integrated in turn (dead reckoning:
+  // what the mean twist loses over a long span through curves); nullopt as mean_twist.
+  std::optional<Eigen::Isometry3d> motion(double t0, double t1, double max_gap = 0.1) const;
   std::size_t size() const { return samples_.size(); }
   // The newest sample's time (-infinity when empty).
   double latest() const { return samples_.empty() ? -std::numeric_limits<double>::infinity() : samples_.back().t; }
 
  private:
+  // segment(mean twist, dt) for each interval between samples over [t0, t1]; false when the
+  // samples do not cover it.
+  template <class Segment> bool for_each_segment(double t0, double t1, double max_gap, Segment&& segment) const;
   double keep_;
   struct Sample {
     double t;

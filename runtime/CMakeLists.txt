@@ -2,6 +2,7 @@
 # session and its DDS outputs). Uses every layer; used by tools/ (`ndtloc run` and the nodes).
 add_library(ndtloc_runtime
   src/daemon.cpp
+  src/daemon_fusion.cpp
   src/localization_publisher.cpp
   src/matcher_session.cpp
   src/background_search.cpp
@@ -17,6 +18,7 @@ add_library(ndtloc_runtime
   src/fusion_publisher.cpp
   src/navsat_transform.cpp
   src/map_datum.cpp
+  src/gnss_start.cpp
   src/recorded_fusion.cpp
   src/run_config.cpp
   src/sensor_scan.cpp

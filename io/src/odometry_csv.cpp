@@ -71,6 +71,43 @@ TwistBuffer read_imu_csv(const std::string& path) {
   return buffer;
 }
 
+std::vector<msg::Odometry> read_odometry_messages(const std::string& path, const std::string& odom_frame,
+                                                  const std::string& base_frame, const CsvStddev& sd) {
+  std::vector<msg::Odometry> out;
+  const double s2 = sd.speed * sd.speed, r2 = sd.yaw_rate * sd.yaw_rate;
+  for (const OdometrySample& s : read_odometry_samples(path)) {
+    msg::Odometry m;
+    m.header.stamp_ns = to_ns(s.t);
+    m.header.frame_id = odom_frame;
+    m.child_frame_id = base_frame;
+    m.pose.covariance.fill(0);
+    for (int i = 0; i < 6; ++i) m.pose.covariance[i * 7] = 1e6;  // no pose: nothing to fuse
+    m.twist.linear = Eigen::Vector3d(s.speed, 0, 0);
+    m.twist.angular = Eigen::Vector3d(0, 0, s.yaw_rate);
+    m.twist.covariance.fill(0);
+    for (int i = 0; i < 3; ++i) m.twist.covariance[i * 7] = s2, m.twist.covariance[(i + 3) * 7] = r2;
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+std::vector<msg::Imu> read_imu_messages(const std::string& path, const std::string& frame, const CsvStddev& sd) {
+  std::vector<msg::Imu> out;
+  const double g2 = sd.gyro * sd.gyro, a2 = sd.accel * sd.accel;
+  for (const ImuRow& r : read_imu_samples(path)) {
+    msg::Imu m;
+    m.header.stamp_ns = to_ns(r.t);
+    m.header.frame_id = frame;
+    m.orientation_covariance = {-1, 0, 0, 0, 0, 0, 0, 0, 0};
+    m.angular_velocity = r.angular_velocity;
+    m.angular_velocity_covariance = {g2, 0, 0, 0, g2, 0, 0, 0, g2};
+    m.linear_acceleration = r.linear_acceleration;
+    m.linear_acceleration_covariance = {a2, 0, 0, 0, a2, 0, 0, 0, a2};
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 std::vector<msg::NavSatFix> read_gnss_csv(const std::string& path, const std::string& frame_id) {
   std::vector<msg::NavSatFix> fixes;
   read_csv_rows<9>(path, "t,latitude,longitude,altitude,status,variance_east,variance_north,variance_up,multipath",

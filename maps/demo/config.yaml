@@ -25,12 +25,17 @@ frames:                    # REP-105
   publish_tf: map_to_base_link   # or map_to_odom, when odometry owns odom -> base_link (odom: odom)
 
 ground_truth: ../../build/demo/drive/ground_truth.tum  # per-scan errors and the final report
-initial_pose: ground_truth  # a GNSS-like start; or [x, y, z, roll, pitch, yaw] (m, degrees)
+initial_pose: ground_truth  # a GNSS-like start; or [x, y, z, roll, pitch, yaw] (m, degrees); or gnss:
+# initial_pose: gnss        # from the fixes below and the map's datum (map.datum.yaml beside map.pcd)
+# gnss:
+#   csv: ../../build/demo/drive/gnss.csv   # or topic: /fix (sensor_msgs/NavSatFix)
 
 odometry:                  # wheel odometry predicts and deskews (1 % scale error and noise in the demo)
   csv: ../../build/demo/drive/odom.csv   # or topic: /odom (nav_msgs/Odometry), or tf: true (odom -> base_link)
 # imu:                     # a gyro gives the rotation (with or without odometry)
 #   csv: ../../build/demo/drive/imu.csv  # or topic: /imu (sensor_msgs/Imu); frame: imu_link if not base_link
+# fusion:                  # robot_localization's filters in this process (needs the imu above)
+#   params_file: fusion.param.yaml   # or filters inline: ekf_local: {frequency: 50, odom0: /odom, ...}
 
 filter:
   leaf: 1.0                # downsampling of each scan, metres

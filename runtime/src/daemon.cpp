@@ -11,6 +11,7 @@
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/urdf.hpp"
+#include "daemon_fusion.hpp"
 #include "ndtloc/runtime/matcher_session.hpp"
 #include "ndtloc/runtime/qos.hpp"
 #include "ndtloc/runtime/packet_source.hpp"
@@ -51,6 +52,7 @@ struct Daemon::Impl {
   RunConfig config;
   std::unique_ptr<transport::Participant> participant;
   std::unique_ptr<MatcherSession> session;
+  std::unique_ptr<DaemonFusion> fusion;
   transport::Writer<sensor_msgs::msg::PointCloud2> map_writer, downsampled_writer;
   std::unique_ptr<transport::StaticTransformBroadcaster> static_tf;
   bool have_extrinsics = true;  // false until /tf_static has them
@@ -97,6 +99,8 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   // A replay as fast as possible has no deadline to keep: every lost scan waits for its own search,
   // and the run is the same every time.
   if (c.replays() && c.speed == 0) session.localizer.background_search = false;
+  // Filters that publish TF own the frames: map -> base_link from the matcher would be a second parent.
+  if (DaemonFusion::publishes_tf(c)) session.publish_tf = false;
   try {
     d.session = std::make_unique<MatcherSession>(session, d.participant.get(), c.node_name + ": ndt_scan_matcher",
                                                  d.config.sensor_frame, base_from_imu, c.extrinsics_from_tf);
@@ -117,6 +121,17 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     if (urdf_joints.empty() && !c.extrinsics_from_tf)
       d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
     d.publish_map(map);
+  }
+  if (!c.fusion.empty()) {
+    // The fixed frames the daemon knows, for the filters' sensors.
+    std::vector<StaticTransform> statics;
+    for (const auto& j : urdf_joints) statics.push_back({j.parent, j.child, j.parent_from_child});
+    if (urdf_joints.empty() && !c.extrinsics_from_tf) statics.push_back({c.base_frame, d.config.sensor_frame, d.config.base_from_sensor});
+    try {
+      d.fusion = std::make_unique<DaemonFusion>(d.config, d.participant.get(), std::move(statics));
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(c.file + ": " + e.what());
+    }
   }
 }
 
@@ -259,6 +274,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
       continue;
     }
     if (queue.closed()) ++summary.processed_after_source_end;
+    if (d.fusion) d.fusion->on_scan(r);
     if (on_scan) on_scan(r);
   }
   queue.close();
@@ -275,6 +291,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   if (auto* tf = d.session->transforms()) summary.rejected_transforms = tf->rejected();
   summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   if (st.processed > 1) summary.data_s = st.last_stamp - st.first_stamp;
+  if (d.fusion) summary.fusion = d.fusion->summary();
   return summary;
 }
 

@@ -150,14 +150,23 @@ FusionConfig read_fusion_config(const RosParameters& parameters) {
   return c;
 }
 
-std::string first_filter_node(const std::string& file) {
+std::vector<std::string> filter_nodes(const std::string& file) {
   const std::regex input_key("(odom|twist|imu|pose)[0-9]+");
+  std::vector<std::string> out;
   for (const std::string& node : RosParameters::nodes(file)) {
     const RosParameters p(file, node);
     for (const std::string& n : p.names())
-      if (n == "filter_type" || std::regex_match(n, input_key)) return node;
+      if (n == "filter_type" || std::regex_match(n, input_key)) {
+        out.push_back(node);
+        break;
+      }
   }
-  return {};
+  return out;
+}
+
+std::string first_filter_node(const std::string& file) {
+  const auto nodes = filter_nodes(file);
+  return nodes.empty() ? std::string() : nodes.front();
 }
 
 }  // namespace ndtloc::runtime

@@ -1,5 +1,6 @@
 #include "ndtloc/runtime/fusion_node.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -25,6 +26,7 @@ struct FusionNode::State {
   std::uint64_t published = 0;
   std::atomic<std::int64_t> clock_ns{0};
   std::atomic<bool> stop{false};
+  std::atomic<bool> posed{false};  // wait_for_set_pose: set_pose came
 
   std::vector<transport::Reader<nav_msgs::msg::Odometry>> odometry;
   std::vector<transport::Reader<sensor_msgs::msg::Imu>> imu;
@@ -72,6 +74,7 @@ void FusionNode::State::run() {
     if (out && out->state.stamp > last_stamp) {
       last_stamp = out->state.stamp;
       publisher.publish(*out);
+      if (options.on_output) options.on_output(*out);
       std::lock_guard lock(mutex);
       ++published;
     }
@@ -93,6 +96,7 @@ void FusionNode::State::run() {
     if (std::chrono::steady_clock::now() > next_wake + std::chrono::seconds(1)) next_wake = std::chrono::steady_clock::now();
     const double t = now();
     if (t <= 0) continue;  // no /clock yet
+    if (options.wait_for_set_pose && !posed.load()) continue;
     if (!options.use_sim_time) {
       step(t);
       continue;
@@ -110,8 +114,12 @@ FusionNode::FusionNode(transport::Participant& p, FusionNodeOptions options)
   for (std::size_t i = 0; i < c.inputs.size(); ++i) {
     const FusionInput& in = c.inputs[i];
     const int index = static_cast<int>(i);
+    if (std::find(s.options.in_process_topics.begin(), s.options.in_process_topics.end(), in.topic) !=
+        s.options.in_process_topics.end())
+      continue;
     const transport::Qos qos{transport::Reliability::Reliable, transport::Durability::Volatile, std::max(in.queue_size, 1)};
     const auto add = [&s, index](const auto& message) {
+      if (s.options.wait_for_set_pose && !s.posed.load()) return;
       const auto m = detail::from_dds(message);
       std::lock_guard lock(s.mutex);
       s.session.add(index, m);
@@ -143,6 +151,7 @@ FusionNode::FusionNode(transport::Participant& p, FusionNodeOptions options)
         const auto pose = detail::from_dds(m);
         std::lock_guard lock(s.mutex);
         s.session.set_pose(pose);
+        s.posed.store(true);
       });
   s.thread = std::thread([&s] { s.run(); });
 }
@@ -150,6 +159,17 @@ FusionNode::FusionNode(transport::Participant& p, FusionNodeOptions options)
 FusionNode::~FusionNode() {
   state_->stop.store(true);
   if (state_->thread.joinable()) state_->thread.join();
+}
+
+void FusionNode::add(int input, const io::msg::PoseWithCovarianceStamped& m) {
+  std::lock_guard lock(state_->mutex);
+  state_->session.add(input, m);
+}
+
+void FusionNode::set_pose(const io::msg::PoseWithCovarianceStamped& m) {
+  std::lock_guard lock(state_->mutex);
+  state_->session.set_pose(m);
+  state_->posed.store(true);
 }
 
 std::optional<FusionOutput> FusionNode::latest() const {

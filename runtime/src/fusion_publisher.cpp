@@ -23,7 +23,7 @@ InputCounts counts_of(const FusionSession& session, std::size_t i) {
            {"late", c.late},
            {"too_old", c.too_old},
            {"bad_stamp", c.bad_stamp},
-           {"invalid", c.invalid + r.not_finite + r.bad_covariance},
+           {"invalid", invalid_count(c, r)},
            {"no_transform", r.no_transform}},
           c.not_fused() + r.total()};
 }

@@ -1,5 +1,7 @@
 #include "ndtloc/runtime/fusion_session.hpp"
 
+#include <algorithm>
+
 #include "ndtloc/core/stamp.hpp"
 
 namespace ndtloc::runtime {
@@ -104,13 +106,18 @@ bool FusionSession::add(int input, const io::msg::Odometry& m) {
   if (in.kind != FusionInputKind::Odometry) return false;
   const double stamp = from_ns(m.header.stamp_ns);
   const fusion::StateVector& x = estimator_.state().x;
-  // The pose part in its header frame, the twist part in the child frame (nav_msgs/Odometry's contract).
-  through(input, config_.world_frame, m.header.frame_id, stamp, [&](const Eigen::Isometry3d& t) {
-    return fusion::prepare_pose(to_reading(m.header, m.pose), t, in.config, memory_[input], x);
-  });
-  through(input, config_.base_link_frame, m.child_frame_id, stamp, [&](const Eigen::Isometry3d& t) {
-    return fusion::prepare_twist(to_reading(m.header, m.twist), t, in.config, x);
-  });
+  // The pose part in its header frame, the twist part in the child frame (nav_msgs/Odometry's
+  // contract); a part the config selects nothing of is not looked at (robot_localization's split).
+  const auto& mask = in.config.mask;
+  const auto any = [&](int from) { return std::any_of(mask.begin() + from, mask.begin() + from + 6, [](bool b) { return b; }); };
+  if (any(0))
+    through(input, config_.world_frame, m.header.frame_id, stamp, [&](const Eigen::Isometry3d& t) {
+      return fusion::prepare_pose(to_reading(m.header, m.pose), t, in.config, memory_[input], x);
+    });
+  if (any(6))
+    through(input, config_.base_link_frame, m.child_frame_id, stamp, [&](const Eigen::Isometry3d& t) {
+      return fusion::prepare_twist(to_reading(m.header, m.twist), t, in.config, x);
+    });
   return true;
 }
 

@@ -18,8 +18,10 @@ constexpr const char* kStatusKeys[] = {"state",   "transform_probability", "nvtl
 }  // namespace
 
 LocalizationPublisher::LocalizationPublisher(transport::Participant& p, std::string map_frame, std::string base_frame,
-                                             std::string status_name, std::string hardware_id, std::string odom_frame)
-    : map_frame_(std::move(map_frame)),
+                                             std::string status_name, std::string hardware_id, std::string odom_frame,
+                                             bool publish_tf)
+    : publish_tf_(publish_tf),
+      map_frame_(std::move(map_frame)),
       base_frame_(std::move(base_frame)),
       status_name_(std::move(status_name)),
       hardware_id_(std::move(hardware_id)),
@@ -49,7 +51,7 @@ void LocalizationPublisher::publish(double stamp, const Localization& l, std::sp
   pose_.write(pose_message_);
   // TF carries only poses that passed the checks: a consumer of map -> base_link never gets a
   // failed match (the pose topic has it, with its grown covariance, and the status says lost).
-  if (l.good && (odom_frame_.empty() || odom_from_base)) {
+  if (publish_tf_ && l.good && (odom_frame_.empty() || odom_from_base)) {
     geometry_msgs::msg::TransformStamped& t = tf_message_.transforms()[0];
     t.header().stamp(transport::to_time(ns));
     // map <- odom = (map <- base_link) (odom <- base_link)^-1

@@ -40,6 +40,10 @@ std::string map_datum_path(const std::string& map_path) {
 std::optional<MapDatum> read_map_datum(const std::string& map_path) {
   const std::string file = map_datum_path(map_path);
   if (!std::filesystem::exists(file)) return std::nullopt;
+  return read_map_datum_file(file);
+}
+
+MapDatum read_map_datum_file(const std::string& file) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(file);

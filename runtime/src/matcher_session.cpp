@@ -16,6 +16,10 @@
 #include "ndtloc/runtime/localization_publisher.hpp"
 #include "ndtloc/io/bag_twists.hpp"
 #include "ndtloc/io/odometry_csv.hpp"
+#include "ndtloc/core/stamp.hpp"
+#include "ndtloc/runtime/fusion_messages.hpp"
+#include "ndtloc/runtime/gnss_start.hpp"
+#include "ndtloc/runtime/map_datum.hpp"
 #include "ndtloc/runtime/twist_subscription.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
@@ -26,6 +30,9 @@ namespace ndtloc::runtime {
 namespace {
 
 using Clock = MatcherSession::Clock;
+
+// Seconds since the last pose beyond which the wheels are dead-reckoned rather than averaged.
+constexpr double kLongSpan = 0.5;
 
 double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
@@ -53,6 +60,13 @@ struct MatcherSession::Impl {
   std::optional<TwistBuffer> odometry_replay, imu_replay;    // from CSV files
   std::optional<TwistSubscription> odometry_live, imu_live;  // from topics
   std::optional<Eigen::Matrix3d> base_from_imu;              // the gyro's axes in base_link, once known
+  // initial_pose: gnss. Fixes from a CSV are handed over as the scans pass them; from a topic as
+  // they come (under pending_mutex).
+  std::optional<GnssStart> gnss;
+  std::vector<io::msg::NavSatFix> gnss_fixes;
+  std::size_t next_fix = 0;
+  transport::Reader<sensor_msgs::msg::NavSatFix> gnss_reader;
+  bool gnss_waiting_said = false;
 
   // What other threads hand over, taken before a scan.
   std::mutex pending_mutex;
@@ -117,7 +131,36 @@ struct MatcherSession::Impl {
   }
 
   std::optional<Twist> measured_motion(double start, double end, std::optional<Eigen::Isometry3d>& odom_from_base);
+  std::optional<Eigen::Isometry3d> gnss_start_pose(double end);
 };
+
+std::optional<Eigen::Isometry3d> MatcherSession::Impl::gnss_start_pose(double end) {
+  std::lock_guard lock(pending_mutex);
+  for (; next_fix < gnss_fixes.size() && from_ns(gnss_fixes[next_fix].header.stamp_ns) <= end; ++next_fix)
+    gnss->add(gnss_fixes[next_fix]);
+  // The yaw turned along the track, from whichever rate source there is.
+  const auto turned = [&](double from, double to) -> double {
+    std::optional<Twist> w;
+    if (odometry_replay) w = odometry_replay->mean_twist(from, to);
+    if (!w && odometry_live) w = odometry_live->mean_twist(from, to);
+    if (!w && base_from_imu && imu_replay) w = imu_replay->mean_twist(from, to);
+    if (!w && base_from_imu && imu_live) w = imu_live->mean_twist(from, to);
+    if (!w) return 0.0;
+    const Eigen::Vector3d rate = (odometry_replay || odometry_live) ? w->angular : Eigen::Vector3d(*base_from_imu * w->angular);
+    return rate.z() * (to - from);
+  };
+  const auto pose = gnss->pose(end, turned);
+  if (pose) {
+    const Vector6d v = vector_from_pose(*pose);
+    std::fprintf(stderr, "%s: initial pose from GNSS: x %.2f y %.2f z %.2f yaw %.1f deg (%llu fixes used, %llu refused)\n",
+                 log_name.c_str(), v[0], v[1], v[2], v[5] * 180 / M_PI, static_cast<unsigned long long>(gnss->used()),
+                 static_cast<unsigned long long>(gnss->refused()));
+  } else if (!gnss_waiting_said) {
+    gnss_waiting_said = true;
+    std::fprintf(stderr, "%s: initial pose from GNSS: %s\n", log_name.c_str(), gnss->waiting_for().c_str());
+  }
+  return pose;
+}
 
 MatcherSession::MatcherSession(SessionOptions options, transport::Participant* participant,
                                const std::string& status_name, const std::string& hardware_id,
@@ -132,6 +175,13 @@ MatcherSession::MatcherSession(SessionOptions options, transport::Participant* p
   if (!o.imu_csv.empty()) s.imu_replay = io::read_imu_csv(o.imu_csv);
   if (!o.odometry_bag_topic.empty()) s.odometry_replay = io::read_odometry_bag(o.odometry_bag, o.odometry_bag_topic);
   if (!o.imu_bag_topic.empty()) s.imu_replay = io::read_imu_bag(o.imu_bag, o.imu_bag_topic);
+  if (o.initial_pose_from_gnss) {
+    if (o.gnss_datum.empty()) throw std::runtime_error("initial_pose gnss: gnss.datum is missing (the map's MAP.datum.yaml)");
+    s.gnss.emplace(read_map_datum_file(o.gnss_datum), o.gnss_start);
+    if (!o.gnss_csv.empty()) s.gnss_fixes = io::read_gnss_csv(o.gnss_csv);
+    if (!o.gnss_bag_topic.empty()) s.gnss_fixes = io::read_fixes_bag(o.gnss_bag, o.gnss_bag_topic);
+    if (!o.gnss_topic.empty() && !participant) throw std::runtime_error("gnss.topic needs DDS");
+  }
   if (!participant && (!o.odometry_topic.empty() || !o.imu_topic.empty() || o.needs_tf()))
     throw std::runtime_error("odometry or IMU topics and /tf need DDS");
   // The gyro's axes: the caller's, base_link's own, or /tf_static (looked up as scans come).
@@ -144,13 +194,22 @@ MatcherSession::MatcherSession(SessionOptions options, transport::Participant* p
   if (!o.trajectory_out.empty()) s.trajectory.emplace(o.trajectory_out, std::vector<std::string>{"latency_ms", "iterations", "nvtl", "state"});
   if (participant) {
     auto& p = *participant;
-    s.publisher.emplace(p, o.map_frame, o.base_frame, status_name, hardware_id, o.publish_map_to_odom ? o.odom_frame : "");
+    s.publisher.emplace(p, o.map_frame, o.base_frame, status_name, hardware_id, o.publish_map_to_odom ? o.odom_frame : "",
+                        o.publish_tf);
     s.initialpose_reader = p.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
         "/initialpose", transport::Qos::system_default(),
         [impl = impl_.get()](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
           std::lock_guard lock(impl->pending_mutex);
           impl->pending_pose = transport::to_isometry(m.pose().pose());
         });
+    if (s.gnss && !o.gnss_topic.empty())
+      s.gnss_reader = p.reader<sensor_msgs::msg::NavSatFix>(
+          o.gnss_topic, transport::Qos::sensor_data(),
+          [impl = impl_.get()](const sensor_msgs::msg::NavSatFix& m, const transport::ReceiveInfo&) {
+            const io::msg::NavSatFix fix = detail::from_dds(m);
+            std::lock_guard lock(impl->pending_mutex);
+            impl->gnss->add(fix);
+          });
     if (!o.odometry_topic.empty()) s.odometry_live.emplace(p, o.odometry_topic);
     if (!o.imu_topic.empty()) s.imu_live.emplace(p, o.imu_topic, TwistSource::Imu);
     if (listen_tf || o.needs_tf() || (imu && !s.base_from_imu))
@@ -199,14 +258,24 @@ std::optional<Twist> MatcherSession::Impl::measured_motion(double start, double 
   // From the last pose (or the scan's first firing, if later) to the scan's last firing.
   const double from = std::min(localizer.stamp(), start);
   std::optional<Twist> wheel;
-  if (odometry_replay && localizer.initialized()) wheel = odometry_replay->mean_twist(from, end);
+  // Over a gap of scans (the sensor stopped, a scan lost) the mean twist would be taken as
+  // constant through whatever curves the gap held: the wheels' dead reckoning instead, as the one
+  // twist that integrates to it (the gyro's mean would undo that).
+  const bool long_span = end - from > kLongSpan;
+  const auto dead_reckoned = [&](const std::optional<Eigen::Isometry3d>& m) -> std::optional<Twist> {
+    if (!m) return std::nullopt;
+    return twist_between(Eigen::Isometry3d::Identity(), *m, end - from);
+  };
+  if (odometry_replay && localizer.initialized())
+    wheel = long_span ? dead_reckoned(odometry_replay->motion(from, end)) : odometry_replay->mean_twist(from, end);
   // The prediction wants the motion up to this scan: wait a little for it - once there is a pose
   // to predict from (before, the scan is not matched and would only wait).
   const bool predicting = localizer.initialized();
   if (odometry_live && predicting) {
     odometry_live->wait_past(end, wait);
-    wheel = odometry_live->mean_twist(from, end);
+    wheel = long_span ? dead_reckoned(odometry_live->motion(from, end)) : odometry_live->mean_twist(from, end);
   }
+  if (long_span && wheel && !options.odometry_from_tf) return wheel;
   if (tf_listener && (options.odometry_from_tf || options.publish_map_to_odom)) {
     odom_from_base = predicting ? tf_listener->wait_for(options.odom_frame, options.base_frame, end, wait)
                                 : tf_listener->lookup(options.odom_frame, options.base_frame, end);
@@ -263,8 +332,11 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   if (!localizer.initialized()) {
     if (o.initial_pose)
       localizer.set_initial_pose(end, pose_from_vector(*o.initial_pose));
-    else if (o.initial_pose_from_ground_truth)
+    else if (o.initial_pose_from_ground_truth) {
       if (const auto p = pose_at(s.ground_truth, end, 0.5, kSameStamp)) localizer.set_initial_pose(end, *p);
+    } else if (s.gnss) {
+      if (const auto p = s.gnss_start_pose(end)) localizer.set_initial_pose(end, *p);
+    }
   }
   if (localizer.map().empty()) return skip(sequence, end, "no map yet");
   // Deskew (to the scan's last firing), downsample and match: the localizer's.
@@ -290,6 +362,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   r.starts = l.starts;
   r.searching = l.search_wanted;
   r.prediction = l.prediction;
+  r.covariance = l.covariance;
   r.matched_points = filtered;
   if (s.publisher && localizer.initialized()) s.publisher->publish(end, l, filtered, odom_from_base);
   r.latency_ms = ms_between(received, Clock::now());

@@ -47,6 +47,28 @@ StaticTransform parse_static_transform(const std::string& text) {
   return t;
 }
 
+bool add_recorded(FusionSession& session, int input, const io::BagTopic& topic, std::span<const std::byte> data) {
+  const std::string type = io::ros2_type_name(topic.type);
+  if (type == "nav_msgs/msg/Odometry") return session.add(input, io::msg::decode_as<io::msg::Odometry>(data, topic.encoding));
+  if (type == "sensor_msgs/msg/Imu") return session.add(input, io::msg::decode_as<io::msg::Imu>(data, topic.encoding));
+  if (type == "geometry_msgs/msg/PoseWithCovarianceStamped")
+    return session.add(input, io::msg::decode_as<io::msg::PoseWithCovarianceStamped>(data, topic.encoding));
+  if (type == "geometry_msgs/msg/TwistWithCovarianceStamped")
+    return session.add(input, io::msg::decode_as<io::msg::TwistWithCovarianceStamped>(data, topic.encoding));
+  return false;
+}
+
+void set_recorded_transforms(TransformBuffer& tf, const io::BagTopic& topic, std::span<const std::byte> data) {
+  const auto msg = io::msg::decode_as<io::msg::TFMessage>(data, topic.encoding);
+  for (const io::msg::TransformStamped& t : msg.transforms) {
+    Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
+    iso.translation() = t.translation;
+    iso.linear() = t.rotation.normalized().toRotationMatrix();
+    tf.set(tf_frame(t.header.frame_id), tf_frame(t.child_frame_id), from_ns(t.header.stamp_ns), iso,
+           topic.name == "/tf_static");
+  }
+}
+
 RecordedFusionReport fuse_recording(const RecordedFusionOptions& o) {
   const std::unique_ptr<io::BagReader> bag = io::open_bag(o.bag);
   const io::BagSummary& summary = bag->summary();
@@ -106,28 +128,12 @@ RecordedFusionReport fuse_recording(const RecordedFusionOptions& o) {
     const io::BagTopic& topic = summary.topics[m.topic];
     try {
       if (is_tf[m.topic]) {
-        const auto msg = io::msg::decode_as<io::msg::TFMessage>(m.data, topic.encoding);
-        for (const io::msg::TransformStamped& t : msg.transforms) {
-          Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
-          iso.translation() = t.translation;
-          iso.linear() = t.rotation.normalized().toRotationMatrix();
-          tf.set(tf_frame(t.header.frame_id), tf_frame(t.child_frame_id), from_ns(t.header.stamp_ns), iso,
-                 topic.name == "/tf_static");
-        }
+        set_recorded_transforms(tf, topic, m.data);
         continue;
       }
       const int in = input_of_topic[m.topic];
       ++report.inputs[in].messages;
-      const std::string type = io::ros2_type_name(topic.type);
-      bool taken = false;
-      if (type == "nav_msgs/msg/Odometry")
-        taken = session.add(in, io::msg::decode_as<io::msg::Odometry>(m.data, topic.encoding));
-      else if (type == "sensor_msgs/msg/Imu")
-        taken = session.add(in, io::msg::decode_as<io::msg::Imu>(m.data, topic.encoding));
-      else if (type == "geometry_msgs/msg/PoseWithCovarianceStamped")
-        taken = session.add(in, io::msg::decode_as<io::msg::PoseWithCovarianceStamped>(m.data, topic.encoding));
-      else if (type == "geometry_msgs/msg/TwistWithCovarianceStamped")
-        taken = session.add(in, io::msg::decode_as<io::msg::TwistWithCovarianceStamped>(m.data, topic.encoding));
+      const bool taken = add_recorded(session, in, topic, m.data);
       if (!taken && !warned[in]) {
         warned[in] = true;
         report.warnings.push_back(report.inputs[in].name + ": topic " + topic.name + " has type " + topic.type +

@@ -27,7 +27,29 @@ RosParameters::RosParameters(const std::string& file, const std::string& node_na
   throw std::runtime_error(file + ": no '" + node_name + ": ros__parameters:' section");
 }
 
+RosParameters::RosParameters() : impl_(std::make_unique<Impl>()) {}
 RosParameters::~RosParameters() = default;
+RosParameters::RosParameters(RosParameters&&) noexcept = default;
+RosParameters& RosParameters::operator=(RosParameters&&) noexcept = default;
+
+RosParameters RosParameters::section(const std::string& file, const std::vector<std::string>& keys) {
+  YAML::Node node;
+  try {
+    node = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(file + ": " + e.what());
+  }
+  std::string name;
+  for (const std::string& k : keys) {
+    name += (name.empty() ? "" : ".") + k;
+    if (!node.IsMap() || !node[k]) throw std::runtime_error(file + ": no '" + name + "' section");
+    node = node[k];
+  }
+  if (!node.IsMap()) throw std::runtime_error(file + ": " + name + ": is not a mapping of parameters");
+  RosParameters p;
+  p.impl_->file = file, p.impl_->node = name, p.impl_->params = node;
+  return p;
+}
 
 double RosParameters::number(const std::string& name, double fallback) const { return impl_->get(name, fallback); }
 int RosParameters::integer(const std::string& name, int fallback) const { return impl_->get(name, fallback); }

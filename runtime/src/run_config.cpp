@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config_reader.hpp"
+#include "ndtloc/runtime/map_datum.hpp"
 #include "ros_parameters_impl.hpp"
 
 namespace ndtloc::runtime {
@@ -53,9 +54,10 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(f, "frames", "sensor", c.sensor_frame);
     std::string publish;
     r.get(f, "frames", "publish_tf", publish);
-    if (!publish.empty() && publish != "map_to_base_link" && publish != "map_to_odom")
-      r.fail("frames.publish_tf", "map_to_base_link or map_to_odom");
+    if (!publish.empty() && publish != "map_to_base_link" && publish != "map_to_odom" && publish != "none")
+      r.fail("frames.publish_tf", "map_to_base_link, map_to_odom or none");
     c.publish_map_to_odom = publish == "map_to_odom";
+    c.publish_tf = publish != "none";
   }
   r.path(root, "", "ground_truth", c.ground_truth);
   if (const YAML::Node o = root["odometry"]) {
@@ -81,12 +83,28 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     if (i.IsScalar() && i.as<std::string>() == "ground_truth") {
       c.initial_pose_from_ground_truth = true;
       if (c.ground_truth.empty()) r.fail("initial_pose", "'ground_truth' needs a ground_truth file");
+    } else if (i.IsScalar() && i.as<std::string>() == "gnss") {
+      c.initial_pose_from_gnss = true;
+      if (!root["gnss"]) r.fail("initial_pose", "'gnss' needs a gnss section (csv: FILE or topic: /fix)");
     } else {
       std::vector<double> v;
       r.get(root, "", "initial_pose", v);
-      if (v.size() != 6) r.fail("initial_pose", "is [x, y, z, roll, pitch, yaw] (metres, degrees) or ground_truth");
+      if (v.size() != 6) r.fail("initial_pose", "is [x, y, z, roll, pitch, yaw] (metres, degrees), ground_truth or gnss");
       c.initial_pose = pose_vector_from_degrees(v);
     }
+  }
+  if (const YAML::Node g = root["gnss"]) {
+    r.path(g, "gnss", "csv", c.gnss_csv);
+    r.get(g, "gnss", "topic", c.gnss_topic);
+    r.path(g, "gnss", "bag", c.gnss_bag);
+    r.get(g, "gnss", "bag_topic", c.gnss_bag_topic);
+    r.path(g, "gnss", "datum", c.gnss_datum);
+    r.get(g, "gnss", "max_sigma", c.gnss_start.max_sigma);
+    r.get(g, "gnss", "min_track", c.gnss_start.min_track);
+    r.get(g, "gnss", "max_track_s", c.gnss_start.max_track_s);
+    if (int{!c.gnss_csv.empty()} + int{!c.gnss_topic.empty()} + int{!c.gnss_bag_topic.empty()} != 1)
+      r.fail("gnss", "give one of csv, topic or bag_topic");
+    if (!(c.gnss_start.min_track > 0)) r.fail("gnss.min_track", "must be positive");
   }
   NdtOptions& ndt = c.localizer.ndt;
   if (const YAML::Node n = root["ndt"]) {
@@ -121,6 +139,29 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
 
 }  // namespace detail
 
+namespace {
+
+DaemonFusionConfig daemon_fusion_of(const RosParameters& p, const std::string& name) {
+  DaemonFusionConfig f;
+  f.name = name;
+  f.config = read_fusion_config(p);
+  f.odometry_topic = p.text("odometry_topic", f.odometry_topic);
+  f.acceleration_topic = p.text("acceleration_topic", f.acceleration_topic);
+  f.trajectory = p.path("trajectory");
+  auto& unknown = f.config.unknown_keys;
+  std::erase_if(unknown, [](const std::string& k) { return k == "odometry_topic" || k == "acceleration_topic" || k == "trajectory"; });
+  return f;
+}
+
+}  // namespace
+
+std::vector<DaemonFusionConfig> read_fusion_parameter_file(const std::string& file) {
+  std::vector<DaemonFusionConfig> out;
+  for (const std::string& node : filter_nodes(file)) out.push_back(daemon_fusion_of(RosParameters(file, node), node));
+  if (out.empty()) throw std::runtime_error(file + ": no section configures a filter (odom0, imu0, ... or filter_type)");
+  return out;
+}
+
 RunConfig read_run_config(const std::string& file, bool need_source) {
   Reader r{file, std::filesystem::path(file).parent_path()};
   YAML::Node root;
@@ -133,7 +174,7 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     static const char* known[] = {"map", "source", "frames", "initial_pose", "ground_truth", "odometry", "imu",
-                                  "filter", "ndt", "localizer", "realtime", "output", "dds"};
+                                  "filter", "ndt", "localizer", "realtime", "output", "dds", "fusion", "gnss"};
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) r.fail(key, "unknown section");
   }
   RunConfig c;
@@ -146,6 +187,7 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
     r.get(map, "map", "display_leaf", c.map_display_leaf);
   }
   if (c.map_pcd.empty() && need_source) r.fail("map.pcd", "missing");
+  if (c.initial_pose_from_gnss && c.gnss_datum.empty() && !c.map_pcd.empty()) c.gnss_datum = map_datum_path(c.map_pcd);
 
   // An absent section reads as an empty map: every key keeps its default.
   const YAML::Node s = root["source"] ? root["source"] : YAML::Node(YAML::NodeType::Map);
@@ -165,6 +207,8 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   // Odometry and a gyro from a recording: the source's own unless named.
   if (c.odometry_bag.empty()) c.odometry_bag = c.bag;
   if (c.imu_bag.empty()) c.imu_bag = c.bag;
+  if (c.gnss_bag.empty()) c.gnss_bag = c.bag;
+  if (!c.gnss_bag_topic.empty() && c.gnss_bag.empty()) r.fail("gnss.bag", "missing (no source.bag to take it from)");
   if (!c.odometry_bag_topic.empty() && c.odometry_bag.empty()) r.fail("odometry.bag", "missing (no source.bag to take it from)");
   if (!c.imu_bag_topic.empty() && c.imu_bag.empty()) r.fail("imu.bag", "missing (no source.bag to take it from)");
   r.get(s, "source", "speed", c.speed);
@@ -224,9 +268,36 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
     r.get(d, "dds", "enabled", c.dds);
     r.get(d, "dds", "node_name", c.node_name);
   }
+  if (const YAML::Node o = root["odometry"]) {
+    r.get(o, "odometry", "speed_stddev", c.csv_stddev.speed);
+    r.get(o, "odometry", "yaw_rate_stddev", c.csv_stddev.yaw_rate);
+  }
+  if (const YAML::Node i = root["imu"]) {
+    r.get(i, "imu", "gyro_stddev", c.csv_stddev.gyro);
+    r.get(i, "imu", "accel_stddev", c.csv_stddev.accel);
+  }
+  if (const YAML::Node f = root["fusion"]) {
+    if (!f.IsMap()) r.fail("fusion", "a mapping of filters (ekf_local: {...}) or params_file: FILE");
+    for (const auto& kv : f) {
+      const std::string name = kv.first.as<std::string>();
+      if (name == "params_file") {
+        std::string params;
+        r.path(f, "fusion", "params_file", params);
+        for (auto& instance : read_fusion_parameter_file(params)) c.fusion.push_back(std::move(instance));
+      } else {
+        c.fusion.push_back(daemon_fusion_of(RosParameters::section(file, {"fusion", name}), name));
+      }
+    }
+  }
+  for (std::size_t i = 0; i < c.fusion.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (c.fusion[i].odometry_topic == c.fusion[j].odometry_topic)
+        r.fail("fusion." + c.fusion[i].name, "publishes on " + c.fusion[i].odometry_topic + " as " + c.fusion[j].name +
+                                                 " does: give one of them odometry_topic");
   if ((c.extrinsics_from_tf || c.needs_tf()) && !c.dds)
     r.fail("dds.enabled", "false, but the frames or the odometry come from /tf");
   if (!c.imu_topic.empty() && !c.dds) r.fail("dds.enabled", "false, but imu.topic is a DDS topic");
+  if (!c.gnss_topic.empty() && !c.dds) r.fail("dds.enabled", "false, but gnss.topic is a DDS topic");
   return c;
 }
 

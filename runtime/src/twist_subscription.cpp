@@ -53,4 +53,9 @@ std::optional<Twist> TwistSubscription::mean_twist(double t0, double t1) const {
   return state_->buffer.mean_twist(t0, t1);
 }
 
+std::optional<Eigen::Isometry3d> TwistSubscription::motion(double t0, double t1) const {
+  std::lock_guard lock(state_->mutex);
+  return state_->buffer.motion(t0, t1);
+}
+
 }  // namespace ndtloc::runtime

@@ -25,6 +25,7 @@
 #include "ndtloc/io/mcap_writer.hpp"
 #include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/io/pcap.hpp"
+#include "ndtloc/io/pcap_writer.hpp"
 #include "ndtloc/io/ros_messages.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
@@ -56,6 +57,7 @@ class DaemonEndToEnd : public ::testing::Test {
     }
     dir_ = new testing::TempDir;
     std::filesystem::create_symlink(data / "map.pcd", dir_->path() / "map.pcd");
+    std::filesystem::create_symlink(data / "map.datum.yaml", dir_->path() / "map.datum.yaml");
     std::filesystem::create_directory_symlink(data / "drive", dir_->path() / "drive");
   }
   static void TearDownTestSuite() {
@@ -115,6 +117,147 @@ TEST_F(DaemonEndToEnd, LocalizesTheDemoDrive) {
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
   EXPECT_GE(j["tracking"].get<int>(), 590);  // a few turn onsets score under min_nvtl and count as lost
   std::cout << j.dump(2) << "\n";
+}
+
+std::string text(const std::string& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The shipped robot_localization file (maps/demo/fusion.param.yaml) with its estimates written into
+// this test's folder under `prefix`.
+std::string fusion_parameters(const std::string& dir, const std::string& prefix) {
+  const std::string path = dir + "/" + prefix + ".param.yaml";
+  std::ofstream(path) << std::regex_replace(text(std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/fusion.param.yaml"),
+                                            std::regex("\\.\\./\\.\\./build/demo/fused_"), prefix + "_");
+  return path;
+}
+
+std::string fused_motion(const std::string& parameters) {
+  return "odometry: {csv: drive/odom.csv}\nimu: {csv: drive/imu.csv}\nfusion: {params_file: " + parameters + "}\n";
+}
+
+// The daemon's fusion section on the drive, the demo's two filters: the map instance's 50 Hz
+// estimate stays within centimetres of the truth and jumps less from pose to pose than the NDT's
+// 10 Hz one; the odom instance drifts but is smooth; the same run gives the same estimates.
+TEST_F(DaemonEndToEnd, FusionGivesANdtCorrectedFiftyHertzPose) {
+  const std::string params = fusion_parameters(dir_->path().string(), "fused");
+  const auto j = run(config("fused", "ground_truth", fused_motion(params)));
+  std::cout << j["fusion"].dump(2) << "\n";
+  const auto& global = j["fusion"]["ekf_global"];
+  EXPECT_GE(global["outputs"].get<int>(), 2950);  // 50 Hz over 60 s from the first NDT pose
+  EXPECT_LE(global["ate_rmse"].get<double>(), 0.03);
+  EXPECT_LE(global["ate_max"].get<double>(), 0.3);
+  EXPECT_LT(global["error_step_p99"].get<double>(), j["error_step_p99"].get<double>());
+  EXPECT_EQ(global["counts"].get<std::string>().find("no transform 1"), std::string::npos) << global["counts"];
+  const auto& local = j["fusion"]["ekf_local"];
+  EXPECT_GE(local["outputs"].get<int>(), 2990);
+  EXPECT_LE(local["rpe_10m"].get<double>(), 0.5);  // wheels and gyro alone, 1 % scale error
+  // Deterministic on the data clock: a second run, the same estimates to the last digit.
+  std::filesystem::rename(dir_->file("fused_global.tum"), dir_->file("fused_global_first.tum"));
+  run(config("fused", "ground_truth", fused_motion(params)));
+  EXPECT_EQ(text(dir_->file("fused_global.tum")), text(dir_->file("fused_global_first.tum")));
+}
+
+// The NDT off for 10 s mid-drive (the capture's packets from 25 to 35 s left out): the fused pose
+// goes on at 50 Hz from the wheels and the gyro; its error grows, and its own covariance says so: the
+// truth stays inside 3 sigma. After it the matcher, predicting across the gap by the wheels' dead
+// reckoning, is back within two scans and the fused pose with it.
+TEST_F(DaemonEndToEnd, WithoutNdtForTenSecondsTheFusedPoseKeepsTheTruthInsideThreeSigma) {
+  double t0 = -1;
+  {
+    io::PcapReader in(dir_->file("drive/packets.pcap"));
+    io::PcapWriter out(dir_->file("gap.pcap"));
+    io::UdpDatagram d;
+    while (in.next(d)) {
+      const double t = from_ns(d.stamp_ns);
+      if (t0 < 0) t0 = t;
+      if (t - t0 >= 25 && t - t0 < 35) continue;
+      out.write(d.stamp_ns, d.src_ip, d.src_port, d.dst_ip, d.dst_port, d.payload);
+    }
+  }
+  const std::string params = fusion_parameters(dir_->path().string(), "gap");
+  const std::string path = config("gap", "ground_truth", fused_motion(params));
+  const std::string with_gap = std::regex_replace(text(path), std::regex("drive/packets\\.pcap"), "gap.pcap");
+  std::ofstream(path) << with_gap;
+  const auto j = run(path);
+  const Trajectory fused = io::read_tum(dir_->file("gap_global.tum"));
+  const Trajectory truth = io::read_tum(dir_->file("drive/ground_truth.tum"));
+  ASSERT_EQ(fused.extra_names, (std::vector<std::string>{"sd_x", "sd_y", "sd_z", "sd_yaw"}));
+  double worst = 0, worst_sigmas = 0, sd_at_worst = 0, worst_after = 0;
+  int in_gap = 0;
+  for (const StampedPose& p : fused.poses) {
+    const auto r = pose_at(truth, p.t, 0.5, kSameStamp);
+    ASSERT_TRUE(r);
+    const Eigen::Vector3d e = p.pose.translation() - r->translation();
+    if (p.t - t0 > 36) worst_after = std::max(worst_after, e.norm());
+    if (p.t - t0 < 25.2 || p.t - t0 > 35) continue;
+    ++in_gap;
+    worst_sigmas = std::max({worst_sigmas, std::abs(e.x()) / p.extra[0], std::abs(e.y()) / p.extra[1]});
+    if (e.head<2>().norm() > worst) worst = e.head<2>().norm(), sd_at_worst = std::hypot(p.extra[0], p.extra[1]);
+  }
+  std::cout << "gap: " << in_gap << " estimates, worst error " << worst << " m (sd there " << sd_at_worst
+            << " m), worst |e|/sd " << worst_sigmas << "; after 36 s worst " << worst_after << " m\n"
+            << j["fusion"].dump(2) << "\n";
+  EXPECT_GE(in_gap, 480);  // the estimate goes on at 50 Hz
+  EXPECT_LE(worst_sigmas, 3.0);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);  // the NDT comes back right, or says lost
+  EXPECT_GE(j["tracking"].get<int>(), 490);                 // of 500 scans: it does come back
+  EXPECT_LE(worst_after, 0.1);
+}
+
+// A filter input the replay has nothing for is refused at the start, naming the filter, the input
+// and what the daemon can feed.
+TEST_F(DaemonEndToEnd, AFusionInputWithoutASourceIsNamed) {
+  const std::string path = config("unfed", "ground_truth",
+                                  "odometry: {csv: drive/odom.csv}\nfusion: {ekf: {odom0: /wheel_odom, frequency: 30}}\n");
+  const auto r = testing::run_command(cli("run --quiet --no-dds --config " + path));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("fusion ekf: odom0 '/wheel_odom': a replay feeds its filters from recordings: not one of "
+                       "/localized_pose (the NDT pose), /odom (odometry)"),
+            std::string::npos)
+      << r.out;
+}
+
+// initial_pose: gnss - no ground truth to start from: the map's datum, the simulated receiver's
+// fixes (0.5 m noise, a wandering bias) and the heading along their track; the search does the rest.
+TEST_F(DaemonEndToEnd, GnssStartsWithoutAGivenPose) {
+  const auto j = run(config("gnss", "gnss\ngnss: {csv: drive/gnss.csv}"));
+  EXPECT_EQ(j["processed"], 600);
+  EXPECT_GE(j["tracking"].get<int>(), 540);  // the first ~4 s wait for 10 m of track
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+  EXPECT_LE(j["ate_median"].get<double>(), 0.02);
+}
+
+// The drive as a recording (`sim bag`: packets, /odom, /imu, /fix, /tf_static) replayed with the
+// filters fed from its topics and the GNSS start from its fixes: the estimates of the capture-and-CSV
+// runs, to the last digit.
+TEST_F(DaemonEndToEnd, ASimulatedRecordingGivesTheFusedAndGnssRunsOfTheFiles) {
+  const auto sim = testing::run_command(cli("sim bag --quiet --drive " + dir_->file("drive") + " --out " + dir_->file("sim.mcap")));
+  ASSERT_EQ(sim.status, 0) << sim.out;
+  const auto from_bag = [&](std::string path) {
+    std::string s = std::regex_replace(text(path), std::regex("source: \\{[^}]*\\}"),
+                                       "source: {type: bag, bag: sim.mcap, cloud_topic: /velodyne_packets, speed: 0}");
+    s = std::regex_replace(s, std::regex("odometry: \\{csv: drive/odom.csv\\}"), "odometry: {bag_topic: /odom}");
+    s = std::regex_replace(s, std::regex("imu: \\{csv: drive/imu.csv\\}"), "imu: {bag_topic: /imu}");
+    s = std::regex_replace(s, std::regex("gnss: \\{csv: drive/gnss.csv\\}"), "gnss: {bag_topic: /fix}");
+    std::ofstream(path) << s;
+    return path;
+  };
+  const auto poses = [&](const std::string& f) {  // t x y z q, without the latency columns
+    return std::regex_replace(text(f), std::regex("^(\\S+( \\S+){7}).*$", std::regex::multiline), "$1");
+  };
+  const auto csv_fused = run(config("csv_fused", "ground_truth", fused_motion(fusion_parameters(dir_->path().string(), "csv_fused"))));
+  const auto bag_fused =
+      run(from_bag(config("bag_fused", "ground_truth", fused_motion(fusion_parameters(dir_->path().string(), "bag_fused")))));
+  EXPECT_EQ(bag_fused["fusion"]["ekf_global"]["outputs"], csv_fused["fusion"]["ekf_global"]["outputs"]);
+  EXPECT_EQ(text(dir_->file("bag_fused_global.tum")), text(dir_->file("csv_fused_global.tum")));
+  EXPECT_EQ(text(dir_->file("bag_fused_local.tum")), text(dir_->file("csv_fused_local.tum")));
+  run(config("csv_gnss", "gnss\ngnss: {csv: drive/gnss.csv}"));
+  run(from_bag(config("bag_gnss", "gnss\ngnss: {csv: drive/gnss.csv}")));
+  EXPECT_EQ(poses(dir_->file("bag_gnss.tum")), poses(dir_->file("csv_gnss.tum")));
 }
 
 // A start 2 m and 10 degrees off: the multi-start search finds the pose, or the daemon says lost;

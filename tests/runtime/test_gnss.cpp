@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ndtloc/core/stamp.hpp"
+#include "ndtloc/runtime/gnss_start.hpp"
 #include "ndtloc/runtime/map_datum.hpp"
 #include "ndtloc/runtime/navsat_transform.hpp"
 #include "ndtloc/sim/gnss.hpp"
@@ -104,6 +106,49 @@ TEST(MapDatum, SimulatedFixesComeIntoTheMapFrameThroughIt) {
     ++count;
   }
   EXPECT_LT(std::sqrt(sum / count), 1.5);  // 0.5 m per axis and the bias walk
+}
+
+// The GNSS start on the circle, fixes without noise through a datum whose map x points north-east:
+// no pose before the track is min_track long; then the position carried to the scan's stamp and the
+// heading from the chord, brought to the newest fix by the yaw turned since the track's middle;
+// fixes that are not fixes are counted and not used.
+TEST(GnssStart, PositionAndHeadingFromTheTrackOfTheFixes) {
+  const runtime::MapDatum datum{{48.137154, 11.576124, 519.0}, std::numbers::pi / 4};
+  const Trajectory truth = circle();
+  runtime::GnssStart start(datum, {.max_sigma = 3.0, .min_track = 10.0, .max_track_s = 15.0});
+  const auto fix_at = [&](double t) {
+    const Eigen::Vector3d enu = datum.map_from_enu().inverse() * pose_at(truth, t, 1.0)->translation();
+    const runtime::GeoPoint g = runtime::wgs84_of_enu(datum.origin, enu);
+    io::msg::NavSatFix f;
+    f.header.stamp_ns = to_ns(t);
+    f.latitude = g.latitude, f.longitude = g.longitude, f.altitude = g.altitude;
+    f.position_covariance = {0.25, 0, 0, 0, 0.25, 0, 0, 0, 1.0};
+    f.position_covariance_type = 2;
+    return f;
+  };
+  io::msg::NavSatFix no_fix = fix_at(1000.0);
+  no_fix.status = -1;
+  start.add(no_fix);
+  EXPECT_FALSE(start.pose(1000.0));
+  EXPECT_NE(start.waiting_for().find("no usable GNSS fix yet (1 refused)"), std::string::npos);
+  for (double t = 1000.0; t < 1001.5; t += 0.2) start.add(fix_at(t));
+  EXPECT_FALSE(start.pose(1001.5));  // 7 m of track
+  EXPECT_NE(start.waiting_for().find("waiting for 10 m"), std::string::npos) << start.waiting_for();
+  for (double t = 1001.6; t < 1003.01; t += 0.2) start.add(fix_at(t));
+  const double scan = 1003.05;
+  const auto yaw_rate = [](double from, double to) { return 0.1 * (to - from); };  // the circle's
+  const auto pose = start.pose(scan, yaw_rate);
+  ASSERT_TRUE(pose);
+  const Eigen::Isometry3d truth_pose = *pose_at(truth, scan, 1.0);
+  const double yaw_error = std::abs(std::remainder(
+      std::atan2(pose->linear()(1, 0), pose->linear()(0, 0)) - std::atan2(truth_pose.linear()(1, 0), truth_pose.linear()(0, 0)),
+      2 * std::numbers::pi));
+  EXPECT_LT(yaw_error, 0.2 * std::numbers::pi / 180);
+  EXPECT_LT((pose->translation() - truth_pose.translation()).head<2>().norm(), 0.05);
+  // Without the yaw turned: the chord's heading, the half of the turn behind.
+  const auto straight = start.pose(scan);
+  EXPECT_NEAR(Eigen::AngleAxisd(straight->linear().transpose() * pose->linear()).angle(), 0.1 * 2.0 / 2, 0.02);
+  EXPECT_EQ(start.refused(), 1u);
 }
 
 }  // namespace

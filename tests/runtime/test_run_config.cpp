@@ -102,7 +102,12 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {extrinsics: e.yaml, urdf: r.urdf}\n",
                              "frames: give one of base_to_sensor, extrinsics, urdf or extrinsics_from: tf"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {publish_tf: odom}\n",
-                             "frames.publish_tf: map_to_base_link or map_to_odom"},
+                             "frames.publish_tf: map_to_base_link, map_to_odom or none"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ninitial_pose: gnss\n", "initial_pose: 'gnss' needs a gnss section"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ngnss: {datum: d.yaml}\n", "gnss: give one of csv, topic or bag_topic"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nfusion: [ekf]\n", "fusion: a mapping of filters"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nfusion: {a: {odom0: /odom}, b: {imu0: /imu}}\n",
+                             "fusion.b: publishes on /odometry/filtered as a does"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {extrinsics_from: tf}\ndds: {enabled: false}\n",
                              "dds.enabled: false, but the frames or the odometry come from /tf"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nmapp: {}\n", "mapp: unknown section"},
@@ -133,6 +138,42 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
   EXPECT_EQ(tf.odometry_wait_ms, 20);
   EXPECT_EQ(tf.imu_topic, "/imu/data");
   EXPECT_EQ(tf.imu_frame, "imu_link");
+}
+
+// The fusion section: filters inline (robot_localization's keys without ros__parameters) or every
+// filter section of a parameter file; our keys are not listed as unknown; the GNSS start's datum
+// defaults to the map's.
+TEST(RunConfig, FusionFiltersInlineOrFromAParameterFile) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("rl.yaml")) << "ekf_local:\n  ros__parameters:\n    frequency: 40.0\n    odom0: /odom\n"
+                                     << "    odom0_config: [false, false, false, false, false, false, true, false, false,"
+                                        " false, false, true, false, false, false]\n    trajectory: local.tum\n"
+                                     << "navsat_transform:\n  ros__parameters:\n    zero_altitude: true\n"
+                                     << "ekf_global:\n  ros__parameters:\n    world_frame: map\n    pose0: /localized_pose\n"
+                                     << "    odometry_topic: /odometry/global\n    wobble: 3\n";
+  std::ofstream(dir.file("run.yaml")) << "map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ninitial_pose: gnss\n"
+                                      << "gnss: {csv: gnss.csv, min_track: 8}\n"
+                                      << "fusion:\n  params_file: rl.yaml\n"
+                                      << "  ukf_extra: {filter_type: ukf, imu0: /imu, odometry_topic: /odometry/imu, trajectory: imu.tum}\n";
+  const auto c = runtime::read_run_config(dir.file("run.yaml"));
+  ASSERT_EQ(c.fusion.size(), 3u);  // the navsat section configures no filter
+  EXPECT_EQ(c.fusion[0].name, "ekf_local");
+  EXPECT_EQ(c.fusion[0].config.frequency, 40.0);
+  EXPECT_EQ(c.fusion[0].trajectory, dir.file("local.tum"));
+  EXPECT_TRUE(c.fusion[0].config.unknown_keys.empty());
+  EXPECT_EQ(c.fusion[1].name, "ekf_global");
+  EXPECT_TRUE(c.fusion[1].config.is_map_instance());
+  EXPECT_EQ(c.fusion[1].odometry_topic, "/odometry/global");
+  EXPECT_EQ(c.fusion[1].config.unknown_keys, std::vector<std::string>{"wobble"});
+  EXPECT_EQ(c.fusion[2].name, "ukf_extra");
+  EXPECT_EQ(c.fusion[2].config.estimator.type, fusion::FilterType::Ukf);
+  EXPECT_EQ(c.fusion[2].trajectory, dir.file("imu.tum"));
+  EXPECT_TRUE(c.initial_pose_from_gnss);
+  EXPECT_EQ(c.gnss_csv, dir.file("gnss.csv"));
+  EXPECT_EQ(c.gnss_datum, dir.file("m.datum.yaml"));
+  EXPECT_EQ(c.gnss_start.min_track, 8.0);
+  std::ofstream(dir.file("none.yaml")) << "navsat_transform:\n  ros__parameters:\n    zero_altitude: true\n";
+  EXPECT_THROW(runtime::read_fusion_parameter_file(dir.file("none.yaml")), std::runtime_error);
 }
 
 // The replayed odometry and IMU files as `ndtloc sim drive` writes them; a bad line is named.

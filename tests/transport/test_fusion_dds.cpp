@@ -13,6 +13,10 @@
 #include <thread>
 
 #include "dds_test_support.hpp"
+#include "ndtloc/core/stamp.hpp"
+#include "ndtloc/runtime/fusion_node.hpp"
+#include "ndtloc/runtime/ros_parameters.hpp"
+#include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "test_support.hpp"
 
@@ -120,6 +124,59 @@ TEST(FusionOverDds, HuskyBagThroughTheFilterNodesEndsWithinTheTolerance) {
   }
   stop(tf_pid);
   EXPECT_GT(received.load(), 1000);
+}
+
+// The daemon's live fusion: a FusionNode whose NDT input is handed over in-process (not subscribed:
+// a pose published on its topic does not reach it), which neither fuses nor publishes before its
+// first set_pose, and calls on_output for each estimate it publishes.
+TEST(FusionNodeInProcess, WaitsForItsFirstPoseThenFusesWhatItIsHanded) {
+  testing::TempDir tmp;
+  std::ofstream(tmp.file("ekf.yaml")) << "ekf:\n  ros__parameters:\n    frequency: 50.0\n    two_d_mode: true\n"
+                                      << "    world_frame: map\n    publish_tf: false\n    pose0: /localized_pose\n"
+                                      << "    pose0_config: [true, true, false, false, false, true, false, false, false,"
+                                         " false, false, false, false, false, false]\n";
+  transport::Participant p(testing::loopback("fusion_in_process"));
+  runtime::FusionNodeOptions o;
+  o.config = runtime::read_fusion_config(runtime::RosParameters(tmp.file("ekf.yaml"), "ekf"));
+  o.node_name = "in_process";
+  o.odometry_topic = "/odometry/in_process";
+  o.in_process_topics = {"/localized_pose"};
+  o.wait_for_set_pose = true;
+  std::atomic<int> outputs{0};
+  o.on_output = [&](const runtime::FusionOutput&) { ++outputs; };
+  runtime::FusionNode node(p, o);
+  const auto now = [] { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); };
+  const auto pose = [&](double x, double y) {
+    io::msg::PoseWithCovarianceStamped m;
+    m.header.stamp_ns = to_ns(now());
+    m.header.frame_id = "map";
+    m.pose.position = Eigen::Vector3d(x, y, 0);
+    m.pose.covariance.fill(0);
+    for (int i = 0; i < 6; ++i) m.pose.covariance[i * 7] = 0.01;
+    return m;
+  };
+  // Over DDS on its topic: not subscribed.
+  auto writer = p.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/localized_pose", transport::Qos::system_default());
+  geometry_msgs::msg::PoseWithCovarianceStamped dds_pose;
+  dds_pose.header().stamp(transport::to_time(to_ns(now())));
+  dds_pose.header().frame_id("map");
+  dds_pose.pose().pose().position().x(100);
+  for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(std::chrono::milliseconds(40))) writer.write(dds_pose);
+  EXPECT_EQ(node.published(), 0u);
+  EXPECT_FALSE(node.latest());
+  node.set_pose(pose(5, 3));
+  for (int k = 1; k <= 10; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    node.add(0, pose(5 + 0.1 * k, 3));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto last = node.latest();
+  ASSERT_TRUE(last);
+  EXPECT_NEAR(last->state.x(fusion::kX), 6.0, 0.2);
+  EXPECT_NEAR(last->state.x(fusion::kY), 3.0, 0.05);
+  EXPECT_GT(node.published(), 10u);
+  EXPECT_EQ(static_cast<std::uint64_t>(outputs.load()), node.published());
+  EXPECT_NE(node.counts_text().find("pose0: used 10,"), std::string::npos) << node.counts_text();
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ nlohmann::ordered_json input_json(const runtime::RecordedInputReport& r) {
   j["late"] = c.late;
   j["too_old"] = c.too_old;
   j["bad_stamp"] = c.bad_stamp;
-  j["invalid"] = c.invalid + r.refusals.not_finite + r.refusals.bad_covariance;
+  j["invalid"] = runtime::invalid_count(c, r.refusals);
   j["no_transform"] = r.refusals.no_transform;
   j["malformed"] = r.malformed;
   return j;

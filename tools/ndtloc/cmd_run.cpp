@@ -18,7 +18,7 @@ namespace ndtloc::tools {
 namespace {
 
 struct RunArgs {
-  std::string config, trajectory, report_json;
+  std::string config, trajectory, report_json, fusion;
   double speed = -1;
   bool quiet = false, no_dds = false;
 };
@@ -31,6 +31,7 @@ int run(const RunArgs& a) {
   if (!a.trajectory.empty()) c.trajectory_out = a.trajectory;
   if (!a.report_json.empty()) c.report_json = a.report_json;
   if (a.quiet) c.print_scans = false;
+  if (!a.fusion.empty()) c.fusion = runtime::read_fusion_parameter_file(a.fusion);
   // The estimate is streamed to its file as it comes (the daemon keeps nothing that grows); the
   // report against a ground truth reads it back, from a file of its own if none was asked for.
   // Removed however run() leaves, a throw included.
@@ -53,6 +54,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--speed", a->speed, "Replay at this factor of real time (0: as fast as possible), over the file's");
   cmd->add_option("--trajectory", a->trajectory, "Write the estimate here (TUM), over the file's output.trajectory");
   cmd->add_option("--report-json", a->report_json, "Write the final report here (JSON)");
+  cmd->add_option("--fusion", a->fusion,
+                  "robot_localization parameter file: every filter section in it runs in-process (over the file's fusion section)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--quiet", a->quiet, "No line per scan");
   cmd->add_flag("--no-dds", a->no_dds, "Do not publish (no participant)");
   cmd->callback([a] { std::exit(run(*a)); });

@@ -1,16 +1,23 @@
 // `ndtloc sim map`: a survey-quality map of a simulated world; `ndtloc sim drive`: a drive through
-// it in the sensor's own packets, with the ground truth.
+// it in the sensor's own packets, with the ground truth; `ndtloc sim bag`: a drive as a recording.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "ndtloc/core/pose.hpp"
+#include "ndtloc/core/stamp.hpp"
+#include "ndtloc/io/mcap_writer.hpp"
+#include "ndtloc/io/odometry_csv.hpp"
+#include "ndtloc/io/pcap.hpp"
 #include "ndtloc/io/pcap_writer.hpp"
+#include "ndtloc/io/ros_messages.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
@@ -49,6 +56,120 @@ void run_sim_map(const SimMapArgs& a) {
                world.name.c_str(), world.boxes.size(), world.cylinders.size(), world.crowns.size(), map.size(),
                a.out.c_str(),
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+struct SimBagArgs {
+  std::string drive, out;
+  bool quiet = false;
+};
+
+// A drive's files as the recording a car with ROS drivers would have made (MCAP, ROS 2 profile):
+// the LiDAR packets (velodyne_msgs/VelodyneScan a rotation period each, or ouster_msgs/PacketMsg a
+// packet each), /odom, /imu, /fix (gnss.csv, when there is one) and /tf_static (base_link -> sensor,
+// base_link -> gps). Log times are the stamps; covariances the CSVs' defaults (io::CsvStddev).
+void run_sim_bag(const SimBagArgs& a) {
+  const std::filesystem::path dir = a.drive;
+  const std::string out = a.out.empty() ? (dir / "drive.mcap").string() : a.out;
+  std::string sensor_frame;
+  const Eigen::Isometry3d base_from_sensor = runtime::read_extrinsics((dir / "extrinsics.yaml").string(), &sensor_frame);
+  const bool ouster = std::filesystem::exists(dir / "metadata.json");
+  io::McapWriter w(out);
+  std::vector<std::byte> bytes;
+  using io::msg::Type;
+  const auto channel = [&](const char* topic, Type type) {
+    return w.add_channel({topic, std::string(io::msg::ros2_name(type)), io::msg::ros2msg_definition(type)});
+  };
+  // The mounts first, as a driver stack latches them.
+  {
+    const std::uint16_t tf = channel("/tf_static", Type::TFMessage);
+    io::msg::TFMessage m;
+    const auto add = [&](const std::string& child, const Eigen::Isometry3d& t) {
+      io::msg::TransformStamped s;
+      s.header.frame_id = "base_link";
+      s.child_frame_id = child;
+      s.translation = t.translation();
+      s.rotation = Eigen::Quaterniond(t.linear());
+      m.transforms.push_back(s);
+    };
+    add(sensor_frame, base_from_sensor);
+    add("gps", Eigen::Isometry3d::Identity());  // the simulated antenna is at base_link
+    const auto samples = io::read_odometry_samples((dir / "odom.csv").string());
+    const std::int64_t t0 = samples.empty() ? 0 : to_ns(samples.front().t);
+    for (auto& s : m.transforms) s.header.stamp_ns = t0;
+    io::msg::encode(m, io::MessageEncoding::Cdr, bytes);
+    w.write(tf, t0, t0, bytes);
+  }
+  // Interleaved by time as a recorder would have them: each stream is in time order, merged here.
+  struct Stamped {
+    std::int64_t ns;
+    std::uint16_t channel;
+    std::vector<std::byte> data;
+  };
+  std::vector<Stamped> motion;
+  const std::uint16_t odom = channel("/odom", Type::Odometry), imu = channel("/imu", Type::Imu);
+  for (const auto& m : io::read_odometry_messages((dir / "odom.csv").string(), "odom", "base_link")) {
+    io::msg::encode(m, io::MessageEncoding::Cdr, bytes);
+    motion.push_back({m.header.stamp_ns, odom, bytes});
+  }
+  for (const auto& m : io::read_imu_messages((dir / "imu.csv").string(), "base_link")) {
+    io::msg::encode(m, io::MessageEncoding::Cdr, bytes);
+    motion.push_back({m.header.stamp_ns, imu, bytes});
+  }
+  if (std::filesystem::exists(dir / "gnss.csv")) {
+    const std::uint16_t fix = channel("/fix", Type::NavSatFix);
+    for (const auto& m : io::read_gnss_csv((dir / "gnss.csv").string(), "gps")) {
+      io::msg::encode(m, io::MessageEncoding::Cdr, bytes);
+      motion.push_back({m.header.stamp_ns, fix, bytes});
+    }
+  }
+  std::stable_sort(motion.begin(), motion.end(), [](const Stamped& x, const Stamped& y) { return x.ns < y.ns; });
+  std::size_t next = 0;
+  const auto write_motion_until = [&](std::int64_t ns) {
+    for (; next < motion.size() && motion[next].ns <= ns; ++next) w.write(motion[next].channel, motion[next].ns, motion[next].ns, motion[next].data);
+  };
+  // The packets, a message per rotation period (10 Hz) for Velodyne, per packet for Ouster.
+  io::PcapReader pcap((dir / "packets.pcap").string());
+  const std::uint16_t lidar = ouster ? channel("/os_node/lidar_packets", Type::OusterPacket)
+                                     : channel("/velodyne_packets", Type::VelodyneScan);
+  Progress progress("sim bag " + out, a.quiet);
+  io::msg::VelodyneScan scan;
+  scan.header.frame_id = sensor_frame;
+  std::vector<std::vector<std::byte>> payloads;
+  payloads.reserve(512);
+  std::int64_t period_start = -1;
+  std::size_t packets = 0;
+  const auto flush = [&] {
+    if (scan.packets.empty()) return;
+    scan.header.stamp_ns = scan.packets.back().stamp_ns;
+    write_motion_until(scan.header.stamp_ns);
+    io::msg::encode(scan, io::MessageEncoding::Cdr, bytes);
+    w.write(lidar, scan.header.stamp_ns, scan.header.stamp_ns, bytes);
+    scan.packets.clear();
+    payloads.clear();
+  };
+  io::UdpDatagram d;
+  while (pcap.next(d)) {
+    ++packets;
+    progress.update(static_cast<double>(packets), 0, "packets");
+    if (ouster) {
+      if (d.dst_port != 7502) continue;  // the lidar port; IMU packets are the simulator's CSV
+      write_motion_until(d.stamp_ns);
+      io::msg::OusterPacket p{d.payload};
+      io::msg::encode(p, io::MessageEncoding::Cdr, bytes);
+      w.write(lidar, d.stamp_ns, d.stamp_ns, bytes);
+      continue;
+    }
+    if (d.payload.size() != 1206) continue;  // position packets
+    if (period_start < 0) period_start = d.stamp_ns;
+    if (d.stamp_ns - period_start >= 100'000'000) flush(), period_start = d.stamp_ns;
+    payloads.emplace_back(d.payload.begin(), d.payload.end());
+    scan.packets.push_back({d.stamp_ns, payloads.back()});
+  }
+  flush();
+  write_motion_until(std::numeric_limits<std::int64_t>::max());
+  w.close();
+  std::fprintf(stderr, "ndtloc: %s: %llu messages (%zu packets)\n", out.c_str(), static_cast<unsigned long long>(w.messages()),
+               packets);
 }
 
 struct SimDriveArgs {
@@ -261,6 +382,14 @@ void add_sim_commands(CLI::App& app) {
     if (d->route.empty() && d->trajectory.empty()) throw std::invalid_argument("give --route or --trajectory");
     run_sim_drive(*d);
   });
+
+  auto b = std::make_shared<SimBagArgs>();
+  CLI::App* bag = simulate->add_subcommand(
+      "bag", "A drive as a recording (MCAP): LiDAR packets, /odom, /imu, /fix and /tf_static, for replays");
+  bag->add_option("--drive", b->drive, "A folder `sim drive` wrote")->required()->check(CLI::ExistingDirectory);
+  bag->add_option("--out", b->out, "The MCAP file (default: DRIVE/drive.mcap)");
+  bag->add_flag("--quiet", b->quiet, "No progress line");
+  bag->callback([b] { run_sim_bag(*b); });
 }
 
 }  // namespace ndtloc::tools

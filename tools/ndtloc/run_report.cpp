@@ -97,6 +97,32 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
   j["processed_after_source_end"] = summary.processed_after_source_end;
   j["max_tracked_error_m"] = summary.max_tracked_error_m;
   j["peak_rss_mb"] = peak_rss_mb;
+  // The filters: their counts, and their estimates against the ground truth.
+  for (const runtime::FusionSummary& f : summary.fusion) {
+    nlohmann::ordered_json fj;
+    if (!c.ground_truth.empty() && !f.trajectory.empty()) {
+      const Trajectory fused = io::read_tum(f.trajectory);
+      if (!fused.poses.empty()) {
+        const EvalOptions options;
+        const TrajectoryErrors e = evaluate(fused, io::read_tum(c.ground_truth), options);
+        if (f.world_frame == c.map_frame) {
+          if (!quiet) {
+            std::printf("\n== fusion %s (%s, %s) against the ground truth\n", f.name.c_str(), f.filter.c_str(), f.world_frame.c_str());
+            print_evaluation(e, options);
+          }
+          fj = evaluation_json(e, options);
+        } else {  // another frame than the ground truth's: only its drift compares
+          if (!quiet)
+            std::printf("\n== fusion %s (%s, %s): drift over %g m: rmse %.4f m (%zu pairs)\n", f.name.c_str(), f.filter.c_str(),
+                        f.world_frame.c_str(), options.rpe_distance, e.rpe.rmse, e.rpe.count);
+          fj = {{"rpe_10m", e.rpe.rmse}, {"rpe_pairs", e.rpe.count}};
+        }
+      }
+    }
+    if (!quiet) std::printf("fusion %s: %llu estimates; %s\n", f.name.c_str(), static_cast<unsigned long long>(f.outputs), f.counts.c_str());
+    fj["filter"] = f.filter, fj["world_frame"] = f.world_frame, fj["outputs"] = f.outputs, fj["counts"] = f.counts;
+    j["fusion"][f.name] = fj;
+  }
   if (!c.report_json.empty() && !estimate.poses.empty()) std::ofstream(c.report_json) << j.dump(2) << "\n";
   return j;
 }

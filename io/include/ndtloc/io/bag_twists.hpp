@@ -5,7 +5,10 @@
 
 #include <string>
 
+#include <vector>
+
 #include "ndtloc/core/odometry.hpp"
+#include "ndtloc/io/ros_messages.hpp"
 
 namespace ndtloc::io {
 
@@ -14,5 +17,7 @@ namespace ndtloc::io {
 // skipped.
 TwistBuffer read_odometry_bag(const std::string& path, const std::string& topic);
 TwistBuffer read_imu_bag(const std::string& path, const std::string& topic);
+// A NavSatFix topic's messages, in recorded order (for the GNSS start).
+std::vector<msg::NavSatFix> read_fixes_bag(const std::string& path, const std::string& topic);
 
 }  // namespace ndtloc::io

@@ -31,6 +31,17 @@ struct ImuRow {
 // The rows as written, stamps as in the file.
 std::vector<ImuRow> read_imu_samples(const std::string& path);
 
+// The CSVs as the messages they stand for, which carry no covariance of their own: `stddev` gives
+// it (the twist's speed and yaw rate; the IMU's rates and accelerations, its orientation unknown as
+// sensor_msgs/Imu says it: covariance[0] = -1). Odometry in `odom_frame`, its twist in `base_frame`.
+struct CsvStddev {
+  double speed = 0.1, yaw_rate = 0.01;  // m/s, rad/s
+  double gyro = 0.005, accel = 0.1;     // rad/s, m/s^2
+};
+std::vector<msg::Odometry> read_odometry_messages(const std::string& path, const std::string& odom_frame,
+                                                  const std::string& base_frame, const CsvStddev& stddev = {});
+std::vector<msg::Imu> read_imu_messages(const std::string& path, const std::string& frame, const CsvStddev& stddev = {});
+
 // gnss.csv (t,latitude,longitude,altitude,status,variance_east,variance_north,variance_up,multipath)
 // as NavSatFix messages of frame `frame_id`, stamped as a message carries them, the covariance
 // diagonal and of type "diagonal known". The multipath column is the simulator's truth, not read.

@@ -20,6 +20,13 @@
 
 namespace ndtloc::runtime {
 
+// A filter of the fusion section, at the end of a run.
+struct FusionSummary {
+  std::string name, filter, world_frame, trajectory;  // filter: ekf | ukf
+  std::uint64_t outputs = 0;                           // estimates published
+  std::string counts;                                  // each input's counts (counts_text)
+};
+
 struct DaemonSummary {
   std::uint64_t scans = 0;          // complete scans from the source
   std::uint64_t processed = 0, dropped = 0, late = 0;
@@ -35,6 +42,7 @@ struct DaemonSummary {
   // were matched after the source had delivered its last one (at most the queue and the one in hand
   // when the matcher keeps up with what it is given).
   std::uint64_t queue_high_water = 0, processed_after_source_end = 0;
+  std::vector<FusionSummary> fusion;
 };
 
 class Daemon {

@@ -41,5 +41,7 @@ FusionConfig read_fusion_config(const RosParameters& parameters);
 // The first section of a ROS 2 parameter file that configures a filter (one with an input such as
 // `odom0`, or a `filter_type`); empty when none does.
 std::string first_filter_node(const std::string& file);
+// Every section that configures a filter, in file order.
+std::vector<std::string> filter_nodes(const std::string& file);
 
 }  // namespace ndtloc::runtime

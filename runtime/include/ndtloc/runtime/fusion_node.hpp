@@ -7,9 +7,11 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ndtloc/runtime/fusion_session.hpp"
 #include "ndtloc/transport/participant.hpp"
@@ -24,6 +26,14 @@ struct FusionNodeOptions {
   std::string acceleration_topic = "/accel/filtered";
   std::string diagnostics_topic = "/diagnostics";
   std::string set_pose_topic = "/set_pose";
+  // Inputs on these topics are not subscribed: their owner hands them over with add() (the daemon's
+  // own NDT pose, in-process).
+  std::vector<std::string> in_process_topics;
+  // Nothing is fused or published before the first set_pose (the daemon's NDT-corrected filters
+  // start at the first NDT pose, not at the map's origin).
+  bool wait_for_set_pose = false;
+  // Each estimate published, on the filter's thread (the daemon streams them to a file).
+  std::function<void(const FusionOutput&)> on_output;
 };
 
 class FusionNode {
@@ -33,6 +43,10 @@ class FusionNode {
   ~FusionNode();  // stops the thread
   FusionNode(const FusionNode&) = delete;
   FusionNode& operator=(const FusionNode&) = delete;
+
+  // A measurement handed over in-process (any thread), as input `input`; set_pose as /set_pose.
+  void add(int input, const io::msg::PoseWithCovarianceStamped& m);
+  void set_pose(const io::msg::PoseWithCovarianceStamped& m);
 
   std::optional<FusionOutput> latest() const;
   std::uint64_t published() const;

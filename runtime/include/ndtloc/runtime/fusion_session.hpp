@@ -26,6 +26,11 @@ struct InputRefusals {
   std::uint64_t total() const { return no_transform + not_finite + bad_covariance; }
 };
 
+// An input's invalid readings as reported: the estimator's and those refused before it.
+inline std::uint64_t invalid_count(const fusion::InputCounters& c, const InputRefusals& r) {
+  return c.invalid + r.not_finite + r.bad_covariance;
+}
+
 struct FusionOutput {
   fusion::FilterState state;  // in world_frame, of base_link_frame
   // world_frame is map: map -> odom from the estimate and odom -> base_link (from TF); empty when

@@ -20,9 +20,10 @@ namespace ndtloc::runtime {
 
 class LocalizationPublisher {
  public:
-  // `status_name` and `hardware_id` name the DiagnosticStatus.
+  // `status_name` and `hardware_id` name the DiagnosticStatus. `publish_tf` false: no /tf at all.
   LocalizationPublisher(transport::Participant& participant, std::string map_frame, std::string base_frame,
-                        std::string status_name, std::string hardware_id = "", std::string odom_frame = "");
+                        std::string status_name, std::string hardware_id = "", std::string odom_frame = "",
+                        bool publish_tf = true);
 
   // The pose, the transform and the matched scan (base_link points, moved into the map).
   // `odom_from_base`: odom -> base_link at `stamp`, for map -> odom; without it no /tf goes out.
@@ -32,6 +33,7 @@ class LocalizationPublisher {
   void publish_status(double stamp, const Localization& l, std::size_t points, double execution_ms, double latency_ms);
 
  private:
+  bool publish_tf_;
   std::string map_frame_, base_frame_, status_name_, hardware_id_, odom_frame_;
   transport::Writer<geometry_msgs::msg::PoseWithCovarianceStamped> pose_;
   transport::Writer<tf2_msgs::msg::TFMessage> tf_;

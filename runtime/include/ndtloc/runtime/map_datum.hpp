@@ -33,6 +33,8 @@ std::string map_datum_path(const std::string& map_path);  // MAP.pcd -> MAP.datu
 // Empty when the map has no datum file; throws std::runtime_error naming the file and the key when
 // it is malformed.
 std::optional<MapDatum> read_map_datum(const std::string& map_path);
+// The datum file itself; throws std::runtime_error naming it when it is missing or malformed.
+MapDatum read_map_datum_file(const std::string& file);
 void write_map_datum(const std::string& map_path, const MapDatum& datum);
 
 }  // namespace ndtloc::runtime

@@ -50,6 +50,9 @@ struct ScanRecord {
   std::optional<double> error_m, error_deg;  // against the ground truth, when there is one
   std::string skipped;              // not matched, and why (no map yet, no pose to start from, ...)
   Eigen::Isometry3d prediction = Eigen::Isometry3d::Identity();  // where the match started
+  // The pose's covariance as /localized_pose has it (x, y, z, rotations about x, y, z): the match's
+  // Laplace approximation when good, grown with the time since the last good one when not.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
   std::span<const Eigen::Vector3f> matched_points;  // the scan as matched (base_link); valid until the next scan
 };
 

@@ -7,11 +7,13 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "ndtloc/io/bag.hpp"
 #include "ndtloc/runtime/fusion_session.hpp"
 
 namespace ndtloc::runtime {
@@ -50,5 +52,12 @@ struct RecordedFusionReport {
 };
 
 RecordedFusionReport fuse_recording(const RecordedFusionOptions& options);
+
+// A recorded message of `topic` (its type and encoding) to input `input`: false when the input does
+// not take that type. Throws io::msg::MessageError when it does not decode.
+bool add_recorded(FusionSession& session, int input, const io::BagTopic& topic, std::span<const std::byte> data);
+// A recorded /tf or /tf_static message into `tf` (frames as tf2 names them). Throws
+// io::msg::MessageError when it does not decode.
+void set_recorded_transforms(TransformBuffer& tf, const io::BagTopic& topic, std::span<const std::byte> data);
 
 }  // namespace ndtloc::runtime

@@ -18,6 +18,8 @@ class RosParameters {
   // against the file's directory (path()).
   RosParameters(const std::string& file, const std::string& node_name);
   ~RosParameters();
+  RosParameters(RosParameters&&) noexcept;
+  RosParameters& operator=(RosParameters&&) noexcept;
 
   // The value, or `fallback` when absent; throws std::runtime_error naming the file, node and
   // parameter when it is there with the wrong type.
@@ -38,8 +40,13 @@ class RosParameters {
 
   // The node sections of a parameter file, in file order.
   static std::vector<std::string> nodes(const std::string& file);
+  // The mapping at `keys` under the file's root, read as a node's parameters (the daemon's
+  // `fusion: {ekf_local: {...}}` has robot_localization's keys without ros__parameters); errors name
+  // it by the keys joined with dots. Throws std::runtime_error when there is no such mapping.
+  static RosParameters section(const std::string& file, const std::vector<std::string>& keys);
 
  private:
+  RosParameters();
   friend SessionOptions read_session_options(const RosParameters&);
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -13,10 +13,28 @@
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/pose.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
+#include "ndtloc/io/odometry_csv.hpp"
+#include "ndtloc/runtime/fusion_config.hpp"
 #include "ndtloc/runtime/sensor_scan.hpp"
 #include "ndtloc/runtime/session_options.hpp"
 
 namespace ndtloc::runtime {
+
+// A filter of the daemon's fusion section: robot_localization's keys (an instance inline, or every
+// filter section of a ROS 2 parameter file), and where its estimate goes.
+struct DaemonFusionConfig {
+  std::string name;  // the section's (ekf_local, ...): names its diagnostics
+  FusionConfig config;
+  std::string odometry_topic = "/odometry/filtered", acceleration_topic = "/accel/filtered";
+  // TUM of every estimate published (world_frame <- base_link), streamed, with the standard
+  // deviations sd_x, sd_y, sd_z (m) and sd_yaw (rad) of its covariance.
+  std::string trajectory;
+};
+
+// Every filter section of a robot_localization parameter file (ekf_node's, ukf_node's), with our
+// keys odometry_topic, acceleration_topic and trajectory taken out of the unknown ones. Throws
+// std::runtime_error naming the file when it has none.
+std::vector<DaemonFusionConfig> read_fusion_parameter_file(const std::string& file);
 
 // The daemon's configuration: a matcher session's options and what only the daemon has (the map
 // file, the packet source, the mount, outputs and DDS).
@@ -46,6 +64,12 @@ struct RunConfig : SessionOptions {
 
   VoxelGridOptions filter;               // leaf, range crop (in the sensor frame)
   bool deskew = true;
+
+  // The fusion section: filters fed in-process by the NDT pose (its topic, /localized_pose), the
+  // odometry and IMU sources above (by their topics; a CSV reads as /odom and /imu) and, replaying a
+  // bag, its other topics. Readings without a covariance (the CSVs) get these standard deviations.
+  std::vector<DaemonFusionConfig> fusion;
+  io::CsvStddev csv_stddev;  // odometry.speed_stddev, yaw_rate_stddev; imu.gyro_stddev, accel_stddev
 
   std::string report_json;               // `ndtloc eval --json` of the estimate (needs ground_truth)
   bool print_scans = true;

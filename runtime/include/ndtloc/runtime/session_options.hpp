@@ -12,6 +12,7 @@
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/pose.hpp"
+#include "ndtloc/runtime/gnss_start.hpp"
 
 namespace ndtloc::runtime {
 
@@ -34,6 +35,8 @@ struct SessionOptions {
   std::string map_frame = "map", odom_frame = "odom", base_frame = "base_link", sensor_frame = "velodyne";
   // /tf carries map -> odom instead of map -> base_link: an odometry source owns odom -> base_link.
   bool publish_map_to_odom = false;
+  // No /tf from the matcher at all (frames.publish_tf: none): a fusion filter owns the frames.
+  bool publish_tf = true;
 
   std::string odometry_csv;              // t,speed,yaw_rate (as `ndtloc sim drive` writes): replayed
   std::string odometry_topic;            // nav_msgs/Odometry (twist in base_link): live
@@ -49,6 +52,13 @@ struct SessionOptions {
 
   std::optional<Vector6d> initial_pose;  // x y z (m) roll pitch yaw (rad)
   bool initial_pose_from_ground_truth = false;
+  // initial_pose: gnss - from the fixes of the gnss section (GnssStart) and the map's datum.
+  bool initial_pose_from_gnss = false;
+  std::string gnss_csv;                  // as `ndtloc sim drive` writes it: replayed
+  std::string gnss_topic;                // sensor_msgs/NavSatFix: live
+  std::string gnss_bag, gnss_bag_topic;  // sensor_msgs/NavSatFix from a recording: replayed
+  std::string gnss_datum;                // the map's MAP.datum.yaml (the daemon: beside its map by default)
+  GnssStartOptions gnss_start;
   std::string ground_truth;              // TUM, to report errors against (optional)
 
   std::size_t queue = 2;                 // scans waiting for the matcher; the oldest goes when full

@@ -26,6 +26,7 @@ class TwistSubscription {
   // Waits up to `timeout` for a sample later than t; false if none came.
   bool wait_past(double t, std::chrono::duration<double, std::milli> timeout) const;
   std::optional<Twist> mean_twist(double t0, double t1) const;
+  std::optional<Eigen::Isometry3d> motion(double t0, double t1) const;
 
  private:
   struct State;

@@ -5,6 +5,7 @@ add_library(ndtloc_core
   src/fusion/chi_square.cpp
   src/fusion/ekf.cpp
   src/fusion/inputs.cpp
+  src/fusion/kalman_steps.cpp
   src/fusion/motion_model.cpp
   src/fusion/state_estimator.cpp
   src/fusion/track_alignment.cpp

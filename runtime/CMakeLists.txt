@@ -22,6 +22,7 @@ add_library(ndtloc_runtime
   src/recorded_fusion.cpp
   src/run_config.cpp
   src/sensor_scan.cpp
+  src/static_transform.cpp
   src/stop_signal.cpp
   src/twist_subscription.cpp
 )

@@ -9,6 +9,7 @@
 #include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/runtime/ros_parameters.hpp"
 #include "ndtloc/runtime/run_config.hpp"
+#include "ndtloc/runtime/static_transform.hpp"
 #include "test_support.hpp"
 
 namespace ndtloc {
@@ -174,6 +175,17 @@ TEST(RunConfig, FusionFiltersInlineOrFromAParameterFile) {
   EXPECT_EQ(c.gnss_start.min_track, 8.0);
   std::ofstream(dir.file("none.yaml")) << "navsat_transform:\n  ros__parameters:\n    zero_altitude: true\n";
   EXPECT_THROW(runtime::read_fusion_parameter_file(dir.file("none.yaml")), std::runtime_error);
+}
+
+// static_transform_publisher's two forms give the same transform; frames as tf2 names them.
+TEST(StaticTransform, BothFormsOfTheCommandLine) {
+  const auto rpy = runtime::parse_static_transform("0 -0.3 0.52 -1.5707963267948966 0 1.5707963267948966 /base_link imu_link");
+  const auto q = runtime::parse_static_transform("0 -0.3 0.52 -0.5 -0.5 0.5 0.5 base_link imu_link");
+  EXPECT_EQ(rpy.parent, "base_link");
+  EXPECT_EQ(rpy.child, "imu_link");
+  EXPECT_TRUE(rpy.parent_from_child.isApprox(q.parent_from_child, 1e-12));
+  for (const char* bad : {"1 2 x 0 0 0 1 a b", "1 2 3 0 0 0 a a", "1 2 3 0 0 0 0 a b", "1 2 3 a b"})
+    EXPECT_THROW(runtime::parse_static_transform(bad), std::invalid_argument) << bad;
 }
 
 // The replayed odometry and IMU files as `ndtloc sim drive` writes them; a bad line is named.

@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "ndtloc/runtime/static_transform.hpp"
 #include "ndtloc/runtime/stop_signal.hpp"
 #include "dds_tools.hpp"
 #include "message_json.hpp"
@@ -255,34 +256,19 @@ int run_pub_pcd(const PubPcdArgs& a) {
 
 struct StaticTfArgs {
   DomainArgs domain;
-  std::vector<std::string> args;  // x y z qx qy qz qw parent child
+  std::vector<std::string> args;  // x y z qx qy qz qw parent child, or x y z roll pitch yaw parent child
   double duration = 0;
 };
 
 int run_static_tf(const StaticTfArgs& a) {
   runtime::install_stop_handlers();
-  double v[7];
-  for (int i = 0; i < 7; ++i) {
-    std::size_t used = 0;
-    try {
-      v[i] = std::stod(a.args[i], &used);
-    } catch (const std::exception&) {
-    }
-    if (used == 0 || used != a.args[i].size())
-      throw std::invalid_argument("'" + a.args[i] + "' is not a number (x y z qx qy qz qw come first)");
-  }
-  const std::string& parent = a.args[7];
-  const std::string& child = a.args[8];
-  if (parent == child) throw std::invalid_argument("parent and child frame are both '" + parent + "'");
-  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-  if (q.norm() < 1e-9) throw std::invalid_argument("the quaternion (qx qy qz qw) is zero");
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = q.normalized().toRotationMatrix();
-  t.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  std::string text;
+  for (const std::string& w : a.args) text += (text.empty() ? "" : " ") + w;
+  const runtime::StaticTransform t = runtime::parse_static_transform(text);
   transport::Participant p(participant_options(a.domain, "ndtloc_static_tf"));
   transport::StaticTransformBroadcaster broadcaster(p);
-  broadcaster.send(transport::to_transform_stamped(t, now_ns(), parent, child));
-  std::fprintf(stderr, "ndtloc: publishing %s -> %s on /tf_static\n", parent.c_str(), child.c_str());
+  broadcaster.send(transport::to_transform_stamped(t.parent_from_child, now_ns(), t.parent, t.child));
+  std::fprintf(stderr, "ndtloc: publishing %s -> %s on /tf_static\n", t.parent.c_str(), t.child.c_str());
   run_until_stopped(a.duration);
   return 0;
 }
@@ -340,8 +326,9 @@ void add_topic_commands(CLI::App& app) {
   auto tf = std::make_shared<StaticTfArgs>();
   CLI::App* st = app.add_subcommand("static-tf", "Publish a static transform on /tf_static, as tf2_ros' "
                                                  "static_transform_publisher");
-  st->add_option("x y z qx qy qz qw parent child", tf->args, "Translation (m), rotation quaternion, frames")
-      ->expected(9)
+  st->add_option("x y z qx qy qz qw parent child", tf->args,
+                 "Translation (m), rotation (a quaternion, or roll pitch yaw in radians), frames")
+      ->expected(8, 9)
       ->required();
   add_domain_options(st, tf->domain);
   st->add_option("--duration", tf->duration, "Exit after this many seconds (default: on Ctrl-C)");

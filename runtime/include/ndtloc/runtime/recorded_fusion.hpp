@@ -15,16 +15,9 @@
 
 #include "ndtloc/io/bag.hpp"
 #include "ndtloc/runtime/fusion_session.hpp"
+#include "ndtloc/runtime/static_transform.hpp"
 
 namespace ndtloc::runtime {
-
-struct StaticTransform {
-  std::string parent, child;
-  Eigen::Isometry3d parent_from_child = Eigen::Isometry3d::Identity();
-};
-// "x y z roll pitch yaw parent child" or "x y z qx qy qz qw parent child" (static_transform_publisher's
-// two forms). Throws std::invalid_argument naming what is wrong.
-StaticTransform parse_static_transform(const std::string& text);
 
 struct RecordedFusionOptions {
   std::string bag;

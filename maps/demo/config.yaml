@@ -32,9 +32,9 @@ initial_pose: ground_truth  # a GNSS-like start; or [x, y, z, roll, pitch, yaw] 
 
 odometry:                  # wheel odometry predicts and deskews (1 % scale error and noise in the demo)
   csv: ../../build/demo/drive/odom.csv   # or topic: /odom (nav_msgs/Odometry), or tf: true (odom -> base_link)
-# imu:                     # a gyro gives the rotation (with or without odometry)
-#   csv: ../../build/demo/drive/imu.csv  # or topic: /imu (sensor_msgs/Imu); frame: imu_link if not base_link
-# fusion:                  # robot_localization's filters in this process (needs the imu above)
+imu:                       # a gyro gives the rotation (with or without odometry)
+  csv: ../../build/demo/drive/imu.csv  # or topic: /imu (sensor_msgs/Imu); frame: imu_link if not base_link
+# fusion:                  # robot_localization's filters in this process (or: ndtloc run --fusion FILE)
 #   params_file: fusion.param.yaml   # or filters inline: ekf_local: {frequency: 50, odom0: /odom, ...}
 
 filter:

@@ -12,6 +12,10 @@ ekf_local:
   ros__parameters:
     frequency: 50.0
     two_d_mode: true
+    # Live, a reading arrives after the filter has moved past its stamp (transport, the NDT's own
+    # latency): fused at its stamp by rewinding, not dropped as too old.
+    smooth_lagged_data: true
+    history_length: 1.0
     world_frame: odom
     odom_frame: odom
     base_link_frame: base_link
@@ -30,6 +34,8 @@ ekf_global:
   ros__parameters:
     frequency: 50.0
     two_d_mode: false
+    smooth_lagged_data: true
+    history_length: 1.0
     world_frame: map
     map_frame: map
     odom_frame: odom

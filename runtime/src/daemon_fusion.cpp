@@ -79,7 +79,11 @@ struct DaemonFusion::Impl {
     // Replaying:
     std::optional<FusionSession> session;
     std::optional<FusionPublisher> publisher;
-    double next_tick = -1, last_stamp = -1, last_diagnostics = -1;
+    // Ticks on one grid from the clock's start: filters of one frequency tick at the same instants
+    // (the odom instance first), so a map instance finds the odom instance's transform of its time.
+    std::int64_t tick = 0;
+    double last_stamp = -1, last_diagnostics = -1;
+    double period() const { return 1.0 / std::max(c.config.frequency, 1e-3); }
     // Live:
     std::unique_ptr<FusionNode> node;
     // A filter of the NDT pose starts at its first one: before, it would start at the map's origin
@@ -95,6 +99,8 @@ struct DaemonFusion::Impl {
   CsvStream<io::msg::Imu> imu;
   std::vector<BagStream> bags;
   bool clock_started = false;
+  double clock_start = 0;
+  double tick_time(const Filter& f) const { return clock_start + static_cast<double>(f.tick) * f.period(); }
 
   Impl(const RunConfig& c) : config(c), replaying(c.replays()) {}
 
@@ -154,7 +160,7 @@ void DaemonFusion::Impl::tick(Filter& f, double t) {
     write(f, *out);
     // A map instance's odom -> base_link, as the odom instance's TF would give it.
     if (!f.c.config.is_map_instance())
-      tf.set(f.c.config.world_frame, f.c.config.base_link_frame, t, out->world_from_base(), false);
+      tf.set(f.c.config.world_frame, f.c.config.base_link_frame, out->state.stamp, out->world_from_base(), false);
   }
   if (f.publisher && (t - f.last_diagnostics >= 1.0 || t < f.last_diagnostics)) {
     f.last_diagnostics = t;
@@ -165,19 +171,21 @@ void DaemonFusion::Impl::tick(Filter& f, double t) {
 void DaemonFusion::Impl::advance(double now) {
   if (!clock_started) {
     // From the earliest reading, so that the motion before the first scan is in.
-    double start = std::min({now, odometry.peek(), imu.peek()});
-    for (const BagStream& b : bags) start = std::min(start, b.peek());
-    for (auto& f : filters) f->next_tick = start;
+    clock_start = std::min({now, odometry.peek(), imu.peek()});
+    for (const BagStream& b : bags) clock_start = std::min(clock_start, b.peek());
     clock_started = true;
   }
   for (;;) {
     Filter* next = nullptr;
-    for (auto& f : filters)  // the earliest tick; on a tie the first (an odom instance)
-      if (f->ready() && f->next_tick <= now && (!next || f->next_tick < next->next_tick)) next = f.get();
+    double next_t = 0;
+    for (auto& f : filters) {  // the earliest tick; on a tie the first (an odom instance)
+      const double t = tick_time(*f);
+      if (f->ready() && t <= now && (!next || t < next_t)) next = f.get(), next_t = t;
+    }
     if (!next) return;
-    feed_until(next->next_tick);
-    tick(*next, next->next_tick);
-    next->next_tick += 1.0 / std::max(next->c.config.frequency, 1e-3);
+    feed_until(next_t);
+    tick(*next, next_t);
+    ++next->tick;
   }
 }
 
@@ -287,7 +295,8 @@ void DaemonFusion::on_scan(const ScanRecord& r) {
         // The first pose places the filter (robot_localization's set_pose); the rest are measurements.
         if (f->node) f->posed ? f->node->add(input, m) : f->node->set_pose(m);
         if (f->session) f->posed ? void(f->session->add(input, m)) : f->session->set_pose(m);
-        if (!f->posed) f->next_tick = r.stamp;
+        if (!f->posed && d.clock_started)  // from the first tick of the grid at or after the pose
+          f->tick = static_cast<std::int64_t>(std::ceil((r.stamp - d.clock_start) / f->period() - 1e-9));
         f->posed = true;
       }
   }

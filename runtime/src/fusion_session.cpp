@@ -176,8 +176,11 @@ std::optional<FusionOutput> FusionSession::output() const {
   FusionOutput out;
   out.state = estimator_.state();
   if (config_.is_map_instance()) {
-    if (const auto odom_from_base = tf_(config_.odom_frame, config_.base_link_frame, out.state.stamp))
-      out.map_from_odom = out.world_from_base() * odom_from_base->inverse();
+    // At the estimate's stamp, else the latest there is (robot_localization's lookupTransformSafe:
+    // the odom instance's newest transform may be a moment older than this estimate).
+    auto odom_from_base = tf_(config_.odom_frame, config_.base_link_frame, out.state.stamp);
+    if (!odom_from_base) odom_from_base = tf_(config_.odom_frame, config_.base_link_frame, 0);
+    if (odom_from_base) out.map_from_odom = out.world_from_base() * odom_from_base->inverse();
   }
   return out;
 }

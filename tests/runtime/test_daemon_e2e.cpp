@@ -141,10 +141,32 @@ std::string fused_motion(const std::string& parameters) {
 
 // The daemon's fusion section on the drive, the demo's two filters: the map instance's 50 Hz
 // estimate stays within centimetres of the truth and jumps less from pose to pose than the NDT's
-// 10 Hz one; the odom instance drifts but is smooth; the same run gives the same estimates.
+// 10 Hz one; the odom instance drifts but is smooth; on /tf, map -> odom (the map instance's) after
+// odom -> base_link (the odom instance's) is the map instance's estimate; the same run gives the
+// same estimates.
 TEST_F(DaemonEndToEnd, FusionGivesANdtCorrectedFiftyHertzPose) {
   const std::string params = fusion_parameters(dir_->path().string(), "fused");
-  const auto j = run(config("fused", "ground_truth", fused_motion(params)));
+  transport::Participant us(testing::loopback("fusion_tf_listener"));
+  TransformBufferOptions history;
+  history.history_s = 70;
+  transport::TransformListener tree(us, history);
+  const auto r = testing::run_command("ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " " +
+                                      cli("run --quiet --config " + config("fused", "ground_truth", fused_motion(params))));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(text(dir_->file("fused.json")));
+  const Trajectory fused = io::read_tum(dir_->file("fused_global.tum"));
+  int compared = 0;
+  double worst = 0;
+  for (std::size_t i = fused.poses.size() / 2; i < fused.poses.size(); i += 50) {
+    const auto tf = tree.lookup("map", "base_link", fused.poses[i].t);
+    if (!tf) continue;
+    ++compared;
+    worst = std::max(worst, (tf->translation() - fused.poses[i].pose.translation()).norm());
+  }
+  std::cout << "map -> odom -> base_link on /tf vs the map instance's estimate: " << compared << " stamps, worst " << worst
+            << " m\n";
+  EXPECT_GE(compared, 20);  // of the last 30 s, once a second
+  EXPECT_LT(worst, 1e-3);
   std::cout << j["fusion"].dump(2) << "\n";
   const auto& global = j["fusion"]["ekf_global"];
   EXPECT_GE(global["outputs"].get<int>(), 2950);  // 50 Hz over 60 s from the first NDT pose

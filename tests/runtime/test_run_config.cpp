@@ -27,6 +27,13 @@ TEST(RunConfig, TheDemoConfigurationReads) {
   EXPECT_EQ(c.filter.leaf, Eigen::Vector3d::Constant(1.0));
   EXPECT_EQ(c.filter.max_range, 80.0);
   EXPECT_EQ(c.localizer.min_nvtl, 1.2);
+  EXPECT_FALSE(c.imu_csv.empty());
+  // Its robot_localization pair: an odom and a map instance, every key known.
+  const auto filters = runtime::read_fusion_parameter_file(demo + "fusion.param.yaml");
+  ASSERT_EQ(filters.size(), 2u);
+  EXPECT_FALSE(filters[0].config.is_map_instance());
+  EXPECT_TRUE(filters[1].config.is_map_instance());
+  for (const auto& f : filters) EXPECT_TRUE(f.config.unknown_keys.empty()) << f.name;
 }
 
 // The node's ROS parameters and the daemon's file are one schema: the same sections under

@@ -133,6 +133,7 @@ TEST(FusionNodeInProcess, WaitsForItsFirstPoseThenFusesWhatItIsHanded) {
   testing::TempDir tmp;
   std::ofstream(tmp.file("ekf.yaml")) << "ekf:\n  ros__parameters:\n    frequency: 50.0\n    two_d_mode: true\n"
                                       << "    world_frame: map\n    publish_tf: false\n    pose0: /localized_pose\n"
+                                      << "    smooth_lagged_data: true\n    history_length: 1.0\n"
                                       << "    pose0_config: [true, true, false, false, false, true, false, false, false,"
                                          " false, false, false, false, false, false]\n";
   transport::Participant p(testing::loopback("fusion_in_process"));

@@ -82,7 +82,7 @@ struct DaemonFusion::Impl {
     // Ticks on one grid from the clock's start: filters of one frequency tick at the same instants
     // (the odom instance first), so a map instance finds the odom instance's transform of its time.
     std::int64_t tick = 0;
-    double last_stamp = -1, last_diagnostics = -1;
+    double last_diagnostics = -1;
     double period() const { return 1.0 / std::max(c.config.frequency, 1e-3); }
     // Live:
     std::unique_ptr<FusionNode> node;
@@ -152,10 +152,7 @@ void DaemonFusion::Impl::feed_until(double t) {
 }
 
 void DaemonFusion::Impl::tick(Filter& f, double t) {
-  f.session->update(t);
-  const auto out = f.session->output();
-  if (out && out->state.stamp > f.last_stamp) {
-    f.last_stamp = out->state.stamp;
+  if (const auto out = f.session->tick(t)) {
     if (f.publisher) f.publisher->publish(*out);
     write(f, *out);
     // A map instance's odom -> base_link, as the odom instance's TF would give it.

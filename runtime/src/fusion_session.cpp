@@ -171,6 +171,14 @@ bool FusionSession::update(double now) {
   return estimator_.initialized();
 }
 
+std::optional<FusionOutput> FusionSession::tick(double now) {
+  update(now);
+  auto out = output();
+  if (!out || out->state.stamp <= last_tick_stamp_) return std::nullopt;
+  last_tick_stamp_ = out->state.stamp;
+  return out;
+}
+
 std::optional<FusionOutput> FusionSession::output() const {
   if (!estimator_.initialized()) return std::nullopt;
   FusionOutput out;

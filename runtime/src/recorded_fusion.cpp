@@ -67,13 +67,11 @@ RecordedFusionReport fuse_recording(const RecordedFusionOptions& o) {
   bag->set_topic_filter(wanted);
 
   const double period = 1.0 / std::max(o.config.frequency, 1e-3);
-  double next_tick = -1, last_output_stamp = -1, clock = 0;
+  double next_tick = -1, clock = 0;
   const double start = from_ns(summary.start_ns), total = summary.duration_s();
   const auto emit = [&](double now) {
-    session.update(now);
-    const auto out = session.output();
-    if (!out || out->state.stamp <= last_output_stamp) return;
-    last_output_stamp = out->state.stamp;
+    const auto out = session.tick(now);
+    if (!out) return;
     ++report.outputs;
     if (o.on_output) o.on_output(*out);
   };

@@ -71,6 +71,9 @@ class FusionSession {
   // Runs the filter to `now` (seconds on the filter's clock). True when there is an estimate.
   bool update(double now);
   std::optional<FusionOutput> output() const;
+  // A tick of the filter's timer: update(now), then the estimate when it is later than the last one
+  // a tick gave (what a filter publishes; an estimate that did not move is not sent again).
+  std::optional<FusionOutput> tick(double now);
 
   const fusion::StateEstimator& estimator() const { return estimator_; }
   const std::vector<InputRefusals>& refusals() const { return refusals_; }
@@ -87,6 +90,7 @@ class FusionSession {
   fusion::StateEstimator estimator_;
   std::vector<fusion::InputMemory> memory_;
   std::vector<InputRefusals> refusals_;
+  double last_tick_stamp_ = -1;
 };
 
 // Conversions from messages to the filter's readings (ROS' covariance order is the state's).

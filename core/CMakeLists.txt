@@ -11,9 +11,11 @@ add_library(ndtloc_core
   src/fusion/track_alignment.cpp
   src/fusion/ukf.cpp
   src/line_search.cpp
+  src/global_search.cpp
   src/localizer.cpp
   src/relocalization_search.cpp
   src/ndt_map.cpp
+  src/ndt_pyramid.cpp
   src/map_accumulator.cpp
   src/odometry.cpp
   src/packed_cloud.cpp
@@ -23,6 +25,7 @@ add_library(ndtloc_core
   src/point_cloud.cpp
   src/pose.cpp
   src/running_statistics.cpp
+  src/score_grid.cpp
   src/simd.cpp
   src/trajectory.cpp
   src/transform_buffer.cpp

@@ -9,6 +9,7 @@ add_library(ndtloc_sim
   src/ouster_sim.cpp
   src/raycast.cpp
   src/route.cpp
+  src/static_scan.cpp
   src/velodyne_encoder.cpp
   src/velodyne_sim.cpp
   src/world.cpp

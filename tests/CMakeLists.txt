@@ -11,6 +11,7 @@ add_executable(ndtloc_tests
   core/test_running_statistics.cpp
   core/test_transform_buffer.cpp
   core/test_localizer.cpp
+  core/test_global_search.cpp
   core/test_fusion.cpp
   drivers/test_ouster.cpp
   drivers/test_udp.cpp

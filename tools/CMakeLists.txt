@@ -9,6 +9,7 @@ add_executable(ndtloc
   ndtloc/cmd_bag_dds.cpp
   ndtloc/cmd_localize.cpp
   ndtloc/cmd_fuse.cpp
+  ndtloc/cmd_globalize.cpp
   ndtloc/cmd_map.cpp
   ndtloc/cmd_decode.cpp
   ndtloc/cmd_eval.cpp

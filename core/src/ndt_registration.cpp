@@ -38,13 +38,16 @@ NdtRegistration::NdtRegistration(NdtRegistration&&) noexcept = default;
 NdtRegistration& NdtRegistration::operator=(NdtRegistration&&) noexcept = default;
 
 NdtResult NdtRegistration::align(const NdtMap& map, std::span<const Eigen::Vector3f> source,
-                                 const Eigen::Isometry3d& guess) const {
+                                 const Eigen::Isometry3d& guess, double step_scale) const {
   const auto start = std::chrono::steady_clock::now();
+  NdtOptions o = options_;
+  o.step_size *= step_scale;
+  o.trans_epsilon *= step_scale;
   NdtResult result;
   if (arena_)
-    arena_->arena.execute([&] { result = run(map, source, guess); });
+    arena_->arena.execute([&] { result = run(o, map, source, guess); });
   else
-    result = run(map, source, guess);
+    result = run(o, map, source, guess);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
@@ -122,9 +125,8 @@ void fill_covariance(NdtResult& r, const Vector6d& p, const Mask& m) {
 
 }  // namespace
 
-NdtResult NdtRegistration::run(const NdtMap& map, std::span<const Eigen::Vector3f> source,
+NdtResult NdtRegistration::run(const NdtOptions& o, const NdtMap& map, std::span<const Eigen::Vector3f> source,
                                const Eigen::Isometry3d& guess) const {
-  const NdtOptions& o = options_;
   NdtResult r;
   r.pose = guess;
   r.source_points = source.size();

@@ -13,6 +13,7 @@
 #include "progress.hpp"
 #include "ndtloc/core/pose.hpp"
 #include "ndtloc/core/stamp.hpp"
+#include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/mcap_writer.hpp"
 #include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/io/pcap.hpp"
@@ -29,6 +30,7 @@
 #include "ndtloc/sim/map_sampling.hpp"
 #include "ndtloc/sim/ouster_sim.hpp"
 #include "ndtloc/sim/route.hpp"
+#include "ndtloc/sim/static_scan.hpp"
 #include "ndtloc/sim/velodyne_sim.hpp"
 
 namespace ndtloc::tools {
@@ -319,6 +321,47 @@ void run_sim_drive(const SimDriveArgs& a) {
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
+struct SimScansArgs {
+  std::string world, route, out;
+  int on_road = 100, off_road = 20;
+  std::uint64_t seed = 1;
+  std::vector<double> mount{0.0, 0.0, 1.9, 0.0, 0.0, 0.0};
+  double noise = 0.01;
+  bool quiet = false;
+};
+
+// Scans of a standing VLP-32C at poses drawn along a route's roads and off them: NNN.pcd (base_link),
+// truth.tum (stamp NNN) and off_road.txt (the indices drawn off the roads), for `ndtloc globalize --scans`.
+void run_sim_scans(const SimScansArgs& a) {
+  const sim::World world = sim::read_world(a.world);
+  sim::RouteOptions ro;
+  const auto waypoints = read_route(a.route, ro);
+  const Trajectory roads = sim::drive_route(world, waypoints, ro);
+  const sim::RayCaster caster(world);
+  const sim::StandingPoses poses = sim::draw_standing_poses(caster, roads, a.on_road, a.off_road, a.seed);
+  sim::StaticScanOptions so;
+  so.base_from_sensor = pose_from_vector(runtime::pose_vector_from_degrees(a.mount));
+  so.range_noise = a.noise;
+  std::filesystem::create_directories(a.out);
+  const std::filesystem::path dir(a.out);
+  Trajectory truth;
+  std::ofstream off((dir / "off_road.txt").string());
+  std::vector<Eigen::Isometry3d> all = poses.on_road;
+  all.insert(all.end(), poses.off_road.begin(), poses.off_road.end());
+  Progress progress("sim scans", a.quiet);
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    so.seed = a.seed * 1000003 + k;
+    const std::vector<Eigen::Vector3f> points = sim::static_scan(caster, all[k], so);
+    char name[32];
+    std::snprintf(name, sizeof name, "%03zu.pcd", k);
+    io::write_pcd((dir / name).string(), xyz_cloud(points), io::PcdData::BinaryCompressed);
+    truth.poses.push_back({static_cast<double>(k), all[k], {}});
+    if (k >= poses.on_road.size()) off << k << "\n";
+    progress.update(static_cast<double>(k + 1), static_cast<double>(all.size()), "scans");
+  }
+  io::write_tum((dir / "truth.tum").string(), truth);
+}
+
 }  // namespace
 
 void add_sim_commands(CLI::App& app) {
@@ -382,6 +425,20 @@ void add_sim_commands(CLI::App& app) {
     if (d->route.empty() && d->trajectory.empty()) throw std::invalid_argument("give --route or --trajectory");
     run_sim_drive(*d);
   });
+
+  auto sc = std::make_shared<SimScansArgs>();
+  CLI::App* scans = simulate->add_subcommand("scans", "Scans of a standing vehicle along a route's roads and off them "
+                                                      "(for global localization)");
+  scans->add_option("--world", sc->world, "World description (YAML)")->required()->check(CLI::ExistingFile);
+  scans->add_option("--route", sc->route, "The roads: a route (YAML), its poses drawn from")->required()->check(CLI::ExistingFile);
+  scans->add_option("--on-road", sc->on_road, "Poses along the roads")->check(CLI::NonNegativeNumber);
+  scans->add_option("--off-road", sc->off_road, "Poses off them (8 m or more from the route)")->check(CLI::NonNegativeNumber);
+  scans->add_option("--seed", sc->seed, "Seed of the poses and the noise");
+  scans->add_option("--mount", sc->mount, "base_link -> sensor: x y z (m) roll pitch yaw (degrees)")->expected(6);
+  scans->add_option("--noise", sc->noise, "Range noise, standard deviation (m)");
+  scans->add_option("--out", sc->out, "Output directory (NNN.pcd, truth.tum, off_road.txt)")->required();
+  scans->add_flag("--quiet", sc->quiet, "No progress line");
+  scans->callback([sc] { run_sim_scans(*sc); });
 
   auto b = std::make_shared<SimBagArgs>();
   CLI::App* bag = simulate->add_subcommand(

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   ndtloc::tools::add_map_commands(app);
   ndtloc::tools::add_localize_command(app);
   ndtloc::tools::add_fuse_command(app);
+  ndtloc::tools::add_globalize_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -70,11 +70,14 @@ class NdtRegistration {
   const NdtOptions& options() const { return options_; }
 
   // Never throws for bad input: an empty source or map, a NaN guess, or a source that misses the map
-  // give a not-converged result with the reason, and the guess as pose.
-  NdtResult align(const NdtMap& map, std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess) const;
+  // give a not-converged result with the reason, and the guess as pose. `step_scale` multiplies
+  // step_size and trans_epsilon (a coarse level of a pyramid moves in longer steps).
+  NdtResult align(const NdtMap& map, std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess,
+                  double step_scale = 1.0) const;
 
  private:
-  NdtResult run(const NdtMap& map, std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess) const;
+  NdtResult run(const NdtOptions& o, const NdtMap& map, std::span<const Eigen::Vector3f> source,
+                const Eigen::Isometry3d& guess) const;
   struct Arena;  // a tbb::task_arena of options.threads threads
   NdtOptions options_;
   std::unique_ptr<Arena> arena_;

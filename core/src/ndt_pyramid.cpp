@@ -1,0 +1,59 @@
+#include "ndtloc/core/ndt_pyramid.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <stdexcept>
+
+#include "ndtloc/core/relocalization_search.hpp"
+
+namespace ndtloc {
+
+NdtPyramid NdtPyramid::build(PointView points, std::span<const double> resolutions, const NdtMapOptions& options) {
+  if (resolutions.empty()) throw std::invalid_argument("a map pyramid needs at least one resolution");
+  std::vector<double> sorted(resolutions.begin(), resolutions.end());
+  for (const double r : sorted)
+    if (!(r > 0)) throw std::invalid_argument("a map resolution must be positive");
+  std::sort(sorted.begin(), sorted.end(), std::greater<>());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  NdtPyramid out;
+  for (const double r : sorted) {
+    NdtMapOptions o = options;
+    o.resolution = r;
+    out.levels.push_back(NdtMap::build(points, o));
+  }
+  return out;
+}
+
+NdtPyramid NdtPyramid::of(NdtMap map) {
+  NdtPyramid out;
+  out.levels.push_back(std::move(map));
+  return out;
+}
+
+std::vector<double> NdtPyramid::resolutions() const {
+  std::vector<double> out;
+  for (const NdtMap& m : levels) out.push_back(m.resolution());
+  return out;
+}
+
+NdtResult align_coarse_to_fine(const NdtRegistration& ndt, const NdtPyramid& maps,
+                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess) {
+  if (maps.levels.empty()) return ndt.align(NdtMap(), source, guess);
+  const double fine = maps.finest().resolution();
+  Eigen::Isometry3d start = guess;
+  int iterations = 0;
+  double time_ms = 0;
+  for (std::size_t k = 0; k + 1 < maps.levels.size(); ++k) {
+    const NdtMap& level = maps.levels[k];
+    const NdtResult r = ndt.align(level, source, start, level.resolution() / fine);
+    iterations += r.iterations;
+    time_ms += r.time_ms;
+    if (usable(r)) start = r.pose;
+  }
+  NdtResult out = ndt.align(maps.finest(), source, start);
+  out.iterations += iterations;
+  out.time_ms += time_ms;
+  return out;
+}
+
+}  // namespace ndtloc

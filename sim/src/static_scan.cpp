@@ -1,0 +1,97 @@
+#include "ndtloc/sim/static_scan.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <tbb/parallel_for.h>
+
+#include "measurement.hpp"
+
+namespace ndtloc::sim {
+using detail::mix;
+using detail::unit;
+
+std::vector<Eigen::Vector3f> static_scan(const RayCaster& world, const Eigen::Isometry3d& map_from_base,
+                                         const StaticScanOptions& o) {
+  const auto calibration = drivers::default_velodyne_calibration(o.model);
+  if (!calibration) throw std::invalid_argument("static scan: " + std::string(drivers::to_string(o.model)) + " has no fixed angles");
+  const std::size_t lasers = calibration->lasers.size();
+  const auto steps = static_cast<std::size_t>(std::lround(360.0 / o.azimuth_step_deg));
+  const Eigen::Isometry3d sensor = map_from_base * o.base_from_sensor;
+  const detail::ReturnModel returns{o.max_range, o.range_noise, 0.0};
+  std::vector<Eigen::Vector3f> hits(steps * lasers, Eigen::Vector3f::Constant(NAN));
+  tbb::parallel_for(std::size_t{0}, steps, [&](std::size_t k) {
+    const double alpha = static_cast<double>(k) * o.azimuth_step_deg * M_PI / 180;
+    for (std::size_t j = 0; j < lasers; ++j) {
+      const drivers::VelodyneLaser& l = calibration->lasers[j];
+      const Eigen::Vector3d beam(l.cos_vertical * std::cos(alpha), -l.cos_vertical * std::sin(alpha), l.sin_vertical);
+      if (const auto r = detail::measure(world, sensor.translation(), sensor.linear() * beam, returns,
+                                         mix(o.seed ^ (std::uint64_t{k} << 8) ^ j), 0.0);
+          r && r->range >= o.min_range)
+        hits[k * lasers + j] = (o.base_from_sensor * (beam * r->range)).cast<float>();
+    }
+  });
+  std::vector<Eigen::Vector3f> out;
+  for (const Eigen::Vector3f& p : hits)
+    if (p.allFinite()) out.push_back(p);
+  return out;
+}
+
+namespace {
+
+// base_link on the ground at (x, y) facing `yaw`, pitched and rolled by the slope under it.
+Eigen::Isometry3d standing(const World& world, double x, double y, double yaw) {
+  constexpr double h = 1.0;  // metres over which the slope is taken
+  const Ground& g = world.ground;
+  const Eigen::Vector3d dx(2 * h, 0, g.height(x + h, y) - g.height(x - h, y));
+  const Eigen::Vector3d dy(0, 2 * h, g.height(x, y + h) - g.height(x, y - h));
+  const Eigen::Vector3d up = dx.cross(dy).normalized();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), up).toRotationMatrix() *
+                  Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(x, y, g.height(x, y));
+  return pose;
+}
+
+}  // namespace
+
+StandingPoses draw_standing_poses(const RayCaster& world, const Trajectory& roads, int on_road, int off_road,
+                                  std::uint64_t seed, double clearance) {
+  if (roads.poses.empty() && on_road > 0) throw std::invalid_argument("standing poses: no road poses to draw from");
+  StandingPoses out;
+  std::uint64_t key = mix(seed);
+  const auto uniform = [&] { return unit(key++); };
+  for (int i = 0; i < on_road; ++i) {
+    const auto k = static_cast<std::size_t>(uniform() * static_cast<double>(roads.poses.size()));
+    const Eigen::Vector3d p = roads.poses[std::min(k, roads.poses.size() - 1)].pose.translation();
+    out.on_road.push_back(standing(world.world(), p.x(), p.y(), (2 * uniform() - 1) * M_PI));
+  }
+  const Ground& g = world.world().ground;
+  for (int tries = 0; static_cast<int>(out.off_road.size()) < off_road; ++tries) {
+    if (tries > 100000) throw std::invalid_argument("standing poses: no room off the roads");
+    const double x = g.min.x() + 5 + uniform() * (g.max.x() - g.min.x() - 10);
+    const double y = g.min.y() + 5 + uniform() * (g.max.y() - g.min.y() - 10);
+    const double yaw = (2 * uniform() - 1) * M_PI;
+    bool near_road = false;
+    for (const StampedPose& r : roads.poses)
+      if ((r.pose.translation().head<2>() - Eigen::Vector2d(x, y)).norm() < clearance) {
+        near_road = true;
+        break;
+      }
+    if (near_road) continue;
+    // Nothing overhead or around: the first thing a ray from above meets is the ground, and so for
+    // rays from 3 m up to 2.5 m around.
+    const double z = g.height(x, y);
+    const auto down = world.cast(Eigen::Vector3d(x, y, z + 60), -Eigen::Vector3d::UnitZ(), 100);
+    if (!down || down->surface != Hit::Ground) continue;
+    bool clear = true;
+    for (int a = 0; a < 8 && clear; ++a) {
+      const Eigen::Vector3d d(std::cos(a * M_PI / 4), std::sin(a * M_PI / 4), 0);
+      if (world.cast(Eigen::Vector3d(x, y, z + 1.0), d, 2.5)) clear = false;
+    }
+    if (clear) out.off_road.push_back(standing(world.world(), x, y, yaw));
+  }
+  return out;
+}
+
+}  // namespace ndtloc::sim

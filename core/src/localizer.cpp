@@ -86,6 +86,14 @@ bool search_convinces(const NdtResult& r, const LocalizerOptions& options) {
 
 SearchGrid search_grid(const LocalizerOptions& options) { return {options.search_radius, options.search_yaw_deg, 3}; }
 
+void Localizer::place(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
+  if (!has_pose_) return set_initial_pose(stamp, found);
+  if (state_ == TrackingState::Tracking) return;
+  // Lost, with the velocity of before: it may be anything by now.
+  twist_ = {};
+  relocalize(stamp, predicted, found);
+}
+
 void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
   if (!has_pose_ || state_ == TrackingState::Tracking) return;
   // The estimate since `stamp` is the prediction then, carried on by the motion since: moved by
@@ -94,6 +102,23 @@ void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, con
   good_pose_ = found;
   good_stamp_ = stamp;
   search_.reset();
+}
+
+bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, bool check_jump, Localization& out,
+                                    std::string_view& why) const {
+  out.ndt = ndt_.align(map(), points, out.prediction);
+  if (believable(out.ndt, out.prediction, check_jump, why)) return true;
+  // Failed at the finest level: coarse to fine from the prediction, for the wider basin. (Not
+  // first: near the pose, with a scan deskewed a little wrong, the coarse levels' pull is the worse.)
+  if (maps_->levels.size() < 2) return false;
+  NdtResult wide = align_coarse_to_fine(ndt_, *maps_, points, out.prediction);
+  ++out.starts;
+  std::string_view wide_why;
+  if (!believable(wide, out.prediction, check_jump, wide_why)) return false;
+  wide.iterations += out.ndt.iterations;
+  out.ndt = std::move(wide);
+  why = "";
+  return true;
 }
 
 bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
@@ -107,7 +132,7 @@ bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const flo
     return false;
   std::swap(first_pass_, filtered_);  // buffers swapped, not reallocated
   prepare(raw, dt, corrected);
-  NdtResult again = ndt_.align(*map_, filtered_, out.ndt.pose);
+  NdtResult again = ndt_.align(map(), filtered_, out.ndt.pose);
   std::string_view why;
   if (!believable(again, out.prediction, check_jump, why)) {
     std::swap(first_pass_, filtered_);  // matched_points() stays the scan the pose belongs to
@@ -134,21 +159,19 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   bool good = false;
   if (!has_pose_) {
     why = "no initial pose";
-  } else if (map_->empty()) {
+  } else if (map().empty()) {
     why = "no map";
   } else if (state_ == TrackingState::Tracking) {
-    out.ndt = ndt_.align(*map_, points, out.prediction);
-    good = believable(out.ndt, out.prediction, true, why);
+    good = match_at_prediction(points, true, out, why);
     // A match that only scored low may be a scan deskewed with the wrong motion (the first scan of a
     // turn, deskewed as if straight on): it gets the second pass too, and must pass every check then.
     if ((good || why == kLowNvtl) && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
   } else {
     // Initializing or lost: the prediction first, then (inline, or asked of the caller) a search.
-    out.ndt = ndt_.align(*map_, points, out.prediction);
-    good = believable(out.ndt, out.prediction, false, why);
+    good = match_at_prediction(points, false, out, why);
     if (!good && !options_.background_search) {
       // Then a multi-start search around it, wider after a while, within this scan's budget.
-      const SearchOutcome found = search_.run(ndt_, *map_, points, out.prediction, options_.search_iterations, false,
+      const SearchOutcome found = search_.run(ndt_, *maps_, points, out.prediction, options_.search_iterations, false,
                                               [&](const NdtResult& m) { return search_convinces(m, options_); });
       out.starts += found.starts;
       if (found.usable && (!usable(out.ndt) || found.best.nvtl > out.ndt.nvtl)) {

@@ -8,6 +8,7 @@
 map:
   pcd: ../../build/demo/map.pcd
   resolution: 1.0          # NDT voxel edge, metres
+  resolutions: [4, 2, 1]   # a failed match, and every search, go coarse to fine: the 4 m basin, the 1 m accuracy
   display_leaf: 0.5        # /map is published at this spacing
 
 source:
@@ -25,10 +26,17 @@ frames:                    # REP-105
   publish_tf: map_to_base_link   # or map_to_odom, when odometry owns odom -> base_link (odom: odom)
 
 ground_truth: ../../build/demo/drive/ground_truth.tum  # per-scan errors and the final report
-initial_pose: ground_truth  # a GNSS-like start; or [x, y, z, roll, pitch, yaw] (m, degrees); or gnss:
+initial_pose: search        # found in the map from the first scans (global search), no pose given;
+                            # or ground_truth; or [x, y, z, roll, pitch, yaw] (m, degrees); or gnss:
 # initial_pose: gnss        # from the fixes below and the map's datum (map.datum.yaml beside map.pcd)
 # gnss:
 #   csv: ../../build/demo/drive/gnss.csv   # or topic: /fix (sensor_msgs/NavSatFix)
+
+global_search:              # the whole map searched for x, y, yaw (branch and bound, then NDT)
+  budget_ms: 1500           # the best so far when the budget runs out
+  after_lost_s: 10          # lost this long: search the whole map (or the GNSS disk)
+  min_radius: 5             # /initialpose (RViz's 2D Pose Estimate) searched within max(3 sigma, this) m
+  min_yaw_deg: 30           # ... and degrees
 
 odometry:                  # wheel odometry predicts and deskews (1 % scale error and noise in the demo)
   csv: ../../build/demo/drive/odom.csv   # or topic: /odom (nav_msgs/Odometry), or tf: true (odom -> base_link)

@@ -17,8 +17,13 @@ NdtOptions one_thread(NdtOptions o) {
 
 }  // namespace
 
-BackgroundSearch::BackgroundSearch(const LocalizerOptions& options)
+BackgroundSearch::BackgroundSearch(const LocalizerOptions& options, const GlobalSearchOptions& global)
     : options_(options),
+      global_([&] {
+        GlobalSearchOptions g = global;
+        g.threads = 1;
+        return g;
+      }()),
       ndt_(one_thread(options.ndt)),
       grid_(search_grid(options)),
       thread_([this] { loop(); }) {}
@@ -33,18 +38,38 @@ BackgroundSearch::~BackgroundSearch() {
 }
 
 void BackgroundSearch::offer(std::uint64_t epoch, double stamp, const Eigen::Isometry3d& predicted,
-                             std::span<const Eigen::Vector3f> points, std::shared_ptr<const NdtMap> map) {
+                             std::span<const Eigen::Vector3f> points, std::shared_ptr<const NdtPyramid> maps) {
+  Job job;
+  job.epoch = epoch, job.stamp = stamp, job.predicted = predicted, job.maps = std::move(maps);
+  hand_over(std::move(job), points);
+}
+
+void BackgroundSearch::offer_global(std::uint64_t epoch, double stamp, const Eigen::Isometry3d& predicted,
+                                    std::span<const Eigen::Vector3f> points, std::shared_ptr<const NdtPyramid> maps,
+                                    std::shared_ptr<const ScoreGrid> grid, const GlobalSearchPrior& prior) {
+  Job job;
+  job.epoch = epoch, job.stamp = stamp, job.predicted = predicted, job.maps = std::move(maps);
+  job.grid = std::move(grid), job.prior = prior;
+  hand_over(std::move(job), points);
+}
+
+void BackgroundSearch::hand_over(Job job, std::span<const Eigen::Vector3f> points) {
   {
     std::lock_guard lock(mutex_);
-    Job job;
     if (waiting_) job.points = std::move(waiting_->points);  // reuse a buffer rather than allocate
     else job.points = std::move(spare_);
     job.points.assign(points.begin(), points.end());
-    job.epoch = epoch, job.stamp = stamp, job.predicted = predicted, job.map = std::move(map);
+    if (found_ && found_->epoch != job.epoch) found_.reset();
     waiting_ = std::move(job);
-    if (found_ && found_->epoch != epoch) found_.reset();
   }
   wanted_.notify_one();
+}
+
+std::optional<BackgroundSearch::GlobalReport> BackgroundSearch::take_report() {
+  std::lock_guard lock(mutex_);
+  std::optional<GlobalReport> out = std::move(report_);
+  report_.reset();
+  return out;
 }
 
 std::optional<BackgroundSearch::Found> BackgroundSearch::take(std::uint64_t epoch) {
@@ -81,9 +106,23 @@ void BackgroundSearch::loop() {
       cancelled_ = false;
     }
     if (job.epoch != epoch) grid_.reset(), epoch = job.epoch;
+    if (job.grid) {
+      // A global query: the whole of it for this scan; the next is for a newer one.
+      const GlobalSearchResult r = global_search(*job.grid, *job.maps, ndt_, job.points, job.prior, global_);
+      std::lock_guard lock(mutex_);
+      report_ = GlobalReport{job.epoch, job.stamp, r.accepted, r.reason, r.time_ms,
+                             r.accepted ? r.hypotheses.front().pose : Eigen::Isometry3d::Identity()};
+      if (!cancelled_ && r.accepted && (!waiting_ || waiting_->epoch == job.epoch)) {
+        found_ = Found{job.epoch, job.stamp, job.predicted, r.hypotheses.front().match, true};
+        // Found: the scan waiting meanwhile needs no query of its own.
+        if (waiting_) spare_ = std::move(waiting_->points), waiting_.reset();
+      }
+      spare_ = std::move(job.points);
+      continue;
+    }
     // One budget's worth of starts around this scan's prediction, then the newest scan's.
     const SearchOutcome out =
-        grid_.run(ndt_, *job.map, job.points, job.predicted, options_.search_iterations, false,
+        grid_.run(ndt_, *job.maps, job.points, job.predicted, options_.search_iterations, false,
                   [&](const NdtResult& m) { return search_convinces(m, options_); });
     std::lock_guard lock(mutex_);
     if (cancelled_) {

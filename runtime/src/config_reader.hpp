@@ -3,7 +3,9 @@
 // node's ROS parameters share.
 #pragma once
 
+#include <algorithm>
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,14 @@ struct Reader {
     std::string p;
     get(n, section, key, p);
     if (!p.empty()) value = std::filesystem::path(p).is_absolute() ? p : (dir / p).lexically_normal().string();
+  }
+  // A key of `n` not among `keys`: a typo would otherwise pass unseen.
+  void only(const YAML::Node& n, const char* section, std::initializer_list<const char*> keys) const {
+    for (const auto& kv : n) {
+      const std::string k = kv.first.as<std::string>();
+      if (std::none_of(keys.begin(), keys.end(), [&](const char* known) { return k == known; }))
+        fail(std::string(section) + "." + k, "unknown key");
+    }
   }
   std::vector<double> numbers(const YAML::Node& n, const char* section, const char* key, std::size_t count) const {
     std::vector<double> v;

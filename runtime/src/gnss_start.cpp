@@ -24,7 +24,7 @@ void GnssStart::add(const io::msg::NavSatFix& fix) {
     fixes_.clear();
   }
   ++used_;
-  fixes_.push_back({t, map_from_enu_ * enu_of_wgs84(datum_.origin, {fix.latitude, fix.longitude, fix.altitude})});
+  fixes_.push_back({t, map_from_enu_ * enu_of_wgs84(datum_.origin, {fix.latitude, fix.longitude, fix.altitude}), sigma});
   while (fixes_.size() > 1 && t - fixes_.front().t > options_.max_track_s) fixes_.pop_front();
 }
 
@@ -48,6 +48,11 @@ std::optional<Eigen::Isometry3d> GnssStart::pose(double stamp, const std::functi
   pose.translation() = b.p + speed * (stamp - b.t) * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0);
   pose.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return pose;
+}
+
+std::optional<GnssStart::Position> GnssStart::latest() const {
+  if (fixes_.empty()) return std::nullopt;
+  return Position{fixes_.back().t, fixes_.back().p, fixes_.back().sigma};
 }
 
 std::string GnssStart::waiting_for() const {

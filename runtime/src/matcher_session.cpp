@@ -8,7 +8,9 @@
 
 #include <tbb/task_arena.h>
 
+#include "ndtloc/core/global_search.hpp"
 #include "ndtloc/core/odometry.hpp"
+#include "ndtloc/core/score_grid.hpp"
 #include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/trajectory.hpp"
@@ -42,6 +44,28 @@ LocalizerOptions localizer_options(const SessionOptions& o) {
   return l;
 }
 
+// The global search judges its best as the Localizer judges a search's match.
+GlobalSearchOptions global_options(const SessionOptions& o) {
+  GlobalSearchOptions g = o.global.search;
+  g.min_nvtl = o.localizer.min_nvtl + o.localizer.relocalize_margin;
+  g.threads = o.threads;
+  return g;
+}
+
+// A pose given with its uncertainty (RViz's "2D Pose Estimate" is a click): searched within three
+// standard deviations of it, and never less than the settings' minimum.
+GlobalSearchPrior prior_around(const Eigen::Isometry3d& pose, const Eigen::Matrix<double, 6, 6>& covariance,
+                               const GlobalSearchSettings& g) {
+  GlobalSearchPrior p;
+  p.center = pose.translation().head<2>();
+  const double sxy = std::sqrt(std::max({covariance(0, 0), covariance(1, 1), 0.0}));
+  p.radius = std::max(3 * (std::isfinite(sxy) ? sxy : 0.0), g.min_radius);
+  p.yaw = yaw_of(pose);
+  const double syaw = std::sqrt(std::max(covariance(5, 5), 0.0));
+  p.yaw_tolerance = std::max(3 * (std::isfinite(syaw) ? syaw : 0.0), g.min_yaw_deg * M_PI / 180);
+  return p;
+}
+
 }  // namespace
 
 struct MatcherSession::Impl {
@@ -70,8 +94,17 @@ struct MatcherSession::Impl {
 
   // What other threads hand over, taken before a scan.
   std::mutex pending_mutex;
-  std::optional<Eigen::Isometry3d> pending_pose;
-  std::optional<NdtMap> pending_map;
+  struct GivenPose {
+    Eigen::Isometry3d pose;
+    std::optional<Eigen::Matrix<double, 6, 6>> covariance;  // /initialpose's: searched within
+  };
+  std::optional<GivenPose> pending_pose;
+  // A map as the session uses it: its levels and the global search's grid.
+  struct BuiltMap {
+    NdtPyramid maps;
+    std::shared_ptr<const ScoreGrid> grid;
+  };
+  std::optional<BuiltMap> pending_map;
   std::atomic<bool> has_pose{false};
 
   // The map builder: a thread of its own, so that neither matching nor delivery waits for a build.
@@ -86,6 +119,15 @@ struct MatcherSession::Impl {
   std::optional<BackgroundSearch> search;
   std::uint64_t search_epoch = 0;
   bool searching = false;
+  // The global search: the map's grid (none when disabled), the area a given pose is searched
+  // within (until the next good match), an inline registration for it (no background search), the
+  // time of the last good match and the last thing the search said.
+  std::shared_ptr<const ScoreGrid> grid;
+  std::optional<GlobalSearchPrior> given_area;
+  NdtRegistration global_ndt;
+  double good_stamp = 0;
+  std::optional<double> global_stamp;  // of the last inline query
+  std::string global_said;
 
   ScanRecord record;
   SessionStatistics stats;
@@ -93,14 +135,27 @@ struct MatcherSession::Impl {
   explicit Impl(SessionOptions o)
       : options(std::move(o)),
         arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic),
-        localizer(localizer_options(options)) {
-    if (options.localizer.background_search) search.emplace(options.localizer);
+        localizer(localizer_options(options)),
+        global_ndt(localizer_options(options).ndt) {
+    if (options.localizer.background_search) search.emplace(options.localizer, global_options(options));
   }
 
-  NdtMap build(PointView points) {
-    NdtMap map;
-    arena.execute([&] { map = NdtMap::build(points, options.map); });
-    return map;
+  BuiltMap build(PointView points) {
+    BuiltMap b;
+    arena.execute([&] {
+      const std::vector<double> levels = options.pyramid();
+      b.maps = NdtPyramid::build(points, levels, options.map);
+      b.grid = grid_of(b.maps.finest());
+    });
+    return b;
+  }
+  std::shared_ptr<const ScoreGrid> grid_of(const NdtMap& map) const {
+    if (!options.global.enabled || map.empty()) return nullptr;
+    return std::make_shared<const ScoreGrid>(ScoreGrid::build(map, options.global.grid));
+  }
+  void use(BuiltMap b) {
+    localizer.set_maps(std::move(b.maps));
+    grid = std::move(b.grid);
   }
   ~Impl() {
     if (builder.joinable()) {
@@ -123,8 +178,8 @@ struct MatcherSession::Impl {
       lock.unlock();
       // From the message's own columns (a cloud of doubles is converted once).
       const PointCloud cloud = with_float_xyz(std::move(offered));
-      NdtMap map = build(*PointView::of(cloud));
-      std::fprintf(stderr, "%s: map of %zu points, %zu voxels\n", log_name.c_str(), cloud.size(), map.size());
+      BuiltMap map = build(*PointView::of(cloud));
+      std::fprintf(stderr, "%s: map of %zu points, %zu voxels\n", log_name.c_str(), cloud.size(), map.maps.finest().size());
       std::lock_guard swap(pending_mutex);
       pending_map = std::move(map);
     }
@@ -132,24 +187,28 @@ struct MatcherSession::Impl {
 
   std::optional<Twist> measured_motion(double start, double end, std::optional<Eigen::Isometry3d>& odom_from_base);
   std::optional<Eigen::Isometry3d> gnss_start_pose(double end);
+  std::optional<GlobalSearchPrior> gnss_area(double end);
+  std::optional<GlobalSearchPrior> global_wanted(double end, const Localization& l);
+  void global_inline(double end, const Localization& l, const GlobalSearchPrior& prior);
+  void say_global(const BackgroundSearch::GlobalReport& report);
+  double yaw_turned(double from, double to);
 };
+
+double MatcherSession::Impl::yaw_turned(double from, double to) {
+  // The yaw turned along the track, from whichever rate source there is.
+  std::optional<Twist> w;
+  if (odometry_replay) w = odometry_replay->mean_twist(from, to);
+  if (!w && odometry_live) w = odometry_live->mean_twist(from, to);
+  if (!w && base_from_imu && imu_replay) w = imu_replay->mean_twist(from, to);
+  if (!w && base_from_imu && imu_live) w = imu_live->mean_twist(from, to);
+  if (!w) return 0.0;
+  const Eigen::Vector3d rate = (odometry_replay || odometry_live) ? w->angular : Eigen::Vector3d(*base_from_imu * w->angular);
+  return rate.z() * (to - from);
+}
 
 std::optional<Eigen::Isometry3d> MatcherSession::Impl::gnss_start_pose(double end) {
   std::lock_guard lock(pending_mutex);
-  for (; next_fix < gnss_fixes.size() && from_ns(gnss_fixes[next_fix].header.stamp_ns) <= end; ++next_fix)
-    gnss->add(gnss_fixes[next_fix]);
-  // The yaw turned along the track, from whichever rate source there is.
-  const auto turned = [&](double from, double to) -> double {
-    std::optional<Twist> w;
-    if (odometry_replay) w = odometry_replay->mean_twist(from, to);
-    if (!w && odometry_live) w = odometry_live->mean_twist(from, to);
-    if (!w && base_from_imu && imu_replay) w = imu_replay->mean_twist(from, to);
-    if (!w && base_from_imu && imu_live) w = imu_live->mean_twist(from, to);
-    if (!w) return 0.0;
-    const Eigen::Vector3d rate = (odometry_replay || odometry_live) ? w->angular : Eigen::Vector3d(*base_from_imu * w->angular);
-    return rate.z() * (to - from);
-  };
-  const auto pose = gnss->pose(end, turned);
+  const auto pose = gnss->pose(end, [this](double from, double to) { return yaw_turned(from, to); });
   if (pose) {
     const Vector6d v = vector_from_pose(*pose);
     std::fprintf(stderr, "%s: initial pose from GNSS: x %.2f y %.2f z %.2f yaw %.1f deg (%llu fixes used, %llu refused)\n",
@@ -160,6 +219,67 @@ std::optional<Eigen::Isometry3d> MatcherSession::Impl::gnss_start_pose(double en
     std::fprintf(stderr, "%s: initial pose from GNSS: %s\n", log_name.c_str(), gnss->waiting_for().c_str());
   }
   return pose;
+}
+
+std::optional<GlobalSearchPrior> MatcherSession::Impl::gnss_area(double end) {
+  std::lock_guard lock(pending_mutex);
+  const auto fix = gnss->latest();
+  if (!fix || end - fix->stamp > 5.0 || fix->stamp - end > 1.0) return std::nullopt;
+  // The disk of the newest fix; once the track gives a heading, that too (and the position carried
+  // along it to the scan).
+  GlobalSearchPrior p;
+  p.center = fix->map.head<2>();
+  p.radius = std::max(3 * fix->sigma, options.global.min_radius);
+  if (const auto pose = gnss->pose(end, [this](double from, double to) { return yaw_turned(from, to); })) {
+    p.center = pose->translation().head<2>();
+    p.yaw = yaw_of(*pose), p.yaw_tolerance = options.global.min_yaw_deg * M_PI / 180;
+  }
+  return p;
+}
+
+std::optional<GlobalSearchPrior> MatcherSession::Impl::global_wanted(double end, const Localization& l) {
+  if (!grid || l.good) return std::nullopt;
+  if (!localizer.initialized()) {
+    if (options.initial_pose_search) return GlobalSearchPrior{};
+    if (gnss) return gnss_area(end);
+    return std::nullopt;
+  }
+  if (given_area) return given_area;
+  // Not placed for long (lost, or a start that never matched): the whole map, or the GNSS disk.
+  const double after = options.global.after_lost_s;
+  if (l.state != TrackingState::Tracking && after > 0 && end - good_stamp >= after) {
+    if (gnss)
+      if (auto area = gnss_area(end)) return area;
+    return GlobalSearchPrior{};
+  }
+  return std::nullopt;
+}
+
+void MatcherSession::Impl::say_global(const BackgroundSearch::GlobalReport& report) {
+  if (report.accepted) {
+    const Vector6d v = vector_from_pose(report.pose);
+    std::fprintf(stderr, "%s: global search: found x %.2f y %.2f z %.2f yaw %.1f deg for the scan at %.3f (%.0f ms)\n",
+                 log_name.c_str(), v[0], v[1], v[2], v[5] * 180 / M_PI, report.stamp, report.time_ms);
+    global_said.clear();
+  } else if (report.reason != global_said) {
+    std::fprintf(stderr, "%s: global search: not accepted: %s (%.0f ms)\n", log_name.c_str(), report.reason.c_str(),
+                 report.time_ms);
+    global_said = report.reason;
+  }
+}
+
+void MatcherSession::Impl::global_inline(double end, const Localization& l, const GlobalSearchPrior& prior) {
+  // Paced as the background search is by its own run time: a replay does not query every scan.
+  if (global_stamp && end - *global_stamp < options.global.every_s && end >= *global_stamp) return;
+  global_stamp = end;
+  GlobalSearchResult r;
+  arena.execute([&] {
+    r = global_search(*grid, localizer.maps(), global_ndt, localizer.matched_points(), prior, global_options(options));
+  });
+  say_global({search_epoch, end, r.accepted, r.reason, r.time_ms, r.accepted ? r.hypotheses.front().pose : Eigen::Isometry3d::Identity()});
+  if (!r.accepted) return;
+  localizer.place(end, l.prediction, r.hypotheses.front().pose);
+  good_stamp = end;
 }
 
 MatcherSession::MatcherSession(SessionOptions options, transport::Participant* participant,
@@ -200,7 +320,9 @@ MatcherSession::MatcherSession(SessionOptions options, transport::Participant* p
         "/initialpose", transport::Qos::system_default(),
         [impl = impl_.get()](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
           std::lock_guard lock(impl->pending_mutex);
-          impl->pending_pose = transport::to_isometry(m.pose().pose());
+          Eigen::Matrix<double, 6, 6> covariance;
+          for (int i = 0; i < 36; ++i) covariance(i / 6, i % 6) = m.pose().covariance()[static_cast<std::size_t>(i)];
+          impl->pending_pose = Impl::GivenPose{transport::to_isometry(m.pose().pose()), covariance};
         });
     if (s.gnss && !o.gnss_topic.empty())
       s.gnss_reader = p.reader<sensor_msgs::msg::NavSatFix>(
@@ -220,8 +342,11 @@ MatcherSession::MatcherSession(SessionOptions options, transport::Participant* p
 MatcherSession::~MatcherSession() = default;
 
 const SessionOptions& MatcherSession::options() const { return impl_->options; }
-void MatcherSession::set_map(NdtMap map) { impl_->localizer.set_map(std::move(map)); }
-void MatcherSession::build_map(PointView points) { impl_->localizer.set_map(impl_->build(points)); }
+void MatcherSession::set_map(NdtMap map) {
+  impl_->localizer.set_map(std::move(map));
+  impl_->grid = impl_->grid_of(impl_->localizer.map());
+}
+void MatcherSession::build_map(PointView points) { impl_->use(impl_->build(points)); }
 const NdtMap& MatcherSession::map() const { return impl_->localizer.map(); }
 const SessionStatistics& MatcherSession::statistics() const { return impl_->stats; }
 const Localizer& MatcherSession::localizer() const { return impl_->localizer; }
@@ -235,9 +360,10 @@ void MatcherSession::offer_map(PointCloud points) {
   s.build_wanted.notify_one();
 }
 
-void MatcherSession::offer_initial_pose(const Eigen::Isometry3d& pose) {
+void MatcherSession::offer_initial_pose(const Eigen::Isometry3d& pose,
+                                        const std::optional<Eigen::Matrix<double, 6, 6>>& covariance) {
   std::lock_guard lock(impl_->pending_mutex);
-  impl_->pending_pose = pose;
+  impl_->pending_pose = Impl::GivenPose{pose, covariance};
 }
 
 void MatcherSession::listen_current_pose() {
@@ -248,7 +374,7 @@ void MatcherSession::listen_current_pose() {
       [impl = impl_.get()](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
         if (impl->has_pose) return;
         std::lock_guard lock(impl->pending_mutex);
-        impl->pending_pose = transport::to_isometry(m.pose().pose());
+        impl->pending_pose = Impl::GivenPose{transport::to_isometry(m.pose().pose()), std::nullopt};
       });
 }
 
@@ -322,20 +448,37 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   {
     std::lock_guard lock(s.pending_mutex);
     const bool restart = s.pending_map || s.pending_pose;
-    if (s.pending_map) localizer.set_map(std::move(*s.pending_map)), s.pending_map.reset();
-    if (s.pending_pose) localizer.set_initial_pose(end, *s.pending_pose), s.pending_pose.reset();
+    if (s.pending_map) s.use(std::move(*s.pending_map)), s.pending_map.reset();
+    if (s.pending_pose) {
+      // Matched from there first; what a covariance allows is searched if that fails.
+      localizer.set_initial_pose(end, s.pending_pose->pose);
+      s.given_area.reset();
+      if (s.pending_pose->covariance) s.given_area = prior_around(s.pending_pose->pose, *s.pending_pose->covariance, o.global);
+      s.good_stamp = end;
+      s.pending_pose.reset();
+    }
     if (restart && s.searching) s.search->cancel(), s.searching = false;
+    if (s.gnss)
+      for (; s.next_fix < s.gnss_fixes.size() && from_ns(s.gnss_fixes[s.next_fix].header.stamp_ns) <= end; ++s.next_fix)
+        s.gnss->add(s.gnss_fixes[s.next_fix]);
   }
   if (!s.searching) ++s.search_epoch;  // what a search finds from here on is this loss's
   if (s.search && s.searching)
-    if (const auto found = s.search->take(s.search_epoch)) localizer.relocalize(found->stamp, found->predicted, found->match.pose);
+    if (const auto found = s.search->take(s.search_epoch)) {
+      if (found->global)
+        localizer.place(found->stamp, found->predicted, found->match.pose), s.good_stamp = found->stamp;
+      else
+        localizer.relocalize(found->stamp, found->predicted, found->match.pose);
+    }
+  if (s.search)
+    if (const auto report = s.search->take_report()) s.say_global(*report);
   if (!localizer.initialized()) {
     if (o.initial_pose)
-      localizer.set_initial_pose(end, pose_from_vector(*o.initial_pose));
+      localizer.set_initial_pose(end, pose_from_vector(*o.initial_pose)), s.good_stamp = end;
     else if (o.initial_pose_from_ground_truth) {
-      if (const auto p = pose_at(s.ground_truth, end, 0.5, kSameStamp)) localizer.set_initial_pose(end, *p);
+      if (const auto p = pose_at(s.ground_truth, end, 0.5, kSameStamp)) localizer.set_initial_pose(end, *p), s.good_stamp = end;
     } else if (s.gnss) {
-      if (const auto p = s.gnss_start_pose(end)) localizer.set_initial_pose(end, *p);
+      if (const auto p = s.gnss_start_pose(end)) localizer.set_initial_pose(end, *p), s.good_stamp = end;
     }
   }
   if (localizer.map().empty()) return skip(sequence, end, "no map yet");
@@ -344,12 +487,27 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   std::optional<Eigen::Isometry3d> odom_from_base;
   const std::optional<Twist> measured = s.measured_motion(start, end, odom_from_base);
   Localization l;
+  // A scan that came with no pose to start from has none to report, even if a search placed the
+  // localizer while it was matched: the next scan is the first with a pose.
+  const bool had_pose = localizer.initialized();
   s.arena.execute([&] { l = localizer.process(end, points, dt, measured); });
   s.has_pose = localizer.initialized();
   const std::vector<Eigen::Vector3f>& filtered = localizer.matched_points();
-  if (s.search && l.search_wanted) s.search->offer(s.search_epoch, end, l.prediction, filtered, localizer.shared_map());
-  if (s.search && s.searching && !l.search_wanted) s.search->cancel();
-  s.searching = l.search_wanted;
+  // A search: the global one (no pose yet, placed nowhere for long, a given area), else the local one.
+  const std::optional<GlobalSearchPrior> global = s.global_wanted(end, l);
+  if (s.search) {
+    const bool wanted = l.search_wanted || global;
+    if (global)
+      s.search->offer_global(s.search_epoch, end, l.prediction, filtered, localizer.shared_maps(), s.grid, *global);
+    else if (l.search_wanted)
+      s.search->offer(s.search_epoch, end, l.prediction, filtered, localizer.shared_maps());
+    if (s.searching && !wanted) s.search->cancel();
+    s.searching = wanted;
+  } else if (global) {
+    s.global_inline(end, l, *global);
+  }
+  if (l.good) s.good_stamp = end, s.given_area.reset();
+  if (global && !localizer.initialized()) l.reason = "searching the map";
   r.filtered = filtered.size();
   r.match_ms = ms_between(match_start, Clock::now());
   r.pose = l.pose;
@@ -364,10 +522,10 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   r.prediction = l.prediction;
   r.covariance = l.covariance;
   r.matched_points = filtered;
-  if (s.publisher && localizer.initialized()) s.publisher->publish(end, l, filtered, odom_from_base);
+  if (s.publisher && had_pose) s.publisher->publish(end, l, filtered, odom_from_base);
   r.latency_ms = ms_between(received, Clock::now());
   if (s.publisher) s.publisher->publish_status(end, l, r.filtered, r.match_ms, r.latency_ms);
-  if (!s.ground_truth.poses.empty())
+  if (!s.ground_truth.poses.empty() && had_pose)
     if (const auto truth = pose_at(s.ground_truth, end, 0.5, kSameStamp)) {
       r.error_m = (truth->translation() - l.pose.translation()).norm();
       r.error_deg = Eigen::AngleAxisd(truth->linear().transpose() * l.pose.linear()).angle() * 180 / M_PI;
@@ -383,7 +541,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   if (r.state == TrackingState::Initializing) ++st.initializing;
   st.latency_ms.add(r.latency_ms);
   if (r.good && r.error_m) st.max_tracked_error_m = std::max(st.max_tracked_error_m, *r.error_m);
-  if (s.trajectory && localizer.initialized()) {
+  if (s.trajectory && had_pose) {
     const double extra[] = {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)};
     s.trajectory->write(end, l.pose, extra);
   }

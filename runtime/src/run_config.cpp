@@ -40,12 +40,43 @@ Eigen::Isometry3d read_extrinsics(const std::string& path, std::string* child_fr
   return pose_from_vector(pose_vector_from_degrees(v));
 }
 
+std::vector<double> SessionOptions::pyramid() const {
+  std::vector<double> r = map_resolutions;
+  if (r.empty()) r = {4 * map.resolution, 2 * map.resolution};
+  r.push_back(map.resolution);
+  std::sort(r.begin(), r.end(), std::greater<>());
+  r.erase(std::unique(r.begin(), r.end()), r.end());
+  return r;
+}
+
 namespace detail {
 
 void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptions& c) {
   if (const YAML::Node map = root["map"]) {
     r.get(map, "map", "resolution", c.map.resolution);
     if (!(c.map.resolution > 0)) r.fail("map.resolution", "must be positive");
+    r.get(map, "map", "resolutions", c.map_resolutions);
+    for (const double v : c.map_resolutions)
+      if (!(v >= c.map.resolution)) r.fail("map.resolutions", "every level is at least map.resolution (the finest)");
+  }
+  if (const YAML::Node g = root["global_search"]) {
+    GlobalSearchSettings& o = c.global;
+    r.only(g, "global_search", {"enabled", "budget_ms", "after_lost_s", "every_s", "min_radius", "min_yaw_deg",
+                                "max_ambiguity", "candidates", "cell", "band_low", "band_high"});
+    r.get(g, "global_search", "enabled", o.enabled);
+    r.get(g, "global_search", "budget_ms", o.search.budget_ms);
+    r.get(g, "global_search", "after_lost_s", o.after_lost_s);
+    r.get(g, "global_search", "every_s", o.every_s);
+    r.get(g, "global_search", "min_radius", o.min_radius);
+    r.get(g, "global_search", "min_yaw_deg", o.min_yaw_deg);
+    r.get(g, "global_search", "max_ambiguity", o.search.max_ambiguity);
+    r.get(g, "global_search", "candidates", o.search.candidates);
+    r.get(g, "global_search", "cell", o.grid.cell);
+    r.get(g, "global_search", "band_low", o.grid.band.low);
+    r.get(g, "global_search", "band_high", o.grid.band.high);
+    if (!(o.grid.cell > 0)) r.fail("global_search.cell", "must be positive");
+    if (!(o.grid.band.high > o.grid.band.low)) r.fail("global_search.band_high", "must be above band_low");
+    if (o.search.candidates < 1) r.fail("global_search.candidates", "must be at least 1");
   }
   if (const YAML::Node f = root["frames"]) {
     r.get(f, "frames", "map", c.map_frame);
@@ -83,13 +114,15 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     if (i.IsScalar() && i.as<std::string>() == "ground_truth") {
       c.initial_pose_from_ground_truth = true;
       if (c.ground_truth.empty()) r.fail("initial_pose", "'ground_truth' needs a ground_truth file");
+    } else if (i.IsScalar() && i.as<std::string>() == "search") {
+      c.initial_pose_search = true;
     } else if (i.IsScalar() && i.as<std::string>() == "gnss") {
       c.initial_pose_from_gnss = true;
       if (!root["gnss"]) r.fail("initial_pose", "'gnss' needs a gnss section (csv: FILE or topic: /fix)");
     } else {
       std::vector<double> v;
       r.get(root, "", "initial_pose", v);
-      if (v.size() != 6) r.fail("initial_pose", "is [x, y, z, roll, pitch, yaw] (metres, degrees), ground_truth or gnss");
+      if (v.size() != 6) r.fail("initial_pose", "is [x, y, z, roll, pitch, yaw] (metres, degrees), ground_truth, search or gnss");
       c.initial_pose = pose_vector_from_degrees(v);
     }
   }
@@ -174,7 +207,8 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     static const char* known[] = {"map", "source", "frames", "initial_pose", "ground_truth", "odometry", "imu",
-                                  "filter", "ndt", "localizer", "realtime", "output", "dds", "fusion", "gnss"};
+                                  "filter", "ndt", "localizer", "realtime", "output", "dds", "fusion", "gnss",
+                                  "global_search"};
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) r.fail(key, "unknown section");
   }
   RunConfig c;

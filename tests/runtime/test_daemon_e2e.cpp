@@ -4,6 +4,7 @@
 // so, and left out of the sanitizer run.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -368,6 +369,85 @@ TEST_F(DaemonEndToEnd, WrongInitialPoseIsRecoveredNeverReportedAsGood) {
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
   EXPECT_GE(j["tracking"].get<int>(), 590);  // recovered at once
   EXPECT_LE(j["ate_median"].get<double>(), 0.05);
+}
+
+// initial_pose: search - no pose, no GNSS: the first scan is searched for over the whole map (a
+// replay at speed 0 searches inline), and every scan after it tracks.
+TEST_F(DaemonEndToEnd, SearchStartsWithoutAnyPose) {
+  const auto j = run(config("search", "search"));
+  EXPECT_EQ(j["processed"], 600);
+  EXPECT_EQ(j["matched"], 599);               // the first scan has no pose to report
+  EXPECT_GE(j["tracking"].get<int>(), 595);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+  EXPECT_LE(j["ate_median"].get<double>(), 0.02);
+}
+
+// Kidnapped: 16 s into the drive the vehicle is carried 209 m across the town (the replay jumps from
+// the west street to the east one), its wheels saying nothing of it (the simulated odometry's sample
+// of the jump is taken out). The matcher must lose it rather than track a wrong pose, widen to the
+// global search once lost for 2 s, and track again from there.
+TEST_F(DaemonEndToEnd, KidnappedRecoversWithoutAWrongTrackingPose) {
+  const std::string world = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/world.yaml";
+  {
+    std::ofstream(dir_->file("east.yaml")) << "speed: 8\nwaypoints:\n  - [90, -88]\n  - [90, 88]\n";
+  }
+  auto r = testing::run_command(cli("sim drive --world " + world + " --route " + dir_->file("east.yaml") +
+                                    " --duration 14 --out " + dir_->file("east")));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Trajectory west = io::read_tum(dir_->file("drive/ground_truth.tum"));
+  const Trajectory east = io::read_tum(dir_->file("east/ground_truth.tum"));
+  const double t0 = west.poses.front().t, jump = t0 + 16;
+  Trajectory kidnap;
+  for (const StampedPose& p : west.poses)
+    if (p.t <= jump) kidnap.poses.push_back(p);
+  for (const StampedPose& p : east.poses)
+    kidnap.poses.push_back({p.t - east.poses.front().t + jump + 0.005, p.pose, {}});
+  ASSERT_GT((kidnap.poses.back().pose.translation() - west.poses.front().pose.translation()).norm(), 100);
+  io::write_tum(dir_->file("kidnap.tum"), kidnap);
+  r = testing::run_command(cli("sim drive --world " + world + " --trajectory " + dir_->file("kidnap.tum") +
+                               " --duration 29.5 --out " + dir_->file("kidnap")));
+  ASSERT_EQ(r.status, 0) << r.out;
+  {
+    std::ifstream in(dir_->file("kidnap/odom.csv"));
+    std::ofstream out(dir_->file("kidnap/odom_no_jump.csv"));
+    for (std::string line; std::getline(in, line);)
+      if (line.empty() || !std::isdigit(static_cast<unsigned char>(line[0])) || std::abs(std::stod(line) - jump) > 0.02)
+        out << line << "\n";
+  }
+  const std::string path = dir_->file("kidnap.yaml");
+  {
+    std::ofstream f(path);
+    f << "map: {pcd: map.pcd, resolution: 1.0}\n"
+      << "source: {type: pcap, pcap: kidnap/packets.pcap, speed: 0}\n"
+      << "frames: {extrinsics: kidnap/extrinsics.yaml}\n"
+      << "ground_truth: kidnap/ground_truth.tum\n"
+      << "initial_pose: ground_truth\n"
+      << "odometry: {csv: kidnap/odom_no_jump.csv}\n"
+      << "global_search: {after_lost_s: 2}\n"
+      << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\n"
+      << "ndt: {threads: 2}\n"
+      << "output: {trajectory: kidnap_estimate.tum, report_json: kidnap.json}\n";
+  }
+  const auto j = run(path);
+  EXPECT_EQ(j["processed"], 295);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);  // never a wrong pose reported as tracking
+  // Lost at the jump, found within 2 s plus a few searches, tracking to the end.
+  const Trajectory estimate = io::read_tum(dir_->file("kidnap_estimate.tum"));
+  ASSERT_FALSE(estimate.poses.empty());
+  int lost_after = 0, tracked_after = 0;
+  double first_tracked_after = 0;
+  for (const StampedPose& p : estimate.poses) {
+    if (p.t <= jump + 0.1) continue;
+    const bool tracking = p.extra.back() == 1;  // the state column
+    if (tracking && !first_tracked_after) first_tracked_after = p.t;
+    (tracking ? tracked_after : lost_after)++;
+  }
+  EXPECT_GT(lost_after, 0);
+  EXPECT_GT(first_tracked_after, jump + 2.0);
+  EXPECT_LT(first_tracked_after, jump + 5.0);
+  EXPECT_GE(tracked_after, 100);
+  std::printf("kidnapped at %.1f s: tracking again at %.1f s, %d scans lost, %d tracked after\n", jump - t0,
+              first_tracked_after - t0, lost_after, tracked_after);
 }
 
 // Without odometry the constant-velocity model predicts and deskews. It tracks the straights and

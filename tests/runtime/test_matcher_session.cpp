@@ -26,6 +26,7 @@ TEST(MatcherSession, SearchesOffTheMatchingPathAndTracksWhatItFinds) {
   o.map.resolution = 1.0;
   o.localizer.filter.leaf = Eigen::Vector3d::Constant(0.5);
   o.localizer.min_nvtl = 1.0;  // this block scores 1.32 when right
+  o.map_resolutions = {1.0};   // one level: its basin does not reach the start (the pyramid's does)
   ASSERT_TRUE(o.localizer.background_search);  // a real-time session's default
   o.initial_pose = vector_from_pose(truth * pose_from_vector((Vector6d() << -2.0, 0.5, 0, 0, 0, -0.17).finished()));
   runtime::MatcherSession session(o, nullptr, "test");

@@ -22,7 +22,10 @@ TEST(RunConfig, TheDemoConfigurationReads) {
   EXPECT_EQ(c.speed, 1.0);
   EXPECT_EQ(c.map.resolution, 1.0);
   EXPECT_EQ(c.pcap, std::filesystem::path(demo + "../../build/demo/drive/packets.pcap").lexically_normal().string());
-  EXPECT_TRUE(c.initial_pose_from_ground_truth);
+  EXPECT_TRUE(c.initial_pose_search);
+  EXPECT_EQ(c.pyramid(), (std::vector<double>{4, 2, 1}));
+  EXPECT_EQ(c.global.search.budget_ms, 1500);
+  EXPECT_EQ(c.global.after_lost_s, 10);
   EXPECT_FALSE(c.odometry_csv.empty());
   EXPECT_EQ(c.filter.leaf, Eigen::Vector3d::Constant(1.0));
   EXPECT_EQ(c.filter.max_range, 80.0);
@@ -106,6 +109,12 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap, speed: fast}\n", "source.speed: 'fast' is not a valid value"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nfilter: {leaf: [1, 2]}\n", "filter.leaf: needs 3 numbers"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ninitial_pose: [1, 2]\n", "initial_pose: is [x, y, z"},
+                        Case{"map: {pcd: m.pcd, resolutions: [4, 0.5]}\nsource: {pcap: p.pcap}\n",
+                             "map.resolutions: every level is at least map.resolution"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nglobal_search: {cell: 0}\n",
+                             "global_search.cell: must be positive"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nglobal_search: {budget: 3}\n",
+                             "global_search.budget: unknown key"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nodometry: {}\n", "odometry: give one of csv, topic, bag_topic or tf: true"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nframes: {extrinsics: e.yaml, urdf: r.urdf}\n",
                              "frames: give one of base_to_sensor, extrinsics, urdf or extrinsics_from: tf"},

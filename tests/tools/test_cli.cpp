@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -53,6 +54,32 @@ TEST(Cli, PcdConvertKeepsEveryField) {
     EXPECT_EQ(back.fields(), cloud.fields());
     EXPECT_EQ(back.column<std::uint64_t>("u64")[49], cloud.column<std::uint64_t>("u64")[49]);
   }
+}
+
+// `ndtloc globalize`: the bundled scan found in the bundled block with no prior; a disk where it was
+// not taken refuses, saying why.
+TEST(Cli, GlobalizeFindsTheBundledScan) {
+  const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
+  const std::string args = "globalize --map " + demo + "block.pcd --scan " + demo + "scan.pcd --min-nvtl 1.1 --json";
+  CliResult r = run(args);
+  ASSERT_EQ(r.status, 0) << r.out;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["accepted"].get<bool>()) << r.out;
+  const auto pose = testing::demo_scan_pose();
+  const auto& t = j["hypotheses"][0]["transform"];
+  EXPECT_NEAR(t[3].get<double>(), pose[0], 0.1);
+  EXPECT_NEAR(t[7].get<double>(), pose[1], 0.1);
+  EXPECT_NEAR(std::atan2(t[4].get<double>(), t[0].get<double>()), pose[5], 0.01);
+  for (const char* key : {"ambiguity", "time_ms", "evaluated", "nvtl", "score"})
+    EXPECT_NE(r.out.find(std::string("\"") + key + "\""), std::string::npos) << key;
+  r = run(args + " --area -45,40,4");
+  ASSERT_EQ(r.status, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["accepted"].get<bool>());
+  EXPECT_FALSE(j["reason"].get<std::string>().empty());
+  r = run(args + " --area 1,2");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("--area needs 3 comma-separated numbers"), std::string::npos) << r.out;
 }
 
 TEST(Cli, ErrorsExitNonZeroWithTheMessage) {

@@ -12,7 +12,9 @@
 
 #include "commands.hpp"
 #include "json.hpp"
+#include "number_list.hpp"
 #include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/pcd.hpp"
@@ -21,31 +23,16 @@ namespace ndtloc::tools {
 namespace {
 
 struct AlignArgs {
-  std::string target, source, init = "0,0,0,0,0,0", search = "direct7", reference;
+  std::string target, source, init = "0,0,0,0,0,0", search = "direct7", reference, resolutions;
   double resolution = 1.0, leaf = 0.1, step_size = 0.1, epsilon = 0.01, outlier_ratio = 0.55;
   int max_iterations = 35, threads = 0, repeat = 1;
   bool planar = false, no_line_search = false, json = false;
 };
 
 Vector6d parse_pose(const std::string& option, const std::string& s) {
-  Vector6d p;
-  std::stringstream in(s);
-  std::string item;
-  int n = 0;
-  while (std::getline(in, item, ',')) {
-    if (n == 6) break;
-    std::size_t used = 0;
-    try {
-      p[n] = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size()) throw std::invalid_argument(option + ": '" + item + "' is not a number");
-    ++n;
-  }
-  if (n != 6 || std::getline(in, item))
-    throw std::invalid_argument(option + " needs six numbers: x,y,z,roll,pitch,yaw");
-  return p;
+  const std::vector<double> v = parse_number_list(option, s);
+  if (v.size() != 6) throw std::invalid_argument(option + " needs six numbers: x,y,z,roll,pitch,yaw");
+  return Vector6d(v.data());
 }
 
 NeighbourSearch parse_search(const std::string& s) {
@@ -73,10 +60,12 @@ void run_align(const AlignArgs& a) {
     source = voxel_grid(source, vg);
   }
   const std::vector<Eigen::Vector3f> target_points = finite_points(target);
+  // The levels: --resolution alone, or --resolutions coarse to fine (the finest is the result's).
+  const std::vector<double> levels =
+      a.resolutions.empty() ? std::vector<double>{a.resolution} : parse_number_list("--resolutions", a.resolutions);
   auto t0 = std::chrono::steady_clock::now();
-  NdtMapOptions mo;
-  mo.resolution = a.resolution;
-  const NdtMap map = NdtMap::build(target_points, mo);
+  const NdtPyramid maps = NdtPyramid::build(target_points, levels);
+  const NdtMap& map = maps.finest();
   const double build_ms = ms_since(t0);
 
   NdtOptions o;
@@ -93,7 +82,7 @@ void run_align(const AlignArgs& a) {
   std::vector<double> times;
   NdtResult r;
   for (int k = 0; k < std::max(1, a.repeat); ++k) {
-    r = ndt.align(map, source, guess);
+    r = align_coarse_to_fine(ndt, maps, source, guess);
     times.push_back(r.time_ms);
   }
   std::sort(times.begin(), times.end());
@@ -126,6 +115,7 @@ void run_align(const AlignArgs& a) {
         .field("source_points", r.source_points)
         .field("matched_points", r.matched_points)
         .field("map_voxels", map.size())
+        .field("levels", maps.levels.size())
         .field("map_bytes_per_voxel", map.bytes_per_voxel())
         .field("build_ms", build_ms)
         .field("align_ms", align_ms);
@@ -134,8 +124,14 @@ void run_align(const AlignArgs& a) {
     std::printf("%s\n", j.str().c_str());
     return;
   }
-  std::printf("map          %zu voxels at %.3g m (%zu bytes each), built in %.1f ms\n", map.size(), a.resolution,
+  std::printf("map          %zu voxels at %.3g m (%zu bytes each), built in %.1f ms", map.size(), map.resolution(),
               map.bytes_per_voxel(), build_ms);
+  if (maps.levels.size() > 1) {
+    std::printf(", matched coarse to fine at");
+    for (const double res : maps.resolutions()) std::printf(" %.3g", res);
+    std::printf(" m");
+  }
+  std::printf("\n");
   std::printf("source       %zu points (leaf %.3g m)\n", source.size(), a.leaf);
   std::printf("result       %s after %d iterations (%.*s)\n", std::string(to_string(r.reason)).c_str(), r.iterations,
               static_cast<int>(r.message.size()), r.message.data());
@@ -159,7 +155,10 @@ void add_align_command(CLI::App& app) {
   cmd->add_option("--source", a->source, "source (scan) PCD")->required();
   cmd->add_option("--init", a->init, "initial guess x,y,z,roll,pitch,yaw (metres, radians)");
   cmd->add_option("--reference", a->reference, "true pose x,y,z,roll,pitch,yaw: report the error against it");
-  cmd->add_option("--resolution", a->resolution, "NDT voxel size, metres")->check(CLI::PositiveNumber);
+  auto* single = cmd->add_option("--resolution", a->resolution, "NDT voxel size, metres")->check(CLI::PositiveNumber);
+  cmd->add_option("--resolutions", a->resolutions, "several voxel sizes, matched coarse to fine (e.g. 4,2,1): the basin "
+                                                   "of the coarsest, the accuracy of the finest")
+      ->excludes(single);
   cmd->add_option("--leaf", a->leaf, "voxel-grid leaf for the source, metres (0: off)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--search", a->search, "neighbour search")
       ->check(CLI::IsMember({"direct1", "direct7", "direct27", "radius"}));

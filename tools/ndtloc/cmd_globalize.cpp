@@ -16,6 +16,7 @@
 
 #include "commands.hpp"
 #include "json.hpp"
+#include "number_list.hpp"
 #include "progress.hpp"
 #include "ndtloc/core/global_search.hpp"
 #include "ndtloc/core/ndt_pyramid.hpp"
@@ -39,27 +40,6 @@ struct GlobalizeArgs {
   int threads = 0, candidates = 8;
   bool json = false, quiet = false;
 };
-
-std::vector<double> parse_numbers(const std::string& option, const std::string& s, std::size_t count) {
-  std::vector<double> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw std::invalid_argument(option + ": '" + item + "' is not a number");
-    out.push_back(v);
-  }
-  if (count > 0 && out.size() != count)
-    throw std::invalid_argument(option + " needs " + std::to_string(count) + " comma-separated numbers");
-  return out;
-}
 
 // What every query shares: the map's levels, its coarse grid, the registration.
 struct Searcher {
@@ -93,12 +73,12 @@ void run_globalize(const GlobalizeArgs& a) {
   if (a.scan.empty() == a.scans.empty()) throw std::invalid_argument("give --scan SCAN.pcd or --scans DIR");
   GlobalSearchPrior prior;
   if (!a.area.empty()) {
-    const auto v = parse_numbers("--area", a.area, 3);
+    const auto v = parse_number_list("--area", a.area, 3);
     prior.center = Eigen::Vector2d(v[0], v[1]), prior.radius = v[2];
   }
   if (!a.gnss.empty()) {
     if (!prior.center) {
-      const auto v = parse_numbers("--gnss", a.gnss, 3);
+      const auto v = parse_number_list("--gnss", a.gnss, 3);
       const std::string datum_file = a.datum.empty() ? runtime::map_datum_path(a.map) : a.datum;
       const runtime::MapDatum datum = runtime::read_map_datum_file(datum_file);
       const Eigen::Vector3d enu = runtime::enu_of_wgs84(datum.origin, {v[0], v[1], datum.origin.altitude});
@@ -110,18 +90,18 @@ void run_globalize(const GlobalizeArgs& a) {
     }
   }
   if (!a.gravity.empty()) {
-    const auto v = parse_numbers("--gravity", a.gravity, 3);
+    const auto v = parse_number_list("--gravity", a.gravity, 3);
     prior.up = Eigen::Vector3d(v[0], v[1], v[2]);
   }
   if (!a.yaw.empty()) {
-    const auto v = parse_numbers("--yaw", a.yaw, 2);
+    const auto v = parse_number_list("--yaw", a.yaw, 2);
     prior.yaw = v[0] / kDeg, prior.yaw_tolerance = v[1] / kDeg;
   }
 
   const auto t0 = Clock::now();
   const PointCloud map_cloud = io::read_pcd(a.map);
   const std::vector<Eigen::Vector3f> map_points = finite_points(map_cloud);
-  std::vector<double> resolutions = parse_numbers("--resolutions", a.resolutions, 0);
+  std::vector<double> resolutions = parse_number_list("--resolutions", a.resolutions, 0);
   if (std::find(resolutions.begin(), resolutions.end(), a.resolution) == resolutions.end()) resolutions.push_back(a.resolution);
   for (const double r : resolutions)
     if (r < a.resolution) throw std::invalid_argument("--resolutions: every level is coarser than --resolution");

@@ -7,6 +7,9 @@
 //                  scans re-localize with a multi-start search around it (RelocalizationSearch):
 //                  inline, or - with background_search - off the matching path by the caller, each
 //                  scan then matching at the prediction only.
+// With a map of several resolutions (NdtPyramid), every scan is matched at the finest level first; a
+// match that fails there is tried again coarse to fine from the same prediction, and every start of a
+// search goes coarse to fine: the coarsest level's basin with the finest level's accuracy.
 // Each scan is deskewed with the predicted motion, downsampled and matched; when the match shows
 // that the motion changed (a turn begins or ends), the scan is deskewed again with the corrected
 // motion and matched once more - a constant-velocity deskew that lags a turn's onset otherwise
@@ -26,6 +29,7 @@
 
 #include "ndtloc/core/deskew.hpp"
 #include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
 #include "ndtloc/core/relocalization_search.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
@@ -88,10 +92,13 @@ class Localizer {
   explicit Localizer(LocalizerOptions options = {});
 
   const LocalizerOptions& options() const { return options_; }
-  void set_map(NdtMap map) { map_ = std::make_shared<const NdtMap>(std::move(map)); }
-  const NdtMap& map() const { return *map_; }
-  // The map shared, for a search running beside the matcher (a later set_map leaves it intact).
-  std::shared_ptr<const NdtMap> shared_map() const { return map_; }
+  void set_map(NdtMap map) { set_maps(NdtPyramid::of(std::move(map))); }
+  // Levels coarsest first; the finest tracks.
+  void set_maps(NdtPyramid maps) { maps_ = std::make_shared<const NdtPyramid>(std::move(maps)); }
+  const NdtMap& map() const { return maps_->levels.empty() ? kNoMap : maps_->finest(); }
+  const NdtPyramid& maps() const { return *maps_; }
+  // The maps shared, for a search running beside the matcher (a later set_map leaves them intact).
+  std::shared_ptr<const NdtPyramid> shared_maps() const { return maps_; }
   // A pose to start from (configuration, /initialpose, a GNSS fix): the state goes to Initializing.
   void set_initial_pose(double stamp, const Eigen::Isometry3d& pose);
   bool initialized() const { return has_pose_; }
@@ -115,11 +122,18 @@ class Localizer {
   // matching path (and convincing by search_convinces): the estimate moves by the correction it
   // implies, and the next scan is matched from there. Ignored once tracking again.
   void relocalize(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
+  // A pose found by a global search for the scan at `stamp`: without a pose, it becomes the initial
+  // pose; lost, the estimate moves to it (as relocalize does with the prediction reported for that
+  // scan, `predicted`). Either way the next scan must match before the state is tracking.
+  void place(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
 
  private:
   bool believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump, std::string_view& why) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
+  // The match at out.prediction: the finest level, then coarse to fine if that fails; true if believed.
+  bool match_at_prediction(std::span<const Eigen::Vector3f> points, bool check_jump, Localization& out,
+                           std::string_view& why) const;
   // Deskews the scan again with the motion from the last good pose to out.ndt's and matches once
   // more from there, when that motion differs from `used`; true (and out updated) if it convinced.
   bool refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
@@ -129,7 +143,8 @@ class Localizer {
   NdtRegistration ndt_;
   VoxelGrid voxel_grid_;
   std::vector<Eigen::Vector3f> deskewed_, filtered_, first_pass_;
-  std::shared_ptr<const NdtMap> map_ = std::make_shared<const NdtMap>();
+  static inline const NdtMap kNoMap{};
+  std::shared_ptr<const NdtPyramid> maps_ = std::make_shared<const NdtPyramid>();
   TrackingState state_ = TrackingState::Initializing;
   bool has_pose_ = false;
   double stamp_ = 0;                       // of pose_

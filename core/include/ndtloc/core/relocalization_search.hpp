@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 
 #include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
 
 namespace ndtloc {
@@ -38,11 +39,11 @@ class RelocalizationSearch {
 
   // Back to ring 1's first start (a new loss, a new initial pose).
   void reset();
-  // Aligns from the grid's starts around `guess` until `accept` takes a result or `budget` Newton
+  // Aligns (coarse to fine over the map's levels) from the grid's starts around `guess` until `accept` takes a result or `budget` Newton
   // iterations are spent (0: no limit; a begun start runs to its end, since a match cut short
   // cannot be judged by its NVTL). The guess itself is start 0 of every ring: run only when
   // `with_guess` (a caller that matched at the guess already passes false).
-  SearchOutcome run(const NdtRegistration& ndt, const NdtMap& map, std::span<const Eigen::Vector3f> points,
+  SearchOutcome run(const NdtRegistration& ndt, const NdtPyramid& maps, std::span<const Eigen::Vector3f> points,
                     const Eigen::Isometry3d& guess, int budget, bool with_guess,
                     const std::function<bool(const NdtResult&)>& accept);
 

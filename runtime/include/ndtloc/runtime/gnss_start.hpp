@@ -35,6 +35,14 @@ class GnssStart {
   // The start at `stamp` once the fixes give one. `yaw_turned(from, to)`: the yaw (rad) the vehicle
   // turned between two stamps, or empty: the track is taken as straight.
   std::optional<Eigen::Isometry3d> pose(double stamp, const std::function<double(double, double)>& yaw_turned = {}) const;
+  // The newest good fix in the map frame and its horizontal standard deviation (0: not reported),
+  // for a search of the disk around it.
+  struct Position {
+    double stamp = 0;
+    Eigen::Vector3d map = Eigen::Vector3d::Zero();
+    double sigma = 0;
+  };
+  std::optional<Position> latest() const;
   // Why there is none yet ("no fix", "a 4.2 m track, waiting for 10 m").
   std::string waiting_for() const;
 
@@ -45,6 +53,7 @@ class GnssStart {
   struct Fix {
     double t;
     Eigen::Vector3d p;  // map frame
+    double sigma;
   };
   Eigen::Isometry3d map_from_enu_;
   MapDatum datum_;

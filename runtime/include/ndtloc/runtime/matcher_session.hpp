@@ -92,7 +92,9 @@ class MatcherSession {
   void offer_map(PointCloud points);
   const NdtMap& map() const;
   // A pose to (re)start from, from any thread (/initialpose does this): taken before the next scan.
-  void offer_initial_pose(const Eigen::Isometry3d& pose);
+  // With a covariance, a failed match there is followed by a global search within it.
+  void offer_initial_pose(const Eigen::Isometry3d& pose,
+                          const std::optional<Eigen::Matrix<double, 6, 6>>& covariance = std::nullopt);
   // Also take /current_pose (GNSS, another localizer) as a starting guess while no pose is held.
   void listen_current_pose();
   // The /tf listener, when there is one.

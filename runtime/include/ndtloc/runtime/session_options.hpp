@@ -8,7 +8,9 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "ndtloc/core/global_search.hpp"
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/pose.hpp"
@@ -20,8 +22,28 @@ namespace ndtloc::runtime {
 // thrown off by a bad scan, the same for every matcher.
 inline constexpr double kMaxCorrection = 5.0;
 
+// Global localization (core's global_search): `initial_pose: search`, a loss that lasts, a rough
+// /initialpose, a GNSS disk.
+struct GlobalSearchSettings {
+  bool enabled = true;                   // global_search.enabled: the coarse grid is built with the map
+  GlobalSearchOptions search = [] {
+    GlobalSearchOptions g;
+    g.budget_ms = 1500;
+    return g;
+  }();                                   // min_nvtl is the localizer's min_nvtl + relocalize_margin
+  ScoreGridOptions grid;
+  double after_lost_s = 10;              // lost this long: search the whole map (0: never)
+  double every_s = 1.0;                  // inline (no background search): one query per this much data time
+  double min_radius = 5;                 // /initialpose, GNSS: within max(3 sigma, this) metres ...
+  double min_yaw_deg = 30;               // ... and max(3 sigma, this) degrees of its heading
+};
+
 struct SessionOptions {
   NdtMapOptions map;                     // map.resolution
+  // map.resolutions: the levels matched coarse to fine (map.resolution is always the finest);
+  // empty: 4 and 2 times map.resolution, and it.
+  std::vector<double> map_resolutions;
+  GlobalSearchSettings global;
   // ndt.*, localizer.*; ndt.threads comes from `threads` when the session starts.
   // A real-time matcher searches off the matching path (localizer.background_search).
   LocalizerOptions localizer = [] {
@@ -52,6 +74,7 @@ struct SessionOptions {
 
   std::optional<Vector6d> initial_pose;  // x y z (m) roll pitch yaw (rad)
   bool initial_pose_from_ground_truth = false;
+  bool initial_pose_search = false;      // initial_pose: search - the global search on the first scans
   // initial_pose: gnss - from the fixes of the gnss section (GnssStart) and the map's datum.
   bool initial_pose_from_gnss = false;
   std::string gnss_csv;                  // as `ndtloc sim drive` writes it: replayed
@@ -67,6 +90,8 @@ struct SessionOptions {
 
   std::string trajectory_out;            // TUM with latency_ms, iterations, nvtl, state columns, streamed
 
+  // The pyramid's resolutions, coarsest first, map.resolution last.
+  std::vector<double> pyramid() const;
   // Whether /tf must be listened to for these options.
   bool needs_tf() const { return publish_map_to_odom || odometry_from_tf; }
 };

@@ -5,6 +5,7 @@ add_executable(ndtloc_bench
   bench_support.cpp
   bench_bags.cpp
   bench_fusion.cpp
+  bench_global_search.cpp
   bench_drivers.cpp
   bench_ndt.cpp
   bench_pcd.cpp
@@ -12,7 +13,7 @@ add_executable(ndtloc_bench
   demo_drive.cpp
 )
 target_include_directories(ndtloc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ndtloc_bench PRIVATE ndtloc::runtime ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport
+target_link_libraries(ndtloc_bench PRIVATE ndtloc::runtime ndtloc::sim ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport
                                            benchmark::benchmark)
 # The localization benchmarks simulate their drives with the command line, in the demo world.
 target_compile_definitions(ndtloc_bench PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

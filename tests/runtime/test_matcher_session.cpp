@@ -54,5 +54,40 @@ TEST(MatcherSession, SearchesOffTheMatchingPathAndTracksWhatItFinds) {
   EXPECT_GT(searching, 0);
 }
 
+// A rough /initialpose (RViz's click: metres and tens of degrees off) with its covariance: the match
+// there fails, the global search within three sigma finds the pose, and the next scan tracks. Without
+// the covariance the same click is only a start for the local search.
+TEST(MatcherSession, AnInitialPoseIsSearchedWithinItsCovariance) {
+  const std::vector<Eigen::Vector3f> world = finite_points(testing::make_town_block_cloud());
+  const Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
+  std::vector<Eigen::Vector3f> scan;
+  const Eigen::Isometry3f inv = truth.inverse().cast<float>();
+  for (std::size_t i = 0; i < world.size(); i += 7)
+    if (const Eigen::Vector3f p = inv * world[i]; p.head<2>().norm() < 30) scan.push_back(p);
+  runtime::SessionOptions o;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(0.5);
+  o.localizer.min_nvtl = 1.0;
+  o.localizer.background_search = false;  // inline: the test knows when it ran
+  o.localizer.search_iterations = 1;      // the local search gets no further than its first start
+  runtime::MatcherSession session(o, nullptr, "test");
+  session.build_map(world);
+  // 9 m and 50 degrees off; sigma 4 m and 25 degrees.
+  const Eigen::Isometry3d click = truth * pose_from_vector((Vector6d() << -7, 5.5, 0, 0, 0, 50 * M_PI / 180).finished());
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  covariance(0, 0) = covariance(1, 1) = 16;
+  covariance(5, 5) = std::pow(25 * M_PI / 180, 2);
+  session.offer_initial_pose(click, covariance);
+  int first_good = -1;
+  for (int k = 0; k < 30 && first_good < 0; ++k) {
+    const double t = 0.1 * (k + 1);
+    const runtime::ScanRecord& r = session.process(k, t - 0.1, t, scan, {}, runtime::MatcherSession::Clock::now());
+    if (!r.good) continue;
+    first_good = k;
+    EXPECT_LT((r.pose.translation() - truth.translation()).norm(), 0.05);
+  }
+  EXPECT_GE(first_good, 1);  // the first scan fails at the click, and the search places the second
+  EXPECT_LE(first_good, 12);
+}
+
 }  // namespace
 }  // namespace ndtloc

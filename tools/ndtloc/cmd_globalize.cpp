@@ -34,7 +34,7 @@ using Clock = std::chrono::steady_clock;
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 struct GlobalizeArgs {
-  std::string map, scan, scans, area, gnss, datum, gravity, resolutions = "2,1", yaw;
+  std::string map, scan, scans, area, gnss, datum, gravity, resolutions = "4,2,1", yaw;
   double resolution = 1.0, leaf = 1.0, budget_ms = 0, min_nvtl = 1.35, truth_disk = 0;
   double found_m = 0.5, found_deg = 2.0;
   int threads = 0, candidates = 8;

@@ -1,6 +1,6 @@
-// The matcher session's re-localization off the matching path: a lost scan is matched at the
-// prediction only (one start), the search runs on the session's low-priority worker, and the scan
-// after it reports in is tracked at the pose it found.
+// The matcher session's searches: the re-localization off the matching path (a lost scan is matched
+// at the prediction only, the search runs on the session's low-priority worker, and the scan after it
+// reports in is tracked at the pose it found), and the global search of a rough /initialpose.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -14,13 +14,23 @@
 namespace ndtloc {
 namespace {
 
-TEST(MatcherSession, SearchesOffTheMatchingPathAndTracksWhatItFinds) {
-  const std::vector<Eigen::Vector3f> world = finite_points(testing::make_town_block_cloud());
-  const Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
+// The town block, and a scan of it within 30 m of `truth` (every 7th map point, in base_link).
+struct Block {
+  std::vector<Eigen::Vector3f> world = finite_points(testing::make_town_block_cloud());
+  Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
   std::vector<Eigen::Vector3f> scan;
-  const Eigen::Isometry3f inv = truth.inverse().cast<float>();
-  for (std::size_t i = 0; i < world.size(); i += 7)
-    if (const Eigen::Vector3f p = inv * world[i]; p.head<2>().norm() < 30) scan.push_back(p);
+  Block() {
+    const Eigen::Isometry3f inv = truth.inverse().cast<float>();
+    for (std::size_t i = 0; i < world.size(); i += 7)
+      if (const Eigen::Vector3f p = inv * world[i]; p.head<2>().norm() < 30) scan.push_back(p);
+  }
+};
+
+TEST(MatcherSession, SearchesOffTheMatchingPathAndTracksWhatItFinds) {
+  const Block b;
+  const std::vector<Eigen::Vector3f>& world = b.world;
+  const Eigen::Isometry3d& truth = b.truth;
+  const std::vector<Eigen::Vector3f>& scan = b.scan;
 
   runtime::SessionOptions o;
   o.map.resolution = 1.0;
@@ -58,12 +68,10 @@ TEST(MatcherSession, SearchesOffTheMatchingPathAndTracksWhatItFinds) {
 // there fails, the global search within three sigma finds the pose, and the next scan tracks. Without
 // the covariance the same click is only a start for the local search.
 TEST(MatcherSession, AnInitialPoseIsSearchedWithinItsCovariance) {
-  const std::vector<Eigen::Vector3f> world = finite_points(testing::make_town_block_cloud());
-  const Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
-  std::vector<Eigen::Vector3f> scan;
-  const Eigen::Isometry3f inv = truth.inverse().cast<float>();
-  for (std::size_t i = 0; i < world.size(); i += 7)
-    if (const Eigen::Vector3f p = inv * world[i]; p.head<2>().norm() < 30) scan.push_back(p);
+  const Block b;
+  const std::vector<Eigen::Vector3f>& world = b.world;
+  const Eigen::Isometry3d& truth = b.truth;
+  const std::vector<Eigen::Vector3f>& scan = b.scan;
   runtime::SessionOptions o;
   o.localizer.filter.leaf = Eigen::Vector3d::Constant(0.5);
   o.localizer.min_nvtl = 1.0;

@@ -8,15 +8,19 @@
 
 namespace ndtloc {
 
-NdtPyramid NdtPyramid::build(PointView points, std::span<const double> resolutions, const NdtMapOptions& options) {
+std::vector<double> pyramid_levels(std::span<const double> resolutions) {
   if (resolutions.empty()) throw std::invalid_argument("a map pyramid needs at least one resolution");
   std::vector<double> sorted(resolutions.begin(), resolutions.end());
   for (const double r : sorted)
     if (!(r > 0)) throw std::invalid_argument("a map resolution must be positive");
   std::sort(sorted.begin(), sorted.end(), std::greater<>());
   sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  return sorted;
+}
+
+NdtPyramid NdtPyramid::build(PointView points, std::span<const double> resolutions, const NdtMapOptions& options) {
   NdtPyramid out;
-  for (const double r : sorted) {
+  for (const double r : pyramid_levels(resolutions)) {
     NdtMapOptions o = options;
     o.resolution = r;
     out.levels.push_back(NdtMap::build(points, o));

@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config_reader.hpp"
+#include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/runtime/map_datum.hpp"
 #include "ros_parameters_impl.hpp"
 
@@ -44,9 +45,7 @@ std::vector<double> SessionOptions::pyramid() const {
   std::vector<double> r = map_resolutions;
   if (r.empty()) r = {4 * map.resolution, 2 * map.resolution};
   r.push_back(map.resolution);
-  std::sort(r.begin(), r.end(), std::greater<>());
-  r.erase(std::unique(r.begin(), r.end()), r.end());
-  return r;
+  return pyramid_levels(r);
 }
 
 namespace detail {

@@ -16,6 +16,10 @@
 
 namespace ndtloc {
 
+// Resolutions as a pyramid holds them: coarsest first, each once. Throws std::invalid_argument for
+// none, or one that is not positive.
+std::vector<double> pyramid_levels(std::span<const double> resolutions);
+
 // The levels, coarsest first; the last is the map tracking uses. Copies share the voxels.
 struct NdtPyramid {
   std::vector<NdtMap> levels;

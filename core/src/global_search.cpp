@@ -255,9 +255,8 @@ GlobalSearchResult global_search(const ScoreGrid& grid, const NdtPyramid& maps, 
   }
   if (held.list().empty()) return finish("no pose explains enough of the scan's upright points");
 
-
-  // Each candidate refined with NDT from its coarse pose, levelled, at the map's ground height.
-  const Eigen::Matrix3d unlevel = level;  // base_link's attitude in a levelled frame
+  // Each candidate refined with NDT from its coarse pose, levelled (base_link's attitude is `level`
+  // then turned by the yaw), at the map's ground height.
   std::vector<GlobalHypothesis> refined;
   for (const Node& c : held.list()) {
     if (refined.size() >= 2 && out_of_time()) {
@@ -268,7 +267,7 @@ GlobalSearchResult global_search(const ScoreGrid& grid, const NdtPyramid& maps, 
     const Eigen::Vector2d xy = grid.origin() + (Eigen::Vector2d(c.tx, c.ty) + Eigen::Vector2d::Constant(0.5)) * cell;
     const std::optional<double> ground = grid.ground(xy);
     const double z = ground && std::isfinite(band.ground) ? *ground - band.ground : (ground ? *ground : 0.0);
-    h.coarse.linear() = Eigen::AngleAxisd(yaws[static_cast<std::size_t>(c.yaw)], Eigen::Vector3d::UnitZ()).toRotationMatrix() * unlevel;
+    h.coarse.linear() = Eigen::AngleAxisd(yaws[static_cast<std::size_t>(c.yaw)], Eigen::Vector3d::UnitZ()).toRotationMatrix() * level;
     h.coarse.translation() = Eigen::Vector3d(xy.x(), xy.y(), z);
     h.score = c.score / (255.0 * static_cast<double>(band.points.size()));
     h.match = align_coarse_to_fine(ndt, maps, points, h.coarse);

@@ -115,7 +115,7 @@ void BackgroundSearch::loop() {
       if (!cancelled_ && r.accepted && (!waiting_ || waiting_->epoch == job.epoch)) {
         found_ = Found{job.epoch, job.stamp, job.predicted, r.hypotheses.front().match, true};
         // Found: the scan waiting meanwhile needs no query of its own.
-        if (waiting_) spare_ = std::move(waiting_->points), waiting_.reset();
+        waiting_.reset();
       }
       spare_ = std::move(job.points);
       continue;

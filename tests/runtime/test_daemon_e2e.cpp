@@ -374,7 +374,8 @@ TEST_F(DaemonEndToEnd, WrongInitialPoseIsRecoveredNeverReportedAsGood) {
 // initial_pose: search - no pose, no GNSS: the first scan is searched for over the whole map (a
 // replay at speed 0 searches inline), and every scan after it tracks.
 TEST_F(DaemonEndToEnd, SearchStartsWithoutAnyPose) {
-  const auto j = run(config("search", "search"));
+  // No time budget: the search runs to its end, so that a slow machine finds the same start.
+  const auto j = run(config("search", "search", "odometry: {csv: drive/odom.csv}\nglobal_search: {budget_ms: 0}\n"));
   EXPECT_EQ(j["processed"], 600);
   EXPECT_EQ(j["matched"], 599);               // the first scan has no pose to report
   EXPECT_GE(j["tracking"].get<int>(), 595);
@@ -423,7 +424,7 @@ TEST_F(DaemonEndToEnd, KidnappedRecoversWithoutAWrongTrackingPose) {
       << "ground_truth: kidnap/ground_truth.tum\n"
       << "initial_pose: ground_truth\n"
       << "odometry: {csv: kidnap/odom_no_jump.csv}\n"
-      << "global_search: {after_lost_s: 2}\n"
+      << "global_search: {after_lost_s: 2, budget_ms: 0}\n"  // no time budget: the same on a slow machine
       << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\n"
       << "ndt: {threads: 2}\n"
       << "output: {trajectory: kidnap_estimate.tum, report_json: kidnap.json}\n";

@@ -1,6 +1,8 @@
 #include "ndtloc/core/ndt_map.hpp"
 
+#include <algorithm>
 #include <bit>
+#include <limits>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -126,18 +128,66 @@ NdtMap NdtMap::build(PointView points, const NdtMapOptions& options) {
     data->counts.push_back(runs.starts[v + 1] - runs.starts[v]);
     data->keys.push_back(runs.keys[v]);
   }
+  map.index(std::move(data));
+  return map;
+}
+
+void NdtMap::index(std::shared_ptr<detail::NdtMapData> data) {
   // Hash table at most half full.
   const std::size_t slots = std::max<std::size_t>(16, std::bit_ceil(2 * data->voxels.size()));
   data->shift = 64 - std::countr_zero(slots);
   data->slots.assign(slots, {kNoVoxelKey, 0});
   for (std::size_t v = 0; v < data->keys.size(); ++v) {
     std::size_t s = data->home_slot(data->keys[v]);
-    while (data->slots[s].key != kNoVoxelKey) s = (s + 1) & (slots - 1);
+    while (data->slots[s].key != kNoVoxelKey) {
+      if (data->slots[s].key == data->keys[v]) throw std::invalid_argument("NdtMap: voxel key given twice");
+      s = (s + 1) & (slots - 1);
+    }
     data->slots[s] = {data->keys[v], static_cast<std::uint32_t>(v)};
   }
-  map.data_ = std::move(data);
-  if (!map.data_->voxels.empty()) map.kdtree_ = std::make_shared<const detail::NdtKdTree>(map.data_);
+  data_ = std::move(data);
+  if (!data_->voxels.empty()) kdtree_ = std::make_shared<const detail::NdtKdTree>(data_);
+}
+
+NdtMap NdtMap::from_records(std::vector<NdtVoxelRecord> records, const NdtMapOptions& options) {
+  if (!(options.resolution > 0) || !std::isfinite(options.resolution))
+    throw std::invalid_argument("NdtMap: resolution must be positive");
+  if (records.size() >= std::numeric_limits<std::uint32_t>::max()) throw std::invalid_argument("NdtMap: more than 2^32 voxels");
+  std::sort(records.begin(), records.end(), [](const NdtVoxelRecord& a, const NdtVoxelRecord& b) { return a.key < b.key; });
+  NdtMap map;
+  map.options_ = options;
+  map.options_.min_points = std::max<std::size_t>(options.min_points, 3);
+  map.inv_resolution_ = 1.0 / options.resolution;
+  auto data = std::make_shared<detail::NdtMapData>();
+  data->voxels.reserve(records.size());
+  data->covariances.reserve(records.size());
+  data->counts.reserve(records.size());
+  data->keys.reserve(records.size());
+  for (const NdtVoxelRecord& r : records) {
+    if (r.key == kNoVoxelKey || !r.mean.allFinite() || !r.covariance.allFinite() || !r.inverse_covariance.allFinite())
+      throw std::invalid_argument("NdtMap: a voxel record that is not finite");
+    data->voxels.push_back({r.mean, r.inverse_covariance});
+    data->covariances.push_back(r.covariance);
+    data->counts.push_back(r.count);
+    data->keys.push_back(r.key);
+  }
+  map.index(std::move(data));
   return map;
+}
+
+std::size_t NdtMap::max_bytes(std::size_t voxels) {
+  // The vectors exactly (from_records reserves), the hash at most 4 slots a voxel (a power of two
+  // at least twice the count), nanoflann's index (one uint32 a voxel) and its nodes (leaves of at
+  // least 5 of the 10 points, each node at most 64 bytes, 2 nodes a leaf).
+  const std::size_t vectors = voxels * (sizeof(NdtVoxel) + sizeof(Eigen::Matrix3d) + sizeof(std::uint32_t) + sizeof(std::uint64_t));
+  const std::size_t slots = std::max<std::size_t>(16, 4 * voxels) * sizeof(detail::NdtMapData::Slot);
+  const std::size_t tree = voxels * sizeof(std::uint32_t) + (2 * voxels / 5 + 2) * 64;
+  return vectors + slots + tree + sizeof(detail::NdtMapData) + sizeof(detail::NdtKdTree);
+}
+
+NdtVoxelRecord NdtMap::record(std::size_t i) const {
+  const auto& d = *data_;
+  return {d.keys[i], d.counts[i], d.voxels[i].mean, d.covariances[i], d.voxels[i].inverse_covariance};
 }
 
 std::size_t NdtMap::memory_bytes() const {

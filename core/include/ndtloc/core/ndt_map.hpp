@@ -40,6 +40,16 @@ struct NdtVoxel {
   Eigen::Matrix3d inverse_covariance;
 };
 
+// One voxel's Gaussian as the build left it: what a compiled map stores, so that a map made of
+// records scores bit for bit like the map they came from.
+struct NdtVoxelRecord {
+  std::uint64_t key = kNoVoxelKey;  // voxel_key of its integer coordinates
+  std::uint32_t count = 0;          // points it was fitted to
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();          // conditioned (eq. 6.11)
+  Eigen::Matrix3d inverse_covariance = Eigen::Matrix3d::Identity();
+};
+
 namespace detail {
 struct NdtMapData {
   std::vector<NdtVoxel> voxels;
@@ -65,6 +75,13 @@ class NdtMap {
   // Parallel build; the result does not depend on the thread count. Non-finite points are left out.
   // Throws std::invalid_argument for a resolution that is not positive.
   static NdtMap build(PointView points, const NdtMapOptions& options = {});
+  // A map of voxels built before (a compiled map's tiles): indexed, not fitted again. Records come
+  // in any order (kept sorted by key, as build() keeps them, so the result equals the map they came
+  // from, kd-tree included). Throws std::invalid_argument for a bad resolution, a key twice or a
+  // non-finite record.
+  static NdtMap from_records(std::vector<NdtVoxelRecord> records, const NdtMapOptions& options);
+  // What from_records() of this many voxels takes at most (the budget a tile loader plans with).
+  static std::size_t max_bytes(std::size_t voxels);
 
   double resolution() const { return options_.resolution; }
   const NdtMapOptions& options() const { return options_; }
@@ -74,6 +91,8 @@ class NdtMap {
   const Eigen::Matrix3d& covariance(std::size_t i) const { return data_->covariances[i]; }
   std::uint32_t point_count(std::size_t i) const { return data_->counts[i]; }
   VoxelCoord coord(std::size_t i) const { return voxel_coord_of_key(data_->keys[i]); }
+  std::uint64_t key(std::size_t i) const { return data_->keys[i]; }
+  NdtVoxelRecord record(std::size_t i) const;
   std::size_t memory_bytes() const;                                  // whole map
   std::size_t bytes_per_voxel() const { return empty() ? 0 : memory_bytes() / size(); }
 
@@ -85,6 +104,7 @@ class NdtMap {
 
  private:
   void radius_search(const Eigen::Vector3d& p, void (*call)(void*, std::uint32_t), void* context) const;
+  void index(std::shared_ptr<detail::NdtMapData> data);
 
   NdtMapOptions options_;
   std::shared_ptr<const detail::NdtMapData> data_;

@@ -11,6 +11,9 @@ add_library(ndtloc_io
   src/compression.cpp
   src/mcap_reader.cpp
   src/mapped_file.cpp
+  src/map_tiles.cpp
+  src/compiled_map.cpp
+  src/map_compile.cpp
   src/odometry_csv.cpp
   src/pcap.cpp
   src/pcap_writer.cpp

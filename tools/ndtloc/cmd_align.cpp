@@ -17,6 +17,8 @@
 #include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
+#include "ndtloc/io/compiled_map.hpp"
+#include "ndtloc/io/map_tiles.hpp"
 #include "ndtloc/io/pcd.hpp"
 
 namespace ndtloc::tools {
@@ -50,7 +52,6 @@ void run_align(const AlignArgs& a) {
   const Vector6d init = parse_pose("--init", a.init);
   const bool has_reference = !a.reference.empty();
   const Eigen::Isometry3d reference = pose_from_vector(has_reference ? parse_pose("--reference", a.reference) : Vector6d::Zero());
-  const PointCloud target = io::read_pcd(a.target);
   const PointCloud source_cloud = io::read_pcd(a.source);
 
   std::vector<Eigen::Vector3f> source = finite_points(source_cloud);
@@ -59,12 +60,14 @@ void run_align(const AlignArgs& a) {
     vg.leaf = Eigen::Vector3d::Constant(a.leaf);
     source = voxel_grid(source, vg);
   }
-  const std::vector<Eigen::Vector3f> target_points = finite_points(target);
   // The levels: --resolution alone, or --resolutions coarse to fine (the finest is the result's).
+  // A compiled target has its own (its voxels are indexed, not fitted again).
   const std::vector<double> levels =
       a.resolutions.empty() ? std::vector<double>{a.resolution} : parse_number_list("--resolutions", a.resolutions);
   auto t0 = std::chrono::steady_clock::now();
-  const NdtPyramid maps = NdtPyramid::build(target_points, levels);
+  const NdtPyramid maps = io::is_compiled_map(a.target)
+                              ? NdtPyramid{io::read_compiled_levels(io::CompiledMap(a.target))}
+                              : NdtPyramid::build(finite_points(io::read_map_cloud(a.target)), levels);
   const NdtMap& map = maps.finest();
   const double build_ms = ms_since(t0);
 
@@ -151,7 +154,7 @@ void run_align(const AlignArgs& a) {
 void add_align_command(CLI::App& app) {
   auto a = std::make_shared<AlignArgs>();
   CLI::App* cmd = app.add_subcommand("align", "Align a source cloud to a target map with NDT");
-  cmd->add_option("--target", a->target, "target (map) PCD")->required();
+  cmd->add_option("--target", a->target, "target (map): a PCD, a tiled map directory or a compiled MAP.ndt")->required();
   cmd->add_option("--source", a->source, "source (scan) PCD")->required();
   cmd->add_option("--init", a->init, "initial guess x,y,z,roll,pitch,yaw (metres, radians)");
   cmd->add_option("--reference", a->reference, "true pose x,y,z,roll,pitch,yaw: report the error against it");

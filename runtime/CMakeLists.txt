@@ -5,6 +5,7 @@ add_library(ndtloc_runtime
   src/daemon_fusion.cpp
   src/localization_publisher.cpp
   src/matcher_session.cpp
+  src/tile_loader.cpp
   src/background_search.cpp
   src/bag_player.cpp
   src/node_main.cpp

@@ -29,6 +29,7 @@ add_executable(ndtloc_tests
   io/test_urdf.cpp
   io/test_pcd_fuzz.cpp
   io/test_demo_map.cpp
+  io/test_map_tiles.cpp
   runtime/test_run_config.cpp
   runtime/test_matcher_session.cpp
   runtime/test_sensor_scan.cpp

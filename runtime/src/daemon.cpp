@@ -10,6 +10,8 @@
 
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/pcd.hpp"
+#include "ndtloc/io/compiled_map.hpp"
+#include "ndtloc/io/map_tiles.hpp"
 #include "ndtloc/io/urdf.hpp"
 #include "daemon_fusion.hpp"
 #include "ndtloc/runtime/matcher_session.hpp"
@@ -86,10 +88,17 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   if (d.have_extrinsics)
     d.config.decoder.to_base = BaseFrameCrop(d.config.base_from_sensor, c.filter.min_range, c.filter.max_range);
   // The map: a file that cannot be read stops the start; the daemon would have nothing to match.
-  // Built from the PCD's own columns (one of doubles is converted to floats once).
-  const PointCloud map = with_float_xyz(io::read_pcd(c.map_pcd));
-  if (!has_finite_point(map)) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
-  const PointView map_points = *PointView::of(map);
+  // A PCD or a tile directory is fitted here (from its own columns: one of doubles is converted to
+  // floats once); a compiled map is indexed, whole or by tiles around the car.
+  std::shared_ptr<const io::CompiledMap> compiled;
+  PointCloud map;
+  if (io::is_compiled_map(c.map_pcd)) {
+    compiled = std::make_shared<const io::CompiledMap>(c.map_pcd);
+  } else {
+    if (c.map_tiles) throw std::runtime_error(c.file + ": map.tiles needs a compiled map (ndtloc map compile), not " + c.map_pcd);
+    map = io::read_map_cloud(c.map_pcd);
+    if (!has_finite_point(map)) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
+  }
   if (c.dds) d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));
   // The session's localizer deskews and downsamples; the range crop is done before, in the sensor frame.
   SessionOptions session = c;
@@ -107,7 +116,9 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(c.file + ": " + e.what());
   }
-  d.session->build_map(map_points);
+  if (!compiled) d.session->build_map(*PointView::of(map));
+  else if (c.map_tiles) d.session->use_tiles(compiled, *c.map_tiles);
+  else d.session->set_maps(NdtPyramid{io::read_compiled_levels(*compiled)});
   if (d.session->map().empty())
     throw std::runtime_error(c.map_pcd + ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points");
   if (d.participant) {
@@ -120,6 +131,13 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     for (const auto& j : urdf_joints) d.static_tf->send(transport::to_transform_stamped(j.parent_from_child, 0, j.parent, j.child));
     if (urdf_joints.empty() && !c.extrinsics_from_tf)
       d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
+    // A compiled map has no points left: its voxels' means stand for it.
+    if (compiled) {
+      std::vector<Eigen::Vector3f> means;
+      const NdtMap& m = d.session->map();
+      for (std::size_t i = 0; i < m.size(); ++i) means.push_back(m.voxel(i).mean.cast<float>());
+      map = xyz_cloud(means);
+    }
     d.publish_map(map);
   }
   if (!c.fusion.empty()) {
@@ -288,6 +306,8 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   summary.max_tracked_error_m = st.max_tracked_error_m;
   summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0);
   summary.latency_ms = st.latency_ms.summary();
+  summary.tiles = d.session->tile_statistics();
+  if (summary.tiles) summary.latency_while_tiles_load_ms = st.latency_while_tiles_load_ms.summary();
   if (auto* tf = d.session->transforms()) summary.rejected_transforms = tf->rejected();
   summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   if (st.processed > 1) summary.data_s = st.last_stamp - st.first_stamp;

@@ -105,6 +105,8 @@ struct MatcherSession::Impl {
     std::shared_ptr<const ScoreGrid> grid;
   };
   std::optional<BuiltMap> pending_map;
+  // Tiles of a compiled map instead of one map (declared after what its thread hands sets to).
+  std::unique_ptr<TileLoader> tiles;
   std::atomic<bool> has_pose{false};
 
   // The map builder: a thread of its own, so that neither matching nor delivery waits for a build.
@@ -141,7 +143,7 @@ struct MatcherSession::Impl {
   }
 
   BuiltMap build(PointView points) {
-    BuiltMap b;
+    Impl::BuiltMap b;
     arena.execute([&] {
       const std::vector<double> levels = options.pyramid();
       b.maps = NdtPyramid::build(points, levels, options.map);
@@ -346,8 +348,59 @@ void MatcherSession::set_map(NdtMap map) {
   impl_->localizer.set_map(std::move(map));
   impl_->grid = impl_->grid_of(impl_->localizer.map());
 }
+void MatcherSession::set_maps(NdtPyramid maps) {
+  Impl& s = *impl_;
+  s.options.map = maps.finest().options();
+  s.options.map_resolutions.clear();
+  for (std::size_t l = 0; l + 1 < maps.levels.size(); ++l) s.options.map_resolutions.push_back(maps.levels[l].resolution());
+  Impl::BuiltMap b;
+  s.arena.execute([&] { b.grid = s.grid_of(maps.finest()); });
+  b.maps = std::move(maps);
+  s.use(std::move(b));
+}
 void MatcherSession::build_map(PointView points) { impl_->use(impl_->build(points)); }
 const NdtMap& MatcherSession::map() const { return impl_->localizer.map(); }
+
+void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const TileLoadOptions& options) {
+  Impl& s = *impl_;
+  const io::CompiledMapSettings& c = map->settings();
+  s.options.map = c.level_options(c.resolutions.size() - 1);
+  s.options.map_resolutions.assign(c.resolutions.begin(), c.resolutions.end() - 1);
+  // Where the car will start, as far as the configuration tells.
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();
+  if (s.options.initial_pose) {
+    start = s.options.initial_pose->head<2>();
+  } else if (s.options.initial_pose_from_ground_truth && !s.ground_truth.poses.empty()) {
+    start = s.ground_truth.poses.front().pose.translation().head<2>();
+  } else if (!map->tiles().empty()) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (const auto& t : map->tiles())
+      sum += Eigen::Vector2d((static_cast<double>(t.ix) + 0.5) * c.tile_x, (static_cast<double>(t.iy) + 0.5) * c.tile_y);
+    start = sum / static_cast<double>(map->tiles().size());
+  }
+  auto built = [&s](TileSet set) {
+    // On the loader's thread, on it alone: the grid is the set's, built at the loader's priority.
+    Impl::BuiltMap b;
+    tbb::task_arena alone(1, 1);
+    alone.execute([&] { b.grid = s.grid_of(set.maps.finest()); });
+    b.maps = std::move(set.maps);
+    return b;
+  };
+  s.tiles = std::make_unique<TileLoader>(std::move(map), options, [&s, built](TileSet set) {
+    Impl::BuiltMap b = built(std::move(set));
+    std::lock_guard lock(s.pending_mutex);
+    s.pending_map = std::move(b);
+  });
+  s.use(built(s.tiles->load_now(start)));
+  std::fprintf(stderr, "%s: %zu tiles of %zu held around (%.0f, %.0f), %zu voxels\n", s.log_name.c_str(),
+               s.tiles->statistics().tiles_held, s.tiles->map().tiles().size(), start.x(), start.y(),
+               s.localizer.map().size());
+}
+
+std::optional<TileLoaderStatistics> MatcherSession::tile_statistics() const {
+  if (!impl_->tiles) return std::nullopt;
+  return impl_->tiles->statistics();
+}
 const SessionStatistics& MatcherSession::statistics() const { return impl_->stats; }
 const Localizer& MatcherSession::localizer() const { return impl_->localizer; }
 transport::TransformListener* MatcherSession::transforms() { return impl_->tf_listener.get(); }
@@ -447,7 +500,8 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   r.points = points.size();
   {
     std::lock_guard lock(s.pending_mutex);
-    const bool restart = s.pending_map || s.pending_pose;
+    // A new tile set is the same map around the car: a search under way goes on.
+    const bool restart = (s.pending_map && !s.tiles) || s.pending_pose;
     if (s.pending_map) s.use(std::move(*s.pending_map)), s.pending_map.reset();
     if (s.pending_pose) {
       // Matched from there first; what a covariance allows is searched if that fails.
@@ -541,6 +595,11 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   if (r.state == TrackingState::Initializing) ++st.initializing;
   st.latency_ms.add(r.latency_ms);
   if (r.good && r.error_m) st.max_tracked_error_m = std::max(st.max_tracked_error_m, *r.error_m);
+  if (s.tiles) {
+    if (s.tiles->loading()) st.latency_while_tiles_load_ms.add(r.latency_ms);
+    // Where the car is and where it goes: the next set is put together when it has moved far enough.
+    if (r.good) s.tiles->update(l.pose.translation().head<2>(), (l.pose.linear() * localizer.twist().linear).head<2>());
+  }
   if (s.trajectory && had_pose) {
     const double extra[] = {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)};
     s.trajectory->write(end, l.pose, extra);

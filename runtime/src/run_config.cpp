@@ -216,10 +216,28 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   const YAML::Node map = root["map"];
   if (!map && need_source) r.fail("map", "missing (map: {pcd: FILE, resolution: 1.0})");
   if (map) {
+    r.only(map, "map", {"pcd", "path", "resolution", "resolutions", "display_leaf", "tiles", "max_memory_mb"});
     r.path(map, "map", "pcd", c.map_pcd);
+    r.path(map, "map", "path", c.map_pcd);
     r.get(map, "map", "display_leaf", c.map_display_leaf);
+    if (const YAML::Node t = map["tiles"]) {
+      TileLoadOptions& o = c.map_tiles.emplace();
+      r.only(t, "map.tiles", {"radius_m", "update_distance_m", "prefetch_s"});
+      r.get(t, "map.tiles", "radius_m", o.radius_m);
+      r.get(t, "map.tiles", "update_distance_m", o.update_distance_m);
+      r.get(t, "map.tiles", "prefetch_s", o.prefetch_s);
+      if (!(o.radius_m > 0)) r.fail("map.tiles.radius_m", "must be positive");
+      if (!(o.update_distance_m > 0)) r.fail("map.tiles.update_distance_m", "must be positive");
+      if (!(o.prefetch_s >= 0)) r.fail("map.tiles.prefetch_s", "must not be negative");
+    }
+    std::size_t budget = 0;
+    r.get(map, "map", "max_memory_mb", budget);
+    if (budget > 0) {
+      if (!c.map_tiles) r.fail("map.max_memory_mb", "bounds the tiles held: needs map.tiles (and a compiled map)");
+      c.map_tiles->max_memory_mb = budget;
+    }
   }
-  if (c.map_pcd.empty() && need_source) r.fail("map.pcd", "missing");
+  if (c.map_pcd.empty() && need_source) r.fail("map.pcd", "missing (map.pcd or map.path: a PCD, a tile directory or a MAP.ndt)");
   if (c.initial_pose_from_gnss && c.gnss_datum.empty() && !c.map_pcd.empty()) c.gnss_datum = map_datum_path(c.map_pcd);
 
   // An absent section reads as an empty map: every key keeps its default.

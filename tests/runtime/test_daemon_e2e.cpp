@@ -288,6 +288,29 @@ TEST_F(DaemonEndToEnd, ASimulatedRecordingGivesTheFusedAndGnssRunsOfTheFiles) {
 // The same drive recorded as a bag - VelodyneScan messages of the capture's packets, Odometry
 // messages of its CSV - and replayed from it (source.type: bag, odometry.bag_topic):
 // the poses of the pcap and CSV run, bit for bit.
+// The poses (t x y z q) of a trajectory file as written; the latency columns differ between runs.
+std::vector<std::string> tum_poses(const std::string& file) {
+  std::ifstream in(file);
+  std::vector<std::string> out;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream cols(line);
+    std::string c, kept;
+    for (int k = 0; k < 8 && cols >> c; ++k) kept += c + " ";
+    out.push_back(kept);
+  }
+  return out;
+}
+
+// The config `name` with its map line replaced.
+std::string with_map(const std::string& path, const std::string& map) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::ofstream(path) << std::regex_replace(text.str(), std::regex("map: \\{[^}]*\\}\n"), map + "\n");
+  return path;
+}
+
 TEST_F(DaemonEndToEnd, ABagOfTheDriveGivesThePcapRunsPoses) {
   const std::string bag = dir_->file("drive.mcap");
   {
@@ -338,22 +361,57 @@ TEST_F(DaemonEndToEnd, ABagOfTheDriveGivesThePcapRunsPoses) {
   EXPECT_EQ(bag_run["processed"], pcap_run["processed"]);
   EXPECT_EQ(bag_run["tracking"], pcap_run["tracking"]);
   // Poses (t x y z q) equal as written; the latency columns differ from run to run.
-  const auto poses = [](const std::string& file) {
-    std::ifstream in(file);
-    std::vector<std::string> out;
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream cols(line);
-      std::string c, kept;
-      for (int k = 0; k < 8 && cols >> c; ++k) kept += c + " ";
-      out.push_back(kept);
-    }
-    return out;
-  };
-  const auto a = poses(dir_->file("pcap_for_bag.tum")), b = poses(dir_->file("bag.tum"));
+  const auto a = tum_poses(dir_->file("pcap_for_bag.tum")), b = tum_poses(dir_->file("bag.tum"));
   ASSERT_EQ(a.size(), 600u);
   ASSERT_EQ(b.size(), a.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "scan " << i;
+}
+
+TEST_F(DaemonEndToEnd, TiledMapGivesTheWholeMapsPoses) {
+  // The demo map cut into 20 m tiles, compiled at the daemon's levels, loaded 120 m around the car
+  // (the scan reaches 80 m; a set is replaced every 20 m).
+  const std::string tiles = dir_->file("tiles"), ndt = dir_->file("tiled.ndt");
+  auto r = testing::run_command(cli("map tile " + dir_->file("map.pcd") + " --size 20 --out " + tiles));
+  ASSERT_EQ(r.status, 0) << r.out;
+  r = testing::run_command(cli("map compile " + tiles + " --resolutions 4,2,1 --out " + ndt));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto whole = run(config("whole_map", "ground_truth"));
+  const auto tiled = run(with_map(config("tiled_map", "ground_truth"),
+                                  "map: {path: tiled.ndt, tiles: {radius_m: 120, update_distance_m: 20, prefetch_s: 0}}"));
+  std::cout << tiled.dump(2) << "\n";
+  ASSERT_TRUE(tiled.contains("tiles"));
+  EXPECT_GT(tiled["tiles"]["sets"].get<int>(), 3);  // the sets changed along the drive
+  EXPECT_LT(tiled["tiles"]["held"].get<int>(), tiled["tiles"]["read"].get<int>());
+  const auto a = tum_poses(dir_->file("whole_map.tum")), b = tum_poses(dir_->file("tiled_map.tum"));
+  ASSERT_EQ(a.size(), 600u);
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "scan " << i;
+
+  // A budget that holds part of what is in reach: the nearest tiles, and the drive still tracked.
+  const auto budget = run(with_map(config("tiled_budget", "ground_truth"),
+                                   "map: {path: tiled.ndt, max_memory_mb: 12, tiles: {radius_m: 120, update_distance_m: 10}}"));
+  EXPECT_LE(budget["tiles"]["planned_peak_mb"].get<double>(), 12 * 1.048576);
+  EXPECT_LT(budget["tiles"]["held"].get<int>(), budget["tiles"]["in_reach"].get<int>());
+  EXPECT_GE(budget["tracking"].get<int>(), 560);
+
+  // A damaged tile (one byte of its voxels flipped) is refused, named, and the rest is used.
+  const std::string damaged = dir_->file("damaged.ndt");
+  std::filesystem::copy_file(ndt, damaged);
+  {
+    std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(160 + 1000);
+    char c = 0;
+    f.read(&c, 1);
+    c ^= 0x40;
+    f.seekp(160 + 1000);
+    f.write(&c, 1);
+  }
+  const auto hurt = run(with_map(config("tiled_damaged", "ground_truth"),
+                                 "map: {path: damaged.ndt, tiles: {radius_m: 120, update_distance_m: 20}}"));
+  ASSERT_EQ(hurt["tiles"]["refused"], 1);
+  EXPECT_NE(hurt["tiles"]["errors"][0].get<std::string>().find("checksum is wrong"), std::string::npos);
+  EXPECT_EQ(hurt["processed"], 600);
+  EXPECT_GE(hurt["tracking"].get<int>(), 560);
 }
 
 TEST_F(DaemonEndToEnd, WrongInitialPoseIsRecoveredNeverReportedAsGood) {

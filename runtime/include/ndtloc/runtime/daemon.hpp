@@ -17,6 +17,7 @@
 #include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/runtime/matcher_session.hpp"
 #include "ndtloc/runtime/run_config.hpp"
+#include "ndtloc/runtime/tile_loader.hpp"
 
 namespace ndtloc::runtime {
 
@@ -43,6 +44,10 @@ struct DaemonSummary {
   // when the matcher keeps up with what it is given).
   std::uint64_t queue_high_water = 0, processed_after_source_end = 0;
   std::vector<FusionSummary> fusion;
+  // A compiled map's tiles: the loader's counts, and the latency of the scans matched while a set
+  // was put together.
+  std::optional<TileLoaderStatistics> tiles;
+  Statistics latency_while_tiles_load_ms;
 };
 
 class Daemon {

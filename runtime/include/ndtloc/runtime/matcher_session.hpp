@@ -22,10 +22,12 @@
 
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/core/point_view.hpp"
 #include "ndtloc/core/running_statistics.hpp"
 #include "ndtloc/runtime/session_options.hpp"
+#include "ndtloc/runtime/tile_loader.hpp"
 
 namespace ndtloc::transport {
 class Participant;
@@ -63,6 +65,7 @@ struct SessionStatistics {
   RunningStatistics latency_ms;
   double max_tracked_error_m = 0;   // the worst error of a scan reported as good (with a ground truth)
   double first_stamp = 0, last_stamp = 0;  // of the processed scans
+  RunningStatistics latency_while_tiles_load_ms;  // scans matched while a tile set was being put together
 };
 
 class MatcherSession {
@@ -86,11 +89,19 @@ class MatcherSession {
   const SessionOptions& options() const;
   // The map, set before matching starts: given, or built here (within the session's threads).
   void set_map(NdtMap map);
+  void set_maps(NdtPyramid maps);  // levels built before (a compiled map's), coarsest first
   void build_map(PointView points);
   // A new map's points from any thread (a /map message): built on the session's own thread, swapped
   // in before the next scan once built; a newer offer replaces one not yet built.
   void offer_map(PointCloud points);
   const NdtMap& map() const;
+  // A compiled map's tiles around the vehicle (TileLoader), instead of one map: the first set now,
+  // around the configured start (the initial pose, the ground truth's first pose; else the middle
+  // of the map), the next ones put together off the matching thread as the car moves and swapped
+  // in before a scan. The session's map resolutions become the compiled map's levels.
+  void use_tiles(std::shared_ptr<const io::CompiledMap> map, const TileLoadOptions& options);
+  // The loader's counts, when tiles are in use.
+  std::optional<TileLoaderStatistics> tile_statistics() const;
   // A pose to (re)start from, from any thread (/initialpose does this): taken before the next scan.
   // With a covariance, a failed match there is followed by a global search within it.
   void offer_initial_pose(const Eigen::Isometry3d& pose,

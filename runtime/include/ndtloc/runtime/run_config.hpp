@@ -17,6 +17,7 @@
 #include "ndtloc/runtime/fusion_config.hpp"
 #include "ndtloc/runtime/sensor_scan.hpp"
 #include "ndtloc/runtime/session_options.hpp"
+#include "ndtloc/runtime/tile_loader.hpp"
 
 namespace ndtloc::runtime {
 
@@ -41,8 +42,10 @@ std::vector<DaemonFusionConfig> read_fusion_parameter_file(const std::string& fi
 struct RunConfig : SessionOptions {
   std::string file;  // this configuration's path
 
-  std::string map_pcd;
+  std::string map_pcd;             // map.pcd (or map.path): a PCD, a tiled map's directory or a compiled MAP.ndt
   double map_display_leaf = 0.5;  // /map is published downsampled to this (0: as loaded)
+  // map.tiles: a compiled map's tiles loaded around the car (absent: the whole map at once).
+  std::optional<TileLoadOptions> map_tiles;
 
   std::string source = "pcap";    // pcap | udp | topic | scans | bag
   std::string pcap;

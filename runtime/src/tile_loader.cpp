@@ -1,0 +1,203 @@
+#include "ndtloc/runtime/tile_loader.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+namespace ndtloc::runtime {
+namespace {
+
+// How far (x, y) is from a tile's square.
+double distance_to_tile(const io::CompiledMap& map, const io::CompiledTile& t, const Eigen::Vector2d& p) {
+  const double x0 = static_cast<double>(t.ix) * map.settings().tile_x, y0 = static_cast<double>(t.iy) * map.settings().tile_y;
+  const double dx = std::max({x0 - p.x(), 0.0, p.x() - (x0 + map.settings().tile_x)});
+  const double dy = std::max({y0 - p.y(), 0.0, p.y() - (y0 + map.settings().tile_y)});
+  return std::hypot(dx, dy);
+}
+
+}  // namespace
+
+std::size_t tile_cost_bytes(const io::CompiledTile& tile, std::size_t levels) {
+  std::size_t bytes = 0;
+  for (std::size_t l = 0; l < levels; ++l)
+    bytes += 2 * NdtMap::max_bytes(tile.voxels[l]) + 2 * tile.voxels[l] * sizeof(NdtVoxelRecord);
+  return bytes;
+}
+
+TilePlan plan_tiles(const io::CompiledMap& map, const Eigen::Vector2d& here, const Eigen::Vector2d& ahead,
+                    const TileLoadOptions& options) {
+  std::vector<std::pair<double, std::size_t>> reach;
+  const auto& tiles = map.tiles();
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    const double d = distance_to_tile(map, tiles[i], here);
+    if (d <= options.radius_m || distance_to_tile(map, tiles[i], ahead) <= options.radius_m) reach.push_back({d, i});
+  }
+  std::sort(reach.begin(), reach.end());
+  TilePlan plan;
+  plan.in_reach = reach.size();
+  const std::size_t budget = options.max_memory_mb * std::size_t{1024 * 1024};
+  const std::size_t levels = map.settings().resolutions.size();
+  for (const auto& [d, i] : reach) {
+    const std::size_t cost = tile_cost_bytes(tiles[i], levels);
+    if (budget > 0 && plan.bytes + cost > budget) break;  // the farthest go first
+    plan.tiles.push_back(i);
+    plan.bytes += cost;
+  }
+  return plan;
+}
+
+struct TileLoader::Impl {
+  std::shared_ptr<const io::CompiledMap> map;
+  TileLoadOptions options;
+  std::function<void(TileSet)> deliver;
+
+  mutable std::mutex mutex;
+  std::condition_variable wake;
+  std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> wanted;  // here, velocity
+  std::optional<Eigen::Vector2d> center;                              // of the last set asked for
+  bool stopping = false;
+  std::atomic<bool> loading{false};
+  TileLoaderStatistics stats;
+  std::thread thread;
+
+  // The loader's own: the held tiles' records, the tiles refused, the sets handed over (freed here).
+  std::map<std::size_t, std::vector<std::vector<NdtVoxelRecord>>> held;
+  std::set<std::size_t> refused;
+  std::deque<NdtPyramid> handed;
+
+  TileSet assemble(const Eigen::Vector2d& here, const Eigen::Vector2d& ahead) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const TilePlan plan = plan_tiles(*map, here, ahead, options);
+    TileSet set;
+    set.center = here, set.bytes = plan.bytes, set.in_reach = plan.in_reach;
+    std::map<std::size_t, std::vector<std::vector<NdtVoxelRecord>>> next;
+    std::size_t read = 0;
+    std::vector<std::string> errors;
+    for (const std::size_t i : plan.tiles) {
+      if (refused.count(i)) continue;
+      if (const auto it = held.find(i); it != held.end()) {
+        next.emplace(i, std::move(it->second));
+      } else {
+        try {
+          next.emplace(i, map->read(i));
+          ++read;
+        } catch (const std::runtime_error& e) {
+          // A damaged tile: refused once, said once; the rest of the map is used.
+          refused.insert(i);
+          errors.emplace_back(e.what());
+          std::fprintf(stderr, "ndtloc: %s; the tile is left out\n", e.what());
+          continue;
+        }
+      }
+      set.tiles.push_back(i);
+    }
+    held = std::move(next);  // tiles out of reach are let go of here
+    const std::size_t levels = map->settings().resolutions.size();
+    for (std::size_t l = 0; l < levels; ++l) {
+      std::size_t n = 0;
+      for (const auto& [i, r] : held) n += r[l].size();
+      std::vector<NdtVoxelRecord> records;
+      records.reserve(n);
+      for (const auto& [i, r] : held) records.insert(records.end(), r[l].begin(), r[l].end());
+      set.maps.levels.push_back(NdtMap::from_records(std::move(records), map->settings().level_options(l)));
+    }
+    set.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::lock_guard lock(mutex);
+    ++stats.sets;
+    stats.tiles_read += read;
+    stats.tiles_held = set.tiles.size();
+    stats.tiles_in_reach = plan.in_reach;
+    stats.refused = refused.size();
+    stats.peak_bytes = std::max(stats.peak_bytes, plan.bytes);
+    stats.max_build_ms = std::max(stats.max_build_ms, set.build_ms);
+    for (auto& e : errors) stats.errors.push_back(std::move(e));
+    return set;
+  }
+
+  void loop() {
+    // Below the matcher: a set is wanted seconds before it is needed.
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+    for (;;) {
+      std::unique_lock lock(mutex);
+      wake.wait(lock, [&] { return stopping || wanted.has_value(); });
+      if (stopping) return;
+      const auto [here, velocity] = *wanted;
+      wanted.reset();
+      lock.unlock();
+      TileSet set = assemble(here, here + velocity * options.prefetch_s);
+      // What the matcher let go of two sets ago is freed here, not on its thread.
+      handed.push_back(set.maps);
+      while (handed.size() > 2) handed.pop_front();
+      deliver(std::move(set));
+      lock.lock();
+      if (!wanted) loading = false;
+    }
+  }
+};
+
+TileLoader::TileLoader(std::shared_ptr<const io::CompiledMap> map, TileLoadOptions options, std::function<void(TileSet)> deliver)
+    : impl_(std::make_unique<Impl>()) {
+  if (!(options.radius_m > 0)) throw std::invalid_argument("map.tiles.radius_m must be positive");
+  if (!(options.update_distance_m > 0)) throw std::invalid_argument("map.tiles.update_distance_m must be positive");
+  if (!(options.prefetch_s >= 0)) throw std::invalid_argument("map.tiles.prefetch_s must not be negative");
+  impl_->map = std::move(map);
+  impl_->options = options;
+  impl_->deliver = std::move(deliver);
+  impl_->thread = std::thread([this] { impl_->loop(); });
+}
+
+TileLoader::~TileLoader() {
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->stopping = true;
+  }
+  impl_->wake.notify_all();
+  impl_->thread.join();
+}
+
+TileSet TileLoader::load_now(const Eigen::Vector2d& here) {
+  // Before the loader's thread is asked for anything: the records are the caller's to touch now.
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->center = here;
+  }
+  TileSet set = impl_->assemble(here, here);
+  impl_->handed.push_back(set.maps);
+  return set;
+}
+
+void TileLoader::update(const Eigen::Vector2d& here, const Eigen::Vector2d& velocity) {
+  Impl& s = *impl_;
+  {
+    std::lock_guard lock(s.mutex);
+    if (s.center && (here - *s.center).norm() < s.options.update_distance_m) return;
+    s.center = here;
+    s.wanted = {here, velocity};
+    s.loading = true;
+  }
+  s.wake.notify_one();
+}
+
+TileLoaderStatistics TileLoader::statistics() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->stats;
+}
+
+bool TileLoader::loading() const { return impl_->loading; }
+
+const io::CompiledMap& TileLoader::map() const { return *impl_->map; }
+
+}  // namespace ndtloc::runtime

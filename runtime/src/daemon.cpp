@@ -107,7 +107,7 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   session.localizer.deskew = c.deskew;
   // A replay as fast as possible has no deadline to keep: every lost scan waits for its own search,
   // and the run is the same every time.
-  if (c.replays() && c.speed == 0) session.localizer.background_search = false;
+  if (c.replays() && c.speed == 0) session.localizer.background_search = false, session.wait_for_tiles = true;
   // Filters that publish TF own the frames: map -> base_link from the matcher would be a second parent.
   if (DaemonFusion::publishes_tf(c)) session.publish_tf = false;
   try {

@@ -599,6 +599,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
     if (s.tiles->loading()) st.latency_while_tiles_load_ms.add(r.latency_ms);
     // Where the car is and where it goes: the next set is put together when it has moved far enough.
     if (r.good) s.tiles->update(l.pose.translation().head<2>(), (l.pose.linear() * localizer.twist().linear).head<2>());
+    if (o.wait_for_tiles) s.tiles->wait();
   }
   if (s.trajectory && had_pose) {
     const double extra[] = {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)};

@@ -66,6 +66,7 @@ struct TileLoader::Impl {
 
   mutable std::mutex mutex;
   std::condition_variable wake;
+  mutable std::condition_variable idle;
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> wanted;  // here, velocity
   std::optional<Eigen::Vector2d> center;                              // of the last set asked for
   bool stopping = false;
@@ -144,6 +145,7 @@ struct TileLoader::Impl {
       deliver(std::move(set));
       lock.lock();
       if (!wanted) loading = false;
+      idle.notify_all();
     }
   }
 };
@@ -197,6 +199,11 @@ TileLoaderStatistics TileLoader::statistics() const {
 }
 
 bool TileLoader::loading() const { return impl_->loading; }
+
+void TileLoader::wait() const {
+  std::unique_lock lock(impl_->mutex);
+  impl_->idle.wait(lock, [&] { return !impl_->loading || impl_->stopping; });
+}
 
 const io::CompiledMap& TileLoader::map() const { return *impl_->map; }
 

@@ -65,6 +65,15 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
     std::printf("latency: median %.2f ms, p99 %.2f ms, max %.2f ms\n", summary.latency_ms.median, summary.latency_ms.p99,
                 summary.latency_ms.max);
     std::printf("peak resident memory: %.1f MB\n", peak_rss_mb);
+    if (const auto& t = summary.tiles) {
+      std::printf("tiles: %zu sets, %zu tiles read, %zu held of %zu in reach at the end, planned peak %.1f MB, slowest set %.1f ms\n",
+                  t->sets, t->tiles_read, t->tiles_held, t->tiles_in_reach, static_cast<double>(t->peak_bytes) / 1e6, t->max_build_ms);
+      if (summary.latency_while_tiles_load_ms.count)
+        std::printf("latency while tiles load: median %.2f ms, p99 %.2f ms, max %.2f ms (%zu scans)\n",
+                    summary.latency_while_tiles_load_ms.median, summary.latency_while_tiles_load_ms.p99,
+                    summary.latency_while_tiles_load_ms.max, summary.latency_while_tiles_load_ms.count);
+      for (const auto& e : t->errors) std::printf("tile refused: %s\n", e.c_str());
+    }
     for (const auto& [reason, n] : summary.skipped_packets)
       std::printf("skipped packets: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
     if (summary.rejected_clouds) std::printf("skipped clouds: %llu\n", static_cast<unsigned long long>(summary.rejected_clouds));
@@ -97,6 +106,13 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
   j["processed_after_source_end"] = summary.processed_after_source_end;
   j["max_tracked_error_m"] = summary.max_tracked_error_m;
   j["peak_rss_mb"] = peak_rss_mb;
+  if (const auto& t = summary.tiles) {
+    j["tiles"] = {{"sets", t->sets},         {"read", t->tiles_read},           {"held", t->tiles_held},
+                  {"in_reach", t->tiles_in_reach}, {"refused", t->refused},     {"planned_peak_mb", static_cast<double>(t->peak_bytes) / 1e6},
+                  {"max_build_ms", t->max_build_ms}, {"errors", t->errors}};
+    const Statistics& w = summary.latency_while_tiles_load_ms;
+    j["latency_while_tiles_load"] = {{"scans", w.count}, {"median_ms", w.median}, {"p99_ms", w.p99}, {"max_ms", w.max}};
+  }
   // The filters: their counts, and their estimates against the ground truth.
   for (const runtime::FusionSummary& f : summary.fusion) {
     nlohmann::ordered_json fj;

@@ -84,6 +84,9 @@ struct SessionOptions {
   GnssStartOptions gnss_start;
   std::string ground_truth;              // TUM, to report errors against (optional)
 
+  // Tiles: a scan that asks for a new set waits for it (the daemon's replay as fast as possible,
+  // which has no deadline and must be the same on every machine).
+  bool wait_for_tiles = false;
   std::size_t queue = 2;                 // scans waiting for the matcher; the oldest goes when full
   double deadline_ms = 100;              // a scan whose match finishes later is counted late
   int threads = 2;                       // NDT threads

@@ -73,6 +73,9 @@ class TileLoader {
   TileLoaderStatistics statistics() const;
   // A set asked for and not yet handed over.
   bool loading() const;
+  // Until the set asked for is handed over (a replay as fast as possible: the same sets at the same
+  // scans on any machine).
+  void wait() const;
   const io::CompiledMap& map() const;
 
  private:

@@ -266,20 +266,24 @@ std::span<const std::byte> CompiledMap::block(std::size_t i) const {
 }
 
 std::vector<std::vector<NdtVoxelRecord>> CompiledMap::read(std::size_t i) const {
-  const std::span<const std::byte> b = block(i);
-  const CompiledTile& t = impl_->tiles[i];
   std::vector<std::vector<NdtVoxelRecord>> levels(impl_->settings.resolutions.size());
+  append(i, levels);
+  return levels;
+}
+
+void CompiledMap::append(std::size_t i, std::vector<std::vector<NdtVoxelRecord>>& levels, bool verify) const {
+  const CompiledTile& t = impl_->tiles.at(i);
+  const std::span<const std::byte> b =
+      verify ? block(i) : impl_->file.bytes().subspan(t.offset, t.bytes(impl_->settings.resolutions.size()));
+  levels.resize(impl_->settings.resolutions.size());
   const std::byte* p = b.data();
-  for (std::size_t l = 0; l < levels.size(); ++l) {
-    levels[l].resize(t.voxels[l]);
-    for (auto& r : levels[l]) r = decode_voxel(p), p += kCompiledVoxelBytes;
-  }
+  for (std::size_t l = 0; l < levels.size(); ++l)
+    for (std::uint32_t v = 0; v < t.voxels[l]; ++v, p += kCompiledVoxelBytes) levels[l].push_back(decode_voxel(p));
   // The pages go back to the page cache: the loader's memory is the maps it builds, not the file.
   static const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
   const auto begin = reinterpret_cast<std::uintptr_t>(b.data()) & ~(page - 1);
   const auto end = reinterpret_cast<std::uintptr_t>(b.data() + b.size());
   if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
-  return levels;
 }
 
 bool is_compiled_map(const std::string& path) {

@@ -7,12 +7,13 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
-#include <map>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
 
+#include <malloc.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -33,7 +34,7 @@ double distance_to_tile(const io::CompiledMap& map, const io::CompiledTile& t, c
 std::size_t tile_cost_bytes(const io::CompiledTile& tile, std::size_t levels) {
   std::size_t bytes = 0;
   for (std::size_t l = 0; l < levels; ++l)
-    bytes += 2 * NdtMap::max_bytes(tile.voxels[l]) + 2 * tile.voxels[l] * sizeof(NdtVoxelRecord);
+    bytes += 2 * NdtMap::max_bytes(tile.voxels[l]) + tile.voxels[l] * sizeof(NdtVoxelRecord);
   return bytes;
 }
 
@@ -74,47 +75,47 @@ struct TileLoader::Impl {
   TileLoaderStatistics stats;
   std::thread thread;
 
-  // The loader's own: the held tiles' records, the tiles refused, the sets handed over (freed here).
-  std::map<std::size_t, std::vector<std::vector<NdtVoxelRecord>>> held;
-  std::set<std::size_t> refused;
+  // The loader's own: the tiles whose checksum passed, those refused, the sets handed over (freed
+  // here, not on the matcher's thread).
+  std::set<std::size_t> verified, refused;
   std::deque<NdtPyramid> handed;
 
+  // A set is read afresh from the mapping every time (a tile costs microseconds from the page
+  // cache), so the loader holds no records between sets: its memory is two sets' maps and the
+  // records of the one being put together.
   TileSet assemble(const Eigen::Vector2d& here, const Eigen::Vector2d& ahead) {
     const auto t0 = std::chrono::steady_clock::now();
     const TilePlan plan = plan_tiles(*map, here, ahead, options);
     TileSet set;
     set.center = here, set.bytes = plan.bytes, set.in_reach = plan.in_reach;
-    std::map<std::size_t, std::vector<std::vector<NdtVoxelRecord>>> next;
+    const std::size_t levels = map->settings().resolutions.size();
+    std::vector<std::vector<NdtVoxelRecord>> records(levels);
+    for (std::size_t l = 0; l < levels; ++l) {
+      std::size_t n = 0;
+      for (const std::size_t i : plan.tiles) n += map->tiles()[i].voxels[l];
+      records[l].reserve(n);
+    }
     std::size_t read = 0;
     std::vector<std::string> errors;
     for (const std::size_t i : plan.tiles) {
       if (refused.count(i)) continue;
-      if (const auto it = held.find(i); it != held.end()) {
-        next.emplace(i, std::move(it->second));
-      } else {
-        try {
-          next.emplace(i, map->read(i));
-          ++read;
-        } catch (const std::runtime_error& e) {
-          // A damaged tile: refused once, said once; the rest of the map is used.
-          refused.insert(i);
-          errors.emplace_back(e.what());
-          std::fprintf(stderr, "ndtloc: %s; the tile is left out\n", e.what());
-          continue;
-        }
+      try {
+        const bool fresh = verified.insert(i).second;
+        map->append(i, records, fresh);
+        read += fresh;
+      } catch (const std::runtime_error& e) {
+        // A damaged tile: refused once, said once; the rest of the map is used. What it appended
+        // before the checksum failed is nothing (the check comes first).
+        verified.erase(i);
+        refused.insert(i);
+        errors.emplace_back(e.what());
+        std::fprintf(stderr, "ndtloc: %s; the tile is left out\n", e.what());
+        continue;
       }
       set.tiles.push_back(i);
     }
-    held = std::move(next);  // tiles out of reach are let go of here
-    const std::size_t levels = map->settings().resolutions.size();
-    for (std::size_t l = 0; l < levels; ++l) {
-      std::size_t n = 0;
-      for (const auto& [i, r] : held) n += r[l].size();
-      std::vector<NdtVoxelRecord> records;
-      records.reserve(n);
-      for (const auto& [i, r] : held) records.insert(records.end(), r[l].begin(), r[l].end());
-      set.maps.levels.push_back(NdtMap::from_records(std::move(records), map->settings().level_options(l)));
-    }
+    for (std::size_t l = 0; l < levels; ++l)
+      set.maps.levels.push_back(NdtMap::from_records(std::move(records[l]), map->settings().level_options(l)));
     set.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::lock_guard lock(mutex);
     ++stats.sets;
@@ -129,8 +130,11 @@ struct TileLoader::Impl {
   }
 
   void loop() {
-    // Below the matcher: a set is wanted seconds before it is needed.
-    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+    // Below everything: a set is wanted seconds before it is needed, and the matcher's threads own
+    // the cores while a scan is matched (SCHED_IDLE runs only on an idle core; nice 10 where the
+    // policy is not allowed).
+    const sched_param none{0};
+    if (::sched_setscheduler(0, SCHED_IDLE, &none) != 0) ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
     for (;;) {
       std::unique_lock lock(mutex);
       wake.wait(lock, [&] { return stopping || wanted.has_value(); });
@@ -138,11 +142,15 @@ struct TileLoader::Impl {
       const auto [here, velocity] = *wanted;
       wanted.reset();
       lock.unlock();
+      // The set before the one in use is freed here, before the next is put together, and not on
+      // the matcher's thread: two sets at most, the one in use and the one being built.
+      while (handed.size() > 1) handed.pop_front();
       TileSet set = assemble(here, here + velocity * options.prefetch_s);
-      // What the matcher let go of two sets ago is freed here, not on its thread.
       handed.push_back(set.maps);
-      while (handed.size() > 2) handed.pop_front();
       deliver(std::move(set));
+      // The sets let go of were freed into this thread's malloc arena: back to the system, or the
+      // process keeps the high-water mark of every set it ever assembled.
+      ::malloc_trim(0);
       lock.lock();
       if (!wanted) loading = false;
       idle.notify_all();

@@ -245,7 +245,7 @@ TEST_F(MapTiles, TheLoaderHandsOverSetsAndLeavesADamagedTileOut) {
     ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(20), [&] { return !got.empty(); }));
   }
   EXPECT_EQ(loader.statistics().sets, 2u);
-  EXPECT_EQ(loader.statistics().tiles_read, compiled->tiles().size());  // held tiles are not read again
+  EXPECT_EQ(loader.statistics().tiles_read, compiled->tiles().size());  // a tile's checksum is checked once
 
   // One tile's block damaged: the set is the others.
   std::string b = bytes_of(ndt);

@@ -98,6 +98,9 @@ class CompiledMap {
   // its block's checksum is wrong. The block's pages are let go of afterwards (the bytes stay in
   // the file and the page cache; the process's memory does not keep them).
   std::vector<std::vector<NdtVoxelRecord>> read(std::size_t tile) const;
+  // The same, appended to `levels` (one vector a level); `verify` false skips the checksum of a
+  // tile that passed it before (the bytes of a read-only mapping do not change).
+  void append(std::size_t tile, std::vector<std::vector<NdtVoxelRecord>>& levels, bool verify = true) const;
   // The raw block (for map merge), checked.
   std::span<const std::byte> block(std::size_t tile) const;
 

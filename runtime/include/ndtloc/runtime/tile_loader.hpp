@@ -1,6 +1,6 @@
 // The tiles of a compiled map (MAP.ndt) around the vehicle: planned within a radius of where it is
 // and of where it will be, nearest first, within a memory budget; read and indexed on a thread of
-// its own at a low priority, and handed over as a whole new map between scans (the matcher never
+// its own that runs on idle cores only, and handed over as a whole new map between scans (the matcher never
 // waits for it and never frees a map).
 #pragma once
 
@@ -26,7 +26,7 @@ struct TileLoadOptions {
 };
 
 // What a held tile costs: its maps at every level (twice: the set in use and the next one) and its
-// records while a set is put together.
+// records while a set is put together (the loader keeps none between sets).
 std::size_t tile_cost_bytes(const io::CompiledTile& tile, std::size_t levels);
 
 struct TilePlan {
@@ -50,7 +50,7 @@ struct TileSet {
 };
 
 struct TileLoaderStatistics {
-  std::size_t sets = 0, tiles_read = 0, tiles_held = 0, tiles_in_reach = 0, refused = 0;
+  std::size_t sets = 0, tiles_read = 0 /* first reads, checksum checked */, tiles_held = 0, tiles_in_reach = 0, refused = 0;
   std::size_t peak_bytes = 0;       // the largest planned cost
   double max_build_ms = 0;
   std::vector<std::string> errors;  // tiles refused (a wrong checksum), each once

@@ -23,6 +23,12 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) { return a / b - ((a % b 
 struct LevelGrid {
   double inv_resolution;
   std::int64_t per_tile_x, per_tile_y;  // voxels along a tile
+  // As NdtMap::build: a point outside the voxel keys' range is in no voxel.
+  bool in_range(const Eigen::Vector3f& p) const {
+    constexpr double limit = static_cast<double>(kVoxelAxisLimit - 1);
+    return std::abs(p.x() * inv_resolution) < limit && std::abs(p.y() * inv_resolution) < limit &&
+           std::abs(p.z() * inv_resolution) < limit;
+  }
   Cell cell(const Eigen::Vector3f& p) const {
     const auto vx = static_cast<std::int64_t>(std::floor(static_cast<double>(p.x()) * inv_resolution));
     const auto vy = static_cast<std::int64_t>(std::floor(static_cast<double>(p.y()) * inv_resolution));
@@ -47,7 +53,7 @@ std::vector<std::vector<NdtVoxelRecord>> fit_tile(const Cell& cell, std::span<co
     mine.clear();
     for (const auto* src : sources)
       for (const Eigen::Vector3f& p : *src)
-        if (grids[l].cell(p) == cell) mine.push_back(p);
+        if (grids[l].in_range(p) && grids[l].cell(p) == cell) mine.push_back(p);
     if (l + 1 == grids.size()) points = static_cast<std::uint32_t>(mine.size());
     const NdtMap map = NdtMap::build(PointView(mine), s.level_options(l));
     levels[l].reserve(map.size());
@@ -102,6 +108,7 @@ std::uint64_t compile_map(const std::string& map, CompiledMapSettings settings, 
     const std::vector<Eigen::Vector3f> all = finite_points(read_pcd(map));
     std::map<std::int64_t, std::map<std::int64_t, std::vector<Eigen::Vector3f>>> columns;  // x, y: points (map order)
     for (const Eigen::Vector3f& p : all) {
+      if (!grids.back().in_range(p)) continue;
       const Cell c = grids.back().cell(p);
       columns[c.first][c.second].push_back(p);
     }

@@ -117,7 +117,7 @@ TiledMapMetadata write_map_tiles(const PointCloud& map, double size, const std::
   std::size_t left_out = 0;
   for (std::size_t i = 0; i < map.size(); ++i) {
     const double cx = std::floor(x[i] / size), cy = std::floor(y[i] / size);
-    if (!std::isfinite(cx) || !std::isfinite(cy)) {
+    if (!(std::abs(cx) < 1e15) || !(std::abs(cy) < 1e15)) {  // NaN, infinite, or beyond any map
       ++left_out;
       continue;
     }

@@ -39,7 +39,8 @@ void write_map_metadata(const TiledMapMetadata& metadata);
 
 // Splits a map into square tiles of `size` m (by floor(x / size), floor(y / size); every field
 // kept, the points of a tile in their order in the map) written as binary PCDs into `directory`
-// with the metadata. Points with a non-finite x or y are left out and counted in `dropped`.
+// with the metadata. Points with a non-finite x or y (or beyond 10^15 tiles) are left out and
+// counted in `dropped`.
 // `progress(done, total)` is called as tiles are written.
 TiledMapMetadata write_map_tiles(const PointCloud& map, double size, const std::string& directory,
                                  std::size_t* dropped = nullptr,

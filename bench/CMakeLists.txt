@@ -9,6 +9,7 @@ add_executable(ndtloc_bench
   bench_drivers.cpp
   bench_ndt.cpp
   bench_pcd.cpp
+  bench_maps.cpp
   bench_localization.cpp
   demo_drive.cpp
 )

@@ -1,4 +1,4 @@
-// pointcloud_map_loader: loads a PCD map (or several tiles) and publishes it once, latched, on /map
+// pointcloud_map_loader: loads a PCD map (or several, or a tiled map's directory) and publishes it once, latched, on /map
 // (sensor_msgs/PointCloud2, frame `map`), optionally downsampled for display. Runs until stopped so
 // late subscribers get the map.
 #include <chrono>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "ndtloc/core/voxel_grid.hpp"
-#include "ndtloc/io/pcd.hpp"
+#include "ndtloc/io/map_tiles.hpp"
 #include "ndtloc/runtime/node_main.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
@@ -18,11 +18,11 @@ void run(const ndtloc::runtime::RosParameters& p, ndtloc::transport::Participant
   using namespace ndtloc;
   std::vector<std::string> files = p.paths("pcd_paths");
   if (files.empty() && !p.path("pcd_path").empty()) files.push_back(p.path("pcd_path"));
-  if (files.empty()) throw std::runtime_error("no map: set pcd_paths (a list of PCD files) or pcd_path");
+  if (files.empty()) throw std::runtime_error("no map: set pcd_paths (PCD files or tiled map directories) or pcd_path");
   std::vector<Eigen::Vector3f> points;
   for (const auto& f : files) {
-    const PointCloud tile = io::read_pcd(f);
-    const auto xyz = finite_points(tile);
+    // A PCD, or a tiled map's directory (Autoware's pointcloud_map_metadata.yaml and its tiles).
+    const auto xyz = finite_points(io::read_map_cloud(f));
     points.insert(points.end(), xyz.begin(), xyz.end());
     std::fprintf(stderr, "pointcloud_map_loader: %s: %zu points\n", f.c_str(), xyz.size());
   }

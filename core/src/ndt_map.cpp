@@ -146,14 +146,17 @@ void NdtMap::index(std::shared_ptr<detail::NdtMapData> data) {
     data->slots[s] = {data->keys[v], static_cast<std::uint32_t>(v)};
   }
   data_ = std::move(data);
-  if (!data_->voxels.empty()) kdtree_ = std::make_shared<const detail::NdtKdTree>(data_);
+  if (!data_->voxels.empty() && options_.kdtree) kdtree_ = std::make_shared<const detail::NdtKdTree>(data_);
 }
 
 NdtMap NdtMap::from_records(std::vector<NdtVoxelRecord> records, const NdtMapOptions& options) {
   if (!(options.resolution > 0) || !std::isfinite(options.resolution))
     throw std::invalid_argument("NdtMap: resolution must be positive");
   if (records.size() >= std::numeric_limits<std::uint32_t>::max()) throw std::invalid_argument("NdtMap: more than 2^32 voxels");
-  std::sort(records.begin(), records.end(), [](const NdtVoxelRecord& a, const NdtVoxelRecord& b) { return a.key < b.key; });
+  // Sorted by key through an index: the records are 184 bytes, the index 16.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(records.size());
+  for (std::size_t i = 0; i < records.size(); ++i) order[i] = {records[i].key, static_cast<std::uint32_t>(i)};
+  std::sort(order.begin(), order.end());
   NdtMap map;
   map.options_ = options;
   map.options_.min_points = std::max<std::size_t>(options.min_points, 3);
@@ -163,7 +166,8 @@ NdtMap NdtMap::from_records(std::vector<NdtVoxelRecord> records, const NdtMapOpt
   data->covariances.reserve(records.size());
   data->counts.reserve(records.size());
   data->keys.reserve(records.size());
-  for (const NdtVoxelRecord& r : records) {
+  for (const auto& [key, i] : order) {
+    const NdtVoxelRecord& r = records[i];
     if (r.key == kNoVoxelKey || !r.mean.allFinite() || !r.covariance.allFinite() || !r.inverse_covariance.allFinite())
       throw std::invalid_argument("NdtMap: a voxel record that is not finite");
     data->voxels.push_back({r.mean, r.inverse_covariance});
@@ -201,6 +205,8 @@ std::size_t NdtMap::memory_bytes() const {
 }
 
 void NdtMap::radius_search(const Eigen::Vector3d& p, void (*call)(void*, std::uint32_t), void* context) const {
+  if (!kdtree_ && !empty())
+    throw std::logic_error("NdtMap: the RADIUS search on a map built without its kd-tree (NdtMapOptions::kdtree)");
   if (!kdtree_ || !p.allFinite()) return;
   detail::CallbackResultSet result{options_.resolution * options_.resolution, call, context};
   const double q[3] = {p.x(), p.y(), p.z()};

@@ -8,6 +8,8 @@
 #include <optional>
 #include <thread>
 
+#include <tbb/task_arena.h>
+
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/compiled_map.hpp"
@@ -66,8 +68,21 @@ struct Daemon::Impl {
   explicit Impl(RunConfig c) : config(std::move(c)) {}
 
   void publish_map(const PointCloud& map);
+  // Tiles: the held set's voxel means, republished on /map with each set.
+  std::mutex map_mutex;
+  PointCloud held_map;
+  bool map_ready = false;  // map_writer is up (under map_mutex)
   const ScanRecord& process(const SensorScan& scan);
 };
+
+namespace {
+PointCloud means_of(const NdtMap& m) {
+  std::vector<Eigen::Vector3f> means;
+  means.reserve(m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) means.push_back(m.voxel(i).mean.cast<float>());
+  return xyz_cloud(means);
+}
+}  // namespace
 
 Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {
   Impl& d = *impl_;
@@ -117,7 +132,15 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     throw std::runtime_error(c.file + ": " + e.what());
   }
   if (!compiled) d.session->build_map(*PointView::of(map));
-  else if (c.map_tiles) d.session->use_tiles(compiled, *c.map_tiles);
+  else if (c.map_tiles)
+    // /map follows the tiles: each set's voxel means, latched, for viewers (set once DDS is up).
+    d.session->use_tiles(compiled, *c.map_tiles, [&d](const NdtMap& m) {
+      std::lock_guard lock(d.map_mutex);
+      d.held_map = means_of(m);
+      if (!d.map_ready) return;
+      tbb::task_arena alone(1, 1);  // on the loader's thread alone, at its priority
+      alone.execute([&] { d.publish_map(d.held_map); });
+    });
   else d.session->set_maps(NdtPyramid{io::read_compiled_levels(*compiled)});
   if (d.session->map().empty())
     throw std::runtime_error(c.map_pcd + ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points");
@@ -132,13 +155,10 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     if (urdf_joints.empty() && !c.extrinsics_from_tf)
       d.static_tf->send(transport::to_transform_stamped(d.config.base_from_sensor, 0, c.base_frame, d.config.sensor_frame));
     // A compiled map has no points left: its voxels' means stand for it.
-    if (compiled) {
-      std::vector<Eigen::Vector3f> means;
-      const NdtMap& m = d.session->map();
-      for (std::size_t i = 0; i < m.size(); ++i) means.push_back(m.voxel(i).mean.cast<float>());
-      map = xyz_cloud(means);
-    }
+    std::lock_guard lock(d.map_mutex);
+    if (compiled) map = c.map_tiles ? d.held_map : means_of(d.session->map());
     d.publish_map(map);
+    d.map_ready = true;
   }
   if (!c.fusion.empty()) {
     // The fixed frames the daemon knows, for the filters' sensors.

@@ -140,6 +140,7 @@ struct MatcherSession::Impl {
         localizer(localizer_options(options)),
         global_ndt(localizer_options(options).ndt) {
     if (options.localizer.background_search) search.emplace(options.localizer, global_options(options));
+    options.map.kdtree = options.localizer.ndt.search == NeighbourSearch::Radius;  // only RADIUS uses it
   }
 
   BuiltMap build(PointView points) {
@@ -361,10 +362,13 @@ void MatcherSession::set_maps(NdtPyramid maps) {
 void MatcherSession::build_map(PointView points) { impl_->use(impl_->build(points)); }
 const NdtMap& MatcherSession::map() const { return impl_->localizer.map(); }
 
-void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const TileLoadOptions& options) {
+void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const TileLoadOptions& options,
+                               std::function<void(const NdtMap&)> on_set) {
   Impl& s = *impl_;
   const io::CompiledMapSettings& c = map->settings();
+  const bool kdtree = s.options.map.kdtree;
   s.options.map = c.level_options(c.resolutions.size() - 1);
+  s.options.map.kdtree = kdtree;
   s.options.map_resolutions.assign(c.resolutions.begin(), c.resolutions.end() - 1);
   // Where the car will start, as far as the configuration tells.
   Eigen::Vector2d start = Eigen::Vector2d::Zero();
@@ -386,12 +390,17 @@ void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const
     b.maps = std::move(set.maps);
     return b;
   };
-  s.tiles = std::make_unique<TileLoader>(std::move(map), options, [&s, built](TileSet set) {
+  TileLoadOptions loading = options;
+  loading.kdtree = kdtree;
+  s.tiles = std::make_unique<TileLoader>(std::move(map), loading, [&s, built, on_set](TileSet set) {
     Impl::BuiltMap b = built(std::move(set));
+    if (on_set) on_set(b.maps.finest());
     std::lock_guard lock(s.pending_mutex);
     s.pending_map = std::move(b);
   });
-  s.use(built(s.tiles->load_now(start)));
+  Impl::BuiltMap first = built(s.tiles->load_now(start));
+  if (on_set) on_set(first.maps.finest());
+  s.use(std::move(first));
   std::fprintf(stderr, "%s: %zu tiles of %zu held around (%.0f, %.0f), %zu voxels\n", s.log_name.c_str(),
                s.tiles->statistics().tiles_held, s.tiles->map().tiles().size(), start.x(), start.y(),
                s.localizer.map().size());

@@ -13,7 +13,6 @@
 #include <thread>
 
 #include <malloc.h>
-#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -114,8 +113,11 @@ struct TileLoader::Impl {
       }
       set.tiles.push_back(i);
     }
-    for (std::size_t l = 0; l < levels; ++l)
-      set.maps.levels.push_back(NdtMap::from_records(std::move(records[l]), map->settings().level_options(l)));
+    for (std::size_t l = 0; l < levels; ++l) {
+      NdtMapOptions o = map->settings().level_options(l);
+      o.kdtree = options.kdtree;
+      set.maps.levels.push_back(NdtMap::from_records(std::move(records[l]), o));
+    }
     set.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::lock_guard lock(mutex);
     ++stats.sets;
@@ -130,11 +132,10 @@ struct TileLoader::Impl {
   }
 
   void loop() {
-    // Below everything: a set is wanted seconds before it is needed, and the matcher's threads own
-    // the cores while a scan is matched (SCHED_IDLE runs only on an idle core; nice 10 where the
-    // policy is not allowed).
-    const sched_param none{0};
-    if (::sched_setscheduler(0, SCHED_IDLE, &none) != 0) ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+    // Below the matcher: a set is wanted seconds before it is needed. Not SCHED_IDLE: on a machine
+    // kept busy by others (a perception stack, a compile) that starves the loader and the car
+    // drives off its tiles; nice 10 still gets its share.
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
     for (;;) {
       std::unique_lock lock(mutex);
       wake.wait(lock, [&] { return stopping || wanted.has_value(); });

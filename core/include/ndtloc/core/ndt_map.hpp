@@ -32,6 +32,9 @@ struct NdtMapOptions {
   double resolution = 1.0;          // voxel edge, metres
   std::size_t min_points = 6;       // points a voxel needs for a Gaussian (PCL's default)
   double eigenvalue_ratio = 0.01;   // eq. 6.11: λ >= ratio * λmax
+  // The kd-tree over the means that only the RADIUS search uses; a matcher on a direct search goes
+  // without (a tile set is indexed in a third of the time, and the map is smaller).
+  bool kdtree = true;
 };
 
 // The hot part of a voxel, what the score needs.

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -98,8 +99,11 @@ class MatcherSession {
   // A compiled map's tiles around the vehicle (TileLoader), instead of one map: the first set now,
   // around the configured start (the initial pose, the ground truth's first pose; else the middle
   // of the map), the next ones put together off the matching thread as the car moves and swapped
-  // in before a scan. The session's map resolutions become the compiled map's levels.
-  void use_tiles(std::shared_ptr<const io::CompiledMap> map, const TileLoadOptions& options);
+  // in before a scan. The session's map resolutions become the compiled map's levels. `on_set` is
+  // called with each set's finest map (the first on this thread, the next on the loader's), for
+  // /map.
+  void use_tiles(std::shared_ptr<const io::CompiledMap> map, const TileLoadOptions& options,
+                 std::function<void(const NdtMap&)> on_set = {});
   // The loader's counts, when tiles are in use.
   std::optional<TileLoaderStatistics> tile_statistics() const;
   // A pose to (re)start from, from any thread (/initialpose does this): taken before the next scan.

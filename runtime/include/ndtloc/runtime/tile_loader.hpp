@@ -1,6 +1,6 @@
 // The tiles of a compiled map (MAP.ndt) around the vehicle: planned within a radius of where it is
 // and of where it will be, nearest first, within a memory budget; read and indexed on a thread of
-// its own that runs on idle cores only, and handed over as a whole new map between scans (the matcher never
+// its own at a low priority (nice 10), and handed over as a whole new map between scans (the matcher never
 // waits for it and never frees a map).
 #pragma once
 
@@ -23,6 +23,7 @@ struct TileLoadOptions {
   double update_distance_m = 20;    // map.tiles.update_distance_m: a new set once the car has moved this far
   double prefetch_s = 3;            // map.tiles.prefetch_s: also the tiles around where it will be in this time
   std::size_t max_memory_mb = 0;    // map.max_memory_mb: the loader's maps (two sets and the one read) stay below (0: no limit)
+  bool kdtree = true;               // the sets' kd-trees (only the RADIUS search needs them; the session says)
 };
 
 // What a held tile costs: its maps at every level (twice: the set in use and the next one) and its

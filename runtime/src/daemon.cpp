@@ -66,6 +66,8 @@ struct Daemon::Impl {
   std::vector<float> base_dt;
 
   explicit Impl(RunConfig c) : config(std::move(c)) {}
+  // The session first: its tile loader calls back into what is declared after it (/map).
+  ~Impl() { session.reset(); }
 
   void publish_map(const PointCloud& map);
   // Tiles: the held set's voxel means, republished on /map with each set.

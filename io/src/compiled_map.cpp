@@ -279,10 +279,15 @@ void CompiledMap::append(std::size_t i, std::vector<std::vector<NdtVoxelRecord>>
   const std::byte* p = b.data();
   for (std::size_t l = 0; l < levels.size(); ++l)
     for (std::uint32_t v = 0; v < t.voxels[l]; ++v, p += kCompiledVoxelBytes) levels[l].push_back(decode_voxel(p));
-  // The pages go back to the page cache: the loader's memory is the maps it builds, not the file.
+}
+
+void CompiledMap::release(std::size_t i) const {
+  const CompiledTile& t = impl_->tiles.at(i);
+  const std::span<const std::byte> b = impl_->file.bytes().subspan(t.offset, t.bytes(impl_->settings.resolutions.size()));
+  // Whole pages inside the block only: a neighbour sharing a page keeps it.
   static const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
-  const auto begin = reinterpret_cast<std::uintptr_t>(b.data()) & ~(page - 1);
-  const auto end = reinterpret_cast<std::uintptr_t>(b.data() + b.size());
+  const auto begin = (reinterpret_cast<std::uintptr_t>(b.data()) + page - 1) & ~(page - 1);
+  const auto end = reinterpret_cast<std::uintptr_t>(b.data() + b.size()) & ~(page - 1);
   if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
 }
 

@@ -382,11 +382,22 @@ void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const
       sum += Eigen::Vector2d((static_cast<double>(t.ix) + 0.5) * c.tile_x, (static_cast<double>(t.iy) + 0.5) * c.tile_y);
     start = sum / static_cast<double>(map->tiles().size());
   }
-  auto built = [&s](TileSet set) {
-    // On the loader's thread, on it alone: the grid is the set's, built at the loader's priority.
+  // The global search's grid covers the set; it is rebuilt once the car has gone a third of the
+  // radius from where it was built (state of the loader's thread alone, after the first set).
+  struct GridState {
+    std::shared_ptr<const ScoreGrid> grid;
+    Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  };
+  auto grid_state = std::make_shared<GridState>();
+  auto built = [&s, grid_state, radius = options.radius_m](TileSet set) {
     Impl::BuiltMap b;
-    tbb::task_arena alone(1, 1);
-    alone.execute([&] { b.grid = s.grid_of(set.maps.finest()); });
+    if (!grid_state->grid || (set.center - grid_state->center).norm() > radius / 3) {
+      // On the loader's thread, on it alone, at its priority.
+      tbb::task_arena alone(1, 1);
+      alone.execute([&] { grid_state->grid = s.grid_of(set.maps.finest()); });
+      grid_state->center = set.center;
+    }
+    b.grid = grid_state->grid;
     b.maps = std::move(set.maps);
     return b;
   };

@@ -77,10 +77,11 @@ struct TileLoader::Impl {
   // The loader's own: the tiles whose checksum passed, those refused, the sets handed over (freed
   // here, not on the matcher's thread).
   std::set<std::size_t> verified, refused;
+  std::set<std::size_t> held;  // the last set's tiles: their pages stay mapped in
   std::deque<NdtPyramid> handed;
 
-  // A set is read afresh from the mapping every time (a tile costs microseconds from the page
-  // cache), so the loader holds no records between sets: its memory is two sets' maps and the
+  // A set is read afresh from the mapping every time (decoding a held tile's mapped pages again is
+  // cheaper than keeping its records), so the loader holds no records between sets: its memory is two sets' maps and the
   // records of the one being put together.
   TileSet assemble(const Eigen::Vector2d& here, const Eigen::Vector2d& ahead) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -113,6 +114,11 @@ struct TileLoader::Impl {
       }
       set.tiles.push_back(i);
     }
+    // Tiles that left the set let go of their pages; those kept are read again without a fault.
+    std::set<std::size_t> now(set.tiles.begin(), set.tiles.end());
+    for (const std::size_t i : held)
+      if (!now.count(i)) map->release(i);
+    held = std::move(now);
     for (std::size_t l = 0; l < levels; ++l) {
       NdtMapOptions o = map->settings().level_options(l);
       o.kdtree = options.kdtree;

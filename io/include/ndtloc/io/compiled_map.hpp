@@ -95,12 +95,14 @@ class CompiledMap {
   // The tile holding (x, y), or -1.
   std::int64_t find(std::int64_t ix, std::int64_t iy) const;
   // A tile's voxels, level by level. Throws std::runtime_error naming the file and the tile when
-  // its block's checksum is wrong. The block's pages are let go of afterwards (the bytes stay in
-  // the file and the page cache; the process's memory does not keep them).
+  // its block's checksum is wrong.
   std::vector<std::vector<NdtVoxelRecord>> read(std::size_t tile) const;
   // The same, appended to `levels` (one vector a level); `verify` false skips the checksum of a
   // tile that passed it before (the bytes of a read-only mapping do not change).
   void append(std::size_t tile, std::vector<std::vector<NdtVoxelRecord>>& levels, bool verify = true) const;
+  // Lets go of a tile's pages (a tile no longer held): the bytes stay in the file and the page
+  // cache, the process's resident memory does not keep them.
+  void release(std::size_t tile) const;
   // The raw block (for map merge), checked.
   std::span<const std::byte> block(std::size_t tile) const;
 

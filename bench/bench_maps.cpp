@@ -67,6 +67,7 @@ void tile_read(benchmark::State& state, bool cold) {
   for (auto _ : state) {
     if (cold) {
       state.PauseTiming();
+      map.release(i);  // unmapped from this process first, or the page cache keeps them for it
       const int fd = ::open(map.path().c_str(), O_RDONLY);
       ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
       ::close(fd);

@@ -31,7 +31,7 @@ double distance_to_tile(const io::CompiledMap& map, const io::CompiledTile& t, c
 }  // namespace
 
 std::size_t tile_cost_bytes(const io::CompiledTile& tile, std::size_t levels) {
-  std::size_t bytes = 0;
+  std::size_t bytes = tile.bytes(levels);  // its pages, mapped in while it is held
   for (std::size_t l = 0; l < levels; ++l)
     bytes += 2 * NdtMap::max_bytes(tile.voxels[l]) + tile.voxels[l] * sizeof(NdtVoxelRecord);
   return bytes;
@@ -81,8 +81,8 @@ struct TileLoader::Impl {
   std::deque<NdtPyramid> handed;
 
   // A set is read afresh from the mapping every time (decoding a held tile's mapped pages again is
-  // cheaper than keeping its records), so the loader holds no records between sets: its memory is two sets' maps and the
-  // records of the one being put together.
+  // cheaper than keeping its records), so the loader holds no records between sets: its memory is
+  // two sets' maps, the records of the one being put together and the held tiles' mapped pages.
   TileSet assemble(const Eigen::Vector2d& here, const Eigen::Vector2d& ahead) {
     const auto t0 = std::chrono::steady_clock::now();
     const TilePlan plan = plan_tiles(*map, here, ahead, options);

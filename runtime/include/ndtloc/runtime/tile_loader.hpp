@@ -26,8 +26,8 @@ struct TileLoadOptions {
   bool kdtree = true;               // the sets' kd-trees (only the RADIUS search needs them; the session says)
 };
 
-// What a held tile costs: its maps at every level (twice: the set in use and the next one) and its
-// records while a set is put together (the loader keeps none between sets).
+// What a held tile costs: its maps at every level (twice: the set in use and the next one), its
+// records while a set is put together (the loader keeps none between sets) and its mapped pages.
 std::size_t tile_cost_bytes(const io::CompiledTile& tile, std::size_t levels);
 
 struct TilePlan {

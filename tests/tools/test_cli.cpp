@@ -82,6 +82,38 @@ TEST(Cli, GlobalizeFindsTheBundledScan) {
   EXPECT_NE(r.out.find("--area needs 3 comma-separated numbers"), std::string::npos) << r.out;
 }
 
+TEST(Cli, MapTileAndCompileAlignLikeThePcd) {
+  // The bundled block as a PCD, as 20 m tiles, and compiled (in two parts, merged): align gives the
+  // same transform from each, to the last digit (the voxels are the same).
+  const testing::TempDir dir;
+  const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
+  CliResult r = run("map tile " + demo + "block.pcd --size 20 --out " + dir.file("tiles") + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["points"], 164210);
+  for (const char* part : {"1/2", "2/2"}) {
+    r = run("map compile " + dir.file("tiles") + " --part " + part + " --out " + dir.file(std::string("p") + part[0] + ".ndt") +
+            " --json");
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  r = run("map merge " + dir.file("p1.ndt") + " " + dir.file("p2.ndt") + " --out " + dir.file("block.ndt"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string source = " --source " + demo + "scan.pcd --init -45,40,0,0,0,0.3 --json";
+  std::string transform;
+  for (const std::string target : {demo + "block.pcd", dir.file("tiles"), dir.file("block.ndt")}) {
+    r = run("align --target " + target + source);
+    ASSERT_EQ(r.status, 0) << target << ": " << r.out;
+    const auto t = nlohmann::json::parse(r.out)["transform"].dump();
+    if (transform.empty()) transform = t;
+    EXPECT_EQ(t, transform) << target;
+  }
+  r = run("map compile " + dir.file("tiles") + " --part 3/2 --out " + dir.file("x.ndt"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("--part 3/2: want K/N with 1 <= K <= N"), std::string::npos) << r.out;
+  r = run("map compile " + dir.file("tiles") + " --resolution 3 --out " + dir.file("x.ndt"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("not a multiple of the resolution"), std::string::npos) << r.out;
+}
+
 TEST(Cli, ErrorsExitNonZeroWithTheMessage) {
   testing::TempDir dir;
   std::ofstream(dir.file("bad.pcd")) << "FIELDS x\nSIZE 4\nTYPE F\nWIDTH 2\nDATA ascii\n1\nzz\n";

@@ -27,9 +27,19 @@ set(NDTLOC_MESSAGES
   rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo rmw_dds_common/msg/ParticipantEntitiesInfo
   diagnostic_msgs/msg/KeyValue diagnostic_msgs/msg/DiagnosticStatus diagnostic_msgs/msg/DiagnosticArray
   rosgraph_msgs/msg/Clock
+  autoware_map_msgs/msg/AreaInfo autoware_map_msgs/msg/PointCloudMapCellMetaData
+  autoware_map_msgs/msg/PointCloudMapCellWithID
+  autoware_map_msgs/srv/GetPartialPointCloudMap_Request autoware_map_msgs/srv/GetPartialPointCloudMap_Response
+  autoware_map_msgs/srv/GetDifferentialPointCloudMap_Request autoware_map_msgs/srv/GetDifferentialPointCloudMap_Response
 )
 # Parts of other messages that no topic carries on its own: generated, but not in the topic list.
-set(NDTLOC_PART_MESSAGES rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo)
+# Autoware's map loading services (rq/ rr/ topics) are generated for the service layer to come, not
+# yet topics of their own.
+set(NDTLOC_PART_MESSAGES rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo
+  autoware_map_msgs/msg/AreaInfo autoware_map_msgs/msg/PointCloudMapCellMetaData
+  autoware_map_msgs/msg/PointCloudMapCellWithID
+  autoware_map_msgs/srv/GetPartialPointCloudMap_Request autoware_map_msgs/srv/GetPartialPointCloudMap_Response
+  autoware_map_msgs/srv/GetDifferentialPointCloudMap_Request autoware_map_msgs/srv/GetDifferentialPointCloudMap_Response)
 set(idl_dir ${CMAKE_CURRENT_SOURCE_DIR}/idl)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 

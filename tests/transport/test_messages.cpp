@@ -11,6 +11,7 @@
 #include "ndtloc/transport/point_cloud2.hpp"
 #include "std_msgs/msg/HeaderPubSubTypes.h"
 #include "geometry_msgs/msg/PoseWithCovarianceStampedPubSubTypes.h"
+#include "autoware_map_msgs/srv/GetDifferentialPointCloudMap_RequestPubSubTypes.h"
 #include "test_support.hpp"
 
 namespace ndtloc {
@@ -51,6 +52,23 @@ TEST(Cdr, HeaderMatchesTheHandComputedBytes) {
   std_msgs::msg::HeaderPubSubType type;
   EXPECT_EQ(type.getName(), std::string("std_msgs::msg::dds_::Header_"));
   EXPECT_FALSE(type.m_isGetKeyDefined);  // ROS 2 topics are keyless
+}
+
+// Autoware's differential map request as rmw_fastrtps sends it on rq/<service>Request: its ROS 2
+// type name, and the area's three floats then the cached ids' sequence of strings.
+TEST(Cdr, DifferentialMapRequestLayout) {
+  autoware_map_msgs::srv::GetDifferentialPointCloudMap_Request m;
+  m.area().center_x(1.0f);
+  m.area().center_y(-2.0f);
+  m.area().radius(150.0f);
+  m.cached_ids({"a"});
+  const std::vector<std::uint8_t> want = {0x00, 0x01, 0x00, 0x00,  // CDR little endian
+                                          0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0xc0, 0x00, 0x00, 0x16, 0x43,
+                                          0x01, 0x00, 0x00, 0x00,  // one id
+                                          0x02, 0x00, 0x00, 0x00, 0x61, 0x00};
+  EXPECT_EQ((cdr<autoware_map_msgs::srv::GetDifferentialPointCloudMap_RequestPubSubType>(m)), want);
+  autoware_map_msgs::srv::GetDifferentialPointCloudMap_RequestPubSubType type;
+  EXPECT_EQ(type.getName(), std::string("autoware_map_msgs::srv::dds_::GetDifferentialPointCloudMap_Request_"));
 }
 
 // PoseWithCovarianceStamped: after the header string, doubles align to 8 from the start of the data.

@@ -33,13 +33,10 @@ set(NDTLOC_MESSAGES
   autoware_map_msgs/srv/GetDifferentialPointCloudMap_Request autoware_map_msgs/srv/GetDifferentialPointCloudMap_Response
 )
 # Parts of other messages that no topic carries on its own: generated, but not in the topic list.
-# Autoware's map loading services (rq/ rr/ topics) are generated for the service layer to come, not
-# yet topics of their own.
+# (Autoware's map services' requests and responses are topic types: rq/ and rr/ topics carry them.)
 set(NDTLOC_PART_MESSAGES rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo
   autoware_map_msgs/msg/AreaInfo autoware_map_msgs/msg/PointCloudMapCellMetaData
-  autoware_map_msgs/msg/PointCloudMapCellWithID
-  autoware_map_msgs/srv/GetPartialPointCloudMap_Request autoware_map_msgs/srv/GetPartialPointCloudMap_Response
-  autoware_map_msgs/srv/GetDifferentialPointCloudMap_Request autoware_map_msgs/srv/GetDifferentialPointCloudMap_Response)
+  autoware_map_msgs/msg/PointCloudMapCellWithID)
 set(idl_dir ${CMAKE_CURRENT_SOURCE_DIR}/idl)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 

@@ -107,6 +107,29 @@ json to_json(const sensor_msgs::msg::NavSatFix& m, const JsonOptions& o) {
           {"position_covariance", array(m.position_covariance(), "double", o)},
           {"position_covariance_type", m.position_covariance_type()}};
 }
+json to_json(const autoware_map_msgs::msg::AreaInfo& m, const JsonOptions&) {
+  return {{"center_x", m.center_x()}, {"center_y", m.center_y()}, {"radius", m.radius()}};
+}
+json to_json(const autoware_map_msgs::msg::PointCloudMapCellMetaData& m, const JsonOptions&) {
+  return {{"min_x", m.min_x()}, {"min_y", m.min_y()}, {"max_x", m.max_x()}, {"max_y", m.max_y()}};
+}
+json to_json(const autoware_map_msgs::msg::PointCloudMapCellWithID& m, const JsonOptions& o) {
+  return {{"cell_id", m.cell_id()}, {"pointcloud", to_json(m.pointcloud(), o)}, {"metadata", to_json(m.metadata(), o)}};
+}
+json to_json(const autoware_map_msgs::srv::GetPartialPointCloudMap_Request& m, const JsonOptions& o) {
+  return {{"area", to_json(m.area(), o)}};
+}
+json to_json(const autoware_map_msgs::srv::GetPartialPointCloudMap_Response& m, const JsonOptions& o) {
+  return {{"header", to_json(m.header(), o)}, {"new_pointcloud_with_ids", message_array(m.new_pointcloud_with_ids(), o)}};
+}
+json to_json(const autoware_map_msgs::srv::GetDifferentialPointCloudMap_Request& m, const JsonOptions& o) {
+  return {{"area", to_json(m.area(), o)}, {"cached_ids", array(m.cached_ids(), "string", o)}};
+}
+json to_json(const autoware_map_msgs::srv::GetDifferentialPointCloudMap_Response& m, const JsonOptions& o) {
+  return {{"header", to_json(m.header(), o)},
+          {"new_pointcloud_with_ids", message_array(m.new_pointcloud_with_ids(), o)},
+          {"ids_to_remove", array(m.ids_to_remove(), "string", o)}};
+}
 json to_json(const tf2_msgs::msg::TFMessage& m, const JsonOptions& o) {
   return {{"transforms", message_array(m.transforms(), o)}};
 }

@@ -16,6 +16,10 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include "autoware_map_msgs/srv/GetDifferentialPointCloudMap_RequestPubSubTypes.h"
+#include "autoware_map_msgs/srv/GetDifferentialPointCloudMap_ResponsePubSubTypes.h"
+#include "autoware_map_msgs/srv/GetPartialPointCloudMap_RequestPubSubTypes.h"
+#include "autoware_map_msgs/srv/GetPartialPointCloudMap_ResponsePubSubTypes.h"
 #include "builtin_interfaces/msg/TimePubSubTypes.h"
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
 #include "diagnostic_msgs/msg/DiagnosticStatusPubSubTypes.h"

@@ -195,6 +195,10 @@ struct CompiledMap::Impl {
   std::uint64_t points = 0;
   explicit Impl(const std::string& path) : file(path, false) {}
   [[noreturn]] void fail(const std::string& why) const { throw std::runtime_error(file.path() + ": " + why); }
+  // A tile's block in the mapping, unchecked.
+  std::span<const std::byte> bytes_of(const CompiledTile& t) const {
+    return file.bytes().subspan(t.offset, t.bytes(settings.resolutions.size()));
+  }
 };
 
 CompiledMap::CompiledMap(const std::string& path) : impl_(std::make_unique<Impl>(path)) {
@@ -259,7 +263,7 @@ std::int64_t CompiledMap::find(std::int64_t ix, std::int64_t iy) const {
 
 std::span<const std::byte> CompiledMap::block(std::size_t i) const {
   const CompiledTile& t = impl_->tiles.at(i);
-  const std::span<const std::byte> b = impl_->file.bytes().subspan(t.offset, t.bytes(impl_->settings.resolutions.size()));
+  const std::span<const std::byte> b = impl_->bytes_of(t);
   if (crc_of(b.data(), b.size()) != t.crc)
     impl_->fail("tile (" + std::to_string(t.ix) + ", " + std::to_string(t.iy) + "): its checksum is wrong (a damaged file)");
   return b;
@@ -273,8 +277,7 @@ std::vector<std::vector<NdtVoxelRecord>> CompiledMap::read(std::size_t i) const 
 
 void CompiledMap::append(std::size_t i, std::vector<std::vector<NdtVoxelRecord>>& levels, bool verify) const {
   const CompiledTile& t = impl_->tiles.at(i);
-  const std::span<const std::byte> b =
-      verify ? block(i) : impl_->file.bytes().subspan(t.offset, t.bytes(impl_->settings.resolutions.size()));
+  const std::span<const std::byte> b = verify ? block(i) : impl_->bytes_of(t);
   levels.resize(impl_->settings.resolutions.size());
   const std::byte* p = b.data();
   for (std::size_t l = 0; l < levels.size(); ++l)
@@ -282,8 +285,7 @@ void CompiledMap::append(std::size_t i, std::vector<std::vector<NdtVoxelRecord>>
 }
 
 void CompiledMap::release(std::size_t i) const {
-  const CompiledTile& t = impl_->tiles.at(i);
-  const std::span<const std::byte> b = impl_->file.bytes().subspan(t.offset, t.bytes(impl_->settings.resolutions.size()));
+  const std::span<const std::byte> b = impl_->bytes_of(impl_->tiles.at(i));
   // Whole pages inside the block only: a neighbour sharing a page keeps it.
   static const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
   const auto begin = (reinterpret_cast<std::uintptr_t>(b.data()) + page - 1) & ~(page - 1);

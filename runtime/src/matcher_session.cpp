@@ -156,6 +156,13 @@ struct MatcherSession::Impl {
     if (!options.global.enabled || map.empty()) return nullptr;
     return std::make_shared<const ScoreGrid>(ScoreGrid::build(map, options.global.grid));
   }
+  // Maps built elsewhere (a compiled map's levels, coarsest first): the session's map options are
+  // theirs, but for the kd-tree, which the session's own search decides.
+  void take_levels(NdtMapOptions finest, std::span<const double> levels) {
+    finest.kdtree = options.map.kdtree;
+    options.map = finest;
+    options.map_resolutions.assign(levels.begin(), levels.end() - 1);
+  }
   void use(BuiltMap b) {
     localizer.set_maps(std::move(b.maps));
     grid = std::move(b.grid);
@@ -351,9 +358,7 @@ void MatcherSession::set_map(NdtMap map) {
 }
 void MatcherSession::set_maps(NdtPyramid maps) {
   Impl& s = *impl_;
-  s.options.map = maps.finest().options();
-  s.options.map_resolutions.clear();
-  for (std::size_t l = 0; l + 1 < maps.levels.size(); ++l) s.options.map_resolutions.push_back(maps.levels[l].resolution());
+  s.take_levels(maps.finest().options(), maps.resolutions());
   Impl::BuiltMap b;
   s.arena.execute([&] { b.grid = s.grid_of(maps.finest()); });
   b.maps = std::move(maps);
@@ -366,10 +371,7 @@ void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const
                                std::function<void(const NdtMap&)> on_set) {
   Impl& s = *impl_;
   const io::CompiledMapSettings& c = map->settings();
-  const bool kdtree = s.options.map.kdtree;
-  s.options.map = c.level_options(c.resolutions.size() - 1);
-  s.options.map.kdtree = kdtree;
-  s.options.map_resolutions.assign(c.resolutions.begin(), c.resolutions.end() - 1);
+  s.take_levels(c.level_options(c.resolutions.size() - 1), c.resolutions);
   // Where the car will start, as far as the configuration tells.
   Eigen::Vector2d start = Eigen::Vector2d::Zero();
   if (s.options.initial_pose) {
@@ -402,7 +404,7 @@ void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const
     return b;
   };
   TileLoadOptions loading = options;
-  loading.kdtree = kdtree;
+  loading.kdtree = s.options.map.kdtree;
   s.tiles = std::make_unique<TileLoader>(std::move(map), loading, [&s, built, on_set](TileSet set) {
     Impl::BuiltMap b = built(std::move(set));
     if (on_set) on_set(b.maps.finest());

@@ -17,6 +17,7 @@
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/scan_folder.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/runtime/map_datum.hpp"
 #include "progress.hpp"
 
 namespace ndtloc::tools {
@@ -66,14 +67,11 @@ void run_build(const BuildArgs& a) {
 
 // The datum travels with the map: MAP.datum.yaml beside the input is copied beside the output.
 void copy_datum(const std::string& from, const std::string& to) {
-  namespace fs = std::filesystem;
-  auto datum = [](const std::string& map) {
-    fs::path p(map);
-    return fs::is_directory(p) ? p / "map.datum.yaml" : p.replace_extension(".datum.yaml");
-  };
+  const std::string source = runtime::map_datum_path(from);
   std::error_code ec;
-  if (fs::exists(datum(from))) fs::copy_file(datum(from), datum(to), fs::copy_options::overwrite_existing, ec);
-  if (ec) throw std::runtime_error(datum(to).string() + ": " + ec.message());
+  if (std::filesystem::exists(source))
+    std::filesystem::copy_file(source, runtime::map_datum_path(to), std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) throw std::runtime_error(runtime::map_datum_path(to) + ": " + ec.message());
 }
 
 struct TileArgs {

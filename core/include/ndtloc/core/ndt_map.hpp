@@ -94,7 +94,6 @@ class NdtMap {
   const Eigen::Matrix3d& covariance(std::size_t i) const { return data_->covariances[i]; }
   std::uint32_t point_count(std::size_t i) const { return data_->counts[i]; }
   VoxelCoord coord(std::size_t i) const { return voxel_coord_of_key(data_->keys[i]); }
-  std::uint64_t key(std::size_t i) const { return data_->keys[i]; }
   NdtVoxelRecord record(std::size_t i) const;
   std::size_t memory_bytes() const;                                  // whole map
   std::size_t bytes_per_voxel() const { return empty() ? 0 : memory_bytes() / size(); }

@@ -45,6 +45,7 @@ add_executable(ndtloc_tests
   transport/test_bag_dds.cpp
   transport/test_fusion_dds.cpp
   transport/test_security.cpp
+  transport/test_services.cpp
 )
 target_link_libraries(ndtloc_tests PRIVATE yaml-cpp PkgConfig::SQLITE3 BZip2::BZip2 PkgConfig::LZ4 nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -11,10 +11,24 @@ namespace ndtloc::transport::detail {
 
 using eprosima::fastrtps::types::ReturnCode_t;
 
-std::array<std::uint8_t, 24> gid_of(const rtps::GUID_t& guid) {
-  std::array<std::uint8_t, 24> g{};
+Guid guid_of(const rtps::GUID_t& guid) {
+  Guid g{};
   std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), g.begin());
   std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), g.begin() + 12);
+  return g;
+}
+
+rtps::GUID_t fastdds_guid(const Guid& g) {
+  rtps::GUID_t out;
+  std::copy(g.begin(), g.begin() + 12, std::begin(out.guidPrefix.value));
+  std::copy(g.begin() + 12, g.end(), std::begin(out.entityId.value));
+  return out;
+}
+
+std::array<std::uint8_t, 24> gid_of(const rtps::GUID_t& guid) {
+  std::array<std::uint8_t, 24> g{};
+  const Guid id = guid_of(guid);
+  std::copy(id.begin(), id.end(), g.begin());
   return g;
 }
 

@@ -25,6 +25,9 @@ namespace ndtloc::transport::detail {
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;  // GUIDs, discovery info, memory policies
 
+Guid guid_of(const rtps::GUID_t& guid);
+rtps::GUID_t fastdds_guid(const Guid& guid);
+// The ROS 2 (Humble) gid: the GUID, zero padded to 24 bytes.
 std::array<std::uint8_t, 24> gid_of(const rtps::GUID_t& guid);
 
 // What discovery has told us about one remote or local endpoint.

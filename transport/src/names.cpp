@@ -31,6 +31,11 @@ std::string dds_topic_name(std::string_view ros_topic) {
   return "rt/" + std::string(name);
 }
 
+ServiceTopics dds_service_topics(std::string_view ros_service) {
+  const std::string name = dds_topic_name(ros_service).substr(3);
+  return {"rq/" + name + "Request", "rr/" + name + "Reply"};
+}
+
 std::optional<std::string> ros_topic_name(std::string_view dds_topic) {
   if (dds_topic.size() <= 3 || dds_topic.substr(0, 3) != "rt/") return std::nullopt;
   return "/" + std::string(dds_topic.substr(3));

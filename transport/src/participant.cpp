@@ -8,10 +8,14 @@
 #include <algorithm>
 #include <map>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
+#include <fastdds/rtps/common/WriteParams.h>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -72,13 +76,41 @@ NDTLOC_TOPIC_MESSAGES(NDTLOC_PUBSUB)
 
 namespace detail {
 
-// One writer or reader; unregisters on destruction (the reader before its listener).
+SampleId sample_id_of(const rtps::SampleIdentity& s) {
+  return {guid_of(s.writer_guid()), (static_cast<std::int64_t>(s.sequence_number().high) << 32) |
+                                        static_cast<std::int64_t>(s.sequence_number().low)};
+}
+rtps::SampleIdentity fastdds_sample_id(const SampleId& s) {
+  rtps::SampleIdentity out;
+  out.writer_guid(fastdds_guid(s.writer_guid));
+  out.sequence_number(rtps::SequenceNumber_t(static_cast<std::int32_t>(s.sequence >> 32),
+                                             static_cast<std::uint32_t>(s.sequence & 0xffffffff)));
+  return out;
+}
+
+// The readers a writer is matched with, by GUID (Fast DDS 2.9 does not list them itself).
+struct WriterListener : dds::DataWriterListener {
+  mutable std::mutex mutex;
+  std::set<rtps::GUID_t> readers;
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    std::lock_guard lock(mutex);
+    if (s.current_count_change > 0) readers.insert(rtps::iHandle2GUID(s.last_subscription_handle));
+    if (s.current_count_change < 0) readers.erase(rtps::iHandle2GUID(s.last_subscription_handle));
+  }
+  bool has(const rtps::GUID_t& g) const {
+    std::lock_guard lock(mutex);
+    return readers.count(g) > 0;
+  }
+};
+
+// One writer or reader; unregisters on destruction (the endpoint before its listener).
 struct Endpoint {
   std::shared_ptr<Domain> domain;
   dds::Topic* topic = nullptr;
   dds::DataWriter* writer = nullptr;
   dds::DataReader* reader = nullptr;
   std::unique_ptr<dds::DataReaderListener> listener;
+  std::unique_ptr<WriterListener> writer_listener;
   std::array<std::uint8_t, 24> gid{};
 
   ~Endpoint() {
@@ -123,18 +155,26 @@ struct ReaderListener : dds::DataReaderListener {
       ReceiveInfo r;
       r.source_timestamp_ns = info.source_timestamp.to_ns();
       r.reception_timestamp_ns = info.reception_timestamp.to_ns();
+      r.sample = sample_id_of(info.sample_identity);
+      r.related = sample_id_of(info.related_sample_identity);
       callback(sample, r);
     }
   }
 };
 
+std::string resolve(std::string_view name, const ParticipantOptions& options);
+
+// Names compare as absolute ("imu" is "/imu" for a node in the root namespace).
 std::string dds_name(std::string_view topic, const ParticipantOptions& options) {
   if (topic.substr(0, 4) == "dds:") return std::string(topic.substr(4));
-  // Names compare as absolute ("imu" is "/imu" for a node in the root namespace).
+  return dds_topic_name(resolve(topic, options));
+}
+
+std::string resolve(std::string_view name, const ParticipantOptions& options) {
   const auto absolute = [](std::string_view n) { return n.empty() || n.front() == '/' ? std::string(n) : "/" + std::string(n); };
   for (const auto& [from, to] : options.remaps)
-    if (absolute(topic) == absolute(from)) return dds_topic_name(absolute(to));
-  return dds_topic_name(topic);
+    if (absolute(name) == absolute(from)) return absolute(to);
+  return absolute(name);
 }
 
 }  // namespace detail
@@ -165,13 +205,17 @@ Participant::~Participant() = default;
 
 const ParticipantOptions& Participant::options() const { return domain_->options; }
 
+std::string Participant::resolve(std::string_view ros_name) const { return detail::resolve(ros_name, domain_->options); }
+
 template <class Message>
 Writer<Message> Participant::writer(std::string_view topic, const Qos& qos) {
   auto e = std::make_shared<detail::Endpoint>();
   e->domain = domain_;
   std::lock_guard lock(domain_->mutex);
   e->topic = domain_->acquire_topic(detail::dds_name(topic, domain_->options), dds::TypeSupport(new typename PubSubTypeOf<Message>::type()));
-  e->writer = domain_->publisher->create_datawriter(e->topic, detail::writer_qos(qos));
+  e->writer_listener = std::make_unique<detail::WriterListener>();
+  e->writer = domain_->publisher->create_datawriter(e->topic, detail::writer_qos(qos), e->writer_listener.get(),
+                                                    dds::StatusMask::publication_matched());
   if (!e->writer) {
     domain_->release_topic(e->topic);
     e->topic = nullptr;
@@ -227,6 +271,33 @@ std::vector<std::uint8_t> Participant::gid() const {
 template <class Message>
 bool Writer<Message>::write(const Message& message) {
   return endpoint_ && endpoint_->writer->write(const_cast<Message*>(&message));
+}
+template <class Message>
+std::optional<SampleId> Writer<Message>::write(const Message& message, const SampleId& related) {
+  if (!endpoint_) return std::nullopt;
+  detail::rtps::WriteParams params;
+  params.related_sample_identity(detail::fastdds_sample_id(related));
+  if (!endpoint_->writer->write(const_cast<Message*>(&message), params)) return std::nullopt;
+  return detail::sample_id_of(params.sample_identity());
+}
+template <class Message>
+Guid Writer<Message>::guid() const {
+  return endpoint_ ? detail::guid_of(endpoint_->writer->guid()) : Guid{};
+}
+template <class Message>
+bool Writer<Message>::wait_for_reader(const Guid& reader, std::chrono::milliseconds timeout) const {
+  if (!endpoint_) return false;
+  const auto g = detail::fastdds_guid(reader);
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!endpoint_->writer_listener->has(g)) {
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+template <class Message>
+Guid Reader<Message>::guid() const {
+  return endpoint_ ? detail::guid_of(endpoint_->reader->guid()) : Guid{};
 }
 template <class Message>
 std::size_t Writer<Message>::matched() const {

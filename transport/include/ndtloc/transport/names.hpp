@@ -11,6 +11,12 @@ namespace ndtloc::transport {
 // would reject (empty, a trailing or doubled '/', characters other than [A-Za-z0-9_/], a token
 // starting with a digit).
 std::string dds_topic_name(std::string_view ros_topic);
+// A ROS 2 service on DDS as rmw_fastrtps names it: /map/get_x -> requests on rq/map/get_xRequest,
+// replies on rr/map/get_xReply. Throws as dds_topic_name.
+struct ServiceTopics {
+  std::string request, reply;
+};
+ServiceTopics dds_service_topics(std::string_view ros_service);
 // "rt/lidar_points" -> "/lidar_points"; nullopt for DDS topics that are not ROS topics.
 std::optional<std::string> ros_topic_name(std::string_view dds_topic);
 

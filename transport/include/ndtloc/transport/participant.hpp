@@ -4,10 +4,12 @@
 // messages.hpp and instantiated in participant.cpp for each of them.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -50,9 +52,24 @@ struct TopicInfo {
   friend bool operator==(const TopicInfo&, const TopicInfo&) = default;
 };
 
+// An endpoint's RTPS GUID: the participant's 12-byte prefix and the 4-byte entity id.
+using Guid = std::array<std::uint8_t, 16>;
+
+// A sample as RTPS names it: the GUID of the writer that wrote it and the sequence number it gave it.
+// ROS 2 services on Fast DDS are built of these (rmw_fastrtps): a reply carries the identity of the
+// request it answers, and a request names the client's reply reader in the writer_guid it relates to.
+struct SampleId {
+  Guid writer_guid{};
+  std::int64_t sequence = 0;
+  bool known() const { return writer_guid != Guid{}; }
+  friend bool operator==(const SampleId&, const SampleId&) = default;
+};
+
 struct ReceiveInfo {
   std::int64_t source_timestamp_ns = 0;
   std::int64_t reception_timestamp_ns = 0;
+  SampleId sample;   // this sample's identity
+  SampleId related;  // the related sample identity it was written with (unknown when none)
 };
 
 class Participant;
@@ -67,7 +84,13 @@ class Writer {
   Writer() = default;
   // False when the message could not be sent (not when no one listens).
   bool write(const Message& message);
+  // Written with `related` as its related sample identity (a service's request or reply); the
+  // written sample's own identity, or nullopt when it could not be sent.
+  std::optional<SampleId> write(const Message& message, const SampleId& related);
+  Guid guid() const;
   std::size_t matched() const;  // readers matched now
+  // Waits until the reader with this GUID is matched; false on timeout.
+  bool wait_for_reader(const Guid& reader, std::chrono::milliseconds timeout) const;
   // Waits until at least `count` readers matched; false on timeout.
   bool wait_for_readers(std::size_t count, std::chrono::milliseconds timeout) const;
   // Waits until every reliable reader acknowledged what was written (best-effort readers do not
@@ -87,6 +110,7 @@ class Reader {
   // Called on the middleware's thread for each valid sample, in order; must not block for long.
   using Callback = std::function<void(const Message&, const ReceiveInfo&)>;
   Reader() = default;
+  Guid guid() const;
   std::size_t matched() const;  // writers matched now
   bool wait_for_writers(std::size_t count, std::chrono::milliseconds timeout) const;
   explicit operator bool() const { return endpoint_ != nullptr; }
@@ -106,6 +130,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   const ParticipantOptions& options() const;
+  // A ROS name (a topic's or a service's) as this participant uses it: absolute, remaps applied.
+  std::string resolve(std::string_view ros_name) const;
 
   // `topic` is a ROS name (/x -> rt/x), or a raw DDS name when it starts with "dds:".
   // Writers and readers unregister when the last copy of their handle is gone.

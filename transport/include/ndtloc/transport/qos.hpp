@@ -15,6 +15,8 @@ struct Qos {
 
   static Qos sensor_data() { return {Reliability::BestEffort, Durability::Volatile, 5}; }
   static Qos system_default() { return {Reliability::Reliable, Durability::Volatile, 10}; }
+  // rmw_qos_profile_services_default: what ROS 2 clients and servers use on rq/ and rr/ topics.
+  static Qos services() { return {Reliability::Reliable, Durability::Volatile, 10}; }
   // A latched topic (/map): late subscribers get the last message.
   static Qos latched() { return {Reliability::Reliable, Durability::TransientLocal, 1}; }
   static Qos tf() { return {Reliability::Reliable, Durability::Volatile, 100}; }

@@ -6,6 +6,7 @@ add_library(ndtloc_runtime
   src/localization_publisher.cpp
   src/matcher_session.cpp
   src/tile_loader.cpp
+  src/map_service.cpp
   src/background_search.cpp
   src/bag_player.cpp
   src/node_main.cpp

@@ -35,6 +35,7 @@ add_executable(ndtloc_tests
   runtime/test_sensor_scan.cpp
   runtime/test_fusion_real.cpp
   runtime/test_gnss.cpp
+  runtime/test_map_service.cpp
   sim/test_sim.cpp
   tools/test_cli.cpp
   tools/test_recorded_cli.cpp

@@ -77,6 +77,13 @@ struct MatcherSession::Impl {
   transport::Participant* participant = nullptr;
   Localizer localizer;
   Trajectory ground_truth;
+  // Where the configuration says the car starts (an initial pose, the ground truth's first).
+  std::optional<Eigen::Vector3d> configured_start() const {
+    if (options.initial_pose) return options.initial_pose->head<3>();
+    if (options.initial_pose_from_ground_truth && !ground_truth.poses.empty())
+      return ground_truth.poses.front().pose.translation();
+    return std::nullopt;
+  }
   std::optional<io::TumWriter> trajectory;
   std::optional<LocalizationPublisher> publisher;
   transport::Reader<geometry_msgs::msg::PoseWithCovarianceStamped> initialpose_reader, current_pose_reader;
@@ -374,10 +381,8 @@ void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const
   s.take_levels(c.level_options(c.resolutions.size() - 1), c.resolutions);
   // Where the car will start, as far as the configuration tells.
   Eigen::Vector2d start = Eigen::Vector2d::Zero();
-  if (s.options.initial_pose) {
-    start = s.options.initial_pose->head<2>();
-  } else if (s.options.initial_pose_from_ground_truth && !s.ground_truth.poses.empty()) {
-    start = s.ground_truth.poses.front().pose.translation().head<2>();
+  if (const auto configured = s.configured_start()) {
+    start = configured->head<2>();
   } else if (!map->tiles().empty()) {
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     for (const auto& t : map->tiles())
@@ -439,6 +444,16 @@ void MatcherSession::offer_initial_pose(const Eigen::Isometry3d& pose,
                                         const std::optional<Eigen::Matrix<double, 6, 6>>& covariance) {
   std::lock_guard lock(impl_->pending_mutex);
   impl_->pending_pose = Impl::GivenPose{pose, covariance};
+}
+
+std::optional<Eigen::Vector3d> MatcherSession::position() const {
+  Impl& s = *impl_;
+  if (s.localizer.initialized()) return s.localizer.pose().translation();
+  {
+    std::lock_guard lock(s.pending_mutex);
+    if (s.pending_pose) return s.pending_pose->pose.translation();
+  }
+  return s.configured_start();
 }
 
 void MatcherSession::listen_current_pose() {

@@ -595,6 +595,23 @@ TEST_F(DaemonEndToEnd, OverloadDropsScansCountedWithoutFallingBehind) {
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.5);
 }
 
+// The poses of `a` at the stamps of `b` too: how many, and the worst distance (m) and angle (deg).
+struct PoseComparison {
+  std::size_t compared = 0;
+  double worst_m = 0, worst_deg = 0;
+};
+PoseComparison compare_poses(const Trajectory& a, const Trajectory& b) {
+  PoseComparison c;
+  for (const auto& n : a.poses)
+    for (const auto& d : b.poses)
+      if (std::abs(d.t - n.t) < 1e-6) {
+        ++c.compared;
+        c.worst_m = std::max(c.worst_m, (d.pose.translation() - n.pose.translation()).norm());
+        c.worst_deg = std::max(c.worst_deg, Eigen::AngleAxisd(d.pose.linear().transpose() * n.pose.linear()).angle() * 180 / M_PI);
+      }
+  return c;
+}
+
 // The same drive through the separate processes (lidar_driver -> voxel_filter -> ndt_scanmatcher,
 // pointcloud_map_loader for /map) gives the daemon's poses; the map loader restarted mid-run changes
 // nothing; an empty and a malformed cloud on /lidar_points are skipped and the filter carries on.
@@ -669,15 +686,7 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
   const Trajectory daemon = io::read_tum(dir_->file("reference.tum"));
   std::ifstream matcher_log(dir_->file("ndt_scanmatcher.log"));
   ASSERT_GE(nodes.poses.size(), 150u) << std::string((std::istreambuf_iterator<char>(matcher_log)), {});  // 15 s at 10 Hz
-  std::size_t compared = 0;
-  double worst_m = 0, worst_deg = 0;
-  for (const auto& n : nodes.poses)
-    for (const auto& d : daemon.poses)
-      if (std::abs(d.t - n.t) < 1e-6) {
-        ++compared;
-        worst_m = std::max(worst_m, (d.pose.translation() - n.pose.translation()).norm());
-        worst_deg = std::max(worst_deg, Eigen::AngleAxisd(d.pose.linear().transpose() * n.pose.linear()).angle() * 180 / M_PI);
-      }
+  const auto [compared, worst_m, worst_deg] = compare_poses(nodes, daemon);
   EXPECT_EQ(compared, nodes.poses.size());
   // The same session on the same points: equal to the trajectory files' precision (1e-6 m).
   EXPECT_LE(worst_m, 1e-6);
@@ -696,6 +705,64 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
       }
 }
 
+
+// Autoware's dynamic map loading between our nodes: pointcloud_map_loader serves the demo map's
+// 20 m tiles on /map/get_differential_pointcloud_map (no /map), ndt_scanmatcher holds those within
+// 100 m of the car (the scan reaches 80 m; asked again every 10 m). Same poses as the daemon with the
+// whole map.
+TEST_F(DaemonEndToEnd, NodesWithTheDifferentialMapServiceGiveTheDaemonsPoses) {
+  const std::string bin = bin_dir(), tiles = dir_->file("tiles_dynamic"), params = dir_->file("dynamic.param.yaml");
+  const auto tiled = testing::run_command(cli("map tile " + dir_->file("map.pcd") + " --size 20 --out " + tiles));
+  ASSERT_EQ(tiled.status, 0) << tiled.out;
+  std::ofstream(params)
+      << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 1.0\n    duration: 15\n"
+      << "    odometry_csv: drive/odom.csv\n    wait_for_subscribers: 1\n    wait_for_odometry_subscribers: 2\n    reliable: true\n"
+      << "pointcloud_map_loader:\n  ros__parameters:\n    pcd_paths: [" << tiles << "]\n    enable_whole_load: false\n"
+      << "voxel_filter:\n  ros__parameters:\n    leaf_size: [1.0, 1.0, 1.0]\n    min_range: 2.0\n    max_range: 80.0\n"
+      << "    extrinsics: drive/extrinsics.yaml\n    odometry_topic: /odom\n    odometry_wait_ms: 5000\n    reliable: true\n    queue_size: 300\n"
+      << "ndt_scanmatcher:\n  ros__parameters:\n    map: {resolution: 1.0}\n    ndt: {threads: 2}\n"
+      << "    dynamic_map_loading: true\n    dynamic_map: {radius_m: 100.0, update_distance_m: 10.0}\n"
+      << "    odometry: {topic: /odom, wait_ms: 5000}\n    ground_truth: drive/ground_truth.tum\n    initial_pose: ground_truth\n"
+      << "    reliable: true\n    output: {trajectory: dynamic.tum}\n    realtime: {queue: 300}\n";
+  const std::string domain = "ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
+  auto start = [&](const std::string& node) {
+    return start_process(domain + bin + node + " --params-file " + params, dir_->file(node + "_dynamic.log"));
+  };
+  auto log_of = [&](const std::string& node) {
+    std::ifstream l(dir_->file(node + "_dynamic.log"));
+    return std::string((std::istreambuf_iterator<char>(l)), {});
+  };
+  const int map_pid = start("pointcloud_map_loader"), filter_pid = start("voxel_filter"), matcher_pid = start("ndt_scanmatcher");
+  // The matcher asks for the tiles around the ground truth's first pose before the first scan.
+  for (int i = 0; i < 1200 && log_of("ndt_scanmatcher").find("map of") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_NE(log_of("ndt_scanmatcher").find("map of"), std::string::npos) << log_of("ndt_scanmatcher");
+  const auto driver = testing::run_command(domain + bin + "lidar_driver --params-file " + params);
+  EXPECT_EQ(driver.status, 0) << driver.out;
+  for (int i = 0; i < 300 && io::read_tum(dir_->file("dynamic.tum")).poses.size() < 150; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  stop_process(filter_pid), stop_process(matcher_pid), stop_process(map_pid);
+  const std::string matcher_log = log_of("ndt_scanmatcher"), loader_log = log_of("pointcloud_map_loader");
+  std::cout << matcher_log << loader_log;
+
+  const Trajectory nodes = io::read_tum(dir_->file("dynamic.tum"));
+  ASSERT_GE(nodes.poses.size(), 150u) << matcher_log;
+  run(config("reference_dynamic", "ground_truth"));
+  const auto c = compare_poses(nodes, io::read_tum(dir_->file("reference_dynamic.tum")));
+  EXPECT_EQ(c.compared, nodes.poses.size());
+  EXPECT_LE(c.worst_m, 1e-6);
+  EXPECT_LE(c.worst_deg, 1e-4);
+  std::cout << c.compared << " poses compared: worst " << c.worst_m << " m, " << c.worst_deg << " deg\n";
+  // The map followed the car: asked again on the way, tiles dropped and added, none refused.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(matcher_log, m, std::regex(R"(map service: (\d+) requests \((\d+) failed\), (\d+) cells added, (\d+) removed)")))
+      << matcher_log;
+  EXPECT_GE(std::stoi(m[1]), 2);
+  EXPECT_EQ(std::stoi(m[2]), 0);
+  EXPECT_GT(std::stoi(m[4]), 0);
+  EXPECT_NE(loader_log.find("serving"), std::string::npos);
+  EXPECT_EQ(loader_log.find("published"), std::string::npos);  // no /map: enable_whole_load is off
+}
 
 // REP-105 from the ROS graph: a wheel-odometry node (lidar_driver's publish_odom_tf) owns
 // odom -> base_link on /tf; the daemon takes its motion from there, the mount from the drive's URDF

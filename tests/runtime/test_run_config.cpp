@@ -39,6 +39,22 @@ TEST(RunConfig, TheDemoConfigurationReads) {
   for (const auto& f : filters) EXPECT_TRUE(f.config.unknown_keys.empty()) << f.name;
 }
 
+// ROS 2 reads nested mappings under ros__parameters as dotted names: both spellings are one parameter.
+TEST(RunConfig, DottedParameterNamesReachNestedMappings) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("p.yaml")) << "n:\n  ros__parameters:\n    dynamic_map: {radius_m: 80.0, deep: {on: true}}\n"
+                                    << "    flat.name: 3.0\n";
+  const runtime::RosParameters p(dir.file("p.yaml"), "n");
+  EXPECT_EQ(p.number("dynamic_map.radius_m", 150), 80.0);
+  EXPECT_TRUE(p.flag("dynamic_map.deep.on", false));
+  EXPECT_EQ(p.number("flat.name", 0), 3.0);
+  EXPECT_EQ(p.number("dynamic_map.missing", 7), 7.0);
+  EXPECT_EQ(p.number("dynamic_map.radius_m.below", 7), 7.0);  // not a mapping
+  EXPECT_EQ(p.number("nothing.at.all", 9), 9.0);
+  EXPECT_THROW(p.flag("dynamic_map.radius_m", false), std::runtime_error);  // wrong type, named
+  EXPECT_EQ(p.number("dynamic_map.radius_m", 150), 80.0);  // looking did not change the file's values
+}
+
 // The node's ROS parameters and the daemon's file are one schema: the same sections under
 // ros__parameters give the same session options, defaults included; errors name file, node and key.
 TEST(RunConfig, NodeParametersAndTheDaemonsFileGiveTheSameSession) {

@@ -4,9 +4,12 @@
 // this node's ROS parameters; the clouds come deskewed and downsampled from the voxel_filter and are
 // matched as they are. Matching runs on a thread of its own behind a bounded queue (the oldest scan
 // is dropped under overload, counted); /map can be republished at any time (a restarted map loader):
-// it is built off the matching thread and swapped in between scans.
+// it is built off the matching thread and swapped in between scans. With `dynamic_map_loading`, the
+// map comes instead from a differential map server (our pointcloud_map_loader or Autoware's): the
+// cells within dynamic_map.radius_m of the vehicle, asked for again each dynamic_map.update_distance_m.
 #include <cstdio>
 
+#include "ndtloc/runtime/map_service.hpp"
 #include "ndtloc/runtime/qos.hpp"
 #include "ndtloc/runtime/matcher_session.hpp"
 #include "ndtloc/runtime/node_main.hpp"
@@ -42,16 +45,31 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   // realtime.queue; the middleware's thread never waits here (it also delivers the odometry we wait for).
   runtime::BoundedQueue<Scan> queue(o.queue, true);
   std::atomic<std::uint64_t> dropped{0}, rejected{0};
-  auto map_reader = participant.reader<sensor_msgs::msg::PointCloud2>(
-      "/map", transport::Qos::latched(), [&](const sensor_msgs::msg::PointCloud2& m, const transport::ReceiveInfo&) {
-        std::string error;
-        auto cloud = transport::to_point_cloud(m, error);
-        if (!cloud || !has_finite_point(*cloud)) {
-          std::fprintf(stderr, "ndt_scanmatcher: ignored a /map without points%s%s\n", error.empty() ? "" : ": ", error.c_str());
-          return;
-        }
-        session.offer_map(std::move(*cloud));  // built from its columns, not copied out
-      });
+  // The map: the cells around the vehicle from a differential map server, or /map whole.
+  std::optional<runtime::DifferentialMapClient> dynamic_map;
+  transport::Reader<sensor_msgs::msg::PointCloud2> map_reader;
+  if (p.flag("dynamic_map_loading", false)) {
+    runtime::DynamicMapOptions d;
+    d.service = p.text("dynamic_map.service", d.service);
+    d.radius_m = p.number("dynamic_map.radius_m", d.radius_m);
+    d.update_distance_m = p.number("dynamic_map.update_distance_m", d.update_distance_m);
+    d.timeout_s = p.number("dynamic_map.timeout_s", d.timeout_s);
+    dynamic_map.emplace(participant, d, [&](PointCloud cells) {
+      if (has_finite_point(cells)) session.offer_map(std::move(cells));
+    });
+    std::fprintf(stderr, "ndt_scanmatcher: the map from %s, %.0f m around the vehicle\n", d.service.c_str(), d.radius_m);
+  } else {
+    map_reader = participant.reader<sensor_msgs::msg::PointCloud2>(
+        "/map", transport::Qos::latched(), [&](const sensor_msgs::msg::PointCloud2& m, const transport::ReceiveInfo&) {
+          std::string error;
+          auto cloud = transport::to_point_cloud(m, error);
+          if (!cloud || !has_finite_point(*cloud)) {
+            std::fprintf(stderr, "ndt_scanmatcher: ignored a /map without points%s%s\n", error.empty() ? "" : ": ", error.c_str());
+            return;
+          }
+          session.offer_map(std::move(*cloud));  // built from its columns, not copied out
+        });
+  }
   auto scan_reader = participant.reader<sensor_msgs::msg::PointCloud2>(
       input_topic, runtime::scan_qos(p.flag("reliable", false)),
       [&](const sensor_msgs::msg::PointCloud2& m, const transport::ReceiveInfo&) {
@@ -71,9 +89,12 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
 
   std::uint64_t sequence = 0;
   double last_processed = -1e300;
-  std::fprintf(stderr, "ndt_scanmatcher: waiting for /map and %s\n", input_topic.c_str());
+  std::fprintf(stderr, "ndt_scanmatcher: waiting for %s and %s\n", dynamic_map ? "the map's cells" : "/map", input_topic.c_str());
   while (!runtime::stop_requested()) {
     auto scan = queue.pop(std::chrono::milliseconds(100));
+    // The map around where the vehicle is (or is said to start, before the first scan).
+    if (dynamic_map)
+      if (const auto here = session.position()) dynamic_map->update(here->head<2>());
     if (!scan) continue;
     if (max_rate > 0 && scan->stamp - last_processed < 1.0 / max_rate - 1e-6) continue;
     const auto& r = session.process(sequence++, scan->stamp, scan->stamp, scan->points, {}, scan->received);
@@ -86,6 +107,13 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   std::fprintf(stderr, "ndt_scanmatcher: %llu scans matched, %llu dropped (queue full), %llu skipped\n",
                static_cast<unsigned long long>(st.processed), static_cast<unsigned long long>(dropped.load()),
                static_cast<unsigned long long>(skipped));
+  if (dynamic_map) {
+    const runtime::DynamicMapStatistics m = dynamic_map->statistics();
+    std::fprintf(stderr, "ndt_scanmatcher: map service: %llu requests (%llu failed), %llu cells added, %llu removed, %zu held (%zu points)\n",
+                 static_cast<unsigned long long>(m.requests), static_cast<unsigned long long>(m.failed),
+                 static_cast<unsigned long long>(m.cells_added), static_cast<unsigned long long>(m.cells_removed),
+                 m.cells_held, m.points_held);
+  }
 }
 
 }  // namespace

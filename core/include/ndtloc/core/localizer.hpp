@@ -102,6 +102,7 @@ class Localizer {
   // A pose to start from (configuration, /initialpose, a GNSS fix): the state goes to Initializing.
   void set_initial_pose(double stamp, const Eigen::Isometry3d& pose);
   bool initialized() const { return has_pose_; }
+  const Eigen::Isometry3d& pose() const { return pose_; }  // the last reported (or the initial pose)
   double stamp() const { return stamp_; }  // of the last pose reported
   TrackingState state() const { return state_; }
 

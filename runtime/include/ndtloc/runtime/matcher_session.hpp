@@ -125,6 +125,10 @@ class MatcherSession {
   const ScanRecord& skip(std::uint64_t sequence, double end, std::string reason);
   const SessionStatistics& statistics() const;
   const Localizer& localizer() const;
+  // Where the vehicle is believed to be, for what loads the map around it: the pose held (matched,
+  // or given and waiting for a map to match in), else one given and not yet taken, else where the
+  // configuration says it starts; nullopt when nothing tells. The matching thread's.
+  std::optional<Eigen::Vector3d> position() const;
 
  private:
   struct Impl;

@@ -141,17 +141,27 @@ class ServiceClient {
     return true;
   }
 
-  // The server's response, or nullopt when it could not be sent or none came within `timeout`.
+  // The server's response, or nullopt when it could not be sent, none came within `timeout` or the
+  // client was cancelled.
   std::optional<Response> call(const Request& request, std::chrono::milliseconds timeout) {
     std::unique_lock lock(mutex_);
+    if (cancelled_) return std::nullopt;
     const std::optional<SampleId> sent = requests_.write(request, SampleId{replies_.guid(), 0});
     if (!sent) return std::nullopt;
     auto& slot = waiting_[sent->sequence];
-    const bool answered = wake_.wait_for(lock, timeout, [&] { return slot.has_value(); });
+    const bool answered = wake_.wait_for(lock, timeout, [&] { return slot.has_value() || cancelled_; }) && slot;
     std::optional<Response> out;
     if (answered) out = std::move(slot);
     waiting_.erase(sent->sequence);
     return out;
+  }
+  // Calls waiting now and later return at once, unanswered (a client shutting down).
+  void cancel() {
+    {
+      std::lock_guard lock(mutex_);
+      cancelled_ = true;
+    }
+    wake_.notify_all();
   }
 
  private:
@@ -170,6 +180,7 @@ class ServiceClient {
   std::mutex mutex_;
   std::condition_variable wake_;
   std::map<std::int64_t, std::optional<Response>> waiting_;  // by request sequence number
+  bool cancelled_ = false;
   Reader<Response> replies_;
   Writer<Request> requests_;
 };

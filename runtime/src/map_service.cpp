@@ -212,6 +212,7 @@ struct DifferentialMapClient::Impl {
     q.area().center_y(static_cast<float>(at.y()));
     q.area().radius(static_cast<float>(options.radius_m));
     for (const auto& [id, points] : cells) q.cached_ids().push_back(id);
+    const auto asked_at = std::chrono::steady_clock::now();
     const auto timeout = std::chrono::milliseconds(static_cast<long long>(options.timeout_s * 1000));
     for (const auto until = std::chrono::steady_clock::now() + timeout; !client.ready();) {
       if (stopping() || std::chrono::steady_clock::now() >= until) return false;
@@ -234,20 +235,24 @@ struct DifferentialMapClient::Impl {
     }
     std::size_t total = 0;
     for (const auto& [id, points] : cells) total += points.size();
+    {  // Counted before the cells are handed over: what a receiver of them reads adds up.
+      std::lock_guard lock(mutex);
+      ++stats.answered;
+      stats.cells_added += added;
+      stats.cells_removed += removed;
+      stats.cells_rejected += rejected;
+      stats.cells_held = cells.size();
+      stats.points_held = total;
+      stats.center = at;
+      stats.max_request_ms = std::max(stats.max_request_ms, std::chrono::duration<double, std::milli>(
+                                                                std::chrono::steady_clock::now() - asked_at).count());
+    }
     if (added > 0 || removed > 0) {
       std::vector<Eigen::Vector3f> all;
       all.reserve(total);
       for (const auto& [id, points] : cells) all.insert(all.end(), points.begin(), points.end());
       deliver(xyz_cloud(all));
     }
-    std::lock_guard lock(mutex);
-    ++stats.answered;
-    stats.cells_added += added;
-    stats.cells_removed += removed;
-    stats.cells_rejected += rejected;
-    stats.cells_held = cells.size();
-    stats.points_held = total;
-    stats.center = at;
     return true;
   }
 };

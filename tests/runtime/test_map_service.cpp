@@ -154,6 +154,7 @@ TEST_F(MapServiceDds, ACellThatDoesNotReadIsLeftOutAndTheRestServed) {
   runtime::DifferentialMapClient client(matcher, o, delivered.callback());
   client.update(center_);
   ASSERT_TRUE(delivered.wait(1));
+  ASSERT_TRUE(client.wait(10s));
   EXPECT_EQ(server.statistics().unreadable, 1u);
   EXPECT_EQ(client.statistics().cells_held, cells_.size() - 1);
 }

@@ -109,10 +109,10 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
                static_cast<unsigned long long>(skipped));
   if (dynamic_map) {
     const runtime::DynamicMapStatistics m = dynamic_map->statistics();
-    std::fprintf(stderr, "ndt_scanmatcher: map service: %llu requests (%llu failed), %llu cells added, %llu removed, %zu held (%zu points)\n",
+    std::fprintf(stderr, "ndt_scanmatcher: map service: %llu requests (%llu failed), %llu cells added, %llu removed, %zu held (%zu points), slowest %.0f ms\n",
                  static_cast<unsigned long long>(m.requests), static_cast<unsigned long long>(m.failed),
                  static_cast<unsigned long long>(m.cells_added), static_cast<unsigned long long>(m.cells_removed),
-                 m.cells_held, m.points_held);
+                 m.cells_held, m.points_held, m.max_request_ms);
   }
 }
 

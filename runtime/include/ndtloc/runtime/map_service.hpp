@@ -79,6 +79,7 @@ struct DynamicMapStatistics {
   std::uint64_t requests = 0, answered = 0, failed = 0;
   std::uint64_t cells_added = 0, cells_removed = 0, cells_rejected = 0 /* a cell whose cloud does not read */;
   std::size_t cells_held = 0, points_held = 0;
+  double max_request_ms = 0;              // the slowest answered request, from asking to the cells held
   std::optional<Eigen::Vector2d> center;  // of the last disk answered
 };
 

@@ -17,6 +17,10 @@ pointcloud_map_loader:
     pcd_paths: [../../build/demo/map.pcd]
     frame_id: map
     display_leaf: 0.0        # /map as loaded: the scan matcher builds its NDT map from it
+    # A tile directory (ndtloc map tile MAP.pcd --size 20 --out DIR) in pcd_paths is also served on
+    # Autoware's /map/get_partial_pointcloud_map and /map/get_differential_pointcloud_map:
+    # enable_partial_load: true    # (the default for a tile directory)
+    # enable_whole_load: false     # no /map: clients load what is around them
 
 voxel_filter:
   ros__parameters:
@@ -46,3 +50,7 @@ ndt_scanmatcher:
     ndt: {step_size: 0.1, trans_epsilon: 0.01, max_iterations: 30, threads: 2}
     localizer: {min_nvtl: 1.2, max_jump: 1.0, max_jump_deg: 5.0}
     output: {trajectory: ../../build/demo/nodes_estimate.tum}
+    # The map from a differential map service (our pointcloud_map_loader on a tile directory, or
+    # Autoware's map_loader) instead of /map: the tiles within radius_m of the vehicle.
+    # dynamic_map_loading: true
+    # dynamic_map: {service: /map/get_differential_pointcloud_map, radius_m: 150.0, update_distance_m: 20.0, timeout_s: 10.0}

@@ -530,6 +530,16 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   Impl& s = *impl_;
   const SessionOptions& o = s.options;
   Localizer& localizer = s.localizer;
+  // The tile loader works in the gaps between scans.
+  struct Matching {
+    TileLoader* loader;
+    explicit Matching(TileLoader* l) : loader(l) {
+      if (loader) loader->matching(true);
+    }
+    ~Matching() {
+      if (loader) loader->matching(false);
+    }
+  } matching(s.tiles.get());
   ScanRecord& r = s.record;
   r = ScanRecord{};
   r.sequence = sequence;
@@ -636,7 +646,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
     if (s.tiles->loading()) st.latency_while_tiles_load_ms.add(r.latency_ms);
     // Where the car is and where it goes: the next set is put together when it has moved far enough.
     if (r.good) s.tiles->update(l.pose.translation().head<2>(), (l.pose.linear() * localizer.twist().linear).head<2>());
-    if (o.wait_for_tiles) s.tiles->wait();
+    if (o.wait_for_tiles) s.tiles->matching(false), s.tiles->wait();
   }
   if (s.trajectory && had_pose) {
     const double extra[] = {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)};

@@ -71,6 +71,7 @@ struct TileLoader::Impl {
   std::optional<Eigen::Vector2d> center;                              // of the last set asked for
   bool stopping = false;
   std::atomic<bool> loading{false};
+  std::atomic<bool> matcher_busy{false};
   TileLoaderStatistics stats;
   std::thread thread;
 
@@ -79,6 +80,13 @@ struct TileLoader::Impl {
   std::set<std::size_t> verified, refused;
   std::set<std::size_t> held;  // the last set's tiles: their pages stay mapped in
   std::deque<NdtPyramid> handed;
+
+  // Waits while a scan is matched (at most kMaxYield): the loader's next step goes in a gap.
+  void yield() const {
+    const auto until = std::chrono::steady_clock::now() + kMaxYield;
+    while (matcher_busy.load(std::memory_order_acquire) && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::microseconds(250));
+  }
 
   // A set is read afresh from the mapping every time (decoding a held tile's mapped pages again is
   // cheaper than keeping its records), so the loader holds no records between sets: its memory is
@@ -99,6 +107,7 @@ struct TileLoader::Impl {
     std::vector<std::string> errors;
     for (const std::size_t i : plan.tiles) {
       if (refused.count(i)) continue;
+      yield();
       try {
         const bool fresh = verified.insert(i).second;
         map->append(i, records, fresh);
@@ -116,12 +125,14 @@ struct TileLoader::Impl {
     }
     // Tiles that left the set let go of their pages; those kept are read again without a fault.
     std::set<std::size_t> now(set.tiles.begin(), set.tiles.end());
+    yield();
     for (const std::size_t i : held)
       if (!now.count(i)) map->release(i);
     held = std::move(now);
     for (std::size_t l = 0; l < levels; ++l) {
       NdtMapOptions o = map->settings().level_options(l);
       o.kdtree = options.kdtree;
+      yield();
       set.maps.levels.push_back(NdtMap::from_records(std::move(records[l]), o));
     }
     set.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -151,12 +162,15 @@ struct TileLoader::Impl {
       lock.unlock();
       // The set before the one in use is freed here, before the next is put together, and not on
       // the matcher's thread: two sets at most, the one in use and the one being built.
+      yield();
       while (handed.size() > 1) handed.pop_front();
       TileSet set = assemble(here, here + velocity * options.prefetch_s);
       handed.push_back(set.maps);
+      yield();
       deliver(std::move(set));
       // The sets let go of were freed into this thread's malloc arena: back to the system, or the
       // process keeps the high-water mark of every set it ever assembled.
+      yield();
       ::malloc_trim(0);
       lock.lock();
       if (!wanted) loading = false;
@@ -214,6 +228,8 @@ TileLoaderStatistics TileLoader::statistics() const {
 }
 
 bool TileLoader::loading() const { return impl_->loading; }
+
+void TileLoader::matching(bool busy) { impl_->matcher_busy.store(busy, std::memory_order_release); }
 
 void TileLoader::wait() const {
   std::unique_lock lock(impl_->mutex);

@@ -4,6 +4,7 @@
 // waits for it and never frees a map).
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -72,6 +73,11 @@ class TileLoader {
   // put together when it has moved update_distance_m from the last set's centre.
   void update(const Eigen::Vector2d& here, const Eigen::Vector2d& velocity);
   TileLoaderStatistics statistics() const;
+  // The matcher says when it is matching a scan (any thread, never waits): the loader's work
+  // (reading tiles, indexing, freeing the set before) waits for the gaps between scans, up to
+  // kMaxYield at a time, so the two do not compete for the cores, caches and TLB.
+  void matching(bool busy);
+  static constexpr std::chrono::milliseconds kMaxYield{30};
   // A set asked for and not yet handed over.
   bool loading() const;
   // Until the set asked for is handed over (a replay as fast as possible: the same sets at the same

@@ -595,6 +595,19 @@ TEST_F(DaemonEndToEnd, OverloadDropsScansCountedWithoutFallingBehind) {
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.5);
 }
 
+// The node pipeline's parameter file for 15 s of the drive: the map loader's parameters and the
+// scan matcher's extra ones given, the matcher's poses streamed to `trajectory`.
+std::string pipeline_params(const std::string& loader, const std::string& matcher_extra, const std::string& trajectory) {
+  return "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 1.0\n    duration: 15\n"
+         "    odometry_csv: drive/odom.csv\n    wait_for_subscribers: 1\n    wait_for_odometry_subscribers: 2\n    reliable: true\n"
+         "pointcloud_map_loader:\n  ros__parameters:\n" + loader +
+         "voxel_filter:\n  ros__parameters:\n    leaf_size: [1.0, 1.0, 1.0]\n    min_range: 2.0\n    max_range: 80.0\n"
+         "    extrinsics: drive/extrinsics.yaml\n    odometry_topic: /odom\n    odometry_wait_ms: 5000\n    reliable: true\n    queue_size: 300\n"
+         "ndt_scanmatcher:\n  ros__parameters:\n    map: {resolution: 1.0}\n    ndt: {threads: 2}\n" + matcher_extra +
+         "    odometry: {topic: /odom, wait_ms: 5000}\n    ground_truth: drive/ground_truth.tum\n    initial_pose: ground_truth\n"
+         "    reliable: true\n    output: {trajectory: " + trajectory + "}\n    realtime: {queue: 300}\n";
+}
+
 // The poses of `a` at the stamps of `b` too: how many, and the worst distance (m) and angle (deg).
 struct PoseComparison {
   std::size_t compared = 0;
@@ -618,17 +631,7 @@ PoseComparison compare_poses(const Trajectory& a, const Trajectory& b) {
 TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
   const std::string bin = bin_dir();
   const std::string params = dir_->file("nodes.param.yaml");
-  {
-    std::ofstream f(params);
-    f << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 1.0\n    duration: 15\n"
-      << "    odometry_csv: drive/odom.csv\n    wait_for_subscribers: 1\n    wait_for_odometry_subscribers: 2\n    reliable: true\n"
-      << "pointcloud_map_loader:\n  ros__parameters:\n    pcd_paths: [map.pcd]\n"
-      << "voxel_filter:\n  ros__parameters:\n    leaf_size: [1.0, 1.0, 1.0]\n    min_range: 2.0\n    max_range: 80.0\n"
-      << "    extrinsics: drive/extrinsics.yaml\n    odometry_topic: /odom\n    odometry_wait_ms: 5000\n    reliable: true\n    queue_size: 300\n"
-      << "ndt_scanmatcher:\n  ros__parameters:\n    map: {resolution: 1.0}\n    ndt: {threads: 2}\n"
-      << "    odometry: {topic: /odom, wait_ms: 5000}\n    ground_truth: drive/ground_truth.tum\n    initial_pose: ground_truth\n"
-      << "    reliable: true\n    output: {trajectory: nodes.tum}\n    realtime: {queue: 300}\n";
-  }
+  std::ofstream(params) << pipeline_params("    pcd_paths: [map.pcd]\n", "", "nodes.tum");
   const std::string domain = "ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
   auto start = [&](const std::string& node) {
     return start_process(domain + bin + node + " --params-file " + params, dir_->file(node + ".log"));
@@ -714,16 +717,9 @@ TEST_F(DaemonEndToEnd, NodesWithTheDifferentialMapServiceGiveTheDaemonsPoses) {
   const std::string bin = bin_dir(), tiles = dir_->file("tiles_dynamic"), params = dir_->file("dynamic.param.yaml");
   const auto tiled = testing::run_command(cli("map tile " + dir_->file("map.pcd") + " --size 20 --out " + tiles));
   ASSERT_EQ(tiled.status, 0) << tiled.out;
-  std::ofstream(params)
-      << "lidar_driver:\n  ros__parameters:\n    pcap: drive/packets.pcap\n    speed: 1.0\n    duration: 15\n"
-      << "    odometry_csv: drive/odom.csv\n    wait_for_subscribers: 1\n    wait_for_odometry_subscribers: 2\n    reliable: true\n"
-      << "pointcloud_map_loader:\n  ros__parameters:\n    pcd_paths: [" << tiles << "]\n    enable_whole_load: false\n"
-      << "voxel_filter:\n  ros__parameters:\n    leaf_size: [1.0, 1.0, 1.0]\n    min_range: 2.0\n    max_range: 80.0\n"
-      << "    extrinsics: drive/extrinsics.yaml\n    odometry_topic: /odom\n    odometry_wait_ms: 5000\n    reliable: true\n    queue_size: 300\n"
-      << "ndt_scanmatcher:\n  ros__parameters:\n    map: {resolution: 1.0}\n    ndt: {threads: 2}\n"
-      << "    dynamic_map_loading: true\n    dynamic_map: {radius_m: 100.0, update_distance_m: 10.0}\n"
-      << "    odometry: {topic: /odom, wait_ms: 5000}\n    ground_truth: drive/ground_truth.tum\n    initial_pose: ground_truth\n"
-      << "    reliable: true\n    output: {trajectory: dynamic.tum}\n    realtime: {queue: 300}\n";
+  std::ofstream(params) << pipeline_params("    pcd_paths: [" + tiles + "]\n    enable_whole_load: false\n",
+                                           "    dynamic_map_loading: true\n    dynamic_map: {radius_m: 100.0, update_distance_m: 10.0}\n",
+                                           "dynamic.tum");
   const std::string domain = "ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
   auto start = [&](const std::string& node) {
     return start_process(domain + bin + node + " --params-file " + params, dir_->file(node + "_dynamic.log"));

@@ -1,5 +1,6 @@
 #include "ndtloc/core/ndt_score.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
@@ -60,6 +61,19 @@ NdtEvaluation evaluate_ndt(const NdtMap& map, std::span<const Eigen::Vector3f> s
         return acc;
       },
       [](NdtEvaluation a, const NdtEvaluation& b) { return a += b; });
+}
+
+void point_scores(const NdtMap& map, std::span<const Eigen::Vector3f> points, NeighbourSearch search,
+                  const NdtConstants& constants, std::span<float> out) {
+  for (std::size_t i = 0; i < points.size() && i < out.size(); ++i) {
+    const Eigen::Vector3d x = points[i].cast<double>();
+    double best = 0;
+    map.for_each_neighbour(x, search, [&](const NdtVoxel& v) {
+      const Eigen::Vector3d d = x - v.mean;
+      best = std::max(best, std::exp(-0.5 * constants.d2 * d.dot(v.inverse_covariance * d)));
+    });
+    out[i] = static_cast<float>(best);
+  }
 }
 
 }  // namespace ndtloc

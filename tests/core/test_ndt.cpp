@@ -131,6 +131,29 @@ TEST(NdtScore, TermsAgree) {
   EXPECT_EQ(grad.hessian, Matrix6d::Zero());
 }
 
+// The viewer's per-point scores: the best single-voxel likelihood, 1 at a voxel's mean, 0 far from
+// the map, and for the points of the map the mean of them is what NVTL counts (up to −d1).
+TEST(NdtScore, PointScoresAreTheBestSingleVoxelLikelihood) {
+  const Scene& s = town_scene(1.0);
+  const NdtConstants k = ndt_constants(1.0, 0.55);
+  const Eigen::Vector3f at_mean = s.map.voxel(0).mean.cast<float>();
+  const std::vector<Eigen::Vector3f> points{at_mean, {1e4f, 1e4f, 0}, s.map_points[100]};
+  std::vector<float> out(3, -1);
+  point_scores(s.map, points, NeighbourSearch::Direct7, k, out);
+  EXPECT_NEAR(out[0], 1.0f, 1e-3);
+  EXPECT_EQ(out[1], 0.0f);
+  EXPECT_GT(out[2], 0.0f);
+  EXPECT_LE(out[2], 1.0f);
+  // Their sum is the NVTL's sum over the same points at the identity, divided by −d1.
+  const std::vector<Eigen::Vector3f> some(s.map_points.begin(), s.map_points.begin() + 500);
+  std::vector<float> scores(some.size());
+  point_scores(s.map, some, NeighbourSearch::Direct7, k, scores);
+  double sum = 0;
+  for (float v : scores) sum += v;
+  const auto e = evaluate_ndt(s.map, some, Vector6d::Zero(), NeighbourSearch::Direct7, k, NdtTerms::Score);
+  EXPECT_NEAR(sum, e.nvtl_sum / -k.d1, 1e-3 * sum);
+}
+
 // Every instruction-set copy of the score kernel this CPU runs agrees with the baseline copy to 1e-6
 // relative (in practice ~1e-15: only FMA contraction differs), in every search mode, and each is
 // deterministic for any thread count (SameResultForAnyThreadCount runs the dispatched one).

@@ -50,4 +50,10 @@ NdtEvaluation evaluate_ndt(const NdtMap& map, std::span<const Eigen::Vector3f> s
                            NeighbourSearch search, const NdtConstants& constants, NdtTerms terms,
                            Simd simd = Simd::Auto);
 
+// Each point's best single-voxel likelihood exp(−d2/2 · dᵀΣ⁻¹d), 0..1 (the NVTL's term of eq. 6.9
+// without −d1), the points already in the map's frame; 0 where no voxel is near. For showing a
+// match (the viewer colours the scan with it), not for the matching path.
+void point_scores(const NdtMap& map, std::span<const Eigen::Vector3f> points, NeighbourSearch search,
+                  const NdtConstants& constants, std::span<float> out);
+
 }  // namespace ndtloc

@@ -50,6 +50,7 @@ add_subdirectory(io)
 add_subdirectory(drivers)
 add_subdirectory(transport)
 add_subdirectory(sim)
+add_subdirectory(viewer)
 add_subdirectory(runtime)
 add_subdirectory(tools)
 

@@ -17,6 +17,7 @@ packages=(
   nlohmann-json3-dev                          # drivers: Ouster sensor metadata (JSON)
   libcli11-dev                                # tools: command line parsing
   libgeographiclib-dev                        # runtime: GNSS fixes to UTM / local ENU (navsat_transform)
+  libboost-dev                                # viewer: HTTP + WebSocket on one port (Boost.Beast, header-only)
   libfastrtps-dev libfastcdr-dev fastddsgen   # transport: Fast DDS, its CDR, the IDL code generator
   cyclonedds-dev cyclonedds-tools openssl     # tests: an independent DDS peer (idlc), certificates
   libgtest-dev libbenchmark-dev               # tests/, bench/

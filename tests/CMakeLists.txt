@@ -47,8 +47,10 @@ add_executable(ndtloc_tests
   transport/test_fusion_dds.cpp
   transport/test_security.cpp
   transport/test_services.cpp
+  viewer/test_viewer.cpp
 )
-target_link_libraries(ndtloc_tests PRIVATE yaml-cpp PkgConfig::SQLITE3 BZip2::BZip2 PkgConfig::LZ4 nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
+find_package(Boost 1.74 REQUIRED)  # the viewer's tests speak WebSocket and HTTP with Beast
+target_link_libraries(ndtloc_tests PRIVATE ndtloc::viewer Boost::headers yaml-cpp PkgConfig::SQLITE3 BZip2::BZip2 PkgConfig::LZ4 nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
 add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer ekf_node ukf_node navsat_transform_node)

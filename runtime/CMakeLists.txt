@@ -33,6 +33,6 @@ target_include_directories(ndtloc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 # GeographicLib (Debian libgeographiclib-dev) for navsat_transform's UTM and local ENU conversions.
 find_library(GEOGRAPHICLIB_LIBRARY NAMES GeographicLib REQUIRED)
 find_path(GEOGRAPHICLIB_INCLUDE GeographicLib/UTMUPS.hpp REQUIRED)
-target_link_libraries(ndtloc_runtime PUBLIC ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core
+target_link_libraries(ndtloc_runtime PUBLIC ndtloc::viewer ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core
                                       PRIVATE yaml-cpp ${GEOGRAPHICLIB_LIBRARY})
 target_include_directories(ndtloc_runtime SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE})

@@ -21,6 +21,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen   # transport: Fast DDS, its CDR, the IDL code generator
   cyclonedds-dev cyclonedds-tools openssl     # tests: an independent DDS peer (idlc), certificates
   libgtest-dev libbenchmark-dev               # tests/, bench/
+  chromium                                    # tests: the viewer's page loaded in a headless browser
 )
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libpcl-dev)

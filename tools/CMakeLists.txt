@@ -19,7 +19,8 @@ add_executable(ndtloc
   ndtloc/run_report.cpp
   ndtloc/cmd_sim.cpp
   ndtloc/cmd_topic.cpp
+  ndtloc/cmd_view.cpp
   ndtloc/message_json.cpp
 )
-target_link_libraries(ndtloc PRIVATE ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
+target_link_libraries(ndtloc PRIVATE ndtloc::viewer ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core CLI11::CLI11
                                      nlohmann_json::nlohmann_json yaml-cpp)

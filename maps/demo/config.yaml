@@ -72,3 +72,7 @@ realtime:
 output:
   trajectory: ../../build/demo/estimate.tum
   report_json: ../../build/demo/report.json
+
+viewer:                    # the browser viewer: open http://127.0.0.1:8765/ (over SSH: ssh -L 8765:127.0.0.1:8765 HOST)
+  listen: 127.0.0.1:8765   # loopback only; 0.0.0.0:8765 opens it to the network. Foxglove/Lichtblick: ws://127.0.0.1:8765
+  map_leaf: 0.5            # the map sent to the page, thinned to one point a voxel of this edge

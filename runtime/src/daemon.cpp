@@ -26,6 +26,9 @@
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/names.hpp"
 #include "ndtloc/transport/participant.hpp"
+#include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/viewer/dds_bridge.hpp"
+#include "ndtloc/viewer/viewer_server.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
 #include "ndtloc/transport/static_transforms.hpp"
 #include "ndtloc/transport/transform_listener.hpp"
@@ -60,6 +63,11 @@ struct Daemon::Impl {
   transport::Writer<sensor_msgs::msg::PointCloud2> map_writer, downsampled_writer;
   std::unique_ptr<transport::StaticTransformBroadcaster> static_tf;
   bool have_extrinsics = true;  // false until /tf_static has them
+  // The viewer: its server and the bridge from our topics (gone before the participant).
+  std::unique_ptr<viewer::ViewerServer> viewer;
+  std::unique_ptr<viewer::DdsBridge> viewer_bridge;
+  transport::Writer<geometry_msgs::msg::PoseWithCovarianceStamped> reference_writer;  // the ground truth, for the viewer
+  Trajectory reference;
 
   // Matcher scratch, kept between scans.
   std::vector<Eigen::Vector3f> base_points;
@@ -148,6 +156,20 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     throw std::runtime_error(c.map_pcd + ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points");
   if (d.participant) {
     auto& p = *d.participant;
+    if (c.viewer) {
+      viewer::ViewerOptions vo;
+      vo.listen = c.viewer_listen;
+      d.viewer = std::make_unique<viewer::ViewerServer>(vo);
+      viewer::BridgeOptions bo;
+      bo.map_leaf = c.viewer_map_leaf;
+      bo.score_resolution = c.viewer_score_resolution;
+      d.viewer_bridge = std::make_unique<viewer::DdsBridge>(p, *d.viewer, viewer::viewer_topics(), bo);
+      if (!c.ground_truth.empty()) {
+        d.reference = io::read_tum(c.ground_truth);
+        d.reference_writer = p.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/reference_pose", transport::Qos::system_default());
+      }
+      std::fprintf(stderr, "ndtloc: viewer on http://%s/\n", c.viewer_listen.c_str());
+    }
     d.map_writer = p.writer<sensor_msgs::msg::PointCloud2>("/map", transport::Qos::latched());
     d.downsampled_writer = p.writer<sensor_msgs::msg::PointCloud2>("/downsampled_pointcloud", transport::Qos::sensor_data());
     // The static frames we know, for the graph (robot_state_publisher's role): the URDF's fixed
@@ -220,6 +242,14 @@ const ScanRecord& Daemon::Impl::process(const SensorScan& scan) {
   const std::span<const Eigen::Vector3f> points = scan.base_frame ? scan.points : base_points;
   const std::span<const float> dt = scan.base_frame ? scan.dt : base_dt;
   const ScanRecord& r = session->process(scan.sequence, start, end, points, dt, scan.completed);
+  if (r.skipped.empty() && !reference.poses.empty() && reference_writer.matched() > 0)
+    if (const auto p = pose_at(reference, end, 0.5)) {
+      geometry_msgs::msg::PoseWithCovarianceStamped m;
+      m.header().stamp(transport::to_time(to_ns(end)));
+      m.header().frame_id(config.map_frame);
+      m.pose().pose(transport::to_pose(*p));
+      reference_writer.write(m);
+    }
   if (r.skipped.empty() && session->localizer().initialized() && downsampled_writer.matched() > 0) {
     // The cloud costs a conversion: only for someone listening.
     std_msgs::msg::Header h;

@@ -207,7 +207,7 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
     const std::string key = kv.first.as<std::string>();
     static const char* known[] = {"map", "source", "frames", "initial_pose", "ground_truth", "odometry", "imu",
                                   "filter", "ndt", "localizer", "realtime", "output", "dds", "fusion", "gnss",
-                                  "global_search"};
+                                  "global_search", "viewer"};
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) r.fail(key, "unknown section");
   }
   RunConfig c;
@@ -318,6 +318,15 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   if (const YAML::Node d = root["dds"]) {
     r.get(d, "dds", "enabled", c.dds);
     r.get(d, "dds", "node_name", c.node_name);
+  }
+  if (const YAML::Node v = root["viewer"]) {
+    r.only(v, "viewer", {"enabled", "listen", "map_leaf", "score_resolution"});
+    c.viewer = true;
+    r.get(v, "viewer", "enabled", c.viewer);
+    r.get(v, "viewer", "listen", c.viewer_listen);
+    r.get(v, "viewer", "map_leaf", c.viewer_map_leaf);
+    r.get(v, "viewer", "score_resolution", c.viewer_score_resolution);
+    if (c.viewer && !c.dds) r.fail("viewer", "the viewer reads the daemon's topics: it needs dds.enabled");
   }
   if (const YAML::Node o = root["odometry"]) {
     r.get(o, "odometry", "speed_stddev", c.csv_stddev.speed);

@@ -760,6 +760,55 @@ TEST_F(DaemonEndToEnd, NodesWithTheDifferentialMapServiceGiveTheDaemonsPoses) {
   EXPECT_EQ(loader_log.find("published"), std::string::npos);  // no /map: enable_whole_load is off
 }
 
+// The viewer as a person opens it: the daemon on the drive in real time with `viewer:` on, the page
+// loaded in headless Chromium (Debian's chromium, which the install script brings for the tests),
+// and the page's own counters (#counters in its DOM) show the map, scans scored against it, poses,
+// the reference and the status arrived. A screenshot is left in the build directory to look at.
+TEST_F(DaemonEndToEnd, TheViewerPageShowsTheDrive) {
+  const char* chromium = std::getenv("NDTLOC_CHROMIUM");
+  const std::string browser = chromium ? chromium : "/usr/bin/chromium";
+  if (!std::filesystem::exists(browser)) GTEST_SKIP() << browser << " is absent (scripts/install-deps.sh installs it)";
+  const int port = 20000 + testing::test_domain_id() % 20000;
+  const std::string path = config("viewer", "ground_truth");
+  {
+    std::string yaml = text(path);
+    yaml.replace(yaml.find("speed: 0"), 8, "speed: 1");
+    std::ofstream(path) << yaml << "viewer: {listen: 127.0.0.1:" << port << ", map_leaf: 1.0}\n";
+  }
+  const int daemon = start_process("ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " " +
+                                       cli("run --quiet --config " + path),
+                                   dir_->file("viewer.log"));
+  for (int i = 0; i < 300 && text(dir_->file("viewer.log")).find("viewer on") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // the map built, the first scans matched
+  const std::string url = "'http://127.0.0.1:" + std::to_string(port) + "/?hold=8000'";
+  const std::string flags = " --headless=new --no-sandbox --disable-gpu --use-gl=swiftshader --enable-unsafe-swiftshader "
+                            "--window-size=1280,800 ";
+  const auto dom = testing::run_command("timeout 90 " + browser + flags + "--dump-dom " + url + " 2>/dev/null");
+  const std::string screenshot = std::filesystem::path(NDTLOC_CLI).parent_path().parent_path().string() + "/viewer-screenshot.png";
+  const auto shot = testing::run_command("timeout 90 " + browser + flags + "--screenshot=" + screenshot + " " + url + " 2>&1");
+  stop_process(daemon);
+  const std::size_t at = dom.out.find("<pre id=\"counters\"");
+  ASSERT_NE(at, std::string::npos) << dom.out.substr(0, 2000);
+  const std::size_t open = dom.out.find('>', at) + 1, close = dom.out.find('<', open);
+  const nlohmann::json counters = nlohmann::json::parse(dom.out.substr(open, close - open));
+  std::cout << counters.dump() << "\n";
+  EXPECT_EQ(counters["connected"], 1);
+  EXPECT_GE(counters["channels"].get<int>(), 8);
+  EXPECT_EQ(counters["maps"], 1);
+  EXPECT_GT(counters["map_points"].get<int>(), 50000);
+  // 8 s at 10 Hz; a software-rendering browser beside a real-time daemon on 2 cores takes in less.
+  EXPECT_GE(counters["poses"].get<int>(), 10);
+  EXPECT_GE(counters["scored_scans"].get<int>(), 5);
+  EXPECT_GE(counters["statuses"].get<int>(), 10);
+  EXPECT_GE(counters["references"].get<int>(), 10);
+  EXPECT_EQ(counters["last_state"], "tracking");
+  EXPECT_EQ(counters["errors"], 0);
+  EXPECT_GT(counters["frames"].get<int>(), 5);
+  EXPECT_TRUE(std::filesystem::exists(screenshot)) << shot.out;
+  std::cout << "screenshot: " << screenshot << "\n";
+}
+
 // REP-105 from the ROS graph: a wheel-odometry node (lidar_driver's publish_odom_tf) owns
 // odom -> base_link on /tf; the daemon takes its motion from there, the mount from the drive's URDF
 // (and publishes the URDF's fixed joints on /tf_static), and publishes map -> odom. A Cyclone DDS

@@ -28,6 +28,7 @@ void add_map_commands(CLI::App& app);  // map build
 void add_localize_command(CLI::App& app);  // the daemon over a recording, as fast as it can
 void add_fuse_command(CLI::App& app);  // a robot_localization filter over a recording
 void add_globalize_command(CLI::App& app);  // global localization of a scan
+void add_view_command(CLI::App& app);  // the browser viewer over DDS
 
 // `ndtloc eval`'s report, for the daemon's final report too.
 nlohmann::ordered_json evaluation_json(const TrajectoryErrors& errors, const EvalOptions& options);

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   ndtloc::tools::add_localize_command(app);
   ndtloc::tools::add_fuse_command(app);
   ndtloc::tools::add_globalize_command(app);
+  ndtloc::tools::add_view_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,7 +4,9 @@
 // file that includes Beast (its templates compile here once).
 #include "ndtloc/viewer/viewer_server.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -15,6 +17,7 @@
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -274,8 +277,9 @@ struct HttpSession : std::enable_shared_from_this<HttpSession> {
   beast::flat_buffer buffer;
   std::optional<http::request_parser<http::string_body>> parser;
   http::response<http::string_body> response;
+  net::steady_timer timer;
 
-  HttpSession(ServerCore* s, tcp::socket socket) : server(s), stream(std::move(socket)) {}
+  HttpSession(ServerCore* s, tcp::socket socket) : server(s), stream(std::move(socket)), timer(stream.get_executor()) {}
 
   void read() {
     parser.emplace();
@@ -307,9 +311,20 @@ struct HttpSession : std::enable_shared_from_this<HttpSession> {
     }
     if (req.method() != http::verb::get && req.method() != http::verb::head)
       return reply(req, http::status::method_not_allowed, "text/plain", "GET only\n", req.keep_alive());
-    std::string_view path(req.target().data(), req.target().size());
-    path = path.substr(0, path.find('?'));
+    const std::string_view target(req.target().data(), req.target().size());
+    std::string_view path = target.substr(0, target.find('?'));
     if (path == "/") path = "/index.html";
+    // /hold?ms=N answers after N ms (at most 60 s): a page that loads it delays its load event, so a
+    // headless browser's --dump-dom and --screenshot see the page after data has come.
+    if (path == "/hold") {
+      const std::size_t at = target.find("ms=");
+      const long ms = at == std::string_view::npos ? 0 : std::strtol(std::string(target.substr(at + 3)).c_str(), nullptr, 10);
+      timer.expires_after(std::chrono::milliseconds(std::clamp(ms, 0L, 60000L)));
+      timer.async_wait([self = shared_from_this(), req = std::move(req)](beast::error_code) {
+        self->reply(req, http::status::no_content, "text/plain", "", req.keep_alive());
+      });
+      return;
+    }
     for (const WebFile& f : web_files())
       if (f.path == path) return reply(req, http::status::ok, f.content_type, std::string(f.bytes), req.keep_alive());
     reply(req, http::status::not_found, "text/plain", "not found\n", req.keep_alive());

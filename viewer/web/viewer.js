@@ -105,7 +105,13 @@ function onMessage(channel, buffer, offset, length) {
     if (channel.topic === "/map") {
       state.map = upload(cloud, "map"); counters.maps++; counters.map_points = cloud.count;
     } else {
+      // The scored scan when the server sends one; the plain matched scan otherwise.
+      const scored = channel.topic === "/ndtloc/scan_scores";
+      const now = performance.now();
+      if (scored) state.lastScored = now;
+      else if (state.lastScored && now - state.lastScored < 1000) return;
       state.scan = upload(cloud, "scan"); counters.scans++; counters.scan_points = cloud.count;
+      if (scored) counters.scored_scans = (counters.scored_scans || 0) + 1;
     }
   } else if (type === "geometry_msgs/msg/PoseWithCovarianceStamped") {
     const pose = decodePose(c);
@@ -352,6 +358,11 @@ canvas.addEventListener("contextmenu", (e) => e.preventDefault());
 canvas.addEventListener("wheel", (e) => { state.orbit.distance = Math.min(3000, Math.max(2, state.orbit.distance * Math.exp(e.deltaY * 0.001))); e.preventDefault(); }, { passive: false });
 document.getElementById("legend").innerHTML =
   '<span style="color:#3cf">estimate</span> <span style="color:#999">reference</span> <span style="color:#f84">pose, 1-sigma</span> <span style="color:#ee4">scan</span>';
+
+// ?hold=MS: the page's load event waits MS ms (the server answers /hold late), so a headless
+// browser's DOM dump or screenshot shows it after data came.
+const hold = new URLSearchParams(location.search).get("hold");
+if (hold) { const img = document.createElement("img"); img.hidden = true; img.src = `/hold?ms=${+hold}`; document.body.appendChild(img); }
 
 connect();
 requestAnimationFrame(draw);

@@ -80,6 +80,13 @@ struct RunConfig : SessionOptions {
   bool dds = true;
   std::string node_name = "ndtloc";
 
+  // The browser viewer (and Foxglove's WebSocket) on one port, fed from the daemon's own topics:
+  // on when the `viewer` section is there (viewer.enabled: false turns it off). Needs dds.
+  bool viewer = false;
+  std::string viewer_listen = "127.0.0.1:8765";  // viewer.listen: loopback unless the user opens it
+  double viewer_map_leaf = 0.5;                 // viewer.map_leaf: /map thinned for the page, metres
+  double viewer_score_resolution = 1.0;         // viewer.score_resolution: the NDT voxels the scan is coloured by
+
   // A recording replayed (which may then run as fast as possible) rather than a live sensor.
   bool replays() const { return source == "pcap" || source == "scans" || source == "bag"; }
 };

@@ -159,7 +159,14 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     if (c.viewer) {
       viewer::ViewerOptions vo;
       vo.listen = c.viewer_listen;
-      d.viewer = std::make_unique<viewer::ViewerServer>(vo);
+      try {
+        d.viewer = std::make_unique<viewer::ViewerServer>(vo);
+      } catch (const std::runtime_error& e) {
+        // Localizing matters more than looking: the daemon runs on without it.
+        std::fprintf(stderr, "ndtloc: the viewer is off: %s\n", e.what());
+      }
+    }
+    if (d.viewer) {
       viewer::BridgeOptions bo;
       bo.map_leaf = c.viewer_map_leaf;
       bo.score_resolution = c.viewer_score_resolution;

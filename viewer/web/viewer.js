@@ -98,6 +98,7 @@ const MAX_PATH = 20000, HISTORY_S = 180;
 function yawOf(q) { const [x, y, z, w] = q; return Math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)); }
 
 function onMessage(channel, buffer, offset, length) {
+  changed();
   const c = new Cdr(buffer, offset, length);
   const type = channel.schemaName;
   if (type === "sensor_msgs/msg/PointCloud2") {
@@ -174,7 +175,7 @@ function connect() {
 
 // ---- WebGL ----
 const canvas = document.getElementById("scene");
-const gl = canvas.getContext("webgl", { antialias: true, preserveDrawingBuffer: true });
+const gl = canvas.getContext("webgl", { antialias: true });
 const vertexShader = `
 attribute vec3 position; attribute vec3 color; uniform mat4 mvp; uniform float size; varying vec3 v;
 void main() { gl_Position = mvp * vec4(position, 1.0); gl_PointSize = size; v = color; }`;
@@ -292,8 +293,15 @@ function poseShapes(pose) {
   return { arrow, ellipse };
 }
 
+// Drawn when something changed (data, the camera, the window), not every frame: a software
+// renderer or a laptop on battery is spared, and messages are taken in between.
+let dirty = true;
+function changed() { dirty = true; }
 function draw() {
+  requestAnimationFrame(draw);
   const w = canvas.clientWidth, h = canvas.clientHeight;
+  if (!dirty && canvas.width === w && canvas.height === h) return;
+  dirty = false;
   if (canvas.width !== w || canvas.height !== h) canvas.width = w, canvas.height = h;
   gl.viewport(0, 0, canvas.width, canvas.height);
   gl.clearColor(0.07, 0.08, 0.1, 1); gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
@@ -311,7 +319,6 @@ function draw() {
   counters.frames++;
   drawPlot();
   document.getElementById("counters").textContent = JSON.stringify(counters);
-  requestAnimationFrame(draw);
 }
 
 // ---- panel ----
@@ -343,6 +350,7 @@ document.querySelectorAll("#cameras button").forEach((b) => b.addEventListener("
   state.camera = b.dataset.camera;
   if (state.camera === "free" && state.pose) state.orbit.target = state.pose.p.slice();
   document.querySelectorAll("#cameras button").forEach((o) => o.classList.toggle("on", o === b));
+  changed();
 }));
 let drag = null;
 canvas.addEventListener("mousedown", (e) => { drag = { x: e.clientX, y: e.clientY, button: e.button }; });
@@ -353,9 +361,10 @@ window.addEventListener("mousemove", (e) => {
   if (drag.button === 0) o.yaw -= dx * 0.005, o.pitch = Math.min(1.55, Math.max(0.05, o.pitch + dy * 0.005));
   else { const s = o.distance * 0.002; o.target[0] -= s * (dx * Math.sin(o.yaw) + dy * Math.cos(o.yaw)); o.target[1] += s * (dx * Math.cos(o.yaw) - dy * Math.sin(o.yaw)); }
   drag.x = e.clientX, drag.y = e.clientY;
+  changed();
 });
 canvas.addEventListener("contextmenu", (e) => e.preventDefault());
-canvas.addEventListener("wheel", (e) => { state.orbit.distance = Math.min(3000, Math.max(2, state.orbit.distance * Math.exp(e.deltaY * 0.001))); e.preventDefault(); }, { passive: false });
+canvas.addEventListener("wheel", (e) => { changed(); state.orbit.distance = Math.min(3000, Math.max(2, state.orbit.distance * Math.exp(e.deltaY * 0.001))); e.preventDefault(); }, { passive: false });
 document.getElementById("legend").innerHTML =
   '<span style="color:#3cf">estimate</span> <span style="color:#999">reference</span> <span style="color:#f84">pose, 1-sigma</span> <span style="color:#ee4">scan</span>';
 

@@ -10,11 +10,13 @@ add_executable(ndtloc_bench
   bench_ndt.cpp
   bench_pcd.cpp
   bench_maps.cpp
+  bench_viewer.cpp
   bench_localization.cpp
   demo_drive.cpp
 )
 target_include_directories(ndtloc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ndtloc_bench PRIVATE ndtloc::runtime ndtloc::sim ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport
+find_package(Boost 1.74 REQUIRED)  # the viewer benchmark's WebSocket clients (Beast)
+target_link_libraries(ndtloc_bench PRIVATE ndtloc::viewer Boost::headers nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport
                                            benchmark::benchmark)
 # The localization benchmarks simulate their drives with the command line, in the demo world.
 target_compile_definitions(ndtloc_bench PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -141,7 +141,10 @@ struct WsSession : std::enable_shared_from_this<WsSession> {
   }
   void enqueue(Outgoing m, bool droppable) {
     if (closing) return;
-    if (!queue.push(std::move(m), droppable)) {
+    const std::uint64_t replaced = queue.replaced();
+    const bool queued = queue.push(std::move(m), droppable);
+    if (queue.replaced() > replaced) server->count(&ViewerStatistics::replaced);
+    if (!queued) {
       server->count(&ViewerStatistics::closed_not_reading);
       server->log("closed " + peer + ": not reading (" + std::to_string(queue.ordered()) + " messages waiting)");
       close();
@@ -266,7 +269,6 @@ struct WsSession : std::enable_shared_from_this<WsSession> {
     server->sessions.erase(shared_from_this());
     std::lock_guard lock(server->mutex);
     server->stats.clients = server->sessions.size();
-    server->stats.replaced += queue.replaced();
   }
 };
 

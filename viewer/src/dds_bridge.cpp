@@ -66,17 +66,28 @@ struct DdsBridge::Impl {
     BridgeTopic topic;
     std::uint32_t channel = 0;
     transport::Reader<T> reader;
-    std::deque<std::pair<T, std::uint64_t>> pending;  // message, receive time (guarded by Impl::mutex)
+    // Guarded by Impl::mutex. Droppable topics keep the latest in `latest` (assigned into, swapped
+    // with `taken`: its buffers are reused, nothing allocated once warm); the others in order.
+    std::deque<std::pair<T, std::uint64_t>> pending;  // message, receive time
+    T latest;
+    std::uint64_t latest_stamp = 0;
+    bool has_latest = false;
     T taken;
 
     bool forward(Impl& b) override {
       std::uint64_t stamp = 0;
       {
         std::lock_guard lock(b.mutex);
-        if (pending.empty()) return false;
-        std::swap(taken, pending.front().first);
-        stamp = pending.front().second;
-        pending.pop_front();
+        if (topic.droppable) {
+          if (!has_latest) return false;
+          std::swap(taken, latest);
+          stamp = latest_stamp, has_latest = false;
+        } else {
+          if (pending.empty()) return false;
+          std::swap(taken, pending.front().first);
+          stamp = pending.front().second;
+          pending.pop_front();
+        }
       }
       b.send(*this, taken, stamp);
       return true;
@@ -89,9 +100,10 @@ struct DdsBridge::Impl {
   void keep(TypedFeed<T>& f, const T& m) {
     {
       std::lock_guard lock(mutex);
-      if (f.topic.droppable && !f.pending.empty()) {
-        f.pending.back().first = m, f.pending.back().second = now_ns();
-        ++stats.dropped;
+      if (f.topic.droppable) {
+        f.latest = m, f.latest_stamp = now_ns();
+        if (f.has_latest) ++stats.dropped;
+        f.has_latest = true;
       } else if (f.pending.size() < kMaxOrdered) {
         f.pending.emplace_back(m, now_ns());
       } else {

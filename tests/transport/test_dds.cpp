@@ -126,20 +126,37 @@ TEST(Dds, EveryMessageTypeRoundTrips) {
 }
 
 // Every type of messages.hpp works as a topic type (the nested ones included), under its ROS 2 name.
+// Every reader and writer is kept until all 33 pairs have met: Fast DDS 2.9 can crash (a null read
+// in EDP::pairing_remote_writer_with_local_reader_after_security, seen once under ASan in CI) when a
+// local reader is deleted while the discovery thread pairs a newly discovered writer with the
+// participant's readers. Deleting each pair before the next topic's writer appeared invited that.
+struct KeptEndpoints {
+  std::vector<std::shared_ptr<void>> writers, readers, inboxes;
+  ~KeptEndpoints() {  // writers first, so that no sample arrives at a reader whose inbox is gone
+    writers.clear();
+    readers.clear();
+    inboxes.clear();
+  }
+};
+
 template <class M>
-void arrives(Participant& a, Participant& b, const std::string& topic) {
-  Inbox<M> inbox;
-  auto reader = b.reader<M>(topic, Qos::system_default(), inbox.callback());
+void arrives(Participant& a, Participant& b, const std::string& topic, KeptEndpoints& kept) {
+  auto inbox = std::make_shared<Inbox<M>>();
+  auto reader = b.reader<M>(topic, Qos::system_default(), inbox->callback());
   auto writer = a.writer<M>(topic, Qos::system_default());
+  kept.inboxes.push_back(inbox);
+  kept.readers.push_back(std::make_shared<decltype(reader)>(reader));
+  kept.writers.push_back(std::make_shared<decltype(writer)>(writer));
   ASSERT_TRUE(writer.wait_for_readers(1, 10s)) << topic;
   ASSERT_TRUE(writer.write(M{}));
-  EXPECT_TRUE(inbox.wait(1)) << topic;
+  EXPECT_TRUE(inbox->wait(1)) << topic;
 }
 
 TEST(Dds, EveryTypeIsATopicType) {
   Participant a(loopback("all_writer")), b(loopback("all_reader"));
+  KeptEndpoints kept;
   int n = 0;
-#define NDTLOC_ARRIVES(T, ros) arrives<T>(a, b, "/all_types_" + std::to_string(n++));
+#define NDTLOC_ARRIVES(T, ros) arrives<T>(a, b, "/all_types_" + std::to_string(n++), kept);
   NDTLOC_TOPIC_MESSAGES(NDTLOC_ARRIVES)
 #undef NDTLOC_ARRIVES
   EXPECT_EQ(n, 33);

@@ -215,10 +215,7 @@ void Daemon::Impl::publish_map(const PointCloud& map) {
   } else {
     points = finite_points(map);
   }
-  std_msgs::msg::Header h;
-  h.frame_id(config.map_frame);
-  h.stamp(transport::to_time(to_ns(
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count())));
+  const auto h = transport::header_now(config.map_frame);
   map_writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(points), h));
 }
 

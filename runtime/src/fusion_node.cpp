@@ -50,7 +50,7 @@ struct FusionNode::State {
 
   double now() const {
     if (options.use_sim_time) return from_ns(clock_ns.load());
-    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    return from_ns(transport::now_ns());
   }
   void run();
 };

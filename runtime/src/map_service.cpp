@@ -76,12 +76,7 @@ struct MapCellServer::Impl {
   std::unique_ptr<transport::ServiceServer<DifferentialRequest, DifferentialResponse>> differential;
 
   std_msgs::msg::Header header() const {
-    std_msgs::msg::Header h;
-    h.frame_id(options.frame_id);
-    h.stamp(transport::to_time(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                   std::chrono::system_clock::now().time_since_epoch())
-                                   .count()));
-    return h;
+    return transport::header_now(options.frame_id);
   }
 
   // The cells at `indices` as messages; one that does not read is left out and logged.

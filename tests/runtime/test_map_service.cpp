@@ -39,29 +39,6 @@ TEST(MapService, ACellIsInAnAreaWhenItsSquareMeetsTheDisk) {
   EXPECT_EQ(d.remove, (std::vector<std::string>{"c", "gone"}));
 }
 
-class MapServiceDds : public ::testing::Test {
- protected:
-  void SetUp() override {
-    map_ = testing::make_town_block_cloud();
-    metadata_ = io::write_map_tiles(map_, 10, dir_.file("tiles"));
-    cells_ = runtime::map_cells(metadata_);
-    const Bounds b = finite_bounds(map_);
-    center_ = {(b.min[0] + b.max[0]) / 2, (b.min[1] + b.max[1]) / 2};
-  }
-  // Points in the cells a disk reaches.
-  std::size_t points_within(const Eigen::Vector2d& c, double radius) const {
-    std::size_t n = 0;
-    for (const auto& cell : cells_)
-      if (runtime::cell_in_area(cell, c.x(), c.y(), radius)) n += finite_points(io::read_pcd(cell.path)).size();
-    return n;
-  }
-  testing::TempDir dir_;
-  PointCloud map_;
-  io::TiledMapMetadata metadata_;
-  std::vector<runtime::MapCell> cells_;
-  Eigen::Vector2d center_;
-};
-
 // The clouds a client delivered, last first.
 struct Delivered {
   std::mutex mutex;
@@ -80,14 +57,46 @@ struct Delivered {
   }
 };
 
+class MapServiceDds : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    map_ = testing::make_town_block_cloud();
+    metadata_ = io::write_map_tiles(map_, 10, dir_.file("tiles"));
+    cells_ = runtime::map_cells(metadata_);
+    const Bounds b = finite_bounds(map_);
+    center_ = {(b.min[0] + b.max[0]) / 2, (b.min[1] + b.max[1]) / 2};
+  }
+  // Points in the cells a disk reaches.
+  std::size_t points_within(const Eigen::Vector2d& c, double radius) const {
+    std::size_t n = 0;
+    for (const auto& cell : cells_)
+      if (runtime::cell_in_area(cell, c.x(), c.y(), radius)) n += finite_points(io::read_pcd(cell.path)).size();
+    return n;
+  }
+  // pointcloud_map_loader serving the tiles, and ndt_scanmatcher's client of its differential service.
+  struct LoaderAndMatcher {
+    LoaderAndMatcher(const io::TiledMapMetadata& tiles, const runtime::DynamicMapOptions& o)
+        : server(loader, tiles), client(matcher, o, delivered.callback()) {}
+    transport::Participant loader{loopback("pointcloud_map_loader")}, matcher{loopback("ndt_scanmatcher")};
+    runtime::MapCellServer server;
+    Delivered delivered;
+    runtime::DifferentialMapClient client;
+  };
+  testing::TempDir dir_;
+  PointCloud map_;
+  io::TiledMapMetadata metadata_;
+  std::vector<runtime::MapCell> cells_;
+  Eigen::Vector2d center_;
+};
+
 TEST_F(MapServiceDds, TheDifferentialClientHoldsTheCellsAroundTheVehicle) {
-  transport::Participant loader(loopback("pointcloud_map_loader")), matcher(loopback("ndt_scanmatcher"));
-  runtime::MapCellServer server(loader, metadata_);
   runtime::DynamicMapOptions o;
   o.radius_m = 12;
   o.update_distance_m = 5;
-  Delivered delivered;
-  runtime::DifferentialMapClient client(matcher, o, delivered.callback());
+  LoaderAndMatcher nodes(metadata_, o);
+  auto& client = nodes.client;
+  auto& delivered = nodes.delivered;
+  auto& server = nodes.server;
 
   client.update(center_);
   ASSERT_TRUE(delivered.wait(1));
@@ -146,17 +155,14 @@ TEST_F(MapServiceDds, ThePartialServiceSendsEveryCellTheDiskReaches) {
 
 TEST_F(MapServiceDds, ACellThatDoesNotReadIsLeftOutAndTheRestServed) {
   std::ofstream(cells_[0].path, std::ios::trunc) << "not a pcd";
-  transport::Participant loader(loopback("pointcloud_map_loader")), matcher(loopback("ndt_scanmatcher"));
-  runtime::MapCellServer server(loader, metadata_);
   runtime::DynamicMapOptions o;
   o.radius_m = 1e4;
-  Delivered delivered;
-  runtime::DifferentialMapClient client(matcher, o, delivered.callback());
-  client.update(center_);
-  ASSERT_TRUE(delivered.wait(1));
-  ASSERT_TRUE(client.wait(10s));
-  EXPECT_EQ(server.statistics().unreadable, 1u);
-  EXPECT_EQ(client.statistics().cells_held, cells_.size() - 1);
+  LoaderAndMatcher nodes(metadata_, o);
+  nodes.client.update(center_);
+  ASSERT_TRUE(nodes.delivered.wait(1));
+  ASSERT_TRUE(nodes.client.wait(10s));
+  EXPECT_EQ(nodes.server.statistics().unreadable, 1u);
+  EXPECT_EQ(nodes.client.statistics().cells_held, cells_.size() - 1);
 }
 
 TEST(MapService, ANoServerRequestFailsAndIsAskedAgain) {

@@ -304,18 +304,17 @@ TEST(ViewerServer, AClientThatDoesNotReadIsClosedAndHoldsUpNobody) {
     } catch (const std::exception&) {
     }
   });
-  const auto t0 = std::chrono::steady_clock::now();
+  // publish() only queues: had it waited for `idle`, this loop would never end.
   for (int i = 0; i < 200; ++i) {
     server.publish(cloud, big, static_cast<std::uint64_t>(i));
     server.publish(pose, bytes({0, 1, 0, 0, i & 0xff}), static_cast<std::uint64_t>(i));
     std::this_thread::sleep_for(2ms);
   }
-  const auto publishing = std::chrono::steady_clock::now() - t0;
   done = true;
   take.join();
   EXPECT_EQ(poses, 200u);          // every pose reached the client that reads
   EXPECT_GE(clouds, 1u);
-  EXPECT_LT(publishing, 5s);       // publishing never waited for a client
+  EXPECT_GT(server.statistics().replaced, 0u);  // clouds nobody took were replaced, not waited for
   for (int i = 0; i < 100 && server.statistics().closed_not_reading == 0; ++i) std::this_thread::sleep_for(50ms);
   EXPECT_EQ(server.statistics().closed_not_reading, 1u);
   EXPECT_EQ(server.statistics().clients, 1u);

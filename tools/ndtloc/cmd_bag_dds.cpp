@@ -19,6 +19,7 @@
 #include "ndtloc/io/mcap_writer.hpp"
 #include "ndtloc/io/ros_messages.hpp"
 #include "ndtloc/runtime/bag_player.hpp"
+#include "ndtloc/transport/geometry.hpp"
 
 namespace ndtloc::tools {
 namespace {
@@ -88,10 +89,6 @@ struct Inbox {
     queue.push_back(std::move(r));
   }
 };
-
-std::int64_t wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 void write_metadata(const std::filesystem::path& dir, const std::string& file, const io::BagSummary& s,
                     const std::map<std::string, std::string>& qos) {
@@ -163,7 +160,7 @@ int run_record(const RecordArgs& a) {
         channel = writer.add_channel({*ros, *ros_type, schema, "ros2msg", "cdr", qos_yaml(qos)});
         readers[*ros] = std::make_shared<transport::Reader<T>>(
             p.reader<T>(*ros, qos, [&inbox, channel](const T& m, const transport::ReceiveInfo& info) {
-              Received r{channel, wall_ns(), info.source_timestamp_ns, {}};
+              Received r{channel, transport::now_ns(), info.source_timestamp_ns, {}};
               transport::to_cdr(m, r.cdr);
               inbox.push(std::move(r));
             }));

@@ -221,18 +221,10 @@ struct PubPcdArgs {
   double rate = 0, duration = 0;
 };
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 int run_pub_pcd(const PubPcdArgs& a) {
   runtime::install_stop_handlers();
   const PointCloud cloud = io::read_pcd(a.file);
-  std_msgs::msg::Header header;
-  header.frame_id(a.frame);
-  header.stamp(transport::to_time(now_ns()));
-  auto message = transport::to_point_cloud2(cloud, header);
+  auto message = transport::to_point_cloud2(cloud, transport::header_now(a.frame));
   transport::Participant p(participant_options(a.domain, "ndtloc_pub_pcd"));
   auto writer = p.writer<sensor_msgs::msg::PointCloud2>(
       a.topic, a.latched ? transport::Qos::latched() : transport::Qos::system_default());
@@ -243,7 +235,7 @@ int run_pub_pcd(const PubPcdArgs& a) {
   while (!runtime::stop_requested() && (a.duration <= 0 || Clock::now() - start < std::chrono::duration<double>(a.duration))) {
     if (a.rate > 0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / a.rate));
-      message.header().stamp(transport::to_time(now_ns()));
+      message.header().stamp(transport::to_time(transport::now_ns()));
       writer.write(message);
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -267,7 +259,7 @@ int run_static_tf(const StaticTfArgs& a) {
   const runtime::StaticTransform t = runtime::parse_static_transform(text);
   transport::Participant p(participant_options(a.domain, "ndtloc_static_tf"));
   transport::StaticTransformBroadcaster broadcaster(p);
-  broadcaster.send(transport::to_transform_stamped(t.parent_from_child, now_ns(), t.parent, t.child));
+  broadcaster.send(transport::to_transform_stamped(t.parent_from_child, transport::now_ns(), t.parent, t.child));
   std::fprintf(stderr, "ndtloc: publishing %s -> %s on /tf_static\n", t.parent.c_str(), t.child.c_str());
   run_until_stopped(a.duration);
   return 0;

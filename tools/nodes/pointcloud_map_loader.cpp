@@ -36,11 +36,7 @@ void publish_whole(const runtime::RosParameters& p, transport::Participant& part
     o.leaf = Eigen::Vector3d::Constant(leaf);
     points = voxel_grid(points, o);
   }
-  std_msgs::msg::Header h;
-  h.frame_id(p.text("frame_id", "map"));
-  h.stamp(transport::to_time(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                 std::chrono::system_clock::now().time_since_epoch())
-                                 .count()));
+  const auto h = transport::header_now(p.text("frame_id", "map"));
   writer = participant.writer<sensor_msgs::msg::PointCloud2>(p.text("topic", "/map"), transport::Qos::latched());
   if (!writer.write(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(points), h)))
     throw std::runtime_error("could not publish the map");

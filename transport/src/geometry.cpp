@@ -1,3 +1,4 @@
+#include <chrono>
 #include "ndtloc/transport/geometry.hpp"
 
 namespace ndtloc::transport {
@@ -18,6 +19,18 @@ geometry_msgs::msg::Quaternion quaternion(const Eigen::Quaterniond& e) {
 }
 
 }  // namespace
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std_msgs::msg::Header header_now(const std::string& frame_id) {
+  std_msgs::msg::Header h;
+  h.frame_id(frame_id);
+  h.stamp(to_time(now_ns()));
+  return h;
+}
 
 builtin_interfaces::msg::Time to_time(std::int64_t ns) {
   std::int64_t sec = ns / 1'000'000'000, rem = ns % 1'000'000'000;

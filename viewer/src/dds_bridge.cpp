@@ -38,10 +38,7 @@ constexpr const char* kScoresTopic = "/ndtloc/scan_scores";
 
 using Payload = std::shared_ptr<const std::vector<std::byte>>;
 
-std::uint64_t now_ns() {
-  return static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
-}
+std::uint64_t now_ns() { return static_cast<std::uint64_t>(transport::now_ns()); }
 
 }  // namespace
 

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "builtin_interfaces/msg/Time.h"
+#include "std_msgs/msg/Header.h"
 #include "geometry_msgs/msg/Pose.h"
 #include "geometry_msgs/msg/PoseWithCovariance.h"
 #include "geometry_msgs/msg/Transform.h"
@@ -17,6 +18,10 @@ namespace ndtloc::transport {
 // Nanoseconds since the epoch <-> Time (sec may be negative; nanosec is always in [0, 1e9)).
 builtin_interfaces::msg::Time to_time(std::int64_t ns);
 std::int64_t to_nanoseconds(const builtin_interfaces::msg::Time& t);
+// The wall clock, in nanoseconds since the epoch: the stamp of what a node makes now.
+std::int64_t now_ns();
+// A header in `frame_id`, stamped now.
+std_msgs::msg::Header header_now(const std::string& frame_id);
 
 geometry_msgs::msg::Pose to_pose(const Eigen::Isometry3d& pose);
 geometry_msgs::msg::Transform to_transform(const Eigen::Isometry3d& pose);

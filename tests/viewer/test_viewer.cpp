@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <map>
+#include <memory>
 #include <thread>
 
 #include <boost/asio/connect.hpp>
@@ -14,13 +16,18 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ndtloc/io/mcap_writer.hpp"
+#include "ndtloc/io/ros_messages.hpp"
+#include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
+#include "ndtloc/transport/point_cloud2.hpp"
 #include "ndtloc/transport/participant.hpp"
 #include "ndtloc/viewer/dds_bridge.hpp"
 #include "ndtloc/viewer/foxglove.hpp"
 #include "ndtloc/viewer/send_queue.hpp"
 #include "ndtloc/viewer/viewer_server.hpp"
 #include "../transport/dds_test_support.hpp"
+#include "test_support.hpp"
 
 namespace ndtloc {
 namespace {
@@ -320,6 +327,20 @@ TEST(ViewerServer, AClientThatDoesNotReadIsClosedAndHoldsUpNobody) {
   EXPECT_EQ(server.statistics().clients, 1u);
 }
 
+// The serverInfo and the bridge's channels (its topics and the scores) a client is told of: topic -> id.
+std::map<std::string, std::uint32_t> bridge_channels(Client& c) {
+  c.next_json();
+  std::map<std::string, std::uint32_t> ids;
+  for (int i = 0; i < 10 && ids.size() < viewer::viewer_topics().size() + 1; ++i) {
+    const json adv = c.next_json();
+    for (const auto& ch : adv["channels"]) {
+      EXPECT_FALSE(ch["schema"].get<std::string>().empty()) << ch["schemaName"];  // every type has its definition
+      ids[ch["topic"]] = ch["id"];
+    }
+  }
+  return ids;
+}
+
 TEST(ViewerServer, APoseFromDdsArrivesAsTheSameCdrBytes) {
   viewer::ViewerServer server(test_options());
   transport::Participant viewer_side(testing::loopback("viewer")), daemon(testing::loopback("daemon"));
@@ -328,18 +349,8 @@ TEST(ViewerServer, APoseFromDdsArrivesAsTheSameCdrBytes) {
   ASSERT_TRUE(writer.wait_for_readers(1, 10s));
 
   Client c(server.port());
-  c.next_json();
-  json channels = json::array();
-  for (int i = 0; i < 10 && channels.size() < viewer::viewer_topics().size() + 1; ++i) {
-    const json adv = c.next_json();
-    for (const auto& ch : adv["channels"]) channels.push_back(ch);
-  }
-  std::uint32_t pose_channel = 0;
-  for (const auto& ch : channels) {
-    EXPECT_FALSE(ch["schema"].get<std::string>().empty()) << ch["schemaName"];  // every type has its definition
-    if (ch["topic"] == "/localized_pose") pose_channel = ch["id"];
-  }
-  c.send({{"op", "subscribe"}, {"subscriptions", {{{"id", 3}, {"channelId", pose_channel}}}}});
+  const auto channels = bridge_channels(c);
+  c.send({{"op", "subscribe"}, {"subscriptions", {{{"id", 3}, {"channelId", channels.at("/localized_pose")}}}}});
   std::this_thread::sleep_for(200ms);
   geometry_msgs::msg::PoseWithCovarianceStamped p;
   p.header().frame_id("map");
@@ -354,6 +365,77 @@ TEST(ViewerServer, APoseFromDdsArrivesAsTheSameCdrBytes) {
   EXPECT_EQ(u32_at(frame, 1), 3u);
   EXPECT_EQ(std::vector<std::byte>(frame.begin() + 13, frame.end()), dds);
   EXPECT_GE(bridge.statistics().forwarded, 1u);
+}
+
+// `ndtloc view RECORDING`: a recording of a run's topics played into the viewer at its pace, no
+// DDS; what the viewer does not show is said, the rest arrives as the recorded bytes.
+TEST(ViewerCli, ARecordingPlaysIntoTheViewer) {
+  testing::TempDir dir;
+  const std::string path = dir.file("run.mcap");
+  std::vector<std::vector<std::byte>> poses;
+  {
+    io::McapWriter w(path);
+    const auto channel = [&](const char* topic, const char* type) {
+      return w.add_channel({topic, type, io::msg::ros2msg_definition(type)});
+    };
+    const auto map = channel("/map", "sensor_msgs/msg/PointCloud2");
+    const auto raw = channel("/velodyne_points", "sensor_msgs/msg/PointCloud2");
+    const auto pose = channel("/localized_pose", "geometry_msgs/msg/PoseWithCovarianceStamped");
+    std::vector<std::byte> cdr;
+    std_msgs::msg::Header h;
+    h.frame_id("map");
+    transport::to_cdr(transport::to_point_cloud2(testing::make_town_block_cloud(), h), cdr);
+    w.write(map, 1'000'000'000, 1'000'000'000, cdr);
+    w.write(raw, 1'000'000'000, 1'000'000'000, cdr);
+    // The poses come 3 s into the recording, when the test's client is surely subscribed.
+    for (int i = 0; i < 20; ++i) {
+      geometry_msgs::msg::PoseWithCovarianceStamped p;
+      const std::int64_t t = 4'000'000'000 + i * 50'000'000;
+      p.header().frame_id("map");
+      p.header().stamp(transport::to_time(t));
+      p.pose().pose().position().x(0.5 * i);
+      p.pose().pose().orientation().w(1);
+      transport::to_cdr(p, poses.emplace_back());
+      w.write(pose, t, t, poses.back());
+    }
+    w.close();
+  }
+  std::uint16_t port = 0;
+  {
+    net::io_context io;
+    tcp::acceptor a(io, tcp::endpoint(net::ip::make_address("127.0.0.1"), 0));
+    port = a.local_endpoint().port();
+  }
+  testing::CommandResult cli;
+  std::thread view([&] {
+    cli = testing::run_command(std::string(NDTLOC_CLI) + " view " + path + " --listen 127.0.0.1:" + std::to_string(port) +
+                               " --seconds 8");
+  });
+  std::unique_ptr<Client> c;
+  for (int i = 0; i < 100 && !c; ++i) {
+    try {
+      c = std::make_unique<Client>(port);
+    } catch (const std::exception&) {
+      std::this_thread::sleep_for(50ms);
+    }
+  }
+  ASSERT_TRUE(c) << "ndtloc view did not listen";
+  const auto channels = bridge_channels(*c);
+  c->send({{"op", "subscribe"},
+           {"subscriptions", {{{"id", 1}, {"channelId", channels.at("/map")}}, {{"id", 2}, {"channelId", channels.at("/localized_pose")}}}}});
+  std::size_t maps = 0;
+  std::vector<std::vector<std::byte>> received;
+  while (received.size() < poses.size()) {
+    const auto f = c->next_data();
+    if (u32_at(f, 1) == 1) ++maps;
+    else received.emplace_back(f.begin() + 13, f.end());
+  }
+  view.join();
+  EXPECT_EQ(maps, 1u);
+  EXPECT_EQ(received, poses);
+  EXPECT_EQ(cli.status, 0) << cli.out;
+  EXPECT_NE(cli.out.find("not shown: /velodyne_points"), std::string::npos) << cli.out;
+  EXPECT_NE(cli.out.find("played 21 messages of 22"), std::string::npos) << cli.out;
 }
 
 }  // namespace

@@ -57,6 +57,8 @@ struct DdsBridge::Impl {
   struct Feed {
     virtual ~Feed() = default;
     virtual bool forward(Impl& bridge) = 0;  // one pending message to the viewer; false when none
+    virtual bool deliver(Impl& bridge, std::span<const std::byte> cdr) = 0;  // as if the reader took it
+    virtual const BridgeTopic& shown() const = 0;
   };
   template <class T>
   struct TypedFeed : Feed {
@@ -70,6 +72,17 @@ struct DdsBridge::Impl {
     std::uint64_t latest_stamp = 0;
     bool has_latest = false;
     T taken;
+    T delivered;  // deliver()'s decoded message
+
+    const BridgeTopic& shown() const override { return topic; }
+    bool deliver(Impl& b, std::span<const std::byte> cdr) override {
+      if (!transport::from_cdr(cdr, delivered)) {
+        b.undecodable(topic, "its CDR does not decode as " + topic.ros2_type);
+        return false;
+      }
+      b.keep(*this, delivered);
+      return true;
+    }
 
     bool forward(Impl& b) override {
       std::uint64_t stamp = 0;
@@ -191,6 +204,13 @@ struct DdsBridge::Impl {
 
 DdsBridge::DdsBridge(transport::Participant& participant, ViewerServer& server, std::vector<BridgeTopic> topics,
                      BridgeOptions options)
+    : DdsBridge(&participant, server, std::move(topics), options) {}
+
+DdsBridge::DdsBridge(ViewerServer& server, std::vector<BridgeTopic> topics, BridgeOptions options)
+    : DdsBridge(nullptr, server, std::move(topics), options) {}
+
+DdsBridge::DdsBridge(transport::Participant* participant, ViewerServer& server, std::vector<BridgeTopic> topics,
+                     BridgeOptions options)
     : impl_(std::make_unique<Impl>()) {
   Impl& b = *impl_;
   b.server = &server;
@@ -208,7 +228,8 @@ DdsBridge::DdsBridge(transport::Participant& participant, ViewerServer& server, 
       const transport::Qos qos = t.latched ? transport::Qos::latched()
                                            : transport::Qos{transport::Reliability::BestEffort, transport::Durability::Volatile, 100};
       auto* f = feed.get();
-      feed->reader = participant.reader<T>(t.topic, qos, [&b, f](const T& m, const transport::ReceiveInfo&) { b.keep(*f, m); });
+      if (participant)
+        feed->reader = participant->reader<T>(t.topic, qos, [&b, f](const T& m, const transport::ReceiveInfo&) { b.keep(*f, m); });
       b.feeds.push_back(std::move(feed));
     });
     if (!known) throw std::invalid_argument("viewer: topic " + t.topic + " has a type transport does not speak: " + t.ros2_type);
@@ -225,6 +246,18 @@ DdsBridge::~DdsBridge() {
   b.wake.notify_all();
   b.thread.join();
   b.feeds.clear();  // the readers go before the state their callbacks keep messages in
+}
+
+bool DdsBridge::deliver(const std::string& topic, std::span<const std::byte> cdr) {
+  for (auto& f : impl_->feeds)
+    if (f->shown().topic == topic) return f->deliver(*impl_, cdr);
+  return false;
+}
+
+bool DdsBridge::shows(const std::string& topic, const std::string& ros2_type) const {
+  for (const auto& f : impl_->feeds)
+    if (f->shown().topic == topic && f->shown().ros2_type == ros2_type) return true;
+  return false;
 }
 
 BridgeStatistics DdsBridge::statistics() const {

@@ -1,11 +1,12 @@
 // The viewer fed from DDS topics (the daemon's own participant, or `ndtloc view` on a running
-// graph): each message taken by its reader is kept (the latest for clouds, in order for the rest)
+// graph) or handed a recording's messages (`ndtloc view RECORDING`): each message taken is kept (the latest for clouds, in order for the rest)
 // and encoded, thinned or scored on the bridge's own thread, never on the publisher's. What goes to
 // the viewer is our CDR as on DDS, except /map (thinned to map_leaf before it is sent once) and the
 // channel /ndtloc/scan_scores (the matched scan with each point's NDT score against the map).
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,13 +40,21 @@ class DdsBridge {
   // Throws std::invalid_argument for a topic type transport does not have.
   DdsBridge(transport::Participant& participant, ViewerServer& server, std::vector<BridgeTopic> topics = viewer_topics(),
             BridgeOptions options = {});
+  // No DDS: fed only by deliver().
+  explicit DdsBridge(ViewerServer& server, std::vector<BridgeTopic> topics = viewer_topics(), BridgeOptions options = {});
   ~DdsBridge();
   DdsBridge(const DdsBridge&) = delete;
   DdsBridge& operator=(const DdsBridge&) = delete;
   BridgeStatistics statistics() const;
+  // A message of one of the topics, as CDR, handled as if its reader had taken it (one caller at a
+  // time). False for a topic not among them (nothing counted) or bytes that do not decode (counted
+  // undecodable).
+  bool deliver(const std::string& topic, std::span<const std::byte> cdr);
+  bool shows(const std::string& topic, const std::string& ros2_type) const;  // one of the topics, of this type
 
  private:
   struct Impl;
+  DdsBridge(transport::Participant* participant, ViewerServer& server, std::vector<BridgeTopic> topics, BridgeOptions options);
   std::unique_ptr<Impl> impl_;
 };
 

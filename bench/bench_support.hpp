@@ -40,7 +40,7 @@ struct DemoDrive {
   std::string sensor, map_pcd, config;
   double seconds = 0;
 };
-const DemoDrive& demo_drive(const std::string& sensor);
+const DemoDrive& demo_drive(const std::string& sensor, double seconds = 10);
 
 // The per-scan matches the daemon made on a drive: each scan as matched (deskewed, downsampled,
 // base_link), the prediction it started from, and the map's points, for the NDT engines to redo.

@@ -15,8 +15,6 @@
 namespace ndtloc::bench {
 namespace {
 
-constexpr double kSeconds = 10;
-
 bool run(const std::string& command) {
   if (std::system((command + " >/dev/null 2>&1").c_str()) == 0) return true;
   std::fprintf(stderr, "ndtloc_bench: failed: %s\n", command.c_str());
@@ -25,37 +23,38 @@ bool run(const std::string& command) {
 
 }  // namespace
 
-const DemoDrive& demo_drive(const std::string& sensor) {
+const DemoDrive& demo_drive(const std::string& sensor, double seconds) {
   static std::mutex mutex;
-  static std::map<std::string, DemoDrive> drives;
+  static std::map<std::pair<std::string, double>, DemoDrive> drives;
   std::lock_guard lock(mutex);
-  DemoDrive& d = drives[sensor];
+  DemoDrive& d = drives[{sensor, seconds}];
   if (!d.sensor.empty()) return d;
   d.sensor = sensor;
+  const std::string name = seconds == 10 ? sensor : sensor + "_" + std::to_string(static_cast<int>(seconds)) + "s";
   const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
   const std::string cli = NDTLOC_CLI;
   const std::filesystem::path dir = scratch_dir() / "demo";
-  const std::string map = (dir / "map.pcd").string(), drive = (dir / sensor).string();
+  const std::string map = (dir / "map.pcd").string(), drive = (dir / name).string();
   std::filesystem::create_directories(dir);
   if (!std::filesystem::exists(map) &&
       !run(cli + " sim map --world " + demo + "world.yaml --spacing 0.2 --out " + map))
     return d;
   if (!run(cli + " sim drive --world " + demo + "world.yaml --route " + demo + "route.yaml --sensor " + sensor +
-           " --duration " + std::to_string(kSeconds) + " --out " + drive))
+           " --duration " + std::to_string(seconds) + " --out " + drive))
     return d;
   const bool ouster = sensor.rfind("os", 0) == 0;
-  d.config = (dir / (sensor + ".yaml")).string();
+  d.config = (dir / (name + ".yaml")).string();
   std::ofstream(d.config) << "map: {pcd: map.pcd, resolution: 1.0}\n"
-                          << "source: {type: pcap, pcap: " << sensor << "/packets.pcap, speed: 0"
-                          << (ouster ? ", metadata: " + sensor + "/metadata.json" : std::string()) << "}\n"
-                          << "frames: {extrinsics: " << sensor << "/extrinsics.yaml}\n"
-                          << "ground_truth: " << sensor << "/ground_truth.tum\ninitial_pose: ground_truth\n"
-                          << "odometry: {csv: " << sensor << "/odom.csv}\n"
+                          << "source: {type: pcap, pcap: " << name << "/packets.pcap, speed: 0"
+                          << (ouster ? ", metadata: " + name + "/metadata.json" : std::string()) << "}\n"
+                          << "frames: {extrinsics: " << name << "/extrinsics.yaml}\n"
+                          << "ground_truth: " << name << "/ground_truth.tum\ninitial_pose: ground_truth\n"
+                          << "odometry: {csv: " << name << "/odom.csv}\n"
                           << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\n"
                           << "ndt: {threads: 2, max_iterations: 30}\n"
                           << "output: {print_scans: false}\ndds: {enabled: false}\n";
   d.map_pcd = map;
-  d.seconds = kSeconds;
+  d.seconds = seconds;
   return d;
 }
 

@@ -27,6 +27,7 @@ add_library(ndtloc_core
   src/running_statistics.cpp
   src/score_grid.cpp
   src/simd.cpp
+  src/thread_priority.cpp
   src/trajectory.cpp
   src/transform_buffer.cpp
   src/voxel_grid.cpp

@@ -1,14 +1,12 @@
 #include "background_search.hpp"
 
-#include <sys/resource.h>
-#include <unistd.h>
-
 #include <cstdio>
+
+#include "ndtloc/core/thread_priority.hpp"
 
 namespace ndtloc::runtime {
 namespace {
 
-constexpr int kNice = 10;
 
 NdtOptions one_thread(NdtOptions o) {
   o.threads = 1;
@@ -89,10 +87,7 @@ void BackgroundSearch::cancel() {
 }
 
 void BackgroundSearch::loop() {
-  // Low priority (nice 10: about a tenth of a core against one normal thread): the matcher keeps
-  // its cores. Not SCHED_IDLE: on a vehicle whose other processes keep the CPU busy, an idle-class
-  // thread gets almost nothing, and a lost localizer would never find itself again.
-  if (setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), kNice) != 0)
+  if (!lower_this_thread_priority())
     std::fprintf(stderr, "ndtloc: the re-localization search runs at normal priority (nice refused)\n");
   std::uint64_t epoch = 0;
   for (;;) {

@@ -13,9 +13,8 @@
 #include <thread>
 
 #include <malloc.h>
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
+
+#include "ndtloc/core/thread_priority.hpp"
 
 namespace ndtloc::runtime {
 namespace {
@@ -149,10 +148,7 @@ struct TileLoader::Impl {
   }
 
   void loop() {
-    // Below the matcher: a set is wanted seconds before it is needed. Not SCHED_IDLE: on a machine
-    // kept busy by others (a perception stack, a compile) that starves the loader and the car
-    // drives off its tiles; nice 10 still gets its share.
-    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+    lower_this_thread_priority();  // a set is wanted seconds before it is needed
     for (;;) {
       std::unique_lock lock(mutex);
       wake.wait(lock, [&] { return stopping || wanted.has_value(); });

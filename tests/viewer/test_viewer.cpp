@@ -7,6 +7,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include <boost/asio/connect.hpp>
@@ -16,6 +17,7 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/mcap_writer.hpp"
 #include "ndtloc/io/ros_messages.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -365,6 +367,80 @@ TEST(ViewerServer, APoseFromDdsArrivesAsTheSameCdrBytes) {
   EXPECT_EQ(u32_at(frame, 1), 3u);
   EXPECT_EQ(std::vector<std::byte>(frame.begin() + 13, frame.end()), dds);
   EXPECT_GE(bridge.statistics().forwarded, 1u);
+}
+
+// The bridge fed directly (no DDS): /map thinned to map_leaf once, the matched scan scored in the NDT
+// map built from /map (points on the map score well, points far from it 0), and a burst of 300
+// poses forwarded every one, in order, as the bytes delivered.
+TEST(DdsBridge, ThinsTheMapScoresTheScanAndKeepsPosesInOrder) {
+  viewer::ViewerServer server(test_options());
+  viewer::BridgeOptions bo;
+  bo.map_leaf = 1.0;
+  bo.score_resolution = 1.0;
+  viewer::DdsBridge bridge(server, viewer::viewer_topics(), bo);
+  EXPECT_TRUE(bridge.shows("/localized_pose", "geometry_msgs/msg/PoseWithCovarianceStamped"));
+  EXPECT_FALSE(bridge.shows("/localized_pose", "sensor_msgs/msg/PointCloud2"));
+  Client c(server.port());
+  const auto channels = bridge_channels(c);
+  c.send({{"op", "subscribe"},
+          {"subscriptions", {{{"id", 1}, {"channelId", channels.at("/map")}},
+                             {{"id", 2}, {"channelId", channels.at("/ndtloc/scan_scores")}},
+                             {{"id", 3}, {"channelId", channels.at("/localized_pose")}}}}});
+  std::this_thread::sleep_for(200ms);
+
+  const std::vector<Eigen::Vector3f> map = finite_points(testing::make_town_block_cloud());
+  std::vector<Eigen::Vector3f> scan(map.begin(), map.begin() + 500);
+  for (std::size_t i = 0; i < 100; ++i) scan.push_back(map[i * 7] + Eigen::Vector3f(0, 0, 60));  // far above
+  std_msgs::msg::Header h;
+  h.frame_id("map");
+  std::vector<std::byte> cdr;
+  transport::to_cdr(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(map), h), cdr);
+  ASSERT_TRUE(bridge.deliver("/map", cdr));
+  std::this_thread::sleep_for(300ms);  // the scoring map is built before the scan comes
+  transport::to_cdr(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(scan), h), cdr);
+  ASSERT_TRUE(bridge.deliver("/scan_matched_pointcloud", cdr));
+  std::vector<std::vector<std::byte>> poses;
+  for (int i = 0; i < 300; ++i) {
+    geometry_msgs::msg::PoseWithCovarianceStamped p;
+    p.header().frame_id("map");
+    p.header().stamp(transport::to_time(i * 100'000'000LL));
+    p.pose().pose().orientation().w(1);
+    transport::to_cdr(p, poses.emplace_back());
+    ASSERT_TRUE(bridge.deliver("/localized_pose", poses.back()));
+  }
+  EXPECT_FALSE(bridge.deliver("/not_shown", cdr));
+  EXPECT_FALSE(bridge.deliver("/localized_pose", std::vector<std::byte>(3)));  // does not decode: counted
+
+  const auto cloud_of = [](const std::vector<std::byte>& frame) {
+    sensor_msgs::msg::PointCloud2 m;
+    EXPECT_TRUE(transport::from_cdr(std::span<const std::byte>(frame).subspan(13), m));
+    std::string error;
+    auto cloud = transport::to_point_cloud(m, error);
+    EXPECT_TRUE(cloud) << error;
+    return cloud ? *cloud : PointCloud{};
+  };
+  std::optional<PointCloud> thinned, scored;
+  std::vector<std::vector<std::byte>> received;
+  while (!thinned || !scored || received.size() < poses.size()) {
+    const auto f = c.next_data();
+    const std::uint32_t sub = u32_at(f, 1);
+    if (sub == 1) thinned = cloud_of(f);
+    else if (sub == 2) scored = cloud_of(f);
+    else received.emplace_back(f.begin() + 13, f.end());
+  }
+  EXPECT_EQ(received, poses);
+  VoxelGridOptions v;
+  v.leaf = Eigen::Vector3d::Constant(1.0);
+  EXPECT_EQ(thinned->size(), voxel_grid(map, v).size());
+  ASSERT_EQ(scored->size(), scan.size());
+  const auto score = scored->column<float>("score");
+  ASSERT_EQ(score.size(), scan.size());
+  double on = 0;
+  for (std::size_t i = 0; i < 500; ++i) on += score[i];
+  EXPECT_GT(on / 500, 0.2);
+  for (std::size_t i = 500; i < scan.size(); ++i) EXPECT_EQ(score[i], 0.f);
+  EXPECT_EQ(bridge.statistics().undecodable, 1u);
+  EXPECT_EQ(bridge.statistics().dropped, 0u);
 }
 
 // `ndtloc view RECORDING`: a recording of a run's topics played into the viewer at its pace, no

@@ -3,13 +3,14 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
-#include <deque>
+#include <algorithm>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_score.hpp"
+#include "ndtloc/core/thread_priority.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/ros_messages.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -65,9 +66,12 @@ struct DdsBridge::Impl {
     BridgeTopic topic;
     std::uint32_t channel = 0;
     transport::Reader<T> reader;
-    // Guarded by Impl::mutex. Droppable topics keep the latest in `latest` (assigned into, swapped
-    // with `taken`: its buffers are reused, nothing allocated once warm); the others in order.
-    std::deque<std::pair<T, std::uint64_t>> pending;  // message, receive time
+    // Guarded by Impl::mutex. Droppable topics keep the latest in `latest`, the others a ring of
+    // messages in order; a message is assigned into a kept one and swapped out with `taken`, so
+    // their buffers are reused and, once the ring has grown to the most ever waiting, nothing is
+    // allocated on the thread that delivers (in-process, the publisher's).
+    std::vector<std::pair<T, std::uint64_t>> ring;  // message, receive time
+    std::size_t head = 0, waiting = 0;
     T latest;
     std::uint64_t latest_stamp = 0;
     bool has_latest = false;
@@ -93,10 +97,10 @@ struct DdsBridge::Impl {
           std::swap(taken, latest);
           stamp = latest_stamp, has_latest = false;
         } else {
-          if (pending.empty()) return false;
-          std::swap(taken, pending.front().first);
-          stamp = pending.front().second;
-          pending.pop_front();
+          if (waiting == 0) return false;
+          std::swap(taken, ring[head].first);
+          stamp = ring[head].second;
+          head = (head + 1) % ring.size(), --waiting;
         }
       }
       b.send(*this, taken, stamp);
@@ -114,8 +118,15 @@ struct DdsBridge::Impl {
         f.latest = m, f.latest_stamp = now_ns();
         if (f.has_latest) ++stats.dropped;
         f.has_latest = true;
-      } else if (f.pending.size() < kMaxOrdered) {
-        f.pending.emplace_back(m, now_ns());
+      } else if (f.waiting < kMaxOrdered) {
+        if (f.waiting == f.ring.size()) {  // full: one more slot, at the end of the order
+          std::rotate(f.ring.begin(), f.ring.begin() + static_cast<std::ptrdiff_t>(f.head), f.ring.end());
+          f.head = 0;
+          f.ring.emplace_back();
+        }
+        auto& slot = f.ring[(f.head + f.waiting) % f.ring.size()];
+        slot.first = m, slot.second = now_ns();
+        ++f.waiting;
       } else {
         ++stats.dropped;
         return;
@@ -234,7 +245,10 @@ DdsBridge::DdsBridge(transport::Participant* participant, ViewerServer& server, 
     });
     if (!known) throw std::invalid_argument("viewer: topic " + t.topic + " has a type transport does not speak: " + t.ros2_type);
   }
-  b.thread = std::thread([&b] { b.run(); });
+  b.thread = std::thread([&b] {
+    lower_this_thread_priority();  // encoding, thinning and scoring for the viewer: below the matcher
+    b.run();
+  });
 }
 
 DdsBridge::~DdsBridge() {

@@ -1,5 +1,6 @@
 #include "ndtloc/runtime/daemon.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -170,6 +171,10 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
       viewer::BridgeOptions bo;
       bo.map_leaf = c.viewer_map_leaf;
       bo.score_resolution = c.viewer_score_resolution;
+      // A compiled map's /map is its finest voxels' means, one a voxel: the bridge scores in voxels
+      // twice as large, so that each holds a surface's few means.
+      if (compiled && !compiled->settings().resolutions.empty())
+        bo.score_resolution = std::max(bo.score_resolution, 2 * compiled->settings().resolutions.back());
       d.viewer_bridge = std::make_unique<viewer::DdsBridge>(p, *d.viewer, viewer::viewer_topics(), bo);
       if (!c.ground_truth.empty()) {
         d.reference = io::read_tum(c.ground_truth);

@@ -4,6 +4,9 @@
 // and a pose from DDS arriving as the same CDR bytes.
 #include <gtest/gtest.h>
 
+#include <sys/socket.h>
+#include <sys/time.h>
+
 #include <chrono>
 #include <map>
 #include <memory>
@@ -17,6 +20,7 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/mcap_writer.hpp"
 #include "ndtloc/io/ros_messages.hpp"
@@ -134,6 +138,9 @@ struct Client {
     ws.set_option(websocket::stream_base::decorator([protocol](websocket::request_type& req) {
       if (!protocol.empty()) req.set(http::field::sec_websocket_protocol, protocol);
     }));
+    // A read that waits 20 s fails the test instead of hanging it (a frame the server never sends).
+    const timeval limit{20, 0};
+    ::setsockopt(ws.next_layer().native_handle(), SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
     websocket::response_type response;
     ws.handshake(response, "127.0.0.1", "/");
     const auto p = response[http::field::sec_websocket_protocol];
@@ -441,6 +448,46 @@ TEST(DdsBridge, ThinsTheMapScoresTheScanAndKeepsPosesInOrder) {
   for (std::size_t i = 500; i < scan.size(); ++i) EXPECT_EQ(score[i], 0.f);
   EXPECT_EQ(bridge.statistics().undecodable, 1u);
   EXPECT_EQ(bridge.statistics().dropped, 0u);
+}
+
+// A compiled map's /map is one mean a voxel: in voxels as small as its own no voxel has the points
+// for a Gaussian (there is nothing to score in); in voxels twice as large with 3 points enough (what
+// the daemon asks of the bridge for a compiled map), the scan scores as on the points' map.
+TEST(DdsBridge, AMapOfVoxelMeansIsScoredInVoxelsTwiceTheirSize) {
+  NdtMapOptions level;
+  level.resolution = 1.0;
+  const NdtMap fine = NdtMap::build(finite_points(testing::make_town_block_cloud()), level);
+  std::vector<Eigen::Vector3f> means;
+  for (std::size_t i = 0; i < fine.size(); ++i) means.push_back(fine.voxel(i).mean.cast<float>());
+  const std::vector<Eigen::Vector3f> scan(means.begin(), means.begin() + 500);
+  const auto mean_score = [&](double resolution, std::size_t min_points) {
+    viewer::ViewerServer server(test_options());
+    viewer::BridgeOptions bo;
+    bo.score_resolution = resolution, bo.score_min_points = min_points;
+    viewer::DdsBridge bridge(server, viewer::viewer_topics(), bo);
+    Client c(server.port());
+    const auto channels = bridge_channels(c);
+    c.send({{"op", "subscribe"}, {"subscriptions", {{{"id", 2}, {"channelId", channels.at("/ndtloc/scan_scores")}}}}});
+    std::this_thread::sleep_for(200ms);
+    std_msgs::msg::Header h;
+    h.frame_id("map");
+    std::vector<std::byte> cdr;
+    transport::to_cdr(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(means), h), cdr);
+    EXPECT_TRUE(bridge.deliver("/map", cdr));
+    std::this_thread::sleep_for(300ms);
+    transport::to_cdr(transport::to_point_cloud2(std::span<const Eigen::Vector3f>(scan), h), cdr);
+    EXPECT_TRUE(bridge.deliver("/scan_matched_pointcloud", cdr));
+    const auto f = c.next_data();
+    sensor_msgs::msg::PointCloud2 m;
+    EXPECT_TRUE(transport::from_cdr(std::span<const std::byte>(f).subspan(13), m));
+    std::string error;
+    const auto cloud = transport::to_point_cloud(m, error);
+    double sum = 0;
+    for (float x : cloud->column<float>("score")) sum += x;
+    return sum / static_cast<double>(scan.size());
+  };
+  EXPECT_TRUE(NdtMap::build(means, level).empty());
+  EXPECT_GT(mean_score(2.0, 3), 0.2);
 }
 
 // `ndtloc view RECORDING`: a recording of a run's topics played into the viewer at its pace, no

@@ -168,6 +168,7 @@ struct DdsBridge::Impl {
     if (options.score_resolution > 0) {
       NdtMapOptions o;
       o.resolution = options.score_resolution;
+      o.min_points = options.score_min_points;
       o.kdtree = false;
       score_map = NdtMap::build(points, o);
     }

@@ -5,6 +5,7 @@
 // channel /ndtloc/scan_scores (the matched scan with each point's NDT score against the map).
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <span>
 #include <string>
@@ -29,6 +30,7 @@ std::vector<BridgeTopic> viewer_topics();
 struct BridgeOptions {
   double map_leaf = 0.5;         // viewer.map_leaf: /map thinned to one point a voxel of this edge (0: as it is)
   double score_resolution = 1.0; // viewer.score_resolution: the NDT map the scan's points are scored in (0: no scores)
+  std::size_t score_min_points = 3;    // a voxel of that map needs (colouring asks less than matching)
 };
 
 struct BridgeStatistics {

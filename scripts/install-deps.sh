@@ -3,6 +3,7 @@
 # Idempotent: packages already present are left as they are.
 #   scripts/install-deps.sh           build + tests + benchmarks
 #   scripts/install-deps.sh --peers   also PCL, for the optional peer benchmarks (large)
+#   scripts/install-deps.sh --fuzz    also clang, for the libFuzzer harnesses (scripts/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -25,6 +26,9 @@ packages=(
 )
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libpcl-dev)
+fi
+if [[ "${1:-}" == "--fuzz" ]]; then
+  packages+=(clang libclang-rt-14-dev)  # Debian 12: clang 14; libFuzzer and the sanitizers are in the runtime (only recommended)
 fi
 
 sudo=""

@@ -149,9 +149,10 @@ void McapWriter::flush_chunk() {
   put(rec);
   const std::uint64_t index_start = offset_;
   for (const auto& [channel, entries] : chunk_index_) {
+    // Init-captures: clang 14 cannot capture a structured binding itself.
     ci.index_offsets[channel] = offset_;
     rec.clear();
-    record(rec, kMessageIndex, [&](Bytes& b) {
+    record(rec, kMessageIndex, [&, channel = channel, &entries = entries](Bytes& b) {
       b.num(channel).num(static_cast<std::uint32_t>(entries.size() * 16));
       for (const auto& [t, at] : entries) b.num(t).num(at);
     });
@@ -204,7 +205,8 @@ void McapWriter::close() {
   group(kChunkIndex, rec);
   const std::uint64_t offsets_start = summary_start + summary.size();
   for (const auto& [op, start, length] : groups)
-    record(summary, kSummaryOffset, [&](Bytes& b) { b.num(static_cast<std::uint8_t>(op)).num(start).num(length); });
+    record(summary, kSummaryOffset,
+           [&, op = op, start = start, length = length](Bytes& b) { b.num(static_cast<std::uint8_t>(op)).num(start).num(length); });
   // The footer; its CRC covers the summary up to and including summary_offset_start.
   summary.push_back(static_cast<std::byte>(kFooter));
   Bytes f{summary};

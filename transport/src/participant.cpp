@@ -342,6 +342,7 @@ void to_cdr(const Message& message, std::vector<std::byte>& out) {
 template <class Message>
 bool from_cdr(std::span<const std::byte> bytes, Message& out) {
   typename PubSubTypeOf<Message>::type type;
+  if (bytes.empty()) return false;  // not even an encapsulation header
   eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(bytes.size()));
   std::memcpy(payload.data, bytes.data(), bytes.size());
   payload.length = static_cast<std::uint32_t>(bytes.size());

@@ -53,18 +53,27 @@ std::optional<PointCloud> unpack_cloud(const PackedCloud& m, std::string& error)
   std::vector<Field> fields;
   std::vector<std::uint32_t> offsets;
   std::unordered_set<std::string> names;
+  std::uint64_t field_bytes = 0;  // a point's, over all fields
   for (const PackedField& f : m.fields) {
     const auto type = scalar_type_of_datatype(f.datatype);
     if (!type) return fail("field '" + f.name + "' has unknown datatype " + std::to_string(f.datatype));
     if (f.count == 0) continue;  // declares nothing
     const std::uint64_t end = std::uint64_t{f.offset} + std::uint64_t{size_of(*type)} * f.count;
     if (end > point_step) return fail("field '" + f.name + "' ends at byte " + std::to_string(end) + ", past point_step");
+    // Fields that together take more than a point's bytes overlap: refused, since thousands of
+    // them over one byte would unpack a small message into gigabytes.
+    field_bytes += std::uint64_t{size_of(*type)} * f.count;
+    if (field_bytes > point_step) return fail("the fields take more than point_step bytes a point (they overlap)");
     if (f.name.empty()) return fail("a field has no name");
     if (!names.insert(f.name).second) return fail("field '" + f.name + "' appears twice");
     fields.push_back({f.name, *type, f.count});
     offsets.push_back(f.offset);
   }
   PointCloud cloud(fields, width, height);
+  if (width * height == 0) {  // no points: not a row to walk (a height of 4e9 with width 0 took minutes)
+    error.clear();
+    return cloud;
+  }
   const std::byte* data = m.data.data();
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::size_t scalar = size_of(fields[i].type), bytes = fields[i].bytes_per_point();

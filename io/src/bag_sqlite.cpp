@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -52,10 +53,10 @@ class Database {
   // Rows of a query, each handed to `row`.
   template <class F>
   void each(const std::string& sql, F&& row) const {
-    sqlite3_stmt* s = prepare(sql);
+    // Finalized however the rows end, a row's refusal included (it leaked the statement).
+    const std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> s(prepare(sql), sqlite3_finalize);
     int rc;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) row(s);
-    sqlite3_finalize(s);
+    while ((rc = sqlite3_step(s.get())) == SQLITE_ROW) row(s.get());
     if (rc != SQLITE_DONE) fail(sql);
   }
   std::set<std::string> columns(const std::string& table) const {

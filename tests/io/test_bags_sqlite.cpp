@@ -108,6 +108,24 @@ TEST(BagSqlite, EverySchemaGenerationReads) {
   }
 }
 
+// Found by fuzz_bag (LeakSanitizer): a message on a topic the topics table does not define is
+// refused, and the statement that was reading the rows is finalized (it leaked).
+TEST(BagSqlite, AMessageOnAnUndefinedTopicIsRefusedWithoutALeak) {
+  testing::TempDir dir;
+  const std::string path = dir.file("bad.db3");
+  make_db3(path, Schema::Humble, 1'000'000'000, 10);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  exec(db, "INSERT INTO messages(topic_id, timestamp, data) VALUES (7, 5, x'00')");
+  sqlite3_close(db);
+  try {
+    io::open_bag(path);
+    ADD_FAILURE() << "a message on topic id 7 was accepted";
+  } catch (const io::BagError& e) {
+    EXPECT_NE(std::string(e.what()).find("topic id 7 that the topics table does not define"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BagSqlite, SplitBagsReadAsOneRecording) {
   testing::TempDir dir;
   const auto split = dir.path() / "split";

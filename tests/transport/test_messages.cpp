@@ -229,6 +229,13 @@ TEST(PointCloud2, MalformedMessagesAreRejectedWithTheReason) {
       {"field 'x' appears twice", [](auto& m) { m.fields()[1].name("x"); }},
       {"point_step is 0", [](auto& m) { m.point_step(0); }},
       {"field 'intensity' ends at byte 4294967311", [](auto& m) { m.fields()[3].offset(0xFFFFFFFF); m.fields()[3].count(4); }},
+      // Found by fuzz_ros_messages: fields over the same bytes, many of which would unpack a small
+      // message into gigabytes.
+      {"the fields take more than point_step bytes a point (they overlap)", [](auto& m) {
+         auto alias = m.fields()[5];  // 26 of 32 bytes taken; time's 8 again make 34
+         alias.name("time_again");
+         m.fields().push_back(alias);
+       }},
   };
   for (const Case& c : cases) {
     auto m = velodyne_like(4, 2, false);
@@ -242,6 +249,13 @@ TEST(PointCloud2, MalformedMessagesAreRejectedWithTheReason) {
   const auto cloud = transport::to_point_cloud(empty, error);
   ASSERT_TRUE(cloud) << error;
   EXPECT_TRUE(cloud->empty());
+  // Found by fuzz_ros_messages: no points in 4e9 rows of width 0 is empty at once (it walked the
+  // rows: minutes).
+  auto tall = velodyne_like(4, 2, false);
+  tall.width(0), tall.height(0xFFFFFFFF), tall.data().clear();
+  const auto none = transport::to_point_cloud(tall, error);
+  ASSERT_TRUE(none) << error;
+  EXPECT_TRUE(none->empty());
 }
 
 TEST(Geometry, PosesTimesAndCovariances) {

@@ -23,7 +23,6 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
-#include "ndtloc/core/thread_priority.hpp"
 #include "ndtloc/viewer/foxglove.hpp"
 #include "ndtloc/viewer/send_queue.hpp"
 #include "ndtloc/viewer/web_files.hpp"
@@ -387,10 +386,9 @@ ViewerServer::ViewerServer(ViewerOptions options) : impl_(std::make_unique<Impl>
     throw std::runtime_error("viewer.listen '" + listen + "': " + e.what());
   }
   s.accept();
-  s.thread = std::thread([&s] {
-    lower_this_thread_priority();  // below the matcher: no scan waits behind the viewer
-    s.io.run();
-  });
+  // At normal priority, unlike the bridge: it only moves bytes already encoded, and starved below a
+  // busy machine its queues would fill and close clients that do read as not reading.
+  s.thread = std::thread([&s] { s.io.run(); });
 }
 
 ViewerServer::~ViewerServer() {

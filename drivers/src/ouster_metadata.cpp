@@ -1,6 +1,11 @@
 // Ouster sensor metadata JSON, in the flat (firmware 2.0-era) and nested (SDK 0.x+) forms.
 // nlohmann/json is Debian's well-kept JSON library; it stays in this one file.
+#include <array>
 #include <cctype>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+#include <vector>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -34,14 +39,46 @@ const json* find(const json& root, std::initializer_list<const char*> paths) {
   return nullptr;
 }
 
+template <class T> struct is_std_array : std::false_type {};
+template <class U, std::size_t N> struct is_std_array<std::array<U, N>> : std::true_type {};
+template <class T> struct is_std_vector : std::false_type {};
+template <class U> struct is_std_vector<std::vector<U>> : std::true_type {};
+
+// A value of type T, checked: an integer must be a JSON integer in T's range, a real a JSON number,
+// a list an array (of N entries for std::array). nlohmann's own get<int>() of 6.7e58 is a cast out of
+// range (undefined behaviour, found by fuzz_ouster) and of a string throws its own exception.
+template <class T> T as(const json& n, std::string_view name, const std::string& what) {
+  if constexpr (std::is_integral_v<T>) {
+    bool fits = false;
+    if (n.is_number_unsigned()) fits = n.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    else if (n.is_number_integer()) {
+      const std::int64_t v = n.get<std::int64_t>();
+      fits = std::is_signed_v<T> ? v >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+                                       v <= static_cast<std::int64_t>(std::numeric_limits<T>::max())
+                                 : v >= 0 && static_cast<std::uint64_t>(v) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    }
+    if (!fits) fail(name, "'" + what + "' is not an integer in range: " + n.dump().substr(0, 40));
+    return n.get<T>();
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!n.is_number()) fail(name, "'" + what + "' is not a number");
+    return n.get<T>();
+  } else if constexpr (is_std_array<T>::value || is_std_vector<T>::value) {
+    if (!n.is_array()) fail(name, "'" + what + "' is not a list");
+    T out{};
+    if constexpr (is_std_array<T>::value) {
+      if (n.size() != out.size()) fail(name, "'" + what + "' has " + std::to_string(n.size()) + " entries, not " + std::to_string(out.size()));
+      for (std::size_t i = 0; i < out.size(); ++i) out[i] = as<typename T::value_type>(n[i], name, what);
+    } else {
+      for (const json& e : n) out.push_back(as<typename T::value_type>(e, name, what));
+    }
+    return out;
+  }
+}
+
 template <class T> T get(const json& root, std::string_view name, std::initializer_list<const char*> paths) {
   const json* n = find(root, paths);
   if (!n) fail(name, std::string("missing '") + *paths.begin() + "'");
-  try {
-    return n->get<T>();
-  } catch (const json::exception& e) {
-    fail(name, std::string("'") + *paths.begin() + "' has the wrong type: " + e.what());
-  }
+  return as<T>(*n, name, *paths.begin());
 }
 
 }  // namespace
@@ -77,9 +114,9 @@ OusterMetadata parse_ouster_metadata(std::string_view text, std::string_view nam
     }
   }
   if (const json* p = find(root, {"udp_port_lidar", "config_params/udp_port_lidar"}); p && p->is_number_unsigned())
-    m.udp_port_lidar = p->get<std::uint16_t>();
+    m.udp_port_lidar = as<std::uint16_t>(*p, name, "udp_port_lidar");
   if (const json* p = find(root, {"udp_port_imu", "config_params/udp_port_imu"}); p && p->is_number_unsigned())
-    m.udp_port_imu = p->get<std::uint16_t>();
+    m.udp_port_imu = as<std::uint16_t>(*p, name, "udp_port_imu");
   m.pixels_per_column = get<std::size_t>(root, name, {"data_format/pixels_per_column", "lidar_data_format/pixels_per_column"});
   m.columns_per_packet = get<std::size_t>(root, name, {"data_format/columns_per_packet", "lidar_data_format/columns_per_packet"});
   m.columns_per_frame = get<std::size_t>(root, name, {"data_format/columns_per_frame", "lidar_data_format/columns_per_frame"});
@@ -95,9 +132,9 @@ OusterMetadata parse_ouster_metadata(std::string_view text, std::string_view nam
   }
   m.column_window = {0, m.columns_per_frame ? m.columns_per_frame - 1 : 0};
   if (const json* w = find(root, {"data_format/column_window", "lidar_data_format/column_window"}))
-    m.column_window = w->get<std::array<std::size_t, 2>>();
+    m.column_window = as<std::array<std::size_t, 2>>(*w, name, "column_window");
   if (const json* s = find(root, {"data_format/pixel_shift_by_row", "lidar_data_format/pixel_shift_by_row"}))
-    m.pixel_shift_by_row = s->get<std::vector<int>>();
+    m.pixel_shift_by_row = as<std::vector<int>>(*s, name, "pixel_shift_by_row");
   m.beam_altitude_angles = get<std::vector<double>>(root, name, {"beam_altitude_angles", "beam_intrinsics/beam_altitude_angles"});
   m.beam_azimuth_angles = get<std::vector<double>>(root, name, {"beam_azimuth_angles", "beam_intrinsics/beam_azimuth_angles"});
   if (m.beam_altitude_angles.size() != m.pixels_per_column || m.beam_azimuth_angles.size() != m.pixels_per_column)
@@ -108,19 +145,19 @@ OusterMetadata parse_ouster_metadata(std::string_view text, std::string_view nam
   // beam_to_lidar: given, or identity with the beam origin offset in (0, 3).
   m.beam_to_lidar = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   if (const json* b = find(root, {"beam_to_lidar_transform", "beam_intrinsics/beam_to_lidar_transform"})) {
-    m.beam_to_lidar = b->get<std::array<double, 16>>();
+    m.beam_to_lidar = as<std::array<double, 16>>(*b, name, "beam_to_lidar_transform");
   } else {
     double origin = 12.163;  // gen-1 sensors
     if (m.prod_line.rfind("OS-0", 0) == 0) origin = 27.67;
     if (m.prod_line.rfind("OS-1", 0) == 0) origin = 15.806;
     if (m.prod_line.rfind("OS-2", 0) == 0) origin = 13.762;
     if (const json* o = find(root, {"lidar_origin_to_beam_origin_mm", "beam_intrinsics/lidar_origin_to_beam_origin_mm"}))
-      origin = o->get<double>();
+      origin = as<double>(*o, name, "lidar_origin_to_beam_origin_mm");
     m.beam_to_lidar[3] = origin;
   }
   m.lidar_to_sensor = {-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 36.18, 0, 0, 0, 1};
   if (const json* t = find(root, {"lidar_to_sensor_transform", "lidar_intrinsics/lidar_to_sensor_transform"}))
-    m.lidar_to_sensor = t->get<std::array<double, 16>>();
+    m.lidar_to_sensor = as<std::array<double, 16>>(*t, name, "lidar_to_sensor_transform");
   return m;
 }
 

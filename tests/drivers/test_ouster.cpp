@@ -175,6 +175,22 @@ TEST(OusterMetadata, ErrorsNameTheKey) {
   expect_error(R"({"data_format": {"columns_per_packet": 16, "columns_per_frame": 1024}})", "pixels_per_column");
   expect_error(R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2},
       "beam_altitude_angles": [0], "beam_azimuth_angles": [0, 0]})", "beam angle lists");
+  // Found by fuzz_ouster: a count of 6.7e58 was cast to an integer (undefined behaviour); wrong
+  // types and lengths escaped as the JSON library's own exceptions.
+  const std::string layout = R"("beam_altitude_angles": [0, 0], "beam_azimuth_angles": [0, 0])";
+  expect_error(R"({"data_format": {"pixels_per_column": 6.66667e58, "columns_per_packet": 1, "columns_per_frame": 2}, )" + layout + "}",
+               "'data_format/pixels_per_column' is not an integer in range");
+  expect_error(R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": -1, "columns_per_frame": 2}, )" + layout + "}",
+               "is not an integer in range");
+  expect_error(R"({"udp_port_lidar": 70000, "data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2}, )" +
+                   layout + "}",
+               "'udp_port_lidar' is not an integer in range");
+  expect_error(R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2, "pixel_shift_by_row": "x"}, )" +
+                   layout + "}",
+               "'pixel_shift_by_row' is not a list");
+  expect_error(R"({"data_format": {"pixels_per_column": 2, "columns_per_packet": 1, "columns_per_frame": 2}, )" + layout +
+                   R"(, "lidar_to_sensor_transform": [1, 0, 0]})",
+               "'lidar_to_sensor_transform' has 3 entries, not 16");
 }
 
 TEST(OusterMetadata, NestedFormAndDefaults) {

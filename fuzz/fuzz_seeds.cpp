@@ -141,21 +141,17 @@ int main(int argc, char** argv) {
 
   // DDS messages (selector = the type's place in NDTLOC_TOPIC_MESSAGES), a PointCloud2 with points.
   {
-    int index = 0;
+    int index = 0, cloud_index = 0;
 #define NDTLOC_SEED(T, ros)                                                              \
   {                                                                                        \
     T m{};                                                                                 \
     transport::to_cdr(m, bytes);                                                           \
     seed("fuzz_cdr", "type" + std::to_string(index), bytes, index);                        \
+    if (std::string_view(ros) == "sensor_msgs/msg/PointCloud2") cloud_index = index;       \
     ++index;                                                                               \
   }
     NDTLOC_TOPIC_MESSAGES(NDTLOC_SEED)
 #undef NDTLOC_SEED
-    int cloud_index = 0;
-#define NDTLOC_FIND(T, ros) if (std::string(ros) != "sensor_msgs/msg/PointCloud2") ++cloud_index; else goto found;
-    NDTLOC_TOPIC_MESSAGES(NDTLOC_FIND)
-#undef NDTLOC_FIND
-  found:
     transport::to_cdr(transport::to_point_cloud2(scan, transport::header_now("velodyne")), bytes);
     seed("fuzz_cdr", "cloud", bytes, cloud_index);
   }

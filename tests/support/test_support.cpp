@@ -12,6 +12,8 @@
 #include <random>
 #include <stdexcept>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -224,6 +226,25 @@ CommandResult run_command(const std::string& command) {
   return r;
 }
 
-int test_domain_id() { return 20 + static_cast<int>(getpid() % 200); }
+int test_domain_id() {
+  // A domain from the pid alone was shared by two concurrent tests about once a CI run (pid % 200
+  // of ~100 overlapping DDS tests), and one heard the other's /odometry/filtered. Each process now
+  // holds an flock on its domain's file for its lifetime (released by the kernel when it exits,
+  // however it exits), starting from its pid's domain and taking the next free one.
+  static const int id = [] {
+    constexpr int first = 20, count = 200;
+    const int start = static_cast<int>(getpid() % count);
+    for (int k = 0; k < count; ++k) {
+      const int domain = first + (start + k) % count;
+      const std::string path = "/tmp/ndtloc-test-domain-" + std::to_string(domain) + ".lock";
+      const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return domain;  // fd kept open: the lock lives with us
+      ::close(fd);
+    }
+    return first + start;  // every domain taken: share one, as before
+  }();
+  return id;
+}
 
 }  // namespace ndtloc::testing

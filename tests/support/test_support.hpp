@@ -53,7 +53,8 @@ struct CommandResult {
 };
 CommandResult run_command(const std::string& command);
 
-// A DDS domain id of this process (from its pid), so that tests run in parallel do not hear each other.
+// A DDS domain id held by this process alone among the tests running now (a lock file per domain),
+// so that tests run in parallel do not hear each other.
 int test_domain_id();
 
 }  // namespace ndtloc::testing

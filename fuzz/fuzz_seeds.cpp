@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -171,6 +172,38 @@ int main(int argc, char** argv) {
     w.close();
     ++written;
   }
+  // The text files users write (fuzz_config's selector in front): the demo's configuration and
+  // parameter files, and a small one of each other kind.
+  const fs::path demo = fs::path(NDTLOC_SOURCE_DIR) / "maps" / "demo";
+  const std::pair<const char*, int> demo_files[] = {{"config.yaml", 0}, {"nodes.param.yaml", 1}, {"fusion.param.yaml", 2}};
+  for (const auto& [file, selector] : demo_files) {
+    std::ifstream in(demo / file);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!text.empty()) seed("fuzz_config", file, text, selector);
+  }
+  seed("fuzz_config", "robot.urdf",
+       "<robot name=\"car\"><link name=\"base_link\"/><link name=\"velodyne\"/>"
+       "<joint name=\"mount\" type=\"fixed\"><parent link=\"base_link\"/><child link=\"velodyne\"/>"
+       "<origin xyz=\"1.2 0 1.8\" rpy=\"0 0.02 0\"/></joint></robot>\n",
+       3);
+  seed("fuzz_config", "calibration.yaml",
+       "lasers:\n- {laser_id: 0, rot_correction: -0.07, vert_correction: -0.12, dist_correction: 1.1,"
+       " vert_offset_correction: 0.2, horiz_offset_correction: 0.026}\n"
+       "- {laser_id: 1, rot_correction: 0.05, vert_correction: 0.01, dist_correction: 1.2}\nnum_lasers: 2\n",
+       4);
+  seed("fuzz_config", "calibration.xml",
+       "<boost_serialization><DB><points_><item><px><id_>0</id_><rotCorrection_>-5.1</rotCorrection_>"
+       "<vertCorrection_>-7.2</vertCorrection_><distCorrection_>111</distCorrection_></px></item></points_></DB>"
+       "</boost_serialization>\n",
+       5);
+  seed("fuzz_config", "trajectory.tum", "# t x y z qx qy qz qw\n1.0 0 0 0 0 0 0 1\n1.1 0.8 0.01 0 0 0 0.0499792 0.99875\n", 6);
+  seed("fuzz_config", "odom.csv", "t,speed,yaw_rate\n0.00,8.0,0.0\n0.02,8.01,0.003\n", 7);
+  seed("fuzz_config", "imu.csv", "t,wx,wy,wz,ax,ay,az\n0.000,0.001,-0.002,0.1,0.2,0.0,9.81\n0.005,0,0,0.1,0.2,0,9.8\n", 8);
+  seed("fuzz_config", "gnss.csv",
+       "t,latitude,longitude,altitude,status,variance_east,variance_north,variance_up,multipath\n"
+       "1.0,48.1372,11.5756,520.0,2,0.04,0.04,0.09,0\n",
+       8);
+
   std::printf("fuzz_seeds: %d seeds in %s\n", written, root.c_str());
   return 0;
 }

@@ -28,9 +28,6 @@ with_selector() {  # HARNESS SELECTOR FILE
   { printf "\\x$(printf %02x "$2")"; cat "$3"; } >"$corpus/$1/$(basename "$3").$2"
 }
 cp maps/demo/scan.pcd maps/demo/block.pcd "$corpus/fuzz_pcd/"
-with_selector fuzz_config 0 maps/demo/config.yaml
-with_selector fuzz_config 1 maps/demo/nodes.param.yaml
-with_selector fuzz_config 2 maps/demo/fusion.param.yaml
 shared=../shared/data
 if [[ -d "$shared" ]]; then  # real files, where they are small enough to mutate
   find "$shared/pcd" -name '*.pcd' -size -200k -exec cp {} "$corpus/fuzz_pcd/" \; || true

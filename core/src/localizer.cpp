@@ -55,6 +55,13 @@ void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
   search_.reset();
 }
 
+void Localizer::forget() {
+  has_pose_ = false;
+  state_ = TrackingState::Initializing;
+  twist_ = {};
+  search_.reset();
+}
+
 Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, stamp - stamp_); }
 
 bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump,

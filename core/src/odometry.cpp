@@ -5,6 +5,9 @@
 namespace ndtloc {
 
 void TwistBuffer::add(double t, const Twist& twist) {
+  // Older than all it keeps: the clock went back (a recording looped, sim time restarted), and
+  // the samples after it are of another time - start again from it. Else older than the newest: late.
+  if (!samples_.empty() && t < samples_.back().t - keep_) samples_.clear();
   if (!samples_.empty() && t <= samples_.back().t) return;
   samples_.push_back({t, twist});
   while (samples_.size() > 2 && samples_.front().t < t - keep_) samples_.pop_front();

@@ -71,6 +71,9 @@ bool TransformBuffer::set(std::string_view parent, std::string_view child, doubl
     return true;
   }
   auto& h = f.history;
+  // Older than the history kept: the clock went back (a recording looped, sim time restarted) and
+  // the edge starts again, as tf2 clears its buffer on a jump back; else it would be forgotten at once.
+  if (!h.empty() && stamp < h.back().stamp - options_.history_s) h.clear();
   const auto at = h.begin() + (at_or_after(h, stamp) - h.cbegin());
   if (at != h.end() && at->stamp == stamp)
     at->transform = parent_from_child;

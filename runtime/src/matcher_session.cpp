@@ -35,6 +35,9 @@ using Clock = MatcherSession::Clock;
 
 // Seconds since the last pose beyond which the wheels are dead-reckoned rather than averaged.
 constexpr double kLongSpan = 0.5;
+// A scan at most this much older than the last one came late (reordered on the way): skipped. An
+// older one means the clock went back (a looping recording, sim time restarted, a clock stepped).
+constexpr double kLateScan = 1.0;
 
 double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
@@ -94,6 +97,7 @@ struct MatcherSession::Impl {
   // initial_pose: gnss. Fixes from a CSV are handed over as the scans pass them; from a topic as
   // they come (under pending_mutex).
   std::optional<GnssStart> gnss;
+  std::optional<MapDatum> gnss_datum;  // to start again with
   std::vector<io::msg::NavSatFix> gnss_fixes;
   std::size_t next_fix = 0;
   transport::Reader<sensor_msgs::msg::NavSatFix> gnss_reader;
@@ -140,6 +144,28 @@ struct MatcherSession::Impl {
 
   ScanRecord record;
   SessionStatistics stats;
+  std::optional<double> latest_end;  // the newest scan's stamp
+
+  // The clock went back: what the session knew is of another time. The pose, a search and the
+  // GNSS fixes handed over go; the start is found again as at the first scan (the odometry, IMU
+  // and /tf buffers start again by themselves at their first sample that old).
+  void start_again(double end) {
+    std::fprintf(stderr, "%s: the clock went back %.3f s (%.3f -> %.3f; a looping recording?): starting again, "
+                 "the pose found as at the start\n", log_name.c_str(), *latest_end - end, *latest_end, end);
+    ++stats.clock_jumps;
+    localizer.forget();
+    has_pose = false;
+    if (searching) search->cancel(), searching = false;
+    ++search_epoch;
+    given_area.reset();
+    global_stamp.reset();
+    good_stamp = end;
+    if (gnss) {
+      std::lock_guard lock(pending_mutex);  // a topic's fixes arrive on another thread
+      gnss.emplace(*gnss_datum, options.gnss_start);
+      next_fix = 0;
+    }
+  }
 
   explicit Impl(SessionOptions o)
       : options(std::move(o)),
@@ -314,7 +340,8 @@ MatcherSession::MatcherSession(SessionOptions options, transport::Participant* p
   if (!o.imu_bag_topic.empty()) s.imu_replay = io::read_imu_bag(o.imu_bag, o.imu_bag_topic);
   if (o.initial_pose_from_gnss) {
     if (o.gnss_datum.empty()) throw std::runtime_error("initial_pose gnss: gnss.datum is missing (the map's MAP.datum.yaml)");
-    s.gnss.emplace(read_map_datum_file(o.gnss_datum), o.gnss_start);
+    s.gnss_datum = read_map_datum_file(o.gnss_datum);
+    s.gnss.emplace(*s.gnss_datum, o.gnss_start);
     if (!o.gnss_csv.empty()) s.gnss_fixes = io::read_gnss_csv(o.gnss_csv);
     if (!o.gnss_bag_topic.empty()) s.gnss_fixes = io::read_fixes_bag(o.gnss_bag, o.gnss_bag_topic);
     if (!o.gnss_topic.empty() && !participant) throw std::runtime_error("gnss.topic needs DDS");
@@ -540,6 +567,11 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
       if (loader) loader->matching(false);
     }
   } matching(s.tiles.get());
+  if (s.latest_end && end < *s.latest_end) {
+    if (*s.latest_end - end <= kLateScan) return skip(sequence, end, "older than the last scan");
+    s.start_again(end);
+  }
+  s.latest_end = end;
   ScanRecord& r = s.record;
   r = ScanRecord{};
   r.sequence = sequence;

@@ -89,6 +89,19 @@ TEST(Odometry, MeanTwistOverAnInterval) {
   EXPECT_EQ(g->linear, Eigen::Vector3d::Zero());
 }
 
+// A looping recording: samples from the start again. Older than all it keeps (10 s), the buffer starts
+// again from them; older than the newest only, they came late and are ignored.
+TEST(Odometry, AClockGoingBackStartsTheBufferAgain) {
+  TwistBuffer b(10);
+  for (int i = 0; i <= 1000; ++i) b.add({100 + i * 0.02, 5.0, 0.0});  // 100 .. 120 s at 5 m/s
+  b.add({119.0, 99, 0});                                             // late: ignored
+  EXPECT_NEAR(b.mean_twist(118.9, 119.1)->linear.x(), 5.0, 1e-12);
+  for (int i = 0; i <= 50; ++i) b.add({100 + i * 0.02, 2.0, 0.0});  // 100 s again, 2 m/s
+  EXPECT_EQ(b.latest(), 101.0);
+  ASSERT_TRUE(b.mean_twist(100.2, 100.8));
+  EXPECT_NEAR(b.mean_twist(100.2, 100.8)->linear.x(), 2.0, 1e-12);
+}
+
 // Over a long span through a curve the buffer's dead reckoning stays on the path where the mean
 // twist, taken as constant, does not: a half circle (10 m radius, 5 m/s, 6.3 s) after 2 s straight.
 TEST(Odometry, MotionOverALongSpanDeadReckonsWhereTheMeanTwistCannot) {

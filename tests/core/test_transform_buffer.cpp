@@ -101,6 +101,18 @@ TEST(TransformBuffer, ForgetsOldHistoryAndTakesOutOfOrderStamps) {
   expect_near(*tf.lookup("odom", "base_link", 2.575), pose(0.5 * 9 + 0.5 * 2.6, 0, 0, 0), 1e-9);
 }
 
+// A looping recording (or sim time restarted): a transform older than the history kept starts the
+// edge again, as tf2 clears its buffer when time jumps back, rather than being forgotten at once.
+TEST(TransformBuffer, TheClockGoingBackStartsTheEdgeAgain) {
+  TransformBufferOptions o;
+  o.history_s = 1.0;
+  TransformBuffer tf(o);
+  for (int k = 0; k <= 30; ++k) ASSERT_TRUE(tf.set("odom", "base_link", 50 + 0.1 * k, pose(0.1 * k, 0, 0, 0), false));
+  for (int k = 0; k <= 5; ++k) ASSERT_TRUE(tf.set("odom", "base_link", 50 + 0.1 * k, pose(-0.1 * k, 0, 0, 0), false));
+  expect_near(*tf.lookup("odom", "base_link", 50.25), pose(-0.25, 0, 0, 0), 1e-9);
+  EXPECT_FALSE(tf.lookup("odom", "base_link", 52.0));  // what was of the other time went
+}
+
 TEST(TransformBuffer, ReparentingStartsANewHistory) {
   TransformBuffer tf = robot();
   ASSERT_TRUE(tf.set("map", "base_link", 20, pose(7, 0, 0, 0), false));

@@ -18,11 +18,13 @@ namespace {
 struct Block {
   std::vector<Eigen::Vector3f> world = finite_points(testing::make_town_block_cloud());
   Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
-  std::vector<Eigen::Vector3f> scan;
-  Block() {
-    const Eigen::Isometry3f inv = truth.inverse().cast<float>();
+  std::vector<Eigen::Vector3f> scan = scan_at(truth);
+  std::vector<Eigen::Vector3f> scan_at(const Eigen::Isometry3d& pose) const {
+    std::vector<Eigen::Vector3f> out;
+    const Eigen::Isometry3f inv = pose.inverse().cast<float>();
     for (std::size_t i = 0; i < world.size(); i += 7)
-      if (const Eigen::Vector3f p = inv * world[i]; p.head<2>().norm() < 30) scan.push_back(p);
+      if (const Eigen::Vector3f p = inv * world[i]; p.head<2>().norm() < 30) out.push_back(p);
+    return out;
   }
 };
 
@@ -95,6 +97,45 @@ TEST(MatcherSession, AnInitialPoseIsSearchedWithinItsCovariance) {
   }
   EXPECT_GE(first_good, 1);  // the first scan fails at the click, and the search places the second
   EXPECT_LE(first_good, 12);
+}
+
+// A looping recording: the car drives 2 m and stops; then the scans start again from the first
+// stamp at the first place. A scan a little older than the last came late and is skipped; one far
+// older means the clock went back: the session starts again from its initial pose (here the
+// configured one) rather than predicting from where the car was in "the future", and tracks.
+TEST(MatcherSession, TheClockGoingBackStartsTheSessionAgain) {
+  const Block b;
+  runtime::SessionOptions o;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(0.5);
+  o.localizer.min_nvtl = 1.0;
+  o.localizer.background_search = false;
+  o.initial_pose = vector_from_pose(b.truth);
+  runtime::MatcherSession session(o, nullptr, "test");
+  session.build_map(b.world);
+  const auto ahead = [&](double metres) { return b.truth * Eigen::Translation3d(metres, 0, 0); };
+  const auto process = [&](std::uint64_t k, double t, const std::vector<Eigen::Vector3f>& scan) {
+    return session.process(k, t - 0.1, t, scan, {}, runtime::MatcherSession::Clock::now());
+  };
+  std::uint64_t k = 0;
+  for (int i = 0; i < 20; ++i) {  // 1 m/s for 2 s, then standing for 1 s
+    const double x = std::min(0.1 * i, 2.0);
+    const runtime::ScanRecord& r = process(k++, 1000.1 + 0.1 * i, b.scan_at(ahead(x)));
+    EXPECT_TRUE(r.good) << i;
+    EXPECT_LT((r.pose.translation() - ahead(x).translation()).norm(), 0.05) << i;
+  }
+  for (int i = 20; i < 30; ++i) EXPECT_TRUE(process(k++, 1000.1 + 0.1 * i, b.scan_at(ahead(2.0))).good) << i;
+  // Late by half a second: skipped, the pose unchanged.
+  EXPECT_EQ(process(k++, 1002.5, b.scan_at(ahead(2.0))).skipped, "older than the last scan");
+  EXPECT_EQ(session.statistics().clock_jumps, 0u);
+  // The recording again from its start.
+  for (int i = 0; i < 5; ++i) {
+    const runtime::ScanRecord& r = process(k++, 1000.1 + 0.1 * i, b.scan_at(ahead(0.1 * i)));
+    EXPECT_TRUE(r.skipped.empty()) << i;
+    EXPECT_TRUE(r.good) << i << ": " << r.reason;
+    EXPECT_LT((r.pose.translation() - ahead(0.1 * i).translation()).norm(), 0.05) << i;
+  }
+  EXPECT_EQ(session.statistics().clock_jumps, 1u);
+  EXPECT_EQ(session.statistics().skipped.at("older than the last scan"), 1u);
 }
 
 }  // namespace

@@ -79,6 +79,8 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
     if (summary.rejected_clouds) std::printf("skipped clouds: %llu\n", static_cast<unsigned long long>(summary.rejected_clouds));
     for (const auto& [reason, n] : summary.skipped_scans)
       std::printf("skipped scans: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
+    if (summary.clock_jumps)
+      std::printf("the clock went back %llu times: started again each time\n", static_cast<unsigned long long>(summary.clock_jumps));
     if (summary.rejected_transforms)
       std::printf("refused transforms on /tf: %llu\n", static_cast<unsigned long long>(summary.rejected_transforms));
   }
@@ -97,6 +99,7 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
   j["scans"] = summary.scans, j["processed"] = summary.processed, j["dropped"] = summary.dropped;
   j["late"] = summary.late, j["tracking"] = summary.good, j["lost"] = summary.lost;
   j["initializing"] = summary.initializing;
+  j["clock_jumps"] = summary.clock_jumps;
   std::uint64_t skipped = 0;
   for (const auto& [reason, n] : summary.skipped_scans) skipped += n;
   j["skipped_scans"] = skipped;

@@ -101,6 +101,9 @@ class Localizer {
   std::shared_ptr<const NdtPyramid> shared_maps() const { return maps_; }
   // A pose to start from (configuration, /initialpose, a GNSS fix): the state goes to Initializing.
   void set_initial_pose(double stamp, const Eigen::Isometry3d& pose);
+  // No pose any more (the clock went back: what it knew is of another time): initialized() is
+  // false until the next set_initial_pose or place.
+  void forget();
   bool initialized() const { return has_pose_; }
   const Eigen::Isometry3d& pose() const { return pose_; }  // the last reported (or the initial pose)
   double stamp() const { return stamp_; }  // of the last pose reported

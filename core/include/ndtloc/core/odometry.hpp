@@ -30,7 +30,8 @@ class TwistBuffer {
  public:
   explicit TwistBuffer(double keep_seconds = 5.0) : keep_(keep_seconds) {}
 
-  // Samples in time order; an older one than the newest is ignored. Keeps the last keep_seconds.
+  // Samples in time order; an older one than the newest is ignored, unless it is older than all
+  // that is kept (the clock went back): then the buffer starts again from it. Keeps the last keep_seconds.
   void add(double t, const Twist& twist);
   void add(const OdometrySample& s) { add(s.t, twist_of(s)); }
   // The mean body twist over [t0, t1] (trapezoids between samples), when samples cover it to within

@@ -32,6 +32,7 @@ struct DaemonSummary {
   std::uint64_t scans = 0;          // complete scans from the source
   std::uint64_t processed = 0, dropped = 0, late = 0;
   std::uint64_t good = 0, lost = 0, initializing = 0;
+  std::uint64_t clock_jumps = 0;  // the clock went back (a looping recording): started again
   std::uint64_t rejected_clouds = 0;  // topic source: clouds that did not convert or had no points
   std::map<std::string, std::uint64_t> skipped_packets;
   std::map<std::string, std::uint64_t> skipped_scans;  // by reason

@@ -67,6 +67,7 @@ struct SessionStatistics {
   double max_tracked_error_m = 0;   // the worst error of a scan reported as good (with a ground truth)
   double first_stamp = 0, last_stamp = 0;  // of the processed scans
   RunningStatistics latency_while_tiles_load_ms;  // scans matched while a tile set was being put together
+  std::uint64_t clock_jumps = 0;  // scans more than a second older than the newest: started again
 };
 
 class MatcherSession {

@@ -5,6 +5,10 @@
 namespace ndtloc::drivers {
 namespace {
 constexpr double kEdge = 5.0;  // degrees from the cut within which a scan counts as starting or ending there
+// A firing this much earlier than the last (the clock went back: a capture looped, a sensor's clock
+// stepped) or later (the packets stopped) cannot be of the same rotation: the rotation so far ends
+// there (partial unless it had reached the cut) and a new one starts.
+constexpr double kBackwards = 1e-3, kGap = 0.5;  // seconds
 }
 
 double ScanAssembler::relative(float azimuth) const { return std::fmod(azimuth - cut_ + 720.0, 360.0); }
@@ -21,6 +25,12 @@ void ScanAssembler::close(std::vector<Scan>& done, bool complete) {
 void ScanAssembler::add(std::span<const LidarPoint> points, std::vector<Scan>& done) {
   for (const LidarPoint& p : points) {
     const double rel = relative(p.azimuth);
+    if (!current_.points.empty() && (p.stamp < current_.end - kBackwards || p.stamp > current_.end + kGap)) {
+      close(done, last_relative_ > 360.0 - kEdge);  // whole if it had reached the cut
+      first_ = true;  // the next is a stream's first: whole only if it starts at the cut
+      last_relative_ = -1;
+      armed_ = true;
+    }
     // Passing the cut: the relative azimuth falls from near 360 back to near 0. Interpolated azimuths
     // jitter around the cut, so a new cut is armed only once the rotation is well under way.
     if (rel > 90.0 && rel < 270.0) armed_ = true;

@@ -16,6 +16,7 @@ source:
   pcap: ../../build/demo/drive/packets.pcap
   sensor: auto             # Velodyne model by the packets' product id
   speed: 1.0               # 1 = real time; 0 = as fast as possible (nothing dropped)
+  # loop: true             # again from the start when it ends (the clock goes back; scripts/soak.sh)
 
 frames:                    # REP-105
   map: map

@@ -6,6 +6,7 @@ lidar_driver:
     pcap: ../../build/demo/drive/packets.pcap
     sensor: auto
     speed: 1.0
+    # loop: true             # the capture again from its start when it ends (scripts/soak.sh)
     frame_id: velodyne
     odometry_csv: ../../build/demo/drive/odom.csv   # replayed on /odom
     wait_for_subscribers: 1          # the voxel_filter

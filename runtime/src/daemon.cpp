@@ -319,7 +319,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
           }, skipped_messages);
         } else {
           PacketSourceOptions source;
-          if (c.source == "pcap") source.pcap = c.pcap, source.speed = c.speed;
+          if (c.source == "pcap") source.pcap = c.pcap, source.speed = c.speed, source.loop = c.loop;
           source.port = c.source == "udp" && c.port ? c.port : decoder.lidar_port();
           read_packets(source, [&] { return stop.load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
             decoder.add(payload, ns, done);

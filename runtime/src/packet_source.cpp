@@ -11,13 +11,18 @@ namespace ndtloc::runtime {
 void read_packets(const PacketSourceOptions& o, const std::function<bool()>& stop,
                   const std::function<bool(std::span<const std::byte>, std::int64_t)>& on_packet) {
   if (!o.pcap.empty()) {
-    io::PcapReader pcap(o.pcap);
-    pcap.set_port_filter(std::vector<std::uint16_t>{o.port});
-    drivers::ReplayClock clock(o.speed);
-    io::UdpDatagram dg;
-    while (!stop() && pcap.next(dg)) {
-      clock.wait(dg.stamp_ns);
-      if (!on_packet(dg.payload, dg.stamp_ns)) return;
+    for (bool again = true; again && !stop();) {
+      io::PcapReader pcap(o.pcap);
+      pcap.set_port_filter(std::vector<std::uint16_t>{o.port});
+      drivers::ReplayClock clock(o.speed);  // each pass paced from its own start
+      io::UdpDatagram dg;
+      std::uint64_t packets = 0;
+      while (!stop() && pcap.next(dg)) {
+        clock.wait(dg.stamp_ns);
+        ++packets;
+        if (!on_packet(dg.payload, dg.stamp_ns)) return;
+      }
+      again = o.loop && packets > 0;
     }
     return;
   }

@@ -264,6 +264,8 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   if (!c.imu_bag_topic.empty() && c.imu_bag.empty()) r.fail("imu.bag", "missing (no source.bag to take it from)");
   r.get(s, "source", "speed", c.speed);
   if (c.speed < 0) r.fail("source.speed", "must not be negative");
+  r.get(s, "source", "loop", c.loop);
+  if (c.loop && c.source != "pcap") r.fail("source.loop", "is for a pcap replay (bag play --loop replays a recording over DDS)");
   int port = 0;
   r.get(s, "source", "port", port);
   if (port < 0 || port > 65535) r.fail("source.port", "not a UDP port");

@@ -630,5 +630,38 @@ TEST(VelodyneCalibration, Hdl64FilesRead) {
   }
 }
 
+// A capture that loops (or a sensor whose clock steps back) and one that pauses: the rotation in
+// progress ends there (partial unless it reached the cut), never one rotation of points from two times.
+TEST(ScanAssembler, TheClockGoingBackOrAGapEndsTheRotation) {
+  const auto rotation = [](double start, int points) {
+    std::vector<LidarPoint> r(static_cast<std::size_t>(points));
+    for (int i = 0; i < points; ++i) {
+      r[static_cast<std::size_t>(i)].azimuth = static_cast<float>(360.0 * i / points);
+      r[static_cast<std::size_t>(i)].stamp = start + 0.1 * i / points;
+    }
+    return r;
+  };
+  drivers::ScanAssembler a;
+  std::vector<drivers::Scan> done;
+  for (int k = 0; k < 3; ++k) a.add(rotation(100 + 0.1 * k, 360), done);
+  ASSERT_EQ(done.size(), 2u);  // the third is still open
+  EXPECT_FALSE(done[1].partial);
+  const auto half = rotation(100.3, 360);
+  a.add(std::span(half).first(180), done);  // half a rotation, then the capture from its start
+  a.add(rotation(100, 360), done);
+  a.add(rotation(100.1, 360), done);
+  ASSERT_EQ(done.size(), 5u);
+  EXPECT_FALSE(done[2].partial);  // 100.2, closed by the half rotation's start
+  EXPECT_TRUE(done[3].partial);   // the half rotation, cut short by the clock going back
+  EXPECT_DOUBLE_EQ(done[3].start, 100.3);
+  EXPECT_FALSE(done[4].partial);
+  EXPECT_DOUBLE_EQ(done[4].start, 100.0);
+  EXPECT_LT(done[4].end, 100.1);
+  a.add(rotation(107, 360), done);  // 7 s without packets: the one at 100.1 ends there, whole
+  ASSERT_EQ(done.size(), 6u);
+  EXPECT_FALSE(done[5].partial);
+  EXPECT_DOUBLE_EQ(done[5].start, 100.1);
+}
+
 }  // namespace
 }  // namespace ndtloc

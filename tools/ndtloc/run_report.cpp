@@ -85,7 +85,13 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
       std::printf("refused transforms on /tf: %llu\n", static_cast<unsigned long long>(summary.rejected_transforms));
   }
   nlohmann::ordered_json j;
-  const Trajectory estimate = c.ground_truth.empty() ? Trajectory{} : io::read_tum(c.trajectory_out);
+  // A source that looped wrote its passes one after another, its time going back: each scan's error
+  // is in the per-scan lines and max_tracked_error_m, not in one trajectory's evaluation.
+  const bool one_time = summary.clock_jumps == 0;
+  if (!one_time && !quiet && !c.ground_truth.empty())
+    std::printf("\n== the estimate is not evaluated as one trajectory: the clock went back (max tracked error %.3f m)\n",
+                summary.max_tracked_error_m);
+  const Trajectory estimate = c.ground_truth.empty() || !one_time ? Trajectory{} : io::read_tum(c.trajectory_out);
   if (!estimate.poses.empty()) {
     const Trajectory truth = io::read_tum(c.ground_truth);
     const EvalOptions options;
@@ -142,7 +148,7 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
     fj["filter"] = f.filter, fj["world_frame"] = f.world_frame, fj["outputs"] = f.outputs, fj["counts"] = f.counts;
     j["fusion"][f.name] = fj;
   }
-  if (!c.report_json.empty() && !estimate.poses.empty()) std::ofstream(c.report_json) << j.dump(2) << "\n";
+  if (!c.report_json.empty() && (!estimate.poses.empty() || !one_time)) std::ofstream(c.report_json) << j.dump(2) << "\n";
   return j;
 }
 

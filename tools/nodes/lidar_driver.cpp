@@ -3,7 +3,8 @@
 // before the header stamp, which is the scan's last firing). With odometry_csv it also replays the
 // wheel odometry on /odom (nav_msgs/Odometry), each sample sent a little before the scans it covers,
 // as a real odometry stream would have arrived by then; with publish_odom_tf, odom -> base_link
-// dead-reckoned from it on /tf too, as a wheel-odometry node does (REP-105).
+// dead-reckoned from it on /tf too, as a wheel-odometry node does (REP-105). With loop: true a
+// capture plays again from its start when it ends (its stamps go back, as a looping recording's).
 #include <cstdio>
 
 #include "ndtloc/core/odometry.hpp"
@@ -52,6 +53,8 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   std::size_t next_odometry = 0, scans = 0;
   double first_end = -1;
   auto publish_odometry_until = [&](double t) {
+    // The capture looped: its odometry from the start again, from where the car is.
+    if (next_odometry > 0 && t < odometry[next_odometry - 1].t - 1.0) next_odometry = 0;
     for (; next_odometry < odometry.size() && odometry[next_odometry].t <= t; ++next_odometry) {
       nav_msgs::msg::Odometry m;
       const auto& s = odometry[next_odometry];
@@ -82,7 +85,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   std::vector<runtime::SensorScan> done;
   auto past_duration = [&] { return duration > 0 && first_end >= 0 && !done.empty() && done.back().end - first_end > duration; };
   runtime::PacketSourceOptions source;
-  source.pcap = pcap_path, source.speed = speed;
+  source.pcap = pcap_path, source.speed = speed, source.loop = p.flag("loop", false);
   source.port = pcap_path.empty() ? static_cast<std::uint16_t>(p.integer("port", decoder.lidar_port())) : decoder.lidar_port();
   runtime::read_packets(source, [] { return runtime::stop_requested().load(); }, [&](std::span<const std::byte> payload, std::int64_t ns) {
     publish_odometry_until(runtime::from_ns(ns) + lead);

@@ -20,7 +20,9 @@ class ScanAssembler {
   // cut_azimuth: degrees where one rotation ends and the next begins (0: where the azimuth wraps).
   explicit ScanAssembler(double cut_azimuth = 0.0) : cut_(cut_azimuth) {}
 
-  // Adds points in firing order; every rotation they complete is appended to `done`.
+  // Adds points in firing order; every rotation they complete is appended to `done`. A firing more
+  // than 1 ms before the last one or 0.5 s after it ends the rotation so far (partial unless it had
+  // reached the cut).
   void add(std::span<const LidarPoint> points, std::vector<Scan>& done);
   // The rotation in progress, if any (flagged partial unless it reached the cut), ending the stream.
   std::optional<Scan> flush();

@@ -52,6 +52,7 @@ struct RunConfig : SessionOptions {
   std::string scans, scan_times;  // scans: a folder of .pcd / KITTI .bin and its times ("": its times.txt)
   std::string bag, bag_topic;     // bag: a recording and its cloud or packet topic
   double speed = 1.0;             // pcap, scans, bag: factor of real time; 0 = as fast as possible (nothing dropped)
+  bool loop = false;              // pcap: again from the start when it ends, until stopped (the clock goes back: a soak)
   std::uint16_t port = 0;         // udp: 0 = the sensor's default
   std::string lidar_topic = "/lidar_points";  // topic: PointCloud2 with a per-point time field
   bool reliable = false;          // topic: reliable, deep history (a replay that must lose nothing);

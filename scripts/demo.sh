@@ -11,15 +11,7 @@ scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$(nproc)" --target ndtloc
 
-# The demo's data, simulated once: the town's survey map and the drive (packets, ground truth, wheel
-# odometry, IMU, the mount), as maps/demo/config.yaml names them.
-if [[ ! -f build/demo/map.pcd ]]; then
-  build/bin/ndtloc sim map --world maps/demo/world.yaml --spacing 0.2 --out build/demo/map.pcd
-fi
-if [[ ! -f build/demo/drive/packets.pcap ]]; then
-  build/bin/ndtloc sim drive --world maps/demo/world.yaml --route maps/demo/route.yaml --sensor vlp32c \
-    --duration 60 --seed 1 --out build/demo/drive
-fi
+scripts/demo-data.sh
 
 build/bin/ndtloc run --config maps/demo/config.yaml "$@"
 

@@ -2,7 +2,9 @@
 
 #include <charconv>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -181,39 +183,64 @@ void write_tum(const std::string& path, const Trajectory& t) {
   if (!out) throw TrajectoryError(path + ": write failed");
 }
 
-TumWriter::TumWriter(const std::string& path, std::vector<std::string> extra_names) : path_(path) {
+TumWriter::TumWriter(const std::string& path, std::vector<std::string> extra_names)
+    : path_(path), header_(header_line(extra_names)) {
   file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw TrajectoryError(path + ": cannot write");
-  const std::string h = header_line(extra_names);
-  if (std::fputs(h.c_str(), file_) < 0 || std::fflush(file_) != 0) throw TrajectoryError(path + ": write failed");
+  if (!file_) throw TrajectoryError(path + ": cannot write: " + std::strerror(errno));
+  header_written_ = put(header_.data(), header_.size());
 }
 
 TumWriter::~TumWriter() {
   if (file_) std::fclose(file_);
 }
 
-TumWriter::TumWriter(TumWriter&& o) noexcept : path_(std::move(o.path_)), file_(o.file_), written_(o.written_) {
+TumWriter::TumWriter(TumWriter&& o) noexcept
+    : path_(std::move(o.path_)),
+      header_(std::move(o.header_)),
+      header_written_(o.header_written_),
+      file_(o.file_),
+      written_(o.written_),
+      lost_(o.lost_),
+      error_(o.error_) {
   o.file_ = nullptr;
 }
 
 TumWriter& TumWriter::operator=(TumWriter&& o) noexcept {
   if (this != &o) {
     if (file_) std::fclose(file_);
-    path_ = std::move(o.path_), file_ = o.file_, written_ = o.written_;
+    path_ = std::move(o.path_), header_ = std::move(o.header_), header_written_ = o.header_written_;
+    file_ = o.file_, written_ = o.written_, lost_ = o.lost_, error_ = o.error_;
     o.file_ = nullptr;
   }
   return *this;
 }
 
+// Flushed per line: a daemon stopped hard keeps every pose it reported. A failed write leaves the
+// stream's error flag set, cleared so that the next line is tried again.
+bool TumWriter::put(const char* text, std::size_t n) {
+  if (std::fwrite(text, 1, n, file_) == n && std::fflush(file_) == 0) return true;
+  error_ = errno;
+  std::clearerr(file_);
+  return false;
+}
+
 void TumWriter::write(const StampedPose& pose) { write(pose.t, pose.pose, pose.extra); }
 
 void TumWriter::write(double t, const Eigen::Isometry3d& pose, std::span<const double> extra) {
+  if (!try_write(t, pose, extra)) throw TrajectoryError(path_ + ": write failed: " + std::strerror(error_));
+}
+
+bool TumWriter::try_write(double t, const Eigen::Isometry3d& pose, std::span<const double> extra) {
   char line[1024];
   const std::size_t n = format_line(line, sizeof line, t, pose, extra);
   if (n == 0) throw TrajectoryError(path_ + ": a pose with " + std::to_string(extra.size()) + " extra columns is too long a line");
-  // Flushed per line: a daemon stopped hard keeps every pose it reported.
-  if (std::fwrite(line, 1, n, file_) != n || std::fflush(file_) != 0) throw TrajectoryError(path_ + ": write failed");
-  ++written_;
+  if (!header_written_) header_written_ = put(header_.data(), header_.size());
+  if (header_written_ && put(line, n)) {
+    ++written_;
+    return true;
+  }
+  ++lost_;
+  return false;
 }
 
 }  // namespace ndtloc::io

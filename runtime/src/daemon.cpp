@@ -363,6 +363,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   summary.queue_high_water = queue.high_water();
   summary.processed = st.processed, summary.late = st.late, summary.good = st.good, summary.lost = st.lost;
   summary.initializing = st.initializing, summary.clock_jumps = st.clock_jumps;
+  summary.trajectory_lost = st.trajectory_lost;
   summary.skipped_scans = st.skipped;
   summary.max_tracked_error_m = st.max_tracked_error_m;
   summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0);

@@ -12,6 +12,7 @@
 #include "ndtloc/io/bag.hpp"
 #include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/io/trajectory.hpp"
+#include "streamed_trajectory.hpp"
 #include "ndtloc/runtime/fusion_node.hpp"
 #include "ndtloc/runtime/fusion_publisher.hpp"
 #include "ndtloc/transport/participant.hpp"
@@ -120,7 +121,7 @@ struct DaemonFusion::Impl {
     const fusion::StateMatrix& P = out.state.P;
     const double sd[] = {std::sqrt(P(fusion::kX, fusion::kX)), std::sqrt(P(fusion::kY, fusion::kY)),
                          std::sqrt(P(fusion::kZ, fusion::kZ)), std::sqrt(P(fusion::kYaw, fusion::kYaw))};
-    f.trajectory->write(out.state.stamp, out.world_from_base(), sd);
+    stream_pose(*f.trajectory, f.c.name, out.state.stamp, out.world_from_base(), sd);
   }
   void feed_until(double t);
   void tick(Filter& f, double t);
@@ -310,6 +311,7 @@ std::vector<FusionSummary> DaemonFusion::summary() const {
     {
       std::lock_guard lock(f->trajectory_mutex);
       s.outputs = f->outputs;
+      if (f->trajectory) s.trajectory_lost = f->trajectory->lost();
     }
     s.counts = f->node ? f->node->counts_text() : counts_text(*f->session);
     out.push_back(std::move(s));

@@ -21,6 +21,7 @@
 #include "ndtloc/core/stamp.hpp"
 #include "ndtloc/runtime/fusion_messages.hpp"
 #include "ndtloc/runtime/gnss_start.hpp"
+#include "streamed_trajectory.hpp"
 #include "ndtloc/runtime/map_datum.hpp"
 #include "ndtloc/runtime/twist_subscription.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -682,7 +683,8 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   }
   if (s.trajectory && had_pose) {
     const double extra[] = {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)};
-    s.trajectory->write(end, l.pose, extra);
+    stream_pose(*s.trajectory, s.log_name, end, l.pose, extra);
+    st.trajectory_lost = s.trajectory->lost();
   }
   return r;
 }

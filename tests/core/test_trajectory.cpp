@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <cerrno>
 #include <fstream>
 
 #include "ndtloc/core/trajectory.hpp"
@@ -128,4 +130,32 @@ TEST(Tum, RoundTripWithExtraColumnsAndErrors) {
 }
 
 }  // namespace
+// A disk that is full (/dev/full: every write fails with ENOSPC): write() throws naming the file and
+// the reason, try_write() counts the line and goes on; a directory that cannot hold the file is
+// refused when the writer is made.
+TEST(Tum, AFullDiskIsCountedByTryWriteAndThrownByWrite) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  io::TumWriter w("/dev/full", {"latency_ms"});
+  const double extra[] = {2.5};
+  EXPECT_FALSE(w.try_write(1.0, Eigen::Isometry3d::Identity(), extra));
+  EXPECT_FALSE(w.try_write(1.1, Eigen::Isometry3d::Identity(), extra));
+  EXPECT_EQ(w.lost(), 2u);
+  EXPECT_EQ(w.written(), 0u);
+  EXPECT_EQ(w.error(), ENOSPC);
+  try {
+    w.write(1.2, Eigen::Isometry3d::Identity(), extra);
+    ADD_FAILURE();
+  } catch (const io::TrajectoryError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/full: write failed: No space left on device"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(io::TumWriter("/nonexistent-dir/t.tum", {}), io::TrajectoryError);
+  // A writable file takes every line, the header first.
+  testing::TempDir dir;
+  {
+    io::TumWriter ok(dir.file("t.tum"), {"latency_ms"});
+    EXPECT_TRUE(ok.try_write(1.0, Eigen::Isometry3d::Identity(), extra));
+  }
+  EXPECT_EQ(io::read_tum(dir.file("t.tum")).poses.size(), 1u);
+}
+
 }  // namespace ndtloc

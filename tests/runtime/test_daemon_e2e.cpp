@@ -12,8 +12,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <mutex>
+#include <random>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -942,6 +944,100 @@ TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
   EXPECT_GE(compared, 90u);
   EXPECT_LT(worst, 1e-4);
   std::cout << compared << " map -> base_link lookups against /localized_pose: worst " << worst << " m\n" << log;
+}
+
+// ---- Injected faults: the process keeps running, nothing accepted is lost, and no pose is reported
+// as tracking while it is wrong by more than 0.3 m.
+
+// The drive's capture rewritten: `each(datagram, writer)` writes what the new capture holds.
+template <class Each>
+void rewrite_capture(const std::string& from, const std::string& to, Each&& each) {
+  io::PcapReader in(from);
+  io::PcapWriter out(to);
+  io::UdpDatagram d;
+  while (in.next(d)) each(d, out);
+}
+// The test's configuration with another capture or trajectory file in place of the drive's.
+std::string with_replaced(const std::string& path, const std::string& from, const std::string& to) {
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find(from), from.size(), to);
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The sensor goes silent for 5 s (no packet from 20 s to 25 s) and comes back: the rotation before
+// the silence is cut there, the wheels dead-reckon across it, and the scans after it track again.
+TEST_F(DaemonEndToEnd, TheSensorSilentForFiveSecondsTracksAgainAfter) {
+  const Trajectory truth = io::read_tum(dir_->file("drive/ground_truth.tum"));
+  const std::int64_t t0 = to_ns(truth.poses.front().t);
+  std::size_t left_out = 0;
+  rewrite_capture(dir_->file("drive/packets.pcap"), dir_->file("silent.pcap"), [&](const io::UdpDatagram& d, io::PcapWriter& w) {
+    if (d.stamp_ns >= t0 + 20'000'000'000 && d.stamp_ns < t0 + 25'000'000'000) return void(++left_out);
+    w.write(d.stamp_ns, d.src_ip, d.src_port, d.dst_ip, d.dst_port, d.payload);
+  });
+  EXPECT_GT(left_out, 10000u);
+  const auto j = run(with_replaced(config("silent", "ground_truth"), "drive/packets.pcap", "silent.pcap"));
+  const int processed = j["processed"].get<int>();
+  EXPECT_GE(processed, 545);  // 600 less the 50 of the silence, one cut short each side
+  EXPECT_LE(processed, 551);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+  EXPECT_GE(j["tracking"].get<int>(), processed - 3);
+  EXPECT_LE(j["ate_median"].get<double>(), 0.05);
+}
+
+// Ten malformed datagrams to the sensor's port after every real one (truncated, oversized, empty,
+// random bytes, a block's flag broken): each refused whole and counted by its reason, and the poses
+// are those of the clean capture, to the bit.
+TEST_F(DaemonEndToEnd, AFloodOfMalformedPacketsChangesNoPose) {
+  std::mt19937 rng(7);
+  std::vector<std::byte> bad;
+  std::size_t real = 0;
+  rewrite_capture(dir_->file("drive/packets.pcap"), dir_->file("flood.pcap"), [&](const io::UdpDatagram& d, io::PcapWriter& w) {
+    w.write(d.stamp_ns, d.src_ip, d.src_port, d.dst_ip, d.dst_port, d.payload);
+    if (d.payload.size() != 1206) return;
+    ++real;
+    for (int k = 0; k < 10; ++k) {
+      bad.assign(d.payload.begin(), d.payload.end());
+      switch (k % 5) {
+        case 0: bad.resize(std::uniform_int_distribution<std::size_t>(1, 1205)(rng)); break;
+        case 1: bad.resize(1206 + std::uniform_int_distribution<std::size_t>(1, 200)(rng)); break;
+        case 2: bad.clear(); break;
+        case 3: for (auto& b : bad) b = static_cast<std::byte>(rng()); break;
+        default: bad[100 * std::uniform_int_distribution<std::size_t>(0, 11)(rng)] = std::byte{0}; break;  // a block's 0xFFEE
+      }
+      w.write(d.stamp_ns, d.src_ip, d.src_port, d.dst_ip, d.dst_port, bad);
+    }
+  });
+  const auto clean = run(config("flood_clean", "ground_truth"));
+  const auto j = run(with_replaced(config("flood", "ground_truth"), "drive/packets.pcap", "flood.pcap"));
+  std::uint64_t skipped = 0;
+  for (const auto& [reason, n] : j["skipped_packets"].items()) {
+    std::printf("skipped: %llu %s\n", static_cast<unsigned long long>(n.get<std::uint64_t>()), reason.c_str());
+    skipped += n.get<std::uint64_t>();
+  }
+  EXPECT_EQ(skipped, 10 * real);
+  EXPECT_EQ(j["processed"], clean["processed"]);
+  EXPECT_EQ(j["tracking"], clean["tracking"]);
+  EXPECT_EQ(text(dir_->file("flood.tum")), text(dir_->file("flood_clean.tum")));
+}
+
+// The trajectory file's disk is full from the start (/dev/full: every write fails with ENOSPC): said
+// at the 1st, 10th, 100th lost pose, counted in the report, and the drive is localized as ever.
+TEST_F(DaemonEndToEnd, TheTrajectoryDiskFullIsReportedAndLocalizationGoesOn) {
+  const std::string path = with_replaced(config("disk_full", "ground_truth"), "disk_full.tum", "/dev/full");
+  const auto r = testing::run_command("ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " " +
+                                      cli("run --quiet --config " + path));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(text(dir_->file("disk_full.json")));
+  EXPECT_EQ(j["processed"], 600);
+  EXPECT_GE(j["tracking"].get<int>(), 595);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+  EXPECT_EQ(j["trajectory_lost"], 600);  // every pose reported
+  std::size_t said = 0;
+  for (std::size_t at = 0; (at = r.out.find("No space left on device", at)) != std::string::npos; ++at) ++said;
+  EXPECT_EQ(said, 3u) << r.out;  // the 1st, 10th and 100th
+  EXPECT_NE(r.out.find("/dev/full: 1 poses not written"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -130,10 +130,24 @@ struct HzArgs {
   bool json = false;
 };
 
+// Running figures of the arrivals (nothing kept per message: hz may run for days).
 struct Arrivals {
   std::mutex mutex;
-  std::vector<double> times;  // seconds since start
-  std::vector<std::size_t> bytes;
+  std::size_t messages = 0;
+  double first = 0, last = 0;  // seconds since start
+  double min = 1e300, max = 0, sum = 0, sum2 = 0;  // of the periods
+  std::size_t bytes = 0;       // after the first message
+  void add(double t, std::size_t n) {
+    std::lock_guard lock(mutex);
+    if (messages++ == 0) {
+      first = last = t;
+      return;
+    }
+    const double d = t - last;
+    min = std::min(min, d), max = std::max(max, d), sum += d, sum2 += d * d;
+    last = t;
+    bytes += n;
+  }
 };
 
 int run_hz(const HzArgs& a) {
@@ -146,11 +160,7 @@ int run_hz(const HzArgs& a) {
   const transport::Qos qos{transport::Reliability::BestEffort, transport::Durability::Volatile, 100};
   const bool known = transport::with_message_type(type, [&]<class T>(std::type_identity<T>) {
     auto r = p.reader<T>(a.topic, qos, [&](const T& m, const transport::ReceiveInfo&) {
-      const double t = std::chrono::duration<double>(Clock::now() - start).count();
-      const std::size_t n = transport::serialized_size(m);
-      std::lock_guard lock(arrivals.mutex);
-      arrivals.times.push_back(t);
-      arrivals.bytes.push_back(n);
+      arrivals.add(std::chrono::duration<double>(Clock::now() - start).count(), transport::serialized_size(m));
     });
     reader = std::make_shared<transport::Reader<T>>(std::move(r));
   });
@@ -162,21 +172,13 @@ int run_hz(const HzArgs& a) {
   auto stats = [&] {
     std::lock_guard lock(arrivals.mutex);
     Stats s;
-    s.messages = arrivals.times.size();
+    s.messages = arrivals.messages;
     if (s.messages < 2) return s;
-    const double span = arrivals.times.back() - arrivals.times.front();
-    s.rate = static_cast<double>(s.messages - 1) / span;
-    double sum = 0, sum2 = 0;
-    s.min = 1e300;
-    for (std::size_t i = 1; i < s.messages; ++i) {
-      const double d = arrivals.times[i] - arrivals.times[i - 1];
-      s.min = std::min(s.min, d), s.max = std::max(s.max, d), sum += d, sum2 += d * d;
-    }
-    const double n = static_cast<double>(s.messages - 1), mean = sum / n;
-    s.stddev = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
-    std::size_t total = 0;
-    for (std::size_t i = 1; i < s.messages; ++i) total += arrivals.bytes[i];
-    s.bandwidth = static_cast<double>(total) / span;
+    const double span = arrivals.last - arrivals.first, n = static_cast<double>(s.messages - 1), mean = arrivals.sum / n;
+    s.rate = n / span;
+    s.min = arrivals.min, s.max = arrivals.max;
+    s.stddev = std::sqrt(std::max(0.0, arrivals.sum2 / n - mean * mean));
+    s.bandwidth = static_cast<double>(arrivals.bytes) / span;
     return s;
   };
   auto next_report = Clock::now() + std::chrono::seconds(1);

@@ -87,11 +87,16 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
   nlohmann::ordered_json j;
   // A source that looped wrote its passes one after another, its time going back: each scan's error
   // is in the per-scan lines and max_tracked_error_m, not in one trajectory's evaluation.
+  // One whose file did not take every pose (its disk full) is not evaluated either.
   const bool one_time = summary.clock_jumps == 0;
+  const bool whole = summary.trajectory_lost == 0;
   if (!one_time && !quiet && !c.ground_truth.empty())
     std::printf("\n== the estimate is not evaluated as one trajectory: the clock went back (max tracked error %.3f m)\n",
                 summary.max_tracked_error_m);
-  const Trajectory estimate = c.ground_truth.empty() || !one_time ? Trajectory{} : io::read_tum(c.trajectory_out);
+  if (!whole && !quiet)
+    std::printf("\n== %s did not take %llu poses: the estimate is not evaluated (max tracked error %.3f m)\n",
+                c.trajectory_out.c_str(), static_cast<unsigned long long>(summary.trajectory_lost), summary.max_tracked_error_m);
+  const Trajectory estimate = c.ground_truth.empty() || !one_time || !whole ? Trajectory{} : io::read_tum(c.trajectory_out);
   if (!estimate.poses.empty()) {
     const Trajectory truth = io::read_tum(c.ground_truth);
     const EvalOptions options;
@@ -106,6 +111,9 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
   j["late"] = summary.late, j["tracking"] = summary.good, j["lost"] = summary.lost;
   j["initializing"] = summary.initializing;
   j["clock_jumps"] = summary.clock_jumps;
+  j["trajectory_lost"] = summary.trajectory_lost;
+  j["skipped_packets"] = nlohmann::ordered_json::object();
+  for (const auto& [reason, n] : summary.skipped_packets) j["skipped_packets"][reason] = n;
   std::uint64_t skipped = 0;
   for (const auto& [reason, n] : summary.skipped_scans) skipped += n;
   j["skipped_scans"] = skipped;
@@ -125,7 +133,12 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
   // The filters: their counts, and their estimates against the ground truth.
   for (const runtime::FusionSummary& f : summary.fusion) {
     nlohmann::ordered_json fj;
-    if (!c.ground_truth.empty() && !f.trajectory.empty()) {
+    if (f.trajectory_lost) {
+      if (!quiet)
+        std::printf("fusion %s: %s did not take %llu estimates: not evaluated\n", f.name.c_str(), f.trajectory.c_str(),
+                    static_cast<unsigned long long>(f.trajectory_lost));
+      fj["trajectory_lost"] = f.trajectory_lost;
+    } else if (!c.ground_truth.empty() && !f.trajectory.empty()) {
       const Trajectory fused = io::read_tum(f.trajectory);
       if (!fused.poses.empty()) {
         const EvalOptions options;
@@ -148,7 +161,7 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
     fj["filter"] = f.filter, fj["world_frame"] = f.world_frame, fj["outputs"] = f.outputs, fj["counts"] = f.counts;
     j["fusion"][f.name] = fj;
   }
-  if (!c.report_json.empty() && (!estimate.poses.empty() || !one_time)) std::ofstream(c.report_json) << j.dump(2) << "\n";
+  if (!c.report_json.empty() && (!estimate.poses.empty() || !one_time || !whole)) std::ofstream(c.report_json) << j.dump(2) << "\n";
   return j;
 }
 

@@ -37,7 +37,10 @@ PoseFormat parse_pose_format(const std::string& name);  // "tum" or "kitti"; thr
 Trajectory read_poses(const std::string& path, PoseFormat format, const std::string& times_path = "");
 
 // The same format a pose at a time, for an estimate that grows as long as a daemon runs: each line
-// is written (and flushed) as it comes, nothing is kept. Throws TrajectoryError naming the file.
+// is written (and flushed) as it comes, nothing is kept. Throws TrajectoryError naming the file when
+// it cannot be created; write() throws when a line is not written, try_write() counts it and goes on
+// (a daemon whose disk is full keeps localizing; the header and the lines after are written again
+// once there is room).
 class TumWriter {
  public:
   TumWriter(const std::string& path, std::vector<std::string> extra_names);
@@ -46,13 +49,21 @@ class TumWriter {
   TumWriter& operator=(TumWriter&&) noexcept;
   void write(const StampedPose& pose);
   void write(double t, const Eigen::Isometry3d& pose, std::span<const double> extra);  // allocates nothing
+  // False when the line was not written (lost() counts them, error() is the last errno).
+  bool try_write(double t, const Eigen::Isometry3d& pose, std::span<const double> extra);  // allocates nothing
   std::size_t written() const { return written_; }
+  std::size_t lost() const { return lost_; }
+  int error() const { return error_; }
   const std::string& path() const { return path_; }
 
  private:
+  bool put(const char* text, std::size_t n);
   std::string path_;
+  std::string header_;
+  bool header_written_ = false;
   std::FILE* file_ = nullptr;
-  std::size_t written_ = 0;
+  std::size_t written_ = 0, lost_ = 0;
+  int error_ = 0;
 };
 
 }  // namespace ndtloc::io

@@ -25,6 +25,7 @@ namespace ndtloc::runtime {
 struct FusionSummary {
   std::string name, filter, world_frame, trajectory;  // filter: ekf | ukf
   std::uint64_t outputs = 0;                           // estimates published
+  std::uint64_t trajectory_lost = 0;                   // estimates its trajectory file did not take
   std::string counts;                                  // each input's counts (counts_text)
 };
 
@@ -33,6 +34,7 @@ struct DaemonSummary {
   std::uint64_t processed = 0, dropped = 0, late = 0;
   std::uint64_t good = 0, lost = 0, initializing = 0;
   std::uint64_t clock_jumps = 0;  // the clock went back (a looping recording): started again
+  std::uint64_t trajectory_lost = 0;  // poses the trajectory file did not take (its disk full)
   std::uint64_t rejected_clouds = 0;  // topic source: clouds that did not convert or had no points
   std::map<std::string, std::uint64_t> skipped_packets;
   std::map<std::string, std::uint64_t> skipped_scans;  // by reason

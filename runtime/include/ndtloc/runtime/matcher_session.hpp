@@ -68,6 +68,7 @@ struct SessionStatistics {
   double first_stamp = 0, last_stamp = 0;  // of the processed scans
   RunningStatistics latency_while_tiles_load_ms;  // scans matched while a tile set was being put together
   std::uint64_t clock_jumps = 0;  // scans more than a second older than the newest: started again
+  std::uint64_t trajectory_lost = 0;  // poses the trajectory file did not take (its disk full)
 };
 
 class MatcherSession {

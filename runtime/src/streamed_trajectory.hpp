@@ -1,0 +1,29 @@
+// A daemon's estimate streamed to its TUM file: a line that cannot be written (the disk is full)
+// is counted and said - at the 1st, 10th, 100th ... lost line, so that the log does not fill the
+// disk too - and localization goes on.
+#pragma once
+
+#include <cstdio>
+#include <cstring>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Geometry>
+
+#include "ndtloc/io/trajectory.hpp"
+
+namespace ndtloc::runtime {
+
+inline void stream_pose(io::TumWriter& writer, std::string_view who, double t, const Eigen::Isometry3d& pose,
+                        std::span<const double> extra) {
+  if (writer.try_write(t, pose, extra)) return;
+  std::size_t n = writer.lost();
+  while (n % 10 == 0) n /= 10;
+  if (n == 1)
+    std::fprintf(stderr, "%.*s: %s: %zu poses not written: %s; localization goes on\n", static_cast<int>(who.size()),
+                 who.data(), writer.path().c_str(),
+                 writer.lost(), std::strerror(writer.error()));
+}
+
+}  // namespace ndtloc::runtime

@@ -60,6 +60,7 @@ else
   sleep 3
   "$bin/lidar_driver" --params-file "$out/nodes.param.yaml" >"$out/lidar_driver.log" 2>&1 & pids+=($!)
 fi
+sleep 1  # each started process has become its program
 names=()
 for p in "${pids[@]}"; do names+=("$(cat /proc/"$p"/comm)"); done
 

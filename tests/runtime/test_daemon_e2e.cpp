@@ -4,6 +4,7 @@
 // so, and left out of the sanitizer run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -29,6 +30,7 @@
 #include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/io/pcap.hpp"
 #include "ndtloc/io/pcap_writer.hpp"
+#include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/ros_messages.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
@@ -976,7 +978,7 @@ TEST_F(DaemonEndToEnd, TheSensorSilentForFiveSecondsTracksAgainAfter) {
     if (d.stamp_ns >= t0 + 20'000'000'000 && d.stamp_ns < t0 + 25'000'000'000) return void(++left_out);
     w.write(d.stamp_ns, d.src_ip, d.src_port, d.dst_ip, d.dst_port, d.payload);
   });
-  EXPECT_GT(left_out, 10000u);
+  EXPECT_GT(left_out, 7000u);  // 5 s of a VLP-32C's ~1,500 packets a second
   const auto j = run(with_replaced(config("silent", "ground_truth"), "drive/packets.pcap", "silent.pcap"));
   const int processed = j["processed"].get<int>();
   EXPECT_GE(processed, 545);  // 600 less the 50 of the silence, one cut short each side
@@ -1019,7 +1021,15 @@ TEST_F(DaemonEndToEnd, AFloodOfMalformedPacketsChangesNoPose) {
   EXPECT_EQ(skipped, 10 * real);
   EXPECT_EQ(j["processed"], clean["processed"]);
   EXPECT_EQ(j["tracking"], clean["tracking"]);
-  EXPECT_EQ(text(dir_->file("flood.tum")), text(dir_->file("flood_clean.tum")));
+  // The same poses, iterations and scores (the latency column is the machine's).
+  const Trajectory flooded = io::read_tum(dir_->file("flood.tum")), reference = io::read_tum(dir_->file("flood_clean.tum"));
+  ASSERT_EQ(flooded.poses.size(), reference.poses.size());
+  for (std::size_t i = 0; i < flooded.poses.size(); ++i) {
+    EXPECT_EQ(flooded.poses[i].t, reference.poses[i].t) << i;
+    EXPECT_EQ(flooded.poses[i].pose.matrix(), reference.poses[i].pose.matrix()) << i;
+    EXPECT_EQ(flooded.poses[i].extra[1], reference.poses[i].extra[1]) << i;  // iterations
+    EXPECT_EQ(flooded.poses[i].extra[2], reference.poses[i].extra[2]) << i;  // NVTL
+  }
 }
 
 // The trajectory file's disk is full from the start (/dev/full: every write fails with ENOSPC): said
@@ -1038,6 +1048,108 @@ TEST_F(DaemonEndToEnd, TheTrajectoryDiskFullIsReportedAndLocalizationGoesOn) {
   for (std::size_t at = 0; (at = r.out.find("No space left on device", at)) != std::string::npos; ++at) ++said;
   EXPECT_EQ(said, 3u) << r.out;  // the 1st, 10th and 100th
   EXPECT_NE(r.out.find("/dev/full: 1 poses not written"), std::string::npos) << r.out;
+}
+
+// A map of another place (the mirrored town), the drive started at its true coordinates. There is no
+// right pose in this map, so every scan reported as tracking would be a wrong one: the daemon must
+// say lost or low confidence throughout.
+// Another place: the demo town in a mirror (x -> -x). Its streets are where the town's are, but its
+// buildings stand mirrored, and no rigid motion takes a scan of the town onto them (a turned copy
+// would be the same place in another frame: the search finds the car in it, rightly).
+std::string write_mirrored_map(const testing::TempDir& dir) {
+  PointCloud map = io::read_pcd(dir.file("map.pcd"));
+  for (float& x : map.column<float>("x")) x = -x;
+  io::write_pcd(dir.file("mirrored.pcd"), map, io::PcdData::Binary);
+  return dir.file("mirrored.pcd");
+}
+
+TEST_F(DaemonEndToEnd, AMapOfAnotherPlaceIsNeverTracked) {
+  write_mirrored_map(*dir_);
+  const auto j = run(with_replaced(config("another_place", "ground_truth"), "map.pcd", "mirrored.pcd"));
+  run(config("right_place", "ground_truth"));
+  for (const char* name : {"right_place", "another_place"}) {  // the NVTL of the scans reported as tracking
+    std::vector<double> nvtl;
+    for (const StampedPose& p : io::read_tum(dir_->file(std::string(name) + ".tum")).poses)
+      if (p.extra.back() == 1) nvtl.push_back(p.extra[2]);
+    std::sort(nvtl.begin(), nvtl.end());
+    if (!nvtl.empty())
+      std::printf("%s: %zu tracking, NVTL p1 %.3f p10 %.3f median %.3f p90 %.3f\n", name, nvtl.size(), nvtl[nvtl.size() / 100],
+                  nvtl[nvtl.size() / 10], nvtl[nvtl.size() / 2], nvtl[nvtl.size() * 9 / 10]);
+  }
+  EXPECT_EQ(j["processed"], 600);
+  EXPECT_LE(j["tracking"].get<int>(), 0) << j.dump(2);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
+}
+
+// The node pipeline under faults: 8 s into the drive the voxel_filter is killed (SIGKILL: a DDS
+// peer dying mid-stream, its participant never saying goodbye) and started again 3 s later; at 18 s
+// pointcloud_map_loader is restarted with a map of another place (the mirrored town), which /map now
+// latches. The matcher runs on throughout: tracking again once the filter is back (the wheels
+// dead-reckon the gap), and once it has the other map, never tracking again; no pose reported as
+// tracking is more than 0.3 m off.
+TEST_F(DaemonEndToEnd, APeerDyingAndAnotherMapRepublishedNeverGiveAWrongTrackingPose) {
+  const std::string bin = bin_dir(), params = dir_->file("faults.param.yaml"), other = dir_->file("other_map.param.yaml");
+  std::string faults_params = pipeline_params("    pcd_paths: [map.pcd]\n", "", "faults.tum");
+  faults_params.replace(faults_params.find("duration: 15"), 12, "duration: 30");
+  std::ofstream(params) << faults_params;
+  write_mirrored_map(*dir_);
+  std::ofstream(other) << pipeline_params("    pcd_paths: [mirrored.pcd]\n", "", "unused.tum");
+  const std::string domain = "ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
+  auto start = [&](const std::string& node, const std::string& file, const std::string& log) {
+    return start_process(domain + bin + node + " --params-file " + file, dir_->file(log));
+  };
+  int map_pid = start("pointcloud_map_loader", params, "loader.log");
+  int filter_pid = start("voxel_filter", params, "filter.log");
+  const int matcher_pid = start("ndt_scanmatcher", params, "ndt_scanmatcher.log");
+  auto maps_built = [&] {
+    const std::string l = ndtloc::text(dir_->file("ndt_scanmatcher.log"));
+    std::size_t n = 0;
+    for (std::size_t at = 0; (at = l.find("ndt_scanmatcher: map of", at)) != std::string::npos; ++at) ++n;
+    return n;
+  };
+  for (int i = 0; i < 1200 && maps_built() < 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_EQ(maps_built(), 1u);
+  std::thread faults([&] {
+    std::this_thread::sleep_for(std::chrono::seconds(8));
+    std::system(("kill -KILL " + std::to_string(filter_pid)).c_str());
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    filter_pid = start("voxel_filter", params, "filter_again.log");
+    std::this_thread::sleep_for(std::chrono::seconds(7));
+    stop_process(map_pid);
+    map_pid = start("pointcloud_map_loader", other, "loader_other.log");
+  });
+  const auto driver = testing::run_command(domain + bin + "lidar_driver --params-file " + params);
+  faults.join();
+  EXPECT_EQ(driver.status, 0) << driver.out;
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  stop_process(filter_pid), stop_process(matcher_pid), stop_process(map_pid);
+  const std::string matcher_log = ndtloc::text(dir_->file("ndt_scanmatcher.log"));
+  EXPECT_EQ(maps_built(), 2u) << matcher_log;
+
+  const Trajectory truth = io::read_tum(dir_->file("drive/ground_truth.tum"));
+  const Trajectory estimate = io::read_tum(dir_->file("faults.tum"));
+  const double t0 = truth.poses.front().t;
+  // The filter's absence: the longest stretch without a pose.
+  double gap = 0, gap_end = 0, worst = 0;
+  for (std::size_t i = 1; i < estimate.poses.size(); ++i)
+    if (const double d = estimate.poses[i].t - estimate.poses[i - 1].t; d > gap) gap = d, gap_end = estimate.poses[i].t;
+  int before = 0, tracked_after_gap = 0, tracked_last = 0;
+  for (const StampedPose& p : estimate.poses) {
+    const bool tracking = p.extra.back() == 1;
+    const auto at = pose_at(truth, p.t, 0.5, 1e-6);
+    ASSERT_TRUE(at);
+    if (tracking) worst = std::max(worst, (at->translation() - p.pose.translation()).norm());
+    if (p.t < gap_end - gap) ++before;
+    if (p.t >= gap_end && p.t < gap_end + 4 && tracking) ++tracked_after_gap;
+    if (p.t - t0 > 26 && tracking) ++tracked_last;
+  }
+  std::printf("faults: %d poses before the kill, none for %.1f s, %d of the 40 after tracked, %d tracked after 26 s, "
+              "worst tracked %.3f m\n", before, gap, tracked_after_gap, tracked_last, worst);
+  EXPECT_GE(before, 40);
+  EXPECT_GE(gap, 1.5);               // 3 s gone, less the scans it had and the time to be found again
+  EXPECT_GE(tracked_after_gap, 36);  // tracking again at once
+  EXPECT_EQ(tracked_last, 0) << matcher_log;
+  EXPECT_LE(worst, 0.3);
 }
 
 }  // namespace

@@ -219,7 +219,7 @@ int run_hz(const HzArgs& a) {
 struct PubPcdArgs {
   DomainArgs domain;
   std::string topic, file, frame = "map";
-  bool latched = false;
+  bool latched = false, best_effort = false;
   double rate = 0, duration = 0;
 };
 
@@ -229,7 +229,9 @@ int run_pub_pcd(const PubPcdArgs& a) {
   auto message = transport::to_point_cloud2(cloud, transport::header_now(a.frame));
   transport::Participant p(participant_options(a.domain, "ndtloc_pub_pcd"));
   auto writer = p.writer<sensor_msgs::msg::PointCloud2>(
-      a.topic, a.latched ? transport::Qos::latched() : transport::Qos::system_default());
+      a.topic, a.latched       ? transport::Qos::latched()
+               : a.best_effort ? transport::Qos::sensor_data()
+                               : transport::Qos::system_default());
   if (!writer.write(message)) throw std::runtime_error("could not publish on " + a.topic);
   std::fprintf(stderr, "ndtloc: published %zu points (%zu bytes) on %s%s\n", cloud.size(), message.data().size(),
                a.topic.c_str(), a.latched ? ", latched" : "");
@@ -313,6 +315,8 @@ void add_topic_commands(CLI::App& app) {
   add_domain_options(pp, pub->domain);
   pp->add_option("--frame", pub->frame, "header.frame_id");
   pp->add_flag("--latched", pub->latched, "Reliable, transient local, depth 1 (as a map server)");
+  pp->add_flag("--best-effort", pub->best_effort, "The sensor-data QoS (best effort, depth 5), as LiDAR drivers publish")
+      ->excludes("--latched");
   pp->add_option("--rate", pub->rate, "Publish again at this rate (Hz); default: once");
   pp->add_option("--duration", pub->duration, "Exit after this many seconds (default: on Ctrl-C)");
   pp->callback([pub] { run_pub_pcd(*pub); });

@@ -275,6 +275,33 @@ TEST(Dds, TwoMillionPointCloudArrivesIntact) {
   EXPECT_EQ(cloud->size(), 2'000'000u);
 }
 
+// LiDAR-sized clouds (1.1 MB: 18 fragments) best effort at 10 Hz, as a driver publishes them, reach a
+// reader on the same host whole: over shared memory and over UDP alone. With Fast DDS' defaults (a
+// 512 KB segment, ~208 KB socket buffers) the same run delivered ~72 % (12 % over UDP).
+TEST(Dds, LargeBestEffortCloudsArriveAtTenHertz) {
+  for (const auto mode : {transport::TransportMode::Default, transport::TransportMode::Udp}) {
+    SCOPED_TRACE(mode == transport::TransportMode::Udp ? "udp" : "default");
+    auto wo = loopback("cloud_writer"), ro = loopback("cloud_reader");
+    wo.transport = ro.transport = mode;
+    Participant a(wo), b(ro);
+    std::atomic<int> received{0};
+    auto reader = b.reader<sensor_msgs::msg::PointCloud2>(
+        "/lidar_points", Qos::sensor_data(),
+        [&](const sensor_msgs::msg::PointCloud2& m, const transport::ReceiveInfo&) { received += m.data().size() == 70000 * 16; });
+    auto writer = a.writer<sensor_msgs::msg::PointCloud2>("/lidar_points", Qos::sensor_data());
+    ASSERT_TRUE(writer.wait_for_readers(1, 10s));
+    auto m = cloud_message(70000);
+    ASSERT_EQ(m.data().size(), 70000u * 16);
+    for (int i = 0; i < 20; ++i) {
+      writer.write(m);
+      std::this_thread::sleep_for(100ms);
+    }
+    std::this_thread::sleep_for(500ms);
+    std::printf("%d of 20 clouds of 1.1 MB\n", received.load());
+    EXPECT_GE(received.load(), 18);  // 90 %: the first may go before the reader has matched
+  }
+}
+
 // A best-effort writer never waits for a reader that cannot keep up: the writes return at once and
 // the reader simply misses samples. Shown by counts, not by time: the reader's callback is held shut
 // until the writer has written everything, so a writer that waited for the reader would never finish.
@@ -402,6 +429,13 @@ TEST(Dds, EnvironmentSettingsAndErrors) {
   EXPECT_THROW(ParticipantOptions::from_environment("n"), std::invalid_argument);
   unsetenv("ROS_DOMAIN_ID");
   unsetenv("ROS_LOCALHOST_ONLY");
+  EXPECT_EQ(ParticipantOptions::from_environment("n").socket_buffer_bytes, 4u << 20);
+  setenv("NDTLOC_DDS_SHM_SEGMENT", "1048576", 1);
+  EXPECT_EQ(ParticipantOptions::from_environment("n").shm_segment_bytes, 1u << 20);
+  setenv("NDTLOC_DDS_SOCKET_BUFFER", "4MB", 1);
+  EXPECT_THROW(ParticipantOptions::from_environment("n"), std::invalid_argument);
+  unsetenv("NDTLOC_DDS_SHM_SEGMENT");
+  unsetenv("NDTLOC_DDS_SOCKET_BUFFER");
   EXPECT_FALSE(ParticipantOptions::from_environment("n").localhost_only);
   auto bad = loopback("n");
   bad.security_enclave = "/nonexistent/enclave";

@@ -35,15 +35,20 @@ dds::DomainParticipantQos participant_qos(const ParticipantOptions& o) {
   qos.name(o.node_name);
   const std::string enclave = "enclave=/;";  // what a ROS 2 participant announces
   qos.user_data().data_vec(std::vector<rtps::octet>(enclave.begin(), enclave.end()));
-  if (o.transport != TransportMode::Default || o.localhost_only) {
+  // The built-in transports (UDPv4 and shared memory) unless something of them is asked for.
+  if (o.transport != TransportMode::Default || o.localhost_only || o.socket_buffer_bytes || o.shm_segment_bytes) {
     qos.transport().use_builtin_transports = false;
     if (o.transport != TransportMode::SharedMemory) {
       auto udp = std::make_shared<transports::UDPv4TransportDescriptor>();
       if (o.localhost_only) udp->interfaceWhiteList.emplace_back("127.0.0.1");
+      udp->sendBufferSize = udp->receiveBufferSize = o.socket_buffer_bytes;
       qos.transport().user_transports.push_back(udp);
     }
-    if (o.transport != TransportMode::Udp)
-      qos.transport().user_transports.push_back(std::make_shared<transports::SharedMemTransportDescriptor>());
+    if (o.transport != TransportMode::Udp) {
+      auto shm = std::make_shared<transports::SharedMemTransportDescriptor>();
+      if (o.shm_segment_bytes) shm->segment_size(o.shm_segment_bytes);
+      qos.transport().user_transports.push_back(shm);
+    }
   }
   if (!o.security_enclave.empty()) add_security(qos, o.security_enclave);
   return qos;

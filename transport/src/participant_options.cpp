@@ -20,6 +20,16 @@ ParticipantOptions ParticipantOptions::from_environment(std::string node_name) {
     o.domain_id = id;
   }
   if (const char* l = std::getenv("ROS_LOCALHOST_ONLY"); l && std::string_view(l) == "1") o.localhost_only = true;
+  const auto bytes = [](const char* name, std::uint32_t& out) {
+    if (const char* v = std::getenv(name); v && *v) {
+      const std::string_view s(v);
+      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+      if (ec != std::errc() || end != s.data() + s.size())
+        throw std::invalid_argument(std::string(name) + "='" + std::string(s) + "' is not a number of bytes");
+    }
+  };
+  bytes("NDTLOC_DDS_SOCKET_BUFFER", o.socket_buffer_bytes);
+  bytes("NDTLOC_DDS_SHM_SEGMENT", o.shm_segment_bytes);
   return o;
 }
 

@@ -32,6 +32,14 @@ struct ParticipantOptions {
   int domain_id = 0;
   bool localhost_only = false;  // discovery and data on 127.0.0.1 only
   TransportMode transport = TransportMode::Default;
+  // Large best-effort samples (a LiDAR cloud of 1-3 MB goes as 18-45 fragments of 64 KB): the UDP
+  // socket buffers asked for (the kernel caps them at net.core.rmem_max / wmem_max; 0: its
+  // default, ~208 KB, which a burst of fragments overflows) and the shared-memory segment each
+  // participant writes its samples in (0: Fast DDS' 512 KB, which holds fewer fragments than one
+  // cloud; the segment is a sparse file: pages are taken as samples use them).
+  // NDTLOC_DDS_SOCKET_BUFFER and NDTLOC_DDS_SHM_SEGMENT (bytes) set them from the environment.
+  std::uint32_t socket_buffer_bytes = 4u << 20;
+  std::uint32_t shm_segment_bytes = 16u << 20;
   std::string profiles_file;    // a Fast DDS XML profiles file, loaded before the participant is made
   std::string profile;          // participant profile name in it ("" = the file's default profile)
   // DDS Security: an sros2 enclave directory (identity_ca.cert.pem, cert.pem, key.pem,

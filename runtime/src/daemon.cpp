@@ -125,7 +125,11 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
     map = io::read_map_cloud(c.map_pcd);
     if (!has_finite_point(map)) throw std::runtime_error(c.map_pcd + ": the map has no finite points");
   }
-  if (c.dds) d.participant = std::make_unique<transport::Participant>(transport::ParticipantOptions::from_environment(c.node_name));
+  if (c.dds) {
+    const auto options = transport::ParticipantOptions::from_environment(c.node_name);
+    if (const std::string w = transport::socket_buffer_warning(options); !w.empty()) std::fprintf(stderr, "ndtloc: %s\n", w.c_str());
+    d.participant = std::make_unique<transport::Participant>(options);
+  }
   // The session's localizer deskews and downsamples; the range crop is done before, in the sensor frame.
   SessionOptions session = c;
   session.localizer.filter = c.filter;

@@ -52,6 +52,8 @@ int node_main(int argc, char** argv, const std::string& default_name, const std:
     const RosParameters p(params, section);
     transport::ParticipantOptions options = transport::ParticipantOptions::from_environment(node_name);
     options.remaps = remaps;
+    if (const std::string w = transport::socket_buffer_warning(options); !w.empty())
+      std::fprintf(stderr, "%s: %s\n", node_name.c_str(), w.c_str());
     transport::Participant participant(options);
     body(p, participant);
   } catch (const std::exception& e) {

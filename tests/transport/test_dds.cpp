@@ -436,6 +436,18 @@ TEST(Dds, EnvironmentSettingsAndErrors) {
   EXPECT_THROW(ParticipantOptions::from_environment("n"), std::invalid_argument);
   unsetenv("NDTLOC_DDS_SHM_SEGMENT");
   unsetenv("NDTLOC_DDS_SOCKET_BUFFER");
+  // More than any kernel allows: said, with what to set; one byte, or shared memory only: nothing.
+  auto greedy = loopback("n");
+  greedy.socket_buffer_bytes = 0xffffffffu;
+  const std::string warning = transport::socket_buffer_warning(greedy);
+  EXPECT_NE(warning.find("net.core.rmem_max is "), std::string::npos) << warning;
+  EXPECT_NE(warning.find("sudo sysctl -w net.core.rmem_max=4294967295 net.core.wmem_max=4294967295"), std::string::npos)
+      << warning;
+  greedy.transport = transport::TransportMode::SharedMemory;
+  EXPECT_EQ(transport::socket_buffer_warning(greedy), "");
+  greedy.transport = transport::TransportMode::Default;
+  greedy.socket_buffer_bytes = 1;
+  EXPECT_EQ(transport::socket_buffer_warning(greedy), "");
   EXPECT_FALSE(ParticipantOptions::from_environment("n").localhost_only);
   auto bad = loopback("n");
   bad.security_enclave = "/nonexistent/enclave";

@@ -48,7 +48,9 @@ struct PlayArgs {
 
 int run_play(const PlayArgs& a) {
   runtime::install_stop_handlers();
-  transport::Participant p(participant_options(a.domain, "ndtloc_bag_play"));
+  const auto options = participant_options(a.domain, "ndtloc_bag_play");
+  if (const std::string w = transport::socket_buffer_warning(options); !w.empty()) std::fprintf(stderr, "ndtloc: %s\n", w.c_str());
+  transport::Participant p(options);
   const runtime::BagPlayOptions o{a.path, a.rate, a.topics, a.loop, a.clock, a.clock_hz, a.wait};
   const auto report = runtime::play_bag(p, o, [] { return runtime::stop_requested().load(); });
   for (const auto& t : report.skipped_topics) std::fprintf(stderr, "ndtloc: not playing %s\n", t.c_str());

@@ -181,34 +181,24 @@ std::string resolve(std::string_view name, const ParticipantOptions& options) {
 
 }  // namespace detail
 
-namespace {
-
-// The kernel caps a socket's buffers at net.core.rmem_max / wmem_max without a word: said once a
-// process, with what to set, when that is less than the participant asks for.
-void check_socket_buffer_limits(std::uint32_t wanted) {
-  static std::once_flag once;
-  std::call_once(once, [wanted] {
-    for (const char* name : {"rmem_max", "wmem_max"}) {
-      std::ifstream f(std::string("/proc/sys/net/core/") + name);
-      long long limit = 0;
-      if (!(f >> limit) || limit >= static_cast<long long>(wanted)) continue;
-      std::fprintf(stderr,
-                   "ndtloc: net.core.%s is %lld bytes, less than the %u asked for the DDS sockets: large best-effort "
-                   "messages (LiDAR clouds) over UDP may be lost. Set: sudo sysctl -w net.core.rmem_max=%u "
-                   "net.core.wmem_max=%u\n",
-                   name, limit, wanted, wanted, wanted);
-      return;
-    }
-  });
+std::string socket_buffer_warning(const ParticipantOptions& o) {
+  if (!o.socket_buffer_bytes || o.transport == TransportMode::SharedMemory) return {};
+  for (const char* name : {"rmem_max", "wmem_max"}) {
+    std::ifstream f(std::string("/proc/sys/net/core/") + name);
+    long long limit = 0;
+    if (!(f >> limit) || limit >= static_cast<long long>(o.socket_buffer_bytes)) continue;
+    const std::string wanted = std::to_string(o.socket_buffer_bytes);
+    return "net.core." + std::string(name) + " is " + std::to_string(limit) + " bytes, less than the " + wanted +
+           " asked for the DDS sockets: large best-effort messages (LiDAR clouds) over UDP may be lost. Set: sudo "
+           "sysctl -w net.core.rmem_max=" + wanted + " net.core.wmem_max=" + wanted;
+  }
+  return {};
 }
-
-}  // namespace
 
 Participant::Participant(ParticipantOptions options) : domain_(std::make_shared<detail::Domain>()) {
   auto& d = *domain_;
   d.options = std::move(options);
   const ParticipantOptions& o = d.options;
-  if (o.socket_buffer_bytes && o.transport != TransportMode::SharedMemory) check_socket_buffer_limits(o.socket_buffer_bytes);
   auto* factory = dds::DomainParticipantFactory::get_instance();
   const dds::DomainParticipantQos qos = detail::participant_qos(o);
 

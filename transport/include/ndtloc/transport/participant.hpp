@@ -53,6 +53,11 @@ struct ParticipantOptions {
   static ParticipantOptions from_environment(std::string node_name);
 };
 
+// The kernel caps a socket's buffers at net.core.rmem_max / wmem_max without a word: what to say
+// (and to set) when that is less than `options` ask for; empty when it is not. The daemon and the
+// nodes say it when they start.
+std::string socket_buffer_warning(const ParticipantOptions& options);
+
 struct TopicInfo {
   std::string topic;  // DDS name (rt/x for ROS topics)
   std::string type;   // DDS type name

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # The verdicts of a soak run (scripts/soak.sh runs it at the end; run it again on a run's folder):
-#   scripts/soak-report.sh OUT SECONDS SPEED MODE
+#   scripts/soak-report.sh OUT SECONDS SPEED MODE [latency|no-latency]
 # OUT holds samples.csv, hz.json, estimate.tum and the processes' logs. Writes OUT/report.txt,
-# prints it, and exits 1 when memory, open files or threads grew, a pose came late, or the latency
-# of the last tenth is not that of the second.
+# prints it, and exits 1 when memory, open files or threads grew, a pose came late, or (unless
+# no-latency: then the latencies are reported, not judged) the latency of the last tenth is not
+# that of the second.
 set -euo pipefail
-out=$1 seconds=$2 speed=$3 mode=$4
+out=$1 seconds=$2 speed=$3 mode=$4 judge=${5:-latency}
 minutes=$(awk -v s="$seconds" 'BEGIN { printf "%g", s / 60 }')
 : >"$out/report.txt"
 # The verdicts (POSIX awk and sort: Debian's awk is mawk).
@@ -43,8 +44,9 @@ early=$(tenth 0.1 0.2 | p99) late=$(tenth 0.9 1 | p99)
 latency=$(awk -v a="${early:-0}" -v b="${late:-1e9}" -v n="$scans" 'BEGIN {
   ok = n >= 20 && (b <= 1.25 * a || b <= a + 2)
   printf "latency p99: %.2f ms in the second tenth of %d scans (loop seams left out), %.2f ms in the last: %s", a, n, b, ok ? "the same" : "SLOWER" }')
-echo "$latency" >>"$out/report.txt"
 [[ $latency == *"the same" ]] && latency_ok=1 || latency_ok=0
+if [[ $judge == no-latency ]]; then latency="${latency%: *}: not judged (--latency-unjudged)" latency_ok=1; fi
+echo "$latency" >>"$out/report.txt"
 jumps=$(cat "$out"/*.log | grep -c "the clock went back" || true)
 echo "the capture looped: the clock went back $jumps times, the session started again each time" >>"$out/report.txt"
 cat "$out/report.txt"

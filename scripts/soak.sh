@@ -8,15 +8,17 @@
 #   - resident memory grows by at most 2 % (the last tenth's largest sample against the second
 #     tenth's median), open files and threads not at all;
 #   - no gap between two poses is longer than two scan periods (0.2 s at --speed 1);
-#   - the latency p99 of the last tenth of the scans is within 25 % (or 2 ms) of the second tenth's.
+#   - the latency p99 of the last tenth of the scans is within 25 % (or 2 ms) of the second tenth's
+#     (with --latency-unjudged it is reported only: a one-minute run on a shared VM has ~100 scans a
+#     tenth, and the VM's speed drifts within a run more than that allows; CI's run uses it).
 # Figures and verdicts in OUT/report.txt; the samples in OUT/samples.csv.
-#   scripts/soak.sh [MINUTES] [--nodes] [--speed X] [--data DIR] [--bin DIR] [--out DIR]
+#   scripts/soak.sh [MINUTES] [--nodes] [--speed X] [--data DIR] [--bin DIR] [--out DIR] [--latency-unjudged]
 # MINUTES 30; --speed 1 (times real time); --data build/demo (map.pcd and drive/ as
 # scripts/demo-data.sh makes them); --bin: built binaries (else it installs, builds and simulates as
 # demo.sh does); --out build/soak/daemon or build/soak/nodes. DDS on ROS_DOMAIN_ID, loopback only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-minutes=30 mode=daemon speed=1 data=build/demo bin= out=
+minutes=30 mode=daemon speed=1 data=build/demo bin= out= judge=latency
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --nodes) mode=nodes ;;
@@ -24,6 +26,7 @@ while [[ $# -gt 0 ]]; do
     --data) data=$2; shift ;;
     --bin) bin=$2; shift ;;
     --out) out=$2; shift ;;
+    --latency-unjudged) judge=no-latency ;;
     [0-9]*) minutes=$1 ;;
     *) echo "soak.sh: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -91,4 +94,4 @@ cleanup
 pids=()
 trap - EXIT
 
-scripts/soak-report.sh "$out" "$seconds" "$speed" "$mode"
+scripts/soak-report.sh "$out" "$seconds" "$speed" "$mode" "$judge"

@@ -9,7 +9,7 @@
 #     tenth's median), open files and threads not at all;
 #   - no gap between two poses is longer than two scan periods (0.2 s at --speed 1);
 #   - the latency p99 of the last tenth of the scans is within 25 % (or 2 ms) of the second tenth's
-#     (with --latency-unjudged it is reported only: a one-minute run on a shared VM has ~100 scans a
+#     (with --latency-unjudged it is reported only: a one-minute run on a shared VM has ~60 scans a
 #     tenth, and the VM's speed drifts within a run more than that allows; CI's run uses it).
 # Figures and verdicts in OUT/report.txt; the samples in OUT/samples.csv.
 #   scripts/soak.sh [MINUTES] [--nodes] [--speed X] [--data DIR] [--bin DIR] [--out DIR] [--latency-unjudged]

@@ -75,13 +75,13 @@ add_dependencies(ndtloc_e2e_tests ndtloc lidar_driver pointcloud_map_loader voxe
 add_test(NAME e2e_simulated_drive COMMAND ${NDTLOC_E2E_SIMULATE})
 set_tests_properties(e2e_simulated_drive PROPERTIES FIXTURES_SETUP e2e_drive TIMEOUT 900 LABELS slow)
 gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS slow FIXTURES_REQUIRED e2e_drive)
-# A minute of scripts/soak.sh on the e2e drive: the daemon on the capture looped at twice real time
+# A minute of scripts/soak.sh on the e2e drive: the daemon on the capture looped in real time
 # (the 30-minute runs, and the node pipeline's, are the script's, reported in the closing notes).
-# Alone (RUN_SERIAL), and its latencies reported, not judged: a minute is ~120 scans a tenth, and
+# Alone (RUN_SERIAL), and its latencies reported, not judged: a tenth of a minute is ~60 scans, and
 # this VM's speed drifts within a run by more than the p99 verdict allows (CI failed on 5.8 -> 8.8 ms
 # with nothing else running); the 30-minute runs judge it.
 add_test(NAME soak_daemon_one_minute
-         COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak.sh 1 --speed 2 --bin ${CMAKE_BINARY_DIR}/bin --data ${NDTLOC_E2E_DATA}
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak.sh 1 --bin ${CMAKE_BINARY_DIR}/bin --data ${NDTLOC_E2E_DATA}
                  --out ${CMAKE_BINARY_DIR}/soak/daemon --latency-unjudged)
 set_tests_properties(soak_daemon_one_minute PROPERTIES FIXTURES_REQUIRED e2e_drive LABELS slow TIMEOUT 300 RUN_SERIAL TRUE
                      ENVIRONMENT "ROS_DOMAIN_ID=11")

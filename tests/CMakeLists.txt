@@ -47,6 +47,7 @@ add_executable(ndtloc_tests
   transport/test_fusion_dds.cpp
   transport/test_security.cpp
   transport/test_services.cpp
+  transport/test_ros_graph.cpp
   viewer/test_viewer.cpp
 )
 find_package(Boost 1.74 REQUIRED)  # the viewer's tests speak WebSocket and HTTP with Beast

@@ -54,6 +54,12 @@ endforeach()
 file(CONFIGURE OUTPUT ${gen_dir}/ndtloc_message_list.hpp @ONLY CONTENT
      "// Generated from NDTLOC_MESSAGES in transport/CMakeLists.txt: do not edit.\n#pragma once\n\n@message_includes@\n#define NDTLOC_TOPIC_MESSAGES(X) \\\n@topic_messages@\n")
 file(GLOB_RECURSE all_idl CONFIGURE_DEPENDS ${idl_dir}/*.idl)
+# Their RIHS01 type hashes, NDTLOC_TYPE_HASHES(X) = X("pkg/msg/Name", "RIHS01_...") (names.cpp).
+include(${CMAKE_CURRENT_SOURCE_DIR}/type_hashes.cmake)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${all_idl})
+ndtloc_type_hashes(${idl_dir} "${NDTLOC_MESSAGES}" type_hashes)
+file(CONFIGURE OUTPUT ${gen_dir}/ndtloc_type_hashes.hpp @ONLY CONTENT
+     "// Generated from idl/ by type_hashes.cmake: do not edit.\n#pragma once\n\n#define NDTLOC_TYPE_HASHES(X) \\\n@type_hashes@\n")
 set(generated_sources)
 foreach(msg IN LISTS NDTLOC_MESSAGES)
   get_filename_component(name ${msg} NAME)
@@ -85,6 +91,7 @@ target_link_libraries(ndtloc_msgs PUBLIC fastcdr fastrtps)
 
 add_library(ndtloc_transport
   src/names.cpp
+  src/ros_graph.cpp
   src/participant.cpp
   src/participant_options.cpp
   src/dds_domain.cpp

@@ -54,7 +54,7 @@ void run_list(const ListArgs& a) {
     if (!ros && !a.all) continue;
     if (a.json)
       out.push_back({{"topic", ros ? *ros : t.topic}, {"type", ros_type_or_raw(t.type)}, {"publishers", t.writers},
-                     {"subscribers", t.readers}});
+                     {"subscribers", t.readers}, {"type_hash", t.type_hash}});  // "" from Humble's nodes
     else
       std::printf("%s [%s]\n", (ros ? *ros : t.topic).c_str(), ros_type_or_raw(t.type).c_str());
   }

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <typeinfo>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
-#include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
+#include "ndtloc/transport/messages.hpp"
+
 
 namespace ndtloc::transport::detail {
 
@@ -25,13 +27,6 @@ rtps::GUID_t fastdds_guid(const Guid& g) {
   return out;
 }
 
-std::array<std::uint8_t, 24> gid_of(const rtps::GUID_t& guid) {
-  std::array<std::uint8_t, 24> g{};
-  const Guid id = guid_of(guid);
-  std::copy(id.begin(), id.end(), g.begin());
-  return g;
-}
-
 Domain::~Domain() {
   if (!participant) return;
   participant->set_listener(nullptr);
@@ -42,10 +37,14 @@ Domain::~Domain() {
 template <class Proxy>
 void Domain::note_endpoint(const Proxy& proxy, bool removed, bool writer) {
   std::lock_guard lock(seen_mutex);
-  if (removed)
+  if (removed) {
     seen.erase(proxy.guid());
-  else
-    seen[proxy.guid()] = {proxy.topicName().to_string(), proxy.typeName().to_string(), writer};
+    return;
+  }
+  const auto& data = proxy.m_qos.m_userData.data_vec();
+  const std::string user_data(data.begin(), data.end());
+  seen[proxy.guid()] = {proxy.topicName().to_string(), proxy.typeName().to_string(), type_hash_of_user_data(user_data),
+                        writer};
 }
 
 void Domain::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
@@ -58,10 +57,14 @@ void Domain::on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscov
 
 dds::Topic* Domain::acquire_topic(const std::string& name, dds::TypeSupport type) {
   const std::string type_name = type.get_type_name();
-  if (!types.count(type_name)) {
+  if (const auto known = types.find(type_name); known == types.end()) {
     if (type.register_type(participant) != ReturnCode_t::RETCODE_OK)
       throw std::runtime_error("dds: cannot register type " + type_name);
     types.emplace(type_name, type);
+  } else if (typeid(*known->second.get()) != typeid(*type.get())) {
+    // One type per name in a participant: samples of the other would be read as this one.
+    throw std::invalid_argument("dds: " + type_name + " is used in another layout by this participant (" + name +
+                                (options.ros_distro == RosDistro::Humble ? ": ROS_DISTRO=humble's ros_discovery_info)" : ")"));
   }
   auto it = topics.find(name);
   if (it != topics.end()) {
@@ -86,23 +89,20 @@ void Domain::release_topic(dds::Topic* topic) {
 
 void Domain::announce_node() {
   if (!discovery_writer) return;
+  NodeEntities node;
+  node.node_namespace = options.node_namespace;
+  node.node_name = options.node_name;
+  node.readers = readers;
+  node.writers = writers;
+  std::vector<std::byte> cdr = participant_entities_cdr(guid_of(participant->guid()), {node}, options.ros_distro);
+  if (options.ros_distro == RosDistro::Humble) {  // no generated type for Humble's layout: the bytes
+    discovery_writer->write(&cdr);
+    return;
+  }
+  // Jazzy's is idl/'s: the generated type, so that a reader of ros_discovery_info in this
+  // participant (`ndtloc topic echo ros_discovery_info`) shares it.
   rmw_dds_common::msg::ParticipantEntitiesInfo info;
-  info.gid().data(gid_of(participant->guid()));
-  rmw_dds_common::msg::NodeEntitiesInfo node;
-  node.node_namespace(options.node_namespace);
-  node.node_name(options.node_name);
-  for (const auto& g : reader_gids) {
-    rmw_dds_common::msg::Gid gid;
-    gid.data(g);
-    node.reader_gid_seq().push_back(gid);
-  }
-  for (const auto& g : writer_gids) {
-    rmw_dds_common::msg::Gid gid;
-    gid.data(g);
-    node.writer_gid_seq().push_back(gid);
-  }
-  info.node_entities_info_seq().push_back(std::move(node));
-  discovery_writer->write(&info);
+  if (from_cdr(cdr, info)) discovery_writer->write(&info);
 }
 
 }  // namespace ndtloc::transport::detail

@@ -27,12 +27,9 @@ namespace rtps = eprosima::fastrtps::rtps;  // GUIDs, discovery info, memory pol
 
 Guid guid_of(const rtps::GUID_t& guid);
 rtps::GUID_t fastdds_guid(const Guid& guid);
-// The ROS 2 (Humble) gid: the GUID, zero padded to 24 bytes.
-std::array<std::uint8_t, 24> gid_of(const rtps::GUID_t& guid);
-
 // What discovery has told us about one remote or local endpoint.
 struct SeenEndpoint {
-  std::string topic, type;
+  std::string topic, type, type_hash;
   bool writer = false;
 };
 
@@ -48,7 +45,7 @@ struct Domain : dds::DomainParticipantListener {
   std::map<std::string, dds::TypeSupport> types;                // by DDS type name
   std::map<std::string, std::pair<dds::Topic*, int>> topics;    // by DDS name: topic, users
   std::map<rtps::GUID_t, SeenEndpoint> seen;                    // discovery
-  std::vector<std::array<std::uint8_t, 24>> reader_gids, writer_gids;  // ours, for ros_discovery_info
+  std::vector<Guid> readers, writers;  // ours, for ros_discovery_info
   dds::DataWriter* discovery_writer = nullptr;
 
   ~Domain() override;
@@ -61,7 +58,8 @@ struct Domain : dds::DomainParticipantListener {
   // A topic of this name and type, made on first use (caller holds the mutex).
   dds::Topic* acquire_topic(const std::string& name, dds::TypeSupport type);
   void release_topic(dds::Topic* topic);
-  // ros_discovery_info: this participant's one node and its endpoints (caller holds the mutex).
+  // ros_discovery_info: this participant's one node and its endpoints, laid out for the options'
+  // ros_distro (caller holds the mutex).
   void announce_node();
 };
 

@@ -58,7 +58,7 @@ namespace {
 
 // The ROS 2 profile onto a Fast DDS writer or reader QoS (both have the same policies).
 template <class EndpointQos>
-EndpointQos endpoint_qos(EndpointQos e, const Qos& q) {
+EndpointQos endpoint_qos(EndpointQos e, const Qos& q, const std::string& user_data) {
   e.reliability().kind =
       q.reliability == Reliability::Reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   e.durability().kind =
@@ -68,18 +68,21 @@ EndpointQos endpoint_qos(EndpointQos e, const Qos& q) {
   // As rmw_fastrtps: messages of any size (the preallocated mode refuses a big PointCloud2).
   e.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   e.data_sharing().off();
+  if (!user_data.empty()) e.user_data().data_vec(std::vector<rtps::octet>(user_data.begin(), user_data.end()));
   return e;
 }
 
 }  // namespace
 
-dds::DataWriterQos writer_qos(const Qos& q) {
-  dds::DataWriterQos w = endpoint_qos(dds::DATAWRITER_QOS_DEFAULT, q);
+dds::DataWriterQos writer_qos(const Qos& q, const std::string& user_data) {
+  dds::DataWriterQos w = endpoint_qos(dds::DATAWRITER_QOS_DEFAULT, q, user_data);
   // A reliable writer whose readers fall behind waits at most this long, then drops the oldest.
   w.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100'000'000);
   return w;
 }
 
-dds::DataReaderQos reader_qos(const Qos& q) { return endpoint_qos(dds::DATAREADER_QOS_DEFAULT, q); }
+dds::DataReaderQos reader_qos(const Qos& q, const std::string& user_data) {
+  return endpoint_qos(dds::DATAREADER_QOS_DEFAULT, q, user_data);
+}
 
 }  // namespace ndtloc::transport::detail

@@ -16,8 +16,9 @@ namespace ndtloc::transport::detail {
 // Throws std::runtime_error for a profiles file or profile that does not load, or an enclave that
 // lacks a file.
 eprosima::fastdds::dds::DomainParticipantQos participant_qos(const ParticipantOptions& o);
-eprosima::fastdds::dds::DataWriterQos writer_qos(const Qos& q);
-eprosima::fastdds::dds::DataReaderQos reader_qos(const Qos& q);
+// user_data: what the endpoint announces in USER_DATA (a ROS 2 type hash, ros_graph.hpp).
+eprosima::fastdds::dds::DataWriterQos writer_qos(const Qos& q, const std::string& user_data = {});
+eprosima::fastdds::dds::DataReaderQos reader_qos(const Qos& q, const std::string& user_data = {});
 // DDS Security's builtin plugins with an sros2 enclave's files.
 void add_security(eprosima::fastdds::dds::DomainParticipantQos& qos, const std::string& enclave);
 

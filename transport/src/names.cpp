@@ -1,7 +1,10 @@
 #include "ndtloc/transport/names.hpp"
 
 #include <cctype>
+#include <map>
 #include <stdexcept>
+
+#include "ndtloc_type_hashes.hpp"
 
 namespace ndtloc::transport {
 namespace {
@@ -60,6 +63,14 @@ std::optional<std::string> ros_type_name(std::string_view dds_type) {
   if (name.size() < 2 || name.back() != '_') return std::nullopt;
   return std::string(dds_type.substr(0, a)) + "/" + std::string(dds_type.substr(a + 2, b - a - 2)) + "/" +
          std::string(name.substr(0, name.size() - 1));
+}
+
+std::string_view ros_type_hash(std::string_view ros_type) {
+#define NDTLOC_HASH_ENTRY(type, hash) {type, hash},
+  static const std::map<std::string_view, std::string_view> hashes{NDTLOC_TYPE_HASHES(NDTLOC_HASH_ENTRY)};
+#undef NDTLOC_HASH_ENTRY
+  const auto it = hashes.find(ros_type);
+  return it == hashes.end() ? std::string_view() : it->second;
 }
 
 }  // namespace ndtloc::transport

@@ -47,9 +47,11 @@
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "dds_domain.hpp"
 #include "dds_qos.hpp"
+#include "raw_cdr_type.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/names.hpp"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
+#include "ndtloc/transport/ros_graph.hpp"
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
@@ -113,15 +115,15 @@ struct Endpoint {
   dds::DataReader* reader = nullptr;
   std::unique_ptr<dds::DataReaderListener> listener;
   std::unique_ptr<WriterListener> writer_listener;
-  std::array<std::uint8_t, 24> gid{};
+  Guid guid{};
 
   ~Endpoint() {
     if (!topic) return;  // creation failed before anything was made
     std::lock_guard lock(domain->mutex);
     if (writer) domain->publisher->delete_datawriter(writer);
     if (reader) domain->subscriber->delete_datareader(reader);
-    auto& gids = writer ? domain->writer_gids : domain->reader_gids;
-    gids.erase(std::remove(gids.begin(), gids.end(), gid), gids.end());
+    auto& guids = writer ? domain->writers : domain->readers;
+    guids.erase(std::remove(guids.begin(), guids.end(), guid), guids.end());
     domain->release_topic(topic);
     domain->announce_node();
   }
@@ -165,6 +167,12 @@ struct ReaderListener : dds::DataReaderListener {
 };
 
 std::string resolve(std::string_view name, const ParticipantOptions& options);
+
+// The USER_DATA of an endpoint on this topic: its type hash, for the ROS 2 that expects one.
+std::string user_data_of(const dds::Topic* topic, RosDistro distro) {
+  const auto ros = ros_type_name(topic->get_type_name());
+  return ros ? endpoint_user_data(*ros, distro) : std::string();
+}
 
 // Names compare as absolute ("imu" is "/imu" for a node in the root namespace).
 std::string dds_name(std::string_view topic, const ParticipantOptions& options) {
@@ -212,8 +220,13 @@ Participant::Participant(ParticipantOptions options) : domain_(std::make_shared<
   if (!d.publisher || !d.subscriber) throw std::runtime_error("dds: cannot create a publisher or subscriber");
 
   std::lock_guard lock(d.mutex);
-  dds::Topic* info = d.acquire_topic("ros_discovery_info", dds::TypeSupport(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType()));
-  d.discovery_writer = d.publisher->create_datawriter(info, detail::writer_qos(Qos::latched()));
+  // Its gids are 16 bytes (idl/, the generated type) or 24 for Humble (written as bytes).
+  dds::TypeSupport info_type(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType());
+  if (o.ros_distro == RosDistro::Humble)
+    info_type.reset(new detail::RawCdrType(info_type.get_type_name(), info_type->m_typeSize + 8u * 1024));
+  dds::Topic* info = d.acquire_topic("ros_discovery_info", info_type);
+  d.discovery_writer =
+      d.publisher->create_datawriter(info, detail::writer_qos(Qos::latched(), detail::user_data_of(info, o.ros_distro)));
   d.announce_node();
 }
 
@@ -230,15 +243,16 @@ Writer<Message> Participant::writer(std::string_view topic, const Qos& qos) {
   std::lock_guard lock(domain_->mutex);
   e->topic = domain_->acquire_topic(detail::dds_name(topic, domain_->options), dds::TypeSupport(new typename PubSubTypeOf<Message>::type()));
   e->writer_listener = std::make_unique<detail::WriterListener>();
-  e->writer = domain_->publisher->create_datawriter(e->topic, detail::writer_qos(qos), e->writer_listener.get(),
+  const std::string user_data = detail::user_data_of(e->topic, domain_->options.ros_distro);
+  e->writer = domain_->publisher->create_datawriter(e->topic, detail::writer_qos(qos, user_data), e->writer_listener.get(),
                                                     dds::StatusMask::publication_matched());
   if (!e->writer) {
     domain_->release_topic(e->topic);
     e->topic = nullptr;
     throw std::runtime_error("dds: cannot create a writer on " + std::string(topic));
   }
-  e->gid = detail::gid_of(e->writer->guid());
-  domain_->writer_gids.push_back(e->gid);
+  e->guid = detail::guid_of(e->writer->guid());
+  domain_->writers.push_back(e->guid);
   domain_->announce_node();
   return Writer<Message>(std::move(e));
 }
@@ -252,7 +266,8 @@ Reader<Message> Participant::reader(std::string_view topic, const Qos& qos,
   listener->callback = std::move(on_message);
   std::lock_guard lock(domain_->mutex);
   e->topic = domain_->acquire_topic(detail::dds_name(topic, domain_->options), dds::TypeSupport(new typename PubSubTypeOf<Message>::type()));
-  e->reader = domain_->subscriber->create_datareader(e->topic, detail::reader_qos(qos), listener.get(),
+  const std::string user_data = detail::user_data_of(e->topic, domain_->options.ros_distro);
+  e->reader = domain_->subscriber->create_datareader(e->topic, detail::reader_qos(qos, user_data), listener.get(),
                                                      dds::StatusMask::data_available());
   if (!e->reader) {
     domain_->release_topic(e->topic);
@@ -260,8 +275,8 @@ Reader<Message> Participant::reader(std::string_view topic, const Qos& qos,
     throw std::runtime_error("dds: cannot create a reader on " + std::string(topic));
   }
   e->listener = std::move(listener);
-  e->gid = detail::gid_of(e->reader->guid());
-  domain_->reader_gids.push_back(e->gid);
+  e->guid = detail::guid_of(e->reader->guid());
+  domain_->readers.push_back(e->guid);
   domain_->announce_node();
   return Reader<Message>(std::move(e));
 }
@@ -272,6 +287,7 @@ std::vector<TopicInfo> Participant::topics() const {
   for (const auto& [guid, s] : domain_->seen) {
     TopicInfo& t = by_name[{s.topic, s.type}];
     t.topic = s.topic, t.type = s.type;
+    if (t.type_hash.empty()) t.type_hash = s.type_hash;
     (s.writer ? t.writers : t.readers)++;
   }
   std::vector<TopicInfo> out;
@@ -280,8 +296,7 @@ std::vector<TopicInfo> Participant::topics() const {
 }
 
 std::vector<std::uint8_t> Participant::gid() const {
-  const auto g = detail::gid_of(domain_->participant->guid());
-  return {g.begin(), g.end()};
+  return ros_gid(detail::guid_of(domain_->participant->guid()), domain_->options.ros_distro);
 }
 
 template <class Message>

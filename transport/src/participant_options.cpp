@@ -20,6 +20,7 @@ ParticipantOptions ParticipantOptions::from_environment(std::string node_name) {
     o.domain_id = id;
   }
   if (const char* l = std::getenv("ROS_LOCALHOST_ONLY"); l && std::string_view(l) == "1") o.localhost_only = true;
+  if (const char* r = std::getenv("ROS_DISTRO"); r && *r) o.ros_distro = ros_distro_from_name(r);
   const auto bytes = [](const char* name, std::uint32_t& out) {
     if (const char* v = std::getenv(name); v && *v) {
       const std::string_view s(v);

@@ -9,6 +9,11 @@
  *   ndtloc_cyclone_peer publish DOMAIN SECONDS  publishes a 1000-point xyz PointCloud2 on
  *                                                 rt/cyclone_points ten times a second, for 2 s
  *                                                 after a reader matched (exit 0) or SECONDS (exit 1)
+ *   ndtloc_cyclone_peer graph DOMAIN SECONDS     what a Jazzy graph cache reads: prints "writer TOPIC TYPE
+ *                                                 USER_DATA" for every writer discovery reports and "node
+ *                                                 NS NAME gid=HEX readers=N writers=M" for every
+ *                                                 ros_discovery_info sample (Jazzy's 16-byte gids);
+ *                                                 exits 0 after SECONDS
  * QoS as ROS 2's defaults (reliable, volatile, keep last 10). */
 #include <dds/dds.h>
 #include <stdint.h>
@@ -178,9 +183,47 @@ static int publish(dds_entity_t participant, int seconds) {
   return after_match > 0 ? 0 : 1;
 }
 
+static int graph(dds_entity_t participant, int seconds) {
+  const dds_entity_t writers = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, NULL, NULL);
+  dds_qos_t* qos = ros_default_qos();
+  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  const dds_entity_t info_topic = dds_create_topic(
+      participant, &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, "ros_discovery_info", NULL, NULL);
+  const dds_entity_t infos = dds_create_reader(participant, info_topic, qos, NULL);
+  dds_delete_qos(qos);
+  for (int t = 0; t < seconds * 100; ++t) {
+    void* samples[1] = {NULL};
+    dds_sample_info_t info[1];
+    if (dds_take(writers, samples, info, 1, 1) > 0) {
+      const dds_builtintopic_endpoint_t* e = samples[0];
+      void* data = NULL;
+      size_t size = 0;
+      if (info[0].valid_data && e->qos && dds_qget_userdata(e->qos, &data, &size))
+        printf("writer %s %s %.*s\n", e->topic_name, e->type_name, (int)size, size ? (const char*)data : "");
+      dds_free(data);
+      dds_return_loan(writers, samples, 1);
+    }
+    samples[0] = NULL;
+    if (dds_take(infos, samples, info, 1, 1) > 0) {
+      const rmw_dds_common_msg_dds__ParticipantEntitiesInfo_* m = samples[0];
+      for (uint32_t i = 0; info[0].valid_data && i < m->node_entities_info_seq._length; ++i) {
+        const rmw_dds_common_msg_dds__NodeEntitiesInfo_* n = &m->node_entities_info_seq._buffer[i];
+        printf("node %s %s gid=", n->node_namespace, n->node_name);
+        for (int b = 0; b < 16; ++b) printf("%02x", m->gid.data[b]);
+        printf(" readers=%u writers=%u\n", n->reader_gid_seq._length, n->writer_gid_seq._length);
+      }
+      dds_return_loan(infos, samples, 1);
+    }
+    fflush(stdout);
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc != 4) {
-    fprintf(stderr, "usage: %s listen|localizer|publish DOMAIN SECONDS\n", argv[0]);
+    fprintf(stderr, "usage: %s listen|localizer|publish|graph DOMAIN SECONDS\n", argv[0]);
     return 2;
   }
   const dds_entity_t participant = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
@@ -191,6 +234,7 @@ int main(int argc, char** argv) {
   const int seconds = atoi(argv[3]);
   const int rc = strcmp(argv[1], "listen") == 0      ? listen(participant, seconds)
                  : strcmp(argv[1], "localizer") == 0 ? localizer(participant, seconds)
+                 : strcmp(argv[1], "graph") == 0     ? graph(participant, seconds)
                                                      : publish(participant, seconds);
   dds_delete(participant);
   return rc;

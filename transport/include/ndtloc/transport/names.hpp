@@ -24,4 +24,9 @@ std::optional<std::string> ros_topic_name(std::string_view dds_topic);
 std::optional<std::string> dds_type_name(std::string_view ros_type);
 std::optional<std::string> ros_type_name(std::string_view dds_type);
 
+// The RIHS01 type hash (REP-2011) of a message ndtloc speaks, as ROS 2 from Iron on computes it
+// ("sensor_msgs/msg/PointCloud2" -> "RIHS01_9198cabf..."), made from idl/ at configure time; empty
+// for a type it does not know.
+std::string_view ros_type_hash(std::string_view ros_type);
+
 }  // namespace ndtloc::transport

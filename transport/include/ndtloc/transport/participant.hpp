@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "ndtloc/transport/qos.hpp"
+#include "ndtloc/transport/ros_graph.hpp"
 
 namespace ndtloc::transport {
 
@@ -45,11 +46,15 @@ struct ParticipantOptions {
   // DDS Security: an sros2 enclave directory (identity_ca.cert.pem, cert.pem, key.pem,
   // permissions_ca.cert.pem, governance.p7s, permissions.p7s). Empty: security off.
   std::string security_enclave;
+  // The graph layout of the ROS 2 it talks to (ros_graph.hpp): ROS_DISTRO sets it; without it the
+  // newest LTS's (16-byte gids and type hashes, from Iron on).
+  RosDistro ros_distro = RosDistro::Jazzy;
   // ROS remapping (`-r /imu:=/imu/data`): a reader or writer asked for `from` uses `to`.
   std::vector<std::pair<std::string, std::string>> remaps;
 
-  // Defaults with ROS_DOMAIN_ID and ROS_LOCALHOST_ONLY=1 honoured, as a ROS 2 node would.
-  // Throws std::invalid_argument for a ROS_DOMAIN_ID that is not an integer in 0..232.
+  // Defaults with ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY=1 and ROS_DISTRO honoured, as a ROS 2 node
+  // would. Throws std::invalid_argument for a ROS_DOMAIN_ID that is not an integer in 0..232 or a
+  // ROS_DISTRO that is not a ROS 2 distribution.
   static ParticipantOptions from_environment(std::string node_name);
 };
 
@@ -62,11 +67,9 @@ struct TopicInfo {
   std::string topic;  // DDS name (rt/x for ROS topics)
   std::string type;   // DDS type name
   std::size_t writers = 0, readers = 0;
+  std::string type_hash;  // RIHS01 from an endpoint's USER_DATA (ROS 2 from Iron on); empty if none said
   friend bool operator==(const TopicInfo&, const TopicInfo&) = default;
 };
-
-// An endpoint's RTPS GUID: the participant's 12-byte prefix and the 4-byte entity id.
-using Guid = std::array<std::uint8_t, 16>;
 
 // A sample as RTPS names it: the GUID of the writer that wrote it and the sequence number it gave it.
 // ROS 2 services on Fast DDS are built of these (rmw_fastrtps): a reply carries the identity of the
@@ -155,7 +158,7 @@ class Participant {
 
   // Topics seen on the domain (ours included), by discovery so far.
   std::vector<TopicInfo> topics() const;
-  // 24-byte ROS 2 (Humble) gid of this participant: GUID prefix + entity id, zero padded.
+  // This participant's ROS 2 gid as its ros_distro lays it out (ros_gid): 16 or 24 bytes.
   std::vector<std::uint8_t> gid() const;
 
  private:

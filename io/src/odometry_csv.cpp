@@ -1,6 +1,7 @@
 #include "ndtloc/io/odometry_csv.hpp"
 
 #include <array>
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -30,7 +31,11 @@ void read_csv_rows(const std::string& path, const char* what, Row&& row) {
       ok = (f >> comma >> v[i]) && comma == ',';
     }
     if (!ok) throw std::runtime_error(path + ": line " + std::to_string(number) + " is not " + what);
-    row(v);
+    try {
+      row(v);
+    } catch (const std::invalid_argument& e) {  // a value out of its range
+      throw std::runtime_error(path + ": line " + std::to_string(number) + ": " + e.what());
+    }
   }
 }
 
@@ -116,6 +121,10 @@ std::vector<msg::NavSatFix> read_gnss_csv(const std::string& path, const std::st
                      f.header.stamp_ns = to_ns(as_message_time(v[0]));
                      f.header.frame_id = frame_id;
                      f.latitude = v[1], f.longitude = v[2], f.altitude = v[3];
+                     // NavSatStatus: -1 no fix, 0 fix, 1 SBAS, 2 GBAS (a cast of anything else is undefined)
+                     if (!(v[4] >= -1 && v[4] <= 2 && v[4] == std::floor(v[4])))
+                       throw std::invalid_argument("status " + std::to_string(v[4]) +
+                                                   " is not -1 (no fix), 0 (fix), 1 (SBAS) or 2 (GBAS)");
                      f.status = static_cast<std::int8_t>(v[4]);
                      f.service = 1;  // GPS
                      f.position_covariance = {v[5], 0, 0, 0, v[6], 0, 0, 0, v[7]};

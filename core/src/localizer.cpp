@@ -5,10 +5,17 @@
 #include <limits>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 namespace ndtloc {
 namespace {
 
 constexpr std::string_view kLowNvtl = "low nvtl";
+
+bool degenerate(const NdtResult& r, const LocalizerOptions& o) {
+  const HorizontalSigma s = horizontal_sigma(r);
+  return (o.max_sigma_ratio > 0 && !(s.ratio() <= o.max_sigma_ratio)) || (o.max_sigma > 0 && !(s.longest <= o.max_sigma));
+}
 
 // Tracking checks the jump off the prediction; a search has none to check, so it must score higher.
 double required_nvtl(const LocalizerOptions& o, bool check_jump) {
@@ -64,6 +71,14 @@ void Localizer::forget() {
 
 Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, stamp - stamp_); }
 
+HorizontalSigma horizontal_sigma(const NdtResult& r) {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  if (!r.covariance_valid) return {kInfinity, kInfinity};
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> e(r.covariance.topLeftCorner<2, 2>(), Eigen::EigenvaluesOnly);
+  const Eigen::Vector2d l = e.eigenvalues();  // ascending
+  return {std::sqrt(std::max(0.0, l(1))), std::sqrt(std::max(0.0, l(0)))};
+}
+
 bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump,
                            std::string_view& why) const {
   const double min_nvtl = required_nvtl(options_, check_jump);
@@ -73,6 +88,10 @@ bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& predicti
   }
   if (!(r.nvtl >= min_nvtl)) {
     why = kLowNvtl;
+    return false;
+  }
+  if (degenerate(r, options_)) {
+    why = "degenerate";
     return false;
   }
   if (check_jump) {
@@ -88,7 +107,7 @@ bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& predicti
 }
 
 bool search_convinces(const NdtResult& r, const LocalizerOptions& options) {
-  return usable(r) && r.nvtl >= required_nvtl(options, false);
+  return usable(r) && r.nvtl >= required_nvtl(options, false) && !degenerate(r, options);
 }
 
 SearchGrid search_grid(const LocalizerOptions& options) { return {options.search_radius, options.search_yaw_deg, 3}; }

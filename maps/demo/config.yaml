@@ -62,6 +62,8 @@ localizer:
   min_nvtl: 1.2
   max_jump: 1.0
   max_jump_deg: 5.0
+  max_sigma_ratio: 2.5     # a match that does not pin the pose down (a corridor, the view hidden by
+  max_sigma: 0.008         # trucks) is not believed: its uncertainty ellipse too long for its width, or too long
   search_iterations: 40    # a re-localization search's step (Newton iterations); it goes on at the next lost scan
   background_search: true  # search off the matching path at low priority, publishing the prediction
                            # meanwhile; a replay at speed 0 has no deadline and searches inline

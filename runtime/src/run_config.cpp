@@ -156,6 +156,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "min_nvtl", o.min_nvtl);
     r.get(l, "localizer", "max_jump", o.max_jump);
     r.get(l, "localizer", "max_jump_deg", o.max_jump_deg);
+    r.get(l, "localizer", "max_sigma_ratio", o.max_sigma_ratio);
+    r.get(l, "localizer", "max_sigma", o.max_sigma);
     r.get(l, "localizer", "search_radius", o.search_radius);
     r.get(l, "localizer", "search_yaw_deg", o.search_yaw_deg);
     r.get(l, "localizer", "search_iterations", o.search_iterations);

@@ -535,31 +535,34 @@ TEST_F(DaemonEndToEnd, ImuWithoutOdometryKeepsTheCorners) {
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
 }
 
-// Nothing grows with running time: a drive four times the demo's length (the route driven on round
-// the town, tests/runtime/long_route.yaml) peaks within 5 % of the demo drive's resident memory.
+// Nothing grows with running time: two laps round the town (tests/runtime/long_route.yaml, 240 s)
+// peak within 5 % of one lap's resident memory (120 s). One lap, not the 60 s demo drive: a lap
+// crosses the open field, where the matches do not fix the pose along the road and the car is
+// reported lost (the wheels dead-reckon, a search runs), so both runs hold the same kinds of state.
 // Each run is its own process, so each peak is its own. What the long drive does carry more of is
 // its ground truth and odometry file, read whole (recorded inputs; a live daemon has neither).
 TEST_F(DaemonEndToEnd, PeakMemoryDoesNotGrowWithDriveLength) {
-  const auto sim = testing::run_command(cli("sim drive --world " + std::string(NDTLOC_SOURCE_DIR) +
-                                            "/maps/demo/world.yaml --route " + NDTLOC_SOURCE_DIR +
-                                            "/tests/runtime/long_route.yaml --sensor vlp32c --duration 240 --out " +
-                                            dir_->file("long_drive")));
-  ASSERT_EQ(sim.status, 0) << sim.out;
-  const auto short_run = run(config("memory_short", "ground_truth"));
-  std::string long_config;
-  {
-    std::ifstream in(config("memory_long", "ground_truth"));
+  const auto drive = [&](const std::string& name, int seconds) {
+    const auto sim = testing::run_command(cli("sim drive --world " + std::string(NDTLOC_SOURCE_DIR) +
+                                              "/maps/demo/world.yaml --route " + NDTLOC_SOURCE_DIR +
+                                              "/tests/runtime/long_route.yaml --sensor vlp32c --duration " +
+                                              std::to_string(seconds) + " --out " + dir_->file(name)));
+    EXPECT_EQ(sim.status, 0) << sim.out;
+    std::ifstream in(config("memory_" + name, "ground_truth"));
     std::stringstream text;
     text << in.rdbuf();
-    long_config = std::regex_replace(text.str(), std::regex("drive/"), "long_drive/");
-  }
-  std::ofstream(dir_->file("memory_long.yaml")) << long_config;
-  const auto long_run = run(dir_->file("memory_long.yaml"));
-  EXPECT_EQ(short_run["processed"], 600);
+    std::ofstream(dir_->file("memory_" + name + ".yaml")) << std::regex_replace(text.str(), std::regex("drive/"), name + "/");
+    return run(dir_->file("memory_" + name + ".yaml"));
+  };
+  const auto short_run = drive("lap_drive", 120);
+  const auto long_run = drive("two_laps_drive", 240);
+  EXPECT_EQ(short_run["processed"], 1200);
   EXPECT_EQ(long_run["processed"], 2400);
-  EXPECT_GE(long_run["tracking"].get<int>(), 2300);
+  EXPECT_GE(long_run["tracking"].get<int>(), 1900);  // all but the open field's ~20 s a lap
+  EXPECT_LE(long_run["max_tracked_error_m"].get<double>(), 0.3);
   const double short_mb = short_run["peak_rss_mb"].get<double>(), long_mb = long_run["peak_rss_mb"].get<double>();
-  std::cout << "peak RSS: 60 s drive " << short_mb << " MB, 240 s drive " << long_mb << " MB\n";
+  std::cout << "peak RSS: one lap (120 s) " << short_mb << " MB, two laps (240 s) " << long_mb << " MB; tracking "
+            << short_run["tracking"] << " and " << long_run["tracking"] << "\n";
   EXPECT_GT(short_mb, 0);
   EXPECT_LE(long_mb, 1.05 * short_mb);
 }
@@ -1081,6 +1084,82 @@ TEST_F(DaemonEndToEnd, AMapOfAnotherPlaceIsNeverTracked) {
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
 }
 
+// A scene of tests/runtime/scenes simulated into the test's folder: `map` (a PCD) and a VLP-32C
+// drive `drive`/ of `seconds` along `route` through `world`; the daemon's configuration for it.
+std::string scene_config(const testing::TempDir& dir, const std::string& name, const std::string& world,
+                         const std::string& route, double seconds, const std::string& map) {
+  if (!std::filesystem::exists(map)) {
+    const auto m = testing::run_command(cli("sim map --world " + world + " --spacing 0.2 --out " + map));
+    EXPECT_EQ(m.status, 0) << m.out;
+  }
+  const std::string drive = dir.file(name + "_drive");
+  const auto d = testing::run_command(cli("sim drive --world " + world + " --route " + route + " --sensor vlp32c --duration " +
+                                          std::to_string(seconds) + " --out " + drive));
+  EXPECT_EQ(d.status, 0) << d.out;
+  const std::string path = dir.file(name + ".yaml");
+  std::ofstream(path) << "map: {pcd: " << map << ", resolution: 1.0}\n"
+                      << "source: {type: pcap, pcap: " << drive << "/packets.pcap, speed: 0}\n"
+                      << "frames: {extrinsics: " << drive << "/extrinsics.yaml}\n"
+                      << "ground_truth: " << drive << "/ground_truth.tum\ninitial_pose: ground_truth\n"
+                      << "odometry: {csv: " << drive << "/odom.csv}\n"
+                      << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\nndt: {threads: 2}\n"
+                      << "output: {trajectory: " << name << ".tum, report_json: " << name << ".json}\n";
+  return path;
+}
+
+std::string scene(const std::string& file) { return std::string(NDTLOC_SOURCE_DIR) + "/tests/runtime/scenes/" + file; }
+
+// A long symmetric corridor (160 m between two plain walls 8 m apart, a square with buildings at
+// each end): inside it a scan fixes the pose across the corridor, never along it, and NDT slid
+// 0.2 m a scan along it (33 m off at its end, every scan "tracking") until degenerate matches were
+// refused. Now: lost while the walls are all it sees (the wheels dead-reckon), tracking at both
+// ends, and no pose reported as tracking more than 0.3 m off.
+TEST_F(DaemonEndToEnd, ALongSymmetricCorridorIsReportedLostNeverTrackedWrong) {
+  const auto j = run(scene_config(*dir_, "corridor", scene("corridor.world.yaml"), scene("corridor.route.yaml"), 34,
+                                  dir_->file("corridor_map.pcd")));
+  EXPECT_EQ(j["processed"], 340);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3) << j.dump(2);
+  const Trajectory truth = io::read_tum(dir_->file("corridor_drive/ground_truth.tum"));
+  int inside = 0, inside_tracked = 0, after = 0, after_tracked = 0, before = 0, before_tracked = 0;
+  for (const StampedPose& p : io::read_tum(dir_->file("corridor.tum")).poses) {
+    const auto at = pose_at(truth, p.t, 0.5, 1e-6);
+    ASSERT_TRUE(at);
+    const double x = at->translation().x();
+    const bool tracking = p.extra.back() == 1;
+    if (x < 20) ++before, before_tracked += tracking;
+    if (x > 60 && x < 140) ++inside, inside_tracked += tracking;
+    if (x > 180) ++after, after_tracked += tracking;
+  }
+  std::printf("corridor: tracked %d of %d before it, %d of %d in its middle 80 m, %d of %d after it\n", before_tracked,
+              before, inside_tracked, inside, after_tracked, after);
+  EXPECT_EQ(before_tracked, before);
+  EXPECT_EQ(inside_tracked, 0);
+  EXPECT_GE(after_tracked, after * 9 / 10);
+}
+
+// Four trucks driving with the car (tests/runtime/scenes/trucks.yaml) hide about 60 % of its view
+// for a 20 s drive east through the town: matches that slid up to 1.85 m were "tracking" until
+// matches that do not pin the pose down were refused. Now: what is tracked is right (within 0.3 m),
+// the rest is reported lost; the same drive without the trucks tracks every scan.
+TEST_F(DaemonEndToEnd, TrucksHidingMostOfTheViewNeverGiveAWrongTrackingPose) {
+  std::string world = ndtloc::text(std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/world.yaml");
+  world.replace(world.find("boxes:\n"), 7, "boxes:\n" + ndtloc::text(scene("trucks.yaml")));
+  std::ofstream(dir_->file("trucks.world.yaml")) << world;
+  const auto occluded = run(scene_config(*dir_, "trucks", dir_->file("trucks.world.yaml"), scene("straight.route.yaml"),
+                                         20, dir_->file("map.pcd")));
+  const auto clear = run(scene_config(*dir_, "no_trucks", std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/world.yaml",
+                                      scene("straight.route.yaml"), 20, dir_->file("map.pcd")));
+  std::printf("trucks: %d of %d tracked, worst tracked error %.3f m; without them %d of %d, %.3f m\n",
+              occluded["tracking"].get<int>(), occluded["processed"].get<int>(),
+              occluded["max_tracked_error_m"].get<double>(), clear["tracking"].get<int>(),
+              clear["processed"].get<int>(), clear["max_tracked_error_m"].get<double>());
+  EXPECT_EQ(occluded["processed"], 200);
+  EXPECT_LE(occluded["max_tracked_error_m"].get<double>(), 0.3) << occluded.dump(2);
+  EXPECT_LT(occluded["tracking"].get<int>(), 200);
+  EXPECT_EQ(clear["tracking"], 200);
+  EXPECT_LE(clear["max_tracked_error_m"].get<double>(), 0.1);
+}
+
 // The node pipeline under faults: 8 s into the drive the voxel_filter is killed (SIGKILL: a DDS
 // peer dying mid-stream, its participant never saying goodbye) and started again 3 s later; at 18 s
 // pointcloud_map_loader is restarted with a map of another place (the mirrored town), which /map now
@@ -1130,7 +1209,7 @@ TEST_F(DaemonEndToEnd, APeerDyingAndAnotherMapRepublishedNeverGiveAWrongTracking
   const Trajectory estimate = io::read_tum(dir_->file("faults.tum"));
   const double t0 = truth.poses.front().t;
   // The filter's absence: the longest stretch without a pose.
-  double gap = 0, gap_end = 0, worst = 0;
+  double gap = 0, gap_end = 0, worst = 0, worst_at = 0;
   for (std::size_t i = 1; i < estimate.poses.size(); ++i)
     if (const double d = estimate.poses[i].t - estimate.poses[i - 1].t; d > gap) gap = d, gap_end = estimate.poses[i].t;
   int before = 0, tracked_after_gap = 0, tracked_last = 0;
@@ -1138,13 +1217,13 @@ TEST_F(DaemonEndToEnd, APeerDyingAndAnotherMapRepublishedNeverGiveAWrongTracking
     const bool tracking = p.extra.back() == 1;
     const auto at = pose_at(truth, p.t, 0.5, 1e-6);
     ASSERT_TRUE(at);
-    if (tracking) worst = std::max(worst, (at->translation() - p.pose.translation()).norm());
+    if (const double e = (at->translation() - p.pose.translation()).norm(); tracking && e > worst) worst = e, worst_at = p.t - t0;
     if (p.t < gap_end - gap) ++before;
     if (p.t >= gap_end && p.t < gap_end + 4 && tracking) ++tracked_after_gap;
     if (p.t - t0 > 26 && tracking) ++tracked_last;
   }
   std::printf("faults: %d poses before the kill, none for %.1f s, %d of the 40 after tracked, %d tracked after 26 s, "
-              "worst tracked %.3f m\n", before, gap, tracked_after_gap, tracked_last, worst);
+              "worst tracked %.3f m (%.1f s in)\n", before, gap, tracked_after_gap, tracked_last, worst, worst_at);
   EXPECT_GE(before, 40);
   EXPECT_GE(gap, 1.5);               // 3 s gone, less the scans it had and the time to be found again
   EXPECT_GE(tracked_after_gap, 36);  // tracking again at once

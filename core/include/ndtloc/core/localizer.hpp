@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -50,6 +51,17 @@ struct LocalizerOptions {
   double relocalize_margin = 0.15;        // a re-localization must beat min_nvtl by this (hysteresis)
   double max_jump = 1.0;                  // metres a tracked match may move off the prediction
   double max_jump_deg = 5.0;              // ... degrees likewise
+  // A scan that does not pin the pose down: its match slides as it pleases along the direction it
+  // leaves free (a corridor, a tunnel, half the view behind trucks) and is not believed. The Laplace
+  // covariance of NDT is over-confident (metres wrong at 1-3 cm), so it is read as a measure of how
+  // well a scan fixes the pose against what a clear view gives, in its (x, y) block: degenerate when
+  // it is `max_sigma_ratio` times longer along its weakest direction than across it, or its standard
+  // deviation there exceeds `max_sigma` (0: no check). At 1 m voxels, the demo drive: ratio at most
+  // 1.94, sigma 1.6 mm median and 4.1 mm at most; a plain 160 m corridor: ratio 2.8-13; a drive with
+  // trucks around the car: sigma 10-30 mm on every match more than 0.3 m off, at most 8 mm on every
+  // match within 0.04 m.
+  double max_sigma_ratio = 2.5;
+  double max_sigma = 0.008;               // metres
   // Re-localization: a grid of starts around the guess (x, y in its frame; yaw), best NVTL wins.
   // Once every start of the grid has been tried, it widens (x, y to 2 r and 3 r; yaw to +-2 a, +-3 a).
   double search_radius = 2.0;             // metres: starts at -r, 0, +r in x and y
@@ -81,7 +93,15 @@ struct Localization {
   std::string_view reason;                // why not good ("", "no map", "low nvtl", "jump", ...)
 };
 
-// Whether a search's match is believed: usable, and its NVTL above min_nvtl by relocalize_margin
+// The match's horizontal uncertainty ellipse from its Laplace covariance's (x, y) block: the
+// standard deviations along its longest and shortest axes (infinity when it is not valid).
+struct HorizontalSigma {
+  double longest = 0, shortest = 0;
+  double ratio() const { return shortest > 0 ? longest / shortest : std::numeric_limits<double>::infinity(); }
+};
+HorizontalSigma horizontal_sigma(const NdtResult& r);
+
+// Whether a search's match is believed: usable, not degenerate, and its NVTL above min_nvtl by relocalize_margin
 // (tracking checks the jump off the prediction; a search has none to check, so it must score higher).
 bool search_convinces(const NdtResult& r, const LocalizerOptions& options);
 // The search's grid from the options (search_radius, search_yaw_deg; three rings), for every search.

@@ -9,6 +9,9 @@
  *   ndtloc_cyclone_peer publish DOMAIN SECONDS  publishes a 1000-point xyz PointCloud2 on
  *                                                 rt/cyclone_points ten times a second, for 2 s
  *                                                 after a reader matched (exit 0) or SECONDS (exit 1)
+ *   ndtloc_cyclone_peer count DOMAIN SECONDS     a best-effort reader of rt/lidar_points (the sensor-data
+ *                                                 QoS, depth 5, as rclcpp's SensorDataQoS): prints "clouds N
+ *                                                 bytes B" after SECONDS (how many a stream delivered whole)
  *   ndtloc_cyclone_peer graph DOMAIN SECONDS     what a Jazzy graph cache reads: prints "writer TOPIC TYPE
  *                                                 USER_DATA" for every writer discovery reports and "node
  *                                                 NS NAME gid=HEX readers=N writers=M" for every
@@ -183,6 +186,33 @@ static int publish(dds_entity_t participant, int seconds) {
   return after_match > 0 ? 0 : 1;
 }
 
+static int count(dds_entity_t participant, int seconds) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 5);
+  const dds_entity_t topic =
+      dds_create_topic(participant, &sensor_msgs_msg_dds__PointCloud2__desc, "rt/lidar_points", NULL, NULL);
+  const dds_entity_t reader = dds_create_reader(participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  unsigned long clouds = 0, bytes = 0;
+  for (int t = 0; t < seconds * 1000; ++t) {
+    void* samples[1] = {NULL};
+    dds_sample_info_t info[1];
+    while (dds_take(reader, samples, info, 1, 1) > 0) {
+      if (info[0].valid_data) {
+        ++clouds;
+        bytes += ((const sensor_msgs_msg_dds__PointCloud2_*)samples[0])->data._length;
+      }
+      dds_return_loan(reader, samples, 1);
+      samples[0] = NULL;
+    }
+    dds_sleepfor(DDS_MSECS(1));
+  }
+  printf("clouds %lu bytes %lu\n", clouds, bytes);
+  return 0;
+}
+
 static int graph(dds_entity_t participant, int seconds) {
   const dds_entity_t writers = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, NULL, NULL);
   dds_qos_t* qos = ros_default_qos();
@@ -223,7 +253,7 @@ static int graph(dds_entity_t participant, int seconds) {
 
 int main(int argc, char** argv) {
   if (argc != 4) {
-    fprintf(stderr, "usage: %s listen|localizer|publish|graph DOMAIN SECONDS\n", argv[0]);
+    fprintf(stderr, "usage: %s listen|localizer|publish|graph|count DOMAIN SECONDS\n", argv[0]);
     return 2;
   }
   const dds_entity_t participant = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
@@ -235,6 +265,7 @@ int main(int argc, char** argv) {
   const int rc = strcmp(argv[1], "listen") == 0      ? listen(participant, seconds)
                  : strcmp(argv[1], "localizer") == 0 ? localizer(participant, seconds)
                  : strcmp(argv[1], "graph") == 0     ? graph(participant, seconds)
+                 : strcmp(argv[1], "count") == 0     ? count(participant, seconds)
                                                      : publish(participant, seconds);
   dds_delete(participant);
   return rc;

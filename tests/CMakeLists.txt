@@ -57,6 +57,10 @@ target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
 add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer ekf_node ukf_node navsat_transform_node)
 gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# transport/type_hashes.cmake (the RIHS01 hashes of idl/) on a service of ROS 2 Jazzy's own.
+add_test(NAME TypeHashes.AServiceHashesAsRos2JazzysDoes
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/type_hashes_test
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/transport/type_hashes_test.cmake)
 
 # End to end through the daemon: a simulated drive and full replays (about a minute); labelled slow,
 # which the sanitizer run leaves out.

@@ -78,7 +78,12 @@ TEST(RosGraph, UserDataCarriesTheTypeHashFromIronOn) {
   EXPECT_EQ(transport::endpoint_user_data("sensor_msgs/msg/PointCloud2", RosDistro::Jazzy),
             "typehash=RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5;");
   EXPECT_EQ(transport::endpoint_user_data("sensor_msgs/msg/PointCloud2", RosDistro::Humble), "");
-  EXPECT_EQ(transport::endpoint_user_data("autoware_map_msgs/srv/GetPartialPointCloudMap_Request", RosDistro::Jazzy), "");
+  // A service's topics carry the service type's hash (tested on std_srvs/srv/SetBool against
+  // Jazzy's by TypeHashes.AServiceHashesAsRos2JazzysDoes).
+  const std::string service = "typehash=" + std::string(transport::ros_type_hash("autoware_map_msgs/srv/GetPartialPointCloudMap")) + ";";
+  EXPECT_EQ(service.size(), 9u + 7 + 64 + 1);
+  EXPECT_EQ(transport::endpoint_user_data("autoware_map_msgs/srv/GetPartialPointCloudMap_Request", RosDistro::Jazzy), service);
+  EXPECT_EQ(transport::endpoint_user_data("autoware_map_msgs/srv/GetPartialPointCloudMap_Response", RosDistro::Jazzy), service);
   const std::string hash = "RIHS01_" + std::string(64, 'a');
   EXPECT_EQ(transport::type_hash_of_user_data("typehash=" + hash + ";"), hash);
   EXPECT_EQ(transport::type_hash_of_user_data("k=v;typehash=" + hash + ";x=y;"), hash);

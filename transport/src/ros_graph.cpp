@@ -68,7 +68,15 @@ std::vector<std::byte> participant_entities_cdr(const Guid& participant, const s
 }
 
 std::string endpoint_user_data(std::string_view ros_type, RosDistro distro) {
-  if (distro == RosDistro::Humble || ros_type.find("/srv/") != std::string_view::npos) return {};
+  if (distro == RosDistro::Humble) return {};
+  // A service's request and reply topics both carry the service type's hash (rmw_fastrtps).
+  if (ros_type.find("/srv/") != std::string_view::npos) {
+    for (std::string_view suffix : {"_Request", "_Response"})
+      if (ros_type.size() > suffix.size() && ros_type.substr(ros_type.size() - suffix.size()) == suffix) {
+        ros_type.remove_suffix(suffix.size());
+        break;
+      }
+  }
   const std::string_view hash = ros_type_hash(ros_type);
   return hash.empty() ? std::string() : "typehash=" + std::string(hash) + ";";
 }

@@ -41,9 +41,9 @@ struct NodeEntities {
 std::vector<std::byte> participant_entities_cdr(const Guid& participant, const std::vector<NodeEntities>& nodes,
                                                 RosDistro distro);
 
-// An endpoint's USER_DATA: "typehash=RIHS01_...;" for a message type with a known hash from Iron
-// on; empty for Humble, for a type without one, and for a service's requests and replies (their
-// hash is the service type's, not computed here).
+// An endpoint's USER_DATA: "typehash=RIHS01_...;" for a type with a known hash from Iron on (for a
+// service's requests and replies, pkg/srv/Name_Request and _Response, the service type's, as
+// rmw_fastrtps announces them); empty for Humble and for a type without one.
 std::string endpoint_user_data(std::string_view ros_type, RosDistro distro);
 // The RIHS01 hash in a remote endpoint's USER_DATA ("...;typehash=RIHS01_<64 hex>;..."), empty
 // when it has none.

@@ -37,12 +37,18 @@ transport::ParticipantOptions secured(const std::string& node, const std::string
   return o;
 }
 
+// An sros2-style enclave for the node ndtloc_test in `directory` (tests/transport/make_enclave.sh).
+::testing::AssertionResult make_enclave(const std::string& directory) {
+  const auto made = testing::run_command(std::string(NDTLOC_SOURCE_DIR) + "/tests/transport/make_enclave.sh " +
+                                         directory + " ndtloc_test");
+  if (made.status == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "make_enclave.sh: " << made.out;
+}
+
 TEST(DdsSecurity, SecuredParticipantsTalkAndAnUnsecuredReaderIsShutOut) {
   testing::TempDir dir;
   const std::string enclave = dir.file("enclave");
-  const auto made = testing::run_command(std::string(NDTLOC_SOURCE_DIR) + "/tests/transport/make_enclave.sh " +
-                                         enclave + " ndtloc_test");
-  ASSERT_EQ(made.status, 0) << made.out;
+  ASSERT_TRUE(make_enclave(enclave));
 
   transport::Participant writer_side(secured("secure_writer", enclave));
   transport::Participant reader_side(secured("secure_reader", enclave));
@@ -162,9 +168,7 @@ WireResult exchange_on_the_wire(const std::string& enclave, const std::string& t
 TEST(DdsSecurity, NoPlaintextOfTheDataOrTopicOnTheWire) {
   testing::TempDir dir;
   const std::string enclave = dir.file("enclave");
-  ASSERT_EQ(testing::run_command(std::string(NDTLOC_SOURCE_DIR) + "/tests/transport/make_enclave.sh " + enclave +
-                                 " ndtloc_test").status,
-            0);
+  ASSERT_TRUE(make_enclave(enclave));
   const WireResult plain = exchange_on_the_wire("", "ndtloc_wire_topic_plain", "NDTLOC-MARKER-PLAIN-5f3a9c");
   if (plain.received < 0) GTEST_SKIP() << "no CAP_NET_RAW: the loopback interface cannot be captured here";
   EXPECT_GT(plain.received, 0);
@@ -185,9 +189,7 @@ TEST(DdsSecurity, NoPlaintextOfTheDataOrTopicOnTheWire) {
 TEST(DdsSecurity, ABrokenEnclaveIsRefusedWithTheReason) {
   testing::TempDir dir;
   const std::string enclave = dir.file("enclave");
-  ASSERT_EQ(testing::run_command(std::string(NDTLOC_SOURCE_DIR) + "/tests/transport/make_enclave.sh " + enclave +
-                                 " ndtloc_test").status,
-            0);
+  ASSERT_TRUE(make_enclave(enclave));
   std::filesystem::remove(enclave + "/permissions.p7s");
   try {
     transport::Participant p(secured("broken", enclave));

@@ -5,6 +5,8 @@
 # conversion, and the text files users write (the daemon's YAML, ROS 2 parameter files, URDF,
 # Velodyne calibration, trajectories, CSVs).
 #   scripts/fuzz.sh [SECONDS] [HARNESS...]   each harness for SECONDS (default 60)
+#   FUZZ_MAX_LEN=BYTES: the longest input tried (default 262144; fuzz_config, whose seeds are whole
+#   configurations, runs ~150 executions a second at that and ~950 at 4096)
 # Builds build-fuzz/ (only the harnesses and what they link), writes the seeds (build-fuzz/bin/
 # fuzz_seeds, the repository's maps and configurations, ../shared/data when it is there) and keeps
 # each harness's corpus in build-fuzz/corpus/<harness>/ between runs. A crash, a sanitizer report,
@@ -50,7 +52,7 @@ for h in "${harnesses[@]}"; do
   set +e
   ASAN_OPTIONS=detect_leaks=1:new_delete_type_mismatch=0 \
     "build-fuzz/bin/$h" "$corpus/$h" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
-    -max_len=262144 -timeout=10 -print_final_stats=1 -artifact_prefix="build-fuzz/findings/$h/" >"$log" 2>&1
+    -max_len="${FUZZ_MAX_LEN:-262144}" -timeout=10 -print_final_stats=1 -artifact_prefix="build-fuzz/findings/$h/" >"$log" 2>&1
   rc=$?
   set -e
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)

@@ -3,7 +3,8 @@
 # string bound, nested type name) as JSON, the type and every type it refers to (sorted by name),
 # serialized with ", " and ": " separators and no default values, then SHA-256. ROS 2 from Iron on
 # puts "typehash=RIHS01_<hex>;" in every endpoint's USER_DATA; ros_type_hash() in names.hpp looks
-# them up. Tests compare them with the hashes of the ROS 2 Jazzy packages.
+# them up (a service's endpoints carry the service type's). Tests compare them with the hashes of
+# the ROS 2 Jazzy packages (tests/transport/test_ros_graph.cpp, type_hashes_test.cmake).
 #
 # The IDL is the restricted form of idl/ (one struct per file, one member a line); anything else
 # stops the configure step naming the line.
@@ -97,7 +98,7 @@ function(_ndtloc_individual_description idl_dir msg out_json out_nested)
   set(${out_nested} "${nested}" PARENT_SCOPE)
 endfunction()
 
-# A field of a description made here: "NAME TYPE_ID CAPACITY NESTED_TYPE_NAME".
+# The JSON of a field of a type described here rather than read from IDL (a service and its event).
 function(_ndtloc_field out name id capacity nested)
   set(${out} "{\"name\": \"${name}\", \"type\": {\"type_id\": ${id}, \"capacity\": ${capacity}, \"string_capacity\": 0, \"nested_type_name\": \"${nested}\"}}" PARENT_SCOPE)
 endfunction()

@@ -17,7 +17,9 @@ column() {  # PROCESS COLUMN FROM_FRACTION TO_FRACTION: the samples of one proce
 }
 flat=1
 for n in $(tail -n +2 "$out/samples.csv" | cut -d, -f2 | sort -u); do
-  base=$(column "$n" 3 0.1 0.2 | median) last=$(column "$n" 3 0.9 2 | sort -n | tail -1)
+  # Peak against peak: a process handling large messages swings by several per cent between samples
+  # (voxel_filter: 82-89 MB all through a 30-minute run), which is not growth.
+  base=$(column "$n" 3 0.1 0.2 | sort -n | tail -1) last=$(column "$n" 3 0.9 2 | sort -n | tail -1)
   fd0=$(column "$n" 4 0.1 2 | head -1) fdmax=$(column "$n" 4 0.1 2 | sort -n | tail -1)
   th0=$(column "$n" 5 0.1 2 | head -1) thmax=$(column "$n" 5 0.1 2 | sort -n | tail -1)
   verdict=$(awk -v b="$base" -v l="$last" -v f0="$fd0" -v f="$fdmax" -v t0="$th0" -v t="$thmax" 'BEGIN {

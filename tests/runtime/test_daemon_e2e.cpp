@@ -86,6 +86,16 @@ class DaemonEndToEnd : public ::testing::Test {
       << "output: {trajectory: " << name << ".tum, report_json: " << name << ".json}\n";
     return path;
   }
+  // config(name, "ground_truth") for another drive folder and map (paths absolute, or relative to
+  // the test's folder).
+  static std::string config_of(const std::string& name, const std::string& drive, const std::string& map = "map.pcd") {
+    std::stringstream text;
+    text << std::ifstream(config(name, "ground_truth")).rdbuf();
+    const std::string edited = std::regex_replace(std::regex_replace(text.str(), std::regex("drive/"), drive + "/"),
+                                                  std::regex("pcd: map\\.pcd"), "pcd: " + map);
+    std::ofstream(dir_->file(name + ".yaml")) << edited;
+    return dir_->file(name + ".yaml");
+  }
   static nlohmann::json run(const std::string& config_path) {
     const auto r = testing::run_command("ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " " +
                                         cli("run --quiet --config " + config_path));
@@ -548,11 +558,7 @@ TEST_F(DaemonEndToEnd, PeakMemoryDoesNotGrowWithDriveLength) {
                                               "/tests/runtime/long_route.yaml --sensor vlp32c --duration " +
                                               std::to_string(seconds) + " --out " + dir_->file(name)));
     EXPECT_EQ(sim.status, 0) << sim.out;
-    std::ifstream in(config("memory_" + name, "ground_truth"));
-    std::stringstream text;
-    text << in.rdbuf();
-    std::ofstream(dir_->file("memory_" + name + ".yaml")) << std::regex_replace(text.str(), std::regex("drive/"), name + "/");
-    return run(dir_->file("memory_" + name + ".yaml"));
+    return run(config_of("memory_" + name, name));
   };
   const auto short_run = drive("lap_drive", 120);
   const auto long_run = drive("two_laps_drive", 240);
@@ -1084,27 +1090,17 @@ TEST_F(DaemonEndToEnd, AMapOfAnotherPlaceIsNeverTracked) {
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
 }
 
-// A scene of tests/runtime/scenes simulated into the test's folder: `map` (a PCD) and a VLP-32C
-// drive `drive`/ of `seconds` along `route` through `world`; the daemon's configuration for it.
-std::string scene_config(const testing::TempDir& dir, const std::string& name, const std::string& world,
-                         const std::string& route, double seconds, const std::string& map) {
+// A scene of tests/runtime/scenes simulated into the test's folder: `map` (a PCD, made when
+// missing) and a VLP-32C drive `name`_drive/ of `seconds` along `route` through `world`.
+void simulate_scene(const testing::TempDir& dir, const std::string& name, const std::string& world,
+                    const std::string& route, double seconds, const std::string& map) {
   if (!std::filesystem::exists(map)) {
     const auto m = testing::run_command(cli("sim map --world " + world + " --spacing 0.2 --out " + map));
     EXPECT_EQ(m.status, 0) << m.out;
   }
-  const std::string drive = dir.file(name + "_drive");
   const auto d = testing::run_command(cli("sim drive --world " + world + " --route " + route + " --sensor vlp32c --duration " +
-                                          std::to_string(seconds) + " --out " + drive));
+                                          std::to_string(seconds) + " --out " + dir.file(name + "_drive")));
   EXPECT_EQ(d.status, 0) << d.out;
-  const std::string path = dir.file(name + ".yaml");
-  std::ofstream(path) << "map: {pcd: " << map << ", resolution: 1.0}\n"
-                      << "source: {type: pcap, pcap: " << drive << "/packets.pcap, speed: 0}\n"
-                      << "frames: {extrinsics: " << drive << "/extrinsics.yaml}\n"
-                      << "ground_truth: " << drive << "/ground_truth.tum\ninitial_pose: ground_truth\n"
-                      << "odometry: {csv: " << drive << "/odom.csv}\n"
-                      << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\nndt: {threads: 2}\n"
-                      << "output: {trajectory: " << name << ".tum, report_json: " << name << ".json}\n";
-  return path;
 }
 
 std::string scene(const std::string& file) { return std::string(NDTLOC_SOURCE_DIR) + "/tests/runtime/scenes/" + file; }
@@ -1115,8 +1111,8 @@ std::string scene(const std::string& file) { return std::string(NDTLOC_SOURCE_DI
 // refused. Now: lost while the walls are all it sees (the wheels dead-reckon), tracking at both
 // ends, and no pose reported as tracking more than 0.3 m off.
 TEST_F(DaemonEndToEnd, ALongSymmetricCorridorIsReportedLostNeverTrackedWrong) {
-  const auto j = run(scene_config(*dir_, "corridor", scene("corridor.world.yaml"), scene("corridor.route.yaml"), 34,
-                                  dir_->file("corridor_map.pcd")));
+  simulate_scene(*dir_, "corridor", scene("corridor.world.yaml"), scene("corridor.route.yaml"), 34, dir_->file("corridor_map.pcd"));
+  const auto j = run(config_of("corridor", "corridor_drive", "corridor_map.pcd"));
   EXPECT_EQ(j["processed"], 340);
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3) << j.dump(2);
   const Trajectory truth = io::read_tum(dir_->file("corridor_drive/ground_truth.tum"));
@@ -1145,10 +1141,11 @@ TEST_F(DaemonEndToEnd, TrucksHidingMostOfTheViewNeverGiveAWrongTrackingPose) {
   std::string world = ndtloc::text(std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/world.yaml");
   world.replace(world.find("boxes:\n"), 7, "boxes:\n" + ndtloc::text(scene("trucks.yaml")));
   std::ofstream(dir_->file("trucks.world.yaml")) << world;
-  const auto occluded = run(scene_config(*dir_, "trucks", dir_->file("trucks.world.yaml"), scene("straight.route.yaml"),
-                                         20, dir_->file("map.pcd")));
-  const auto clear = run(scene_config(*dir_, "no_trucks", std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/world.yaml",
-                                      scene("straight.route.yaml"), 20, dir_->file("map.pcd")));
+  simulate_scene(*dir_, "trucks", dir_->file("trucks.world.yaml"), scene("straight.route.yaml"), 20, dir_->file("map.pcd"));
+  simulate_scene(*dir_, "no_trucks", std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/world.yaml", scene("straight.route.yaml"),
+                 20, dir_->file("map.pcd"));
+  const auto occluded = run(config_of("trucks", "trucks_drive"));
+  const auto clear = run(config_of("no_trucks", "no_trucks_drive"));
   std::printf("trucks: %d of %d tracked, worst tracked error %.3f m; without them %d of %d, %.3f m\n",
               occluded["tracking"].get<int>(), occluded["processed"].get<int>(),
               occluded["max_tracked_error_m"].get<double>(), clear["tracking"].get<int>(),

@@ -28,12 +28,18 @@ for n in $(tail -n +2 "$out/samples.csv" | cut -d, -f2 | sort -u); do
   printf '%-16s %s\n' "$n" "$verdict" >>"$out/report.txt"
   [[ $verdict == *flat ]] || flat=0
 done
-max_gap=$(sed -n 's/.*"max_period_s":\([-0-9.e+]*\).*/\1/p' "$out/hz.json")
+# The gaps between poses as `topic hz` timed them, leaving out the period across each loop seam
+# (where the poses' stamps go back: the recording starts again, the first scan of a loop waits for
+# its first odometry); that one is reported beside.
+max_gap=$(sed -n 's/.*"max_period_in_order_s":\([-0-9.e+]*\).*/\1/p' "$out/hz.json")
+max_any=$(sed -n 's/.*"max_period_s":\([-0-9.e+]*\).*/\1/p' "$out/hz.json")
+seams=$(sed -n 's/.*"stamps_went_back":\([0-9]*\).*/\1/p' "$out/hz.json")
+[[ -n "$max_gap" ]] || max_gap=$max_any  # an older hz.json
 poses=$(sed -n 's/.*"messages":\([0-9]*\).*/\1/p' "$out/hz.json")
 limit=$(awk -v s="$speed" 'BEGIN { printf "%.3f", 0.2 / s }')  # two scan periods of the replay
 gap_ok=$(awk -v g="${max_gap:-1e9}" -v n="${poses:-0}" -v l="$limit" 'BEGIN { print (n > 0 && g <= l) ? 1 : 0 }')
-printf "/localized_pose: %s poses, longest gap %.3f s (at most %s): %s\n" "${poses:-0}" "${max_gap:-1e9}" "$limit" \
-  "$( ((gap_ok)) && echo ok || echo STALL)" >>"$out/report.txt"
+printf "/localized_pose: %s poses, longest gap %.3f s (at most %s): %s; with the %s loop seams' %.3f s\n" \
+  "${poses:-0}" "${max_gap:-1e9}" "$limit" "$( ((gap_ok)) && echo ok || echo STALL)" "${seams:-0}" "${max_any:-0}" >>"$out/report.txt"
 # Latency (the TUM's ninth column): the second tenth of the scans against the last, leaving out the
 # scan before and the scan after each loop (the recording's odometry ends before its last scan,
 # which then waits odometry_wait_ms for it; a live stream has no end).

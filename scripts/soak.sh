@@ -7,7 +7,8 @@
 # It passes (exit 0) when, after the first tenth of the run (the warm-up):
 #   - resident memory grows by at most 2 % (the last tenth's largest sample against the second
 #     tenth's largest), open files and threads not at all;
-#   - no gap between two poses is longer than two scan periods (0.2 s at --speed 1);
+#   - no gap between two poses is longer than two scan periods (0.2 s at --speed 1), the period
+#     across each loop seam (where the poses' stamps go back) left out and reported beside;
 #   - the latency p99 of the last tenth of the scans is within 25 % (or 2 ms) of the second tenth's
 #     (with --latency-unjudged it is reported only: a one-minute run on a shared VM has ~60 scans a
 #     tenth, and the VM's speed drifts within a run more than that allows; CI's run uses it).

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <type_traits>
 
@@ -130,21 +131,30 @@ struct HzArgs {
   bool json = false;
 };
 
-// Running figures of the arrivals (nothing kept per message: hz may run for days).
+// Running figures of the arrivals (nothing kept per message: hz may run for days). For stamped
+// messages also the longest period between two arrivals whose stamps do not go back: a recording
+// played in a loop starts its stamps again at each seam, and the gap there is the loop's, not a stall.
 struct Arrivals {
   std::mutex mutex;
   std::size_t messages = 0;
   double first = 0, last = 0;  // seconds since start
   double min = 1e300, max = 0, sum = 0, sum2 = 0;  // of the periods
+  double max_in_order = 0;     // of the periods whose stamps did not go back
+  std::size_t stamps_back = 0;
+  std::optional<std::int64_t> last_stamp;
   std::size_t bytes = 0;       // after the first message
-  void add(double t, std::size_t n) {
+  void add(double t, std::size_t n, std::optional<std::int64_t> stamp) {
     std::lock_guard lock(mutex);
+    const std::optional<std::int64_t> before = last_stamp;
+    last_stamp = stamp;
     if (messages++ == 0) {
       first = last = t;
       return;
     }
     const double d = t - last;
     min = std::min(min, d), max = std::max(max, d), sum += d, sum2 += d * d;
+    if (stamp && before && *stamp < *before) ++stamps_back;
+    else max_in_order = std::max(max_in_order, d);
     last = t;
     bytes += n;
   }
@@ -160,14 +170,16 @@ int run_hz(const HzArgs& a) {
   const transport::Qos qos{transport::Reliability::BestEffort, transport::Durability::Volatile, 100};
   const bool known = transport::with_message_type(type, [&]<class T>(std::type_identity<T>) {
     auto r = p.reader<T>(a.topic, qos, [&](const T& m, const transport::ReceiveInfo&) {
-      arrivals.add(std::chrono::duration<double>(Clock::now() - start).count(), transport::serialized_size(m));
+      std::optional<std::int64_t> stamp;
+      if constexpr (requires { m.header().stamp(); }) stamp = transport::to_nanoseconds(m.header().stamp());
+      arrivals.add(std::chrono::duration<double>(Clock::now() - start).count(), transport::serialized_size(m), stamp);
     });
     reader = std::make_shared<transport::Reader<T>>(std::move(r));
   });
   if (!known) throw std::runtime_error(a.topic + " carries " + ros_type_or_raw(type) + ", which ndtloc cannot decode");
   struct Stats {
-    std::size_t messages = 0;
-    double rate = 0, min = 0, max = 0, stddev = 0, bandwidth = 0;
+    std::size_t messages = 0, stamps_back = 0;
+    double rate = 0, min = 0, max = 0, max_in_order = 0, stddev = 0, bandwidth = 0;
   };
   auto stats = [&] {
     std::lock_guard lock(arrivals.mutex);
@@ -176,7 +188,8 @@ int run_hz(const HzArgs& a) {
     if (s.messages < 2) return s;
     const double span = arrivals.last - arrivals.first, n = static_cast<double>(s.messages - 1), mean = arrivals.sum / n;
     s.rate = n / span;
-    s.min = arrivals.min, s.max = arrivals.max;
+    s.min = arrivals.min, s.max = arrivals.max, s.max_in_order = arrivals.max_in_order;
+    s.stamps_back = arrivals.stamps_back;
     s.stddev = std::sqrt(std::max(0.0, arrivals.sum2 / n - mean * mean));
     s.bandwidth = static_cast<double>(arrivals.bytes) / span;
     return s;
@@ -206,6 +219,8 @@ int run_hz(const HzArgs& a) {
                                        {"rate_hz", s.rate},
                                        {"min_period_s", s.min},
                                        {"max_period_s", s.max},
+                                       {"max_period_in_order_s", s.max_in_order},
+                                       {"stamps_went_back", s.stamps_back},
                                        {"stddev_period_s", s.stddev},
                                        {"bandwidth_bytes_per_s", s.bandwidth}}
                             .dump()

@@ -10,13 +10,17 @@ add_library(ndtloc_core
   src/fusion/state_estimator.cpp
   src/fusion/track_alignment.cpp
   src/fusion/ukf.cpp
+  src/laser_scan.cpp
   src/line_search.cpp
   src/global_search.cpp
   src/localizer.cpp
   src/relocalization_search.cpp
+  src/ndt_2d.cpp
   src/ndt_map.cpp
+  src/ndt_map_2d.cpp
   src/ndt_pyramid.cpp
   src/map_accumulator.cpp
+  src/occupancy_grid.cpp
   src/odometry.cpp
   src/packed_cloud.cpp
   src/ndt_registration.cpp

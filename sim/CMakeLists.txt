@@ -7,6 +7,7 @@ add_library(ndtloc_sim
   src/map_sampling.cpp
   src/ouster_encoder.cpp
   src/ouster_sim.cpp
+  src/planar_lidar.cpp
   src/raycast.cpp
   src/route.cpp
   src/static_scan.cpp

@@ -5,6 +5,7 @@ add_subdirectory(transport/cyclone_peer)
 add_executable(ndtloc_tests
   core/test_ndt.cpp
   core/test_ndt_map.cpp
+  core/test_ndt_2d.cpp
   core/test_voxel_grid.cpp
   core/test_point_cloud.cpp
   core/test_trajectory.cpp

@@ -36,6 +36,7 @@ std::string_view to_string(TrackingState state) {
 Localizer::Localizer(LocalizerOptions options)
     : options_(options),
       ndt_(options.ndt),
+      ndt_2d_(options.ndt),
       voxel_grid_(options.filter),
       search_(search_grid(options)) {}
 
@@ -132,12 +133,13 @@ void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, con
 
 bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, bool check_jump, Localization& out,
                                     std::string_view& why) const {
-  out.ndt = ndt_.align(map(), points, out.prediction);
+  const ScanMatcher m = matcher();
+  out.ndt = m.align(points, out.prediction);
   if (believable(out.ndt, out.prediction, check_jump, why)) return true;
   // Failed at the finest level: coarse to fine from the prediction, for the wider basin. (Not
   // first: near the pose, with a scan deskewed a little wrong, the coarse levels' pull is the worse.)
-  if (maps_->levels.size() < 2) return false;
-  NdtResult wide = align_coarse_to_fine(ndt_, *maps_, points, out.prediction);
+  if (m.levels() < 2) return false;
+  NdtResult wide = m.align_coarse_to_fine(points, out.prediction);
   ++out.starts;
   std::string_view wide_why;
   if (!believable(wide, out.prediction, check_jump, wide_why)) return false;
@@ -158,7 +160,7 @@ bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const flo
     return false;
   std::swap(first_pass_, filtered_);  // buffers swapped, not reallocated
   prepare(raw, dt, corrected);
-  NdtResult again = ndt_.align(map(), filtered_, out.ndt.pose);
+  NdtResult again = matcher().align(filtered_, out.ndt.pose);
   std::string_view why;
   if (!believable(again, out.prediction, check_jump, why)) {
     std::swap(first_pass_, filtered_);  // matched_points() stays the scan the pose belongs to
@@ -185,7 +187,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   bool good = false;
   if (!has_pose_) {
     why = "no initial pose";
-  } else if (map().empty()) {
+  } else if (matcher().empty()) {
     why = "no map";
   } else if (state_ == TrackingState::Tracking) {
     good = match_at_prediction(points, true, out, why);
@@ -197,7 +199,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     good = match_at_prediction(points, false, out, why);
     if (!good && !options_.background_search) {
       // Then a multi-start search around it, wider after a while, within this scan's budget.
-      const SearchOutcome found = search_.run(ndt_, *maps_, points, out.prediction, options_.search_iterations, false,
+      const SearchOutcome found = search_.run(matcher(), points, out.prediction, options_.search_iterations, false,
                                               [&](const NdtResult& m) { return search_convinces(m, options_); });
       out.starts += found.starts;
       if (found.usable && (!usable(out.ndt) || found.best.nvtl > out.ndt.nvtl)) {

@@ -133,18 +133,7 @@ NdtMap NdtMap::build(PointView points, const NdtMapOptions& options) {
 }
 
 void NdtMap::index(std::shared_ptr<detail::NdtMapData> data) {
-  // Hash table at most half full.
-  const std::size_t slots = std::max<std::size_t>(16, std::bit_ceil(2 * data->voxels.size()));
-  data->shift = 64 - std::countr_zero(slots);
-  data->slots.assign(slots, {kNoVoxelKey, 0});
-  for (std::size_t v = 0; v < data->keys.size(); ++v) {
-    std::size_t s = data->home_slot(data->keys[v]);
-    while (data->slots[s].key != kNoVoxelKey) {
-      if (data->slots[s].key == data->keys[v]) throw std::invalid_argument("NdtMap: voxel key given twice");
-      s = (s + 1) & (slots - 1);
-    }
-    data->slots[s] = {data->keys[v], static_cast<std::uint32_t>(v)};
-  }
+  data->index = KeyIndex(data->keys, "NdtMap: voxel");
   data_ = std::move(data);
   if (!data_->voxels.empty() && options_.kdtree) kdtree_ = std::make_shared<const detail::NdtKdTree>(data_);
 }
@@ -184,7 +173,7 @@ std::size_t NdtMap::max_bytes(std::size_t voxels) {
   // at least twice the count), nanoflann's index (one uint32 a voxel) and its nodes (leaves of at
   // least 5 of the 10 points, each node at most 64 bytes, 2 nodes a leaf).
   const std::size_t vectors = voxels * (sizeof(NdtVoxel) + sizeof(Eigen::Matrix3d) + sizeof(std::uint32_t) + sizeof(std::uint64_t));
-  const std::size_t slots = std::max<std::size_t>(16, 4 * voxels) * sizeof(detail::NdtMapData::Slot);
+  const std::size_t slots = KeyIndex::max_bytes(voxels);
   const std::size_t tree = voxels * sizeof(std::uint32_t) + (2 * voxels / 5 + 2) * 64;
   return vectors + slots + tree + sizeof(detail::NdtMapData) + sizeof(detail::NdtKdTree);
 }
@@ -199,7 +188,7 @@ std::size_t NdtMap::memory_bytes() const {
   const auto& d = *data_;
   std::size_t bytes = d.voxels.capacity() * sizeof(NdtVoxel) + d.covariances.capacity() * sizeof(Eigen::Matrix3d) +
                       d.counts.capacity() * sizeof(std::uint32_t) + d.keys.capacity() * sizeof(std::uint64_t) +
-                      d.slots.capacity() * sizeof(detail::NdtMapData::Slot);
+                      d.index.memory_bytes();
   if (kdtree_) bytes += kdtree_->bytes;
   return bytes;
 }

@@ -4,6 +4,7 @@
 #include <functional>
 #include <stdexcept>
 
+#include "coarse_to_fine.hpp"
 #include "ndtloc/core/relocalization_search.hpp"
 
 namespace ndtloc {
@@ -43,21 +44,10 @@ std::vector<double> NdtPyramid::resolutions() const {
 NdtResult align_coarse_to_fine(const NdtRegistration& ndt, const NdtPyramid& maps,
                                std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess) {
   if (maps.levels.empty()) return ndt.align(NdtMap(), source, guess);
-  const double fine = maps.finest().resolution();
-  Eigen::Isometry3d start = guess;
-  int iterations = 0;
-  double time_ms = 0;
-  for (std::size_t k = 0; k + 1 < maps.levels.size(); ++k) {
-    const NdtMap& level = maps.levels[k];
-    const NdtResult r = ndt.align(level, source, start, level.resolution() / fine);
-    iterations += r.iterations;
-    time_ms += r.time_ms;
-    if (usable(r)) start = r.pose;
-  }
-  NdtResult out = ndt.align(maps.finest(), source, start);
-  out.iterations += iterations;
-  out.time_ms += time_ms;
-  return out;
+  return detail::coarse_to_fine(
+      maps.levels, [](const NdtMap& m) { return m.resolution(); },
+      [&](const NdtMap& level, const Eigen::Isometry3d& start, double scale) { return ndt.align(level, source, start, scale); },
+      guess);
 }
 
 }  // namespace ndtloc

@@ -10,10 +10,10 @@
 
 namespace ndtloc {
 
-NdtConstants ndt_constants(double resolution, double outlier_ratio) {
-  // eq. 6.8: c1 = 10 (1 − p_o), c2 = p_o / res³, d3 = −ln c2.
+NdtConstants ndt_constants(double resolution, double outlier_ratio, int dimensions) {
+  // eq. 6.8: c1 = 10 (1 − p_o), c2 = p_o / res³ (res² in the plane), d3 = −ln c2.
   const double c1 = 10.0 * (1.0 - outlier_ratio);
-  const double c2 = outlier_ratio / (resolution * resolution * resolution);
+  const double c2 = outlier_ratio / (dimensions == 2 ? resolution * resolution : resolution * resolution * resolution);
   const double d3 = -std::log(c2);
   NdtConstants k;
   k.d1 = -std::log(c1 + c2) - d3;

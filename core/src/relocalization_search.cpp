@@ -32,9 +32,8 @@ void RelocalizationSearch::build_ring() {
   next_ = 1;
 }
 
-SearchOutcome RelocalizationSearch::run(const NdtRegistration& ndt, const NdtPyramid& maps,
-                                        std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess,
-                                        int budget, bool with_guess,
+SearchOutcome RelocalizationSearch::run(const ScanMatcher& matcher, std::span<const Eigen::Vector3f> points,
+                                        const Eigen::Isometry3d& guess, int budget, bool with_guess,
                                         const std::function<bool(const NdtResult&)>& accept) {
   if (built_ring_ != ring_) build_ring();
   SearchOutcome out;
@@ -43,7 +42,7 @@ SearchOutcome RelocalizationSearch::run(const NdtRegistration& ndt, const NdtPyr
     start.translate(Eigen::Vector3d(offset.x(), offset.y(), 0));
     start.rotate(Eigen::AngleAxisd(offset.z(), Eigen::Vector3d::UnitZ()));
     ++out.starts;
-    NdtResult m = align_coarse_to_fine(ndt, maps, points, start);
+    NdtResult m = matcher.align_coarse_to_fine(points, start);
     const int iterations = std::max(1, m.iterations);
     if (accept(m)) {
       out.best = std::move(m), out.usable = out.accepted = true;

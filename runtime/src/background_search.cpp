@@ -117,7 +117,7 @@ void BackgroundSearch::loop() {
     }
     // One budget's worth of starts around this scan's prediction, then the newest scan's.
     const SearchOutcome out =
-        grid_.run(ndt_, *job.maps, job.points, job.predicted, options_.search_iterations, false,
+        grid_.run(ScanMatcher(ndt_, *job.maps), job.points, job.predicted, options_.search_iterations, false,
                   [&](const NdtResult& m) { return search_convinces(m, options_); });
     std::lock_guard lock(mutex_);
     if (cancelled_) {

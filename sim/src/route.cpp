@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
 
 namespace ndtloc::sim {
 namespace {
@@ -111,6 +114,35 @@ Trajectory drive_route(const World& world, const std::vector<Eigen::Vector2d>& w
     out.poses.push_back(std::move(sp));
   }
   return out;
+}
+
+std::vector<Eigen::Vector2d> read_route(const std::string& path, RouteOptions& o) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  const YAML::Node w = root["waypoints"];
+  if (!w || !w.IsSequence()) throw std::runtime_error(path + ": a route has 'waypoints: [[x, y], ...]'");
+  std::vector<Eigen::Vector2d> points;
+  std::string where;
+  try {
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      where = "waypoints[" + std::to_string(i) + "]";
+      if (!w[i].IsSequence() || w[i].size() != 2) throw std::runtime_error(path + ": " + where + " is not [x, y]");
+      points.emplace_back(w[i][0].as<double>(), w[i][1].as<double>());
+    }
+    for (auto [key, value] : {std::pair{"speed", &o.speed}, std::pair{"acceleration", &o.acceleration},
+                              std::pair{"lateral_acceleration", &o.lateral_acceleration},
+                              std::pair{"corner_radius", &o.corner_radius}}) {
+      where = key;
+      if (root[key]) *value = root[key].as<double>();
+    }
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error(path + ": " + where + " is not a number");
+  }
+  return points;
 }
 
 }  // namespace ndtloc::sim

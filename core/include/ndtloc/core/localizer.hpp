@@ -14,6 +14,8 @@
 // that the motion changed (a turn begins or ends), the scan is deskewed again with the corrected
 // motion and matched once more - a constant-velocity deskew that lags a turn's onset otherwise
 // distorts the scan by degrees and the error feeds back into the next prediction.
+// With a planar map (set_map_2d) the matches are the 2-D NDT's, for a single-plane scanner: the same
+// states, checks and search.
 // Knows nothing of sensors, files or DDS: scans come in as base_link points with their times.
 #pragma once
 
@@ -33,12 +35,22 @@
 #include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
 #include "ndtloc/core/relocalization_search.hpp"
+#include "ndtloc/core/scan_matcher.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 
 namespace ndtloc {
 
 enum class TrackingState : std::uint8_t { Initializing, Tracking, Lost };
 std::string_view to_string(TrackingState state);  // "initializing", "tracking", "lost"
+
+// min_nvtl for the 2-D NDT: its NVTL is at most -d1 of the plane's constants (1.11 at 0.5 m cells and
+// outlier ratio 0.55), 0.83-1.0 on a simulated indoor drive tracked within 5 cm; the matches that
+// lagged a turn 0.1-0.2 m scored 0.72-0.82.
+inline constexpr double kPlanarMinNvtl = 0.7;
+// max_sigma_ratio for the 2-D NDT: a 2-D cell's distribution is itself elongated along its wall
+// (sqrt(1 / 0.05) = 4.5 at the 2-D map's eigenvalue ratio), so a plain corridor reads 4.8 where the
+// 3-D map reads 2.8-13; an indoor drive's matches read at most 2.7 (in its doors).
+inline constexpr double kPlanarMaxSigmaRatio = 3.5;
 
 struct LocalizerOptions {
   NdtOptions ndt;
@@ -114,7 +126,20 @@ class Localizer {
   const LocalizerOptions& options() const { return options_; }
   void set_map(NdtMap map) { set_maps(NdtPyramid::of(std::move(map))); }
   // Levels coarsest first; the finest tracks.
-  void set_maps(NdtPyramid maps) { maps_ = std::make_shared<const NdtPyramid>(std::move(maps)); }
+  void set_maps(NdtPyramid maps) {
+    maps_ = std::make_shared<const NdtPyramid>(std::move(maps));
+    map_2d_.reset();
+  }
+  // A planar map (levels coarsest first, as set_maps): scans are matched with the 2-D NDT (x, y and
+  // yaw from their points' x and y) in place of the 3-D maps, with the same checks and search.
+  void set_maps_2d(NdtPyramid2d maps) {
+    map_2d_ = std::make_shared<const NdtPyramid2d>(std::move(maps));
+    maps_ = std::make_shared<const NdtPyramid>();
+  }
+  void set_map_2d(NdtMap2d map) { set_maps_2d(NdtPyramid2d::of(std::move(map))); }
+  const NdtPyramid2d* maps_2d() const { return map_2d_.get(); }
+  // What scans are matched with now: the 2-D map when one is set, else the 3-D levels.
+  ScanMatcher matcher() const { return map_2d_ ? ScanMatcher(ndt_2d_, *map_2d_) : ScanMatcher(ndt_, *maps_); }
   const NdtMap& map() const { return maps_->levels.empty() ? kNoMap : maps_->finest(); }
   const NdtPyramid& maps() const { return *maps_; }
   // The maps shared, for a search running beside the matcher (a later set_map leaves them intact).
@@ -165,10 +190,12 @@ class Localizer {
 
   LocalizerOptions options_;
   NdtRegistration ndt_;
+  NdtRegistration2d ndt_2d_;
   VoxelGrid voxel_grid_;
   std::vector<Eigen::Vector3f> deskewed_, filtered_, first_pass_;
   static inline const NdtMap kNoMap{};
   std::shared_ptr<const NdtPyramid> maps_ = std::make_shared<const NdtPyramid>();
+  std::shared_ptr<const NdtPyramid2d> map_2d_;
   TrackingState state_ = TrackingState::Initializing;
   bool has_pose_ = false;
   double stamp_ = 0;                       // of pose_

@@ -2,7 +2,7 @@
 //
 // Each voxel with at least min_points points gets a mean and a covariance whose small eigenvalues are
 // raised to eigenvalue_ratio * the largest (eq. 6.11), with the inverse precomputed. Voxels live in a
-// flat vector behind an open-addressing hash of 64-bit keys; a nanoflann kd-tree over the means serves
+// flat vector behind an open-addressing hash of 64-bit keys (KeyIndex); a nanoflann kd-tree over the means serves
 // the RADIUS search. Immutable once built: any number of threads query it without locks, and copies
 // share the data.
 #pragma once
@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "ndtloc/core/key_index.hpp"
 #include "ndtloc/core/point_view.hpp"
 #include "ndtloc/core/voxel_key.hpp"
 
@@ -59,15 +60,7 @@ struct NdtMapData {
   std::vector<Eigen::Matrix3d> covariances;
   std::vector<std::uint32_t> counts;
   std::vector<std::uint64_t> keys;
-  // Open addressing with linear probing: the home slot of a key is (key * golden) >> shift. Key and
-  // voxel index share a slot, so a lookup touches one cache line.
-  struct Slot {
-    std::uint64_t key;
-    std::uint32_t value;
-  };
-  std::vector<Slot> slots;
-  int shift = 63;
-  std::size_t home_slot(std::uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift); }
+  KeyIndex index;  // key -> voxel
 };
 struct NdtKdTree;
 }  // namespace detail
@@ -114,15 +107,7 @@ class NdtMap {
   double inv_resolution_ = 1.0;
 };
 
-inline std::int64_t NdtMap::find(std::uint64_t key) const {
-  if (!data_ || data_->slots.empty() || key == kNoVoxelKey) return -1;
-  const std::size_t mask = data_->slots.size() - 1;
-  for (std::size_t s = data_->home_slot(key);; s = (s + 1) & mask) {
-    const detail::NdtMapData::Slot& slot = data_->slots[s];
-    if (slot.key == key) return slot.value;
-    if (slot.key == kNoVoxelKey) return -1;
-  }
-}
+inline std::int64_t NdtMap::find(std::uint64_t key) const { return data_ ? data_->index.find(key) : -1; }
 
 template <class Fn> void NdtMap::for_each_neighbour(const Eigen::Vector3d& p, NeighbourSearch search, Fn&& fn) const {
   if (!data_) return;

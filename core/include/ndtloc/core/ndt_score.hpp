@@ -25,12 +25,13 @@
 
 namespace ndtloc {
 
-// The Gaussian-plus-uniform mixture constants of eq. 6.8.
+// The Gaussian-plus-uniform mixture constants of eq. 6.8, for cells of `dimensions` (3: voxels; 2:
+// the cells of the 2-D NDT, where the uniform part is p_o / resolution²).
 struct NdtConstants {
   double d1 = 0;
   double d2 = 0;
 };
-NdtConstants ndt_constants(double resolution, double outlier_ratio);
+NdtConstants ndt_constants(double resolution, double outlier_ratio, int dimensions = 3);
 
 struct NdtEvaluation {
   double score = 0;             // Σ s over point–voxel pairs (higher is better)

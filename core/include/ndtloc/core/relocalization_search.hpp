@@ -17,6 +17,7 @@
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
+#include "ndtloc/core/scan_matcher.hpp"
 
 namespace ndtloc {
 
@@ -43,9 +44,8 @@ class RelocalizationSearch {
   // iterations are spent (0: no limit; a begun start runs to its end, since a match cut short
   // cannot be judged by its NVTL). The guess itself is start 0 of every ring: run only when
   // `with_guess` (a caller that matched at the guess already passes false).
-  SearchOutcome run(const NdtRegistration& ndt, const NdtPyramid& maps, std::span<const Eigen::Vector3f> points,
-                    const Eigen::Isometry3d& guess, int budget, bool with_guess,
-                    const std::function<bool(const NdtResult&)>& accept);
+  SearchOutcome run(const ScanMatcher& matcher, std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess,
+                    int budget, bool with_guess, const std::function<bool(const NdtResult&)>& accept);
 
   // Every start of the widest ring has been tried since the last reset.
   bool exhausted() const { return exhausted_; }

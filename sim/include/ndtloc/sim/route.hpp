@@ -3,6 +3,7 @@
 // ground (its height, and pitch and roll from the ground's slope under it).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -25,5 +26,10 @@ struct RouteOptions {
 // drive stops at the last waypoint, or at `duration` seconds if that comes first (0: no limit).
 Trajectory drive_route(const World& world, const std::vector<Eigen::Vector2d>& waypoints, const RouteOptions& options,
                        double duration = 0);
+
+// A route file's waypoints (`waypoints: [[x, y], ...]`), and its speed, acceleration,
+// lateral_acceleration and corner_radius into `options` where it gives them. Throws
+// std::runtime_error naming the file and the entry that is wrong.
+std::vector<Eigen::Vector2d> read_route(const std::string& path, RouteOptions& options);
 
 }  // namespace ndtloc::sim

@@ -1,11 +1,13 @@
 // Every DDS message type's CDR as a reader takes it off the wire (transport::from_cdr, the generated
-// types' deserialization), and a PointCloud2's conversion to a cloud: the first byte picks the type.
+// types' deserialization), a PointCloud2's conversion to a cloud and a LaserScan's to points: the first
+// byte picks the type.
 #include <string>
 #include <vector>
 
 #include "fuzz_support.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/participant.hpp"
+#include "ndtloc/transport/laser_scan.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
 
 namespace {
@@ -19,6 +21,13 @@ void decode(std::span<const std::byte> cdr) {
   if constexpr (std::is_same_v<M, sensor_msgs::msg::PointCloud2>) {
     std::string error;
     (void)ndtloc::transport::to_point_cloud(m, error);
+  }
+  if constexpr (std::is_same_v<M, sensor_msgs::msg::LaserScan>) {
+    std::vector<Eigen::Vector2f> points;
+    try {
+      (void)ndtloc::laser_scan_points(ndtloc::transport::to_laser_scan(m), points);
+    } catch (const std::invalid_argument&) {  // a malformed layout, refused with the reason
+    }
   }
 }
 

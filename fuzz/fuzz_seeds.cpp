@@ -204,6 +204,15 @@ int main(int argc, char** argv) {
        "1.0,48.1372,11.5756,520.0,2,0.04,0.04,0.09,0\n",
        8);
 
+  // An occupancy map: its YAML, a NUL, its PGM.
+  seed("fuzz_config", "occupancy",
+       std::string("image: map.pgm\nresolution: 0.05\norigin: [-1.0, 2.0, 0.1]\nnegate: 0\noccupied_thresh: 0.65\n"
+                   "free_thresh: 0.196\nmode: trinary\n") +
+           std::string(1, '\0') + "P5\n# map\n4 3\n255\n" + std::string("\x00\xfe\xcd\x00\xfe\xfe\x00\xcd\xfe\x00\x00\xfe", 12),
+       9);
+  seed("fuzz_config", "occupancy_text", std::string("image: map.pgm\nresolution: 1\norigin: [0, 0, 0]\nmode: scale\nnegate: 1\n") +
+                                            std::string(1, '\0') + "P2\n2 2\n1000\n0 1000\n500 1000\n",
+       9);
   std::printf("fuzz_seeds: %d seeds in %s\n", written, root.c_str());
   return 0;
 }

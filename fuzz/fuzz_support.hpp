@@ -25,14 +25,18 @@ inline std::string_view text(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }
 
-// The input written to this process's scratch file (in /dev/shm when there is one), e.g. ".pcd".
-inline std::string as_file(std::span<const std::byte> input, const char* suffix) {
-  static const std::string dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
-  const std::string path = dir + "/ndtloc_fuzz_" + std::to_string(getpid()) + suffix;
+inline void write_file(const std::string& path, std::span<const std::byte> input) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();
   if (!input.empty()) std::fwrite(input.data(), 1, input.size(), f);
   std::fclose(f);
+}
+
+// The input written to this process's scratch file (in /dev/shm when there is one), e.g. ".pcd".
+inline std::string as_file(std::span<const std::byte> input, const char* suffix) {
+  static const std::string dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+  const std::string path = dir + "/ndtloc_fuzz_" + std::to_string(getpid()) + suffix;
+  write_file(path, input);
   return path;
 }
 

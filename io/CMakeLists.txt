@@ -14,6 +14,7 @@ add_library(ndtloc_io
   src/map_tiles.cpp
   src/compiled_map.cpp
   src/map_compile.cpp
+  src/occupancy_map.cpp
   src/odometry_csv.cpp
   src/pcap.cpp
   src/pcap_writer.cpp

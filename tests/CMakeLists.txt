@@ -32,6 +32,7 @@ add_executable(ndtloc_tests
   io/test_demo_map.cpp
   io/test_map_tiles.cpp
   io/test_sample_csv.cpp
+  io/test_occupancy_map.cpp
   runtime/test_run_config.cpp
   runtime/test_matcher_session.cpp
   runtime/test_sensor_scan.cpp

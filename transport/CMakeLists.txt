@@ -21,7 +21,7 @@ set(NDTLOC_MESSAGES
   geometry_msgs/msg/TransformStamped geometry_msgs/msg/Accel geometry_msgs/msg/AccelWithCovariance
   geometry_msgs/msg/AccelWithCovarianceStamped
   sensor_msgs/msg/PointField sensor_msgs/msg/PointCloud2 sensor_msgs/msg/Imu sensor_msgs/msg/NavSatStatus
-  sensor_msgs/msg/NavSatFix
+  sensor_msgs/msg/NavSatFix sensor_msgs/msg/LaserScan
   tf2_msgs/msg/TFMessage
   nav_msgs/msg/Odometry
   rmw_dds_common/msg/Gid rmw_dds_common/msg/NodeEntitiesInfo rmw_dds_common/msg/ParticipantEntitiesInfo
@@ -97,6 +97,7 @@ add_library(ndtloc_transport
   src/dds_domain.cpp
   src/dds_qos.cpp
   src/dds_security.cpp
+  src/laser_scan.cpp
   src/point_cloud2.cpp
   src/geometry.cpp
   src/static_transforms.cpp

@@ -65,6 +65,10 @@ const std::vector<Definition>& definitions() {
       {"velodyne_msgs/VelodyneScan", "std_msgs/Header header\nVelodynePacket[] packets\n",
        {"std_msgs/Header", "velodyne_msgs/VelodynePacket"}},
       {"ouster_sensor_msgs/PacketMsg", "uint8[] buf\n", {}},
+      {"sensor_msgs/LaserScan",
+       "std_msgs/Header header\nfloat32 angle_min\nfloat32 angle_max\nfloat32 angle_increment\nfloat32 time_increment\n"
+       "float32 scan_time\nfloat32 range_min\nfloat32 range_max\nfloat32[] ranges\nfloat32[] intensities\n",
+       {"std_msgs/Header"}},
       {"std_msgs/String", "string data\n", {}},
       {"rosgraph_msgs/Clock", "builtin_interfaces/Time clock\n", {"builtin_interfaces/Time"}},
       {"diagnostic_msgs/KeyValue", "string key\nstring value\n", {}},

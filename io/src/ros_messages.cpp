@@ -289,6 +289,19 @@ template <class W, class M> requires std::is_same_v<std::remove_const_t<M>, Oust
 void walk(W& w, M& m) {
   w.byte_sequence("buf", m.buf);
 }
+template <class W, class M> requires std::is_same_v<std::remove_const_t<M>, LaserScan>
+void walk(W& w, M& m) {
+  w.header(m.header);
+  w.value("angle_min", m.scan.angle_min);
+  w.value("angle_max", m.scan.angle_max);
+  w.value("angle_increment", m.scan.angle_increment);
+  w.value("time_increment", m.scan.time_increment);
+  w.value("scan_time", m.scan.scan_time);
+  w.value("range_min", m.scan.range_min);
+  w.value("range_max", m.scan.range_max);
+  w.sequence("ranges", m.scan.ranges, 4, [&](auto& r) { w.value("ranges", r); });
+  w.sequence("intensities", m.scan.intensities, 4, [&](auto& i) { w.value("intensities", i); });
+}
 
 template <class M>
 void decode_with(std::span<const std::byte> bytes, MessageEncoding encoding, M& out, const char* type) {
@@ -316,6 +329,7 @@ constexpr Name kNames[] = {
     {Type::TFMessage, "tf2_msgs/msg/TFMessage"},
     {Type::VelodyneScan, "velodyne_msgs/msg/VelodyneScan"},
     {Type::OusterPacket, "ouster_sensor_msgs/msg/PacketMsg"},
+    {Type::LaserScan, "sensor_msgs/msg/LaserScan"},
 };
 
 }  // namespace
@@ -360,6 +374,12 @@ void decode(std::span<const std::byte> bytes, MessageEncoding encoding, PointClo
 }
 void encode(const PointCloud2& m, MessageEncoding encoding, std::vector<std::byte>& out) { encode_with(m, encoding, out); }
 
+void decode(std::span<const std::byte> bytes, MessageEncoding encoding, LaserScan& out) {
+  decode_with(bytes, encoding, out, "sensor_msgs/LaserScan");
+  out.scan.stamp = static_cast<double>(out.header.stamp_ns) * 1e-9;
+}
+void encode(const LaserScan& m, MessageEncoding encoding, std::vector<std::byte>& out) { encode_with(m, encoding, out); }
+
 namespace {
 template <class M>
 void transcode_as(std::span<const std::byte> in, MessageEncoding from, MessageEncoding to, std::vector<std::byte>& out) {
@@ -380,6 +400,7 @@ void transcode(Type type, std::span<const std::byte> in, MessageEncoding from, M
     case Type::TFMessage: return transcode_as<TFMessage>(in, from, to, out);
     case Type::VelodyneScan: return transcode_as<VelodyneScan>(in, from, to, out);
     case Type::OusterPacket: return transcode_as<OusterPacket>(in, from, to, out);
+    case Type::LaserScan: return transcode_as<LaserScan>(in, from, to, out);
     case Type::Unknown: break;
   }
   throw MessageError("transcode: a type ndtloc does not know");

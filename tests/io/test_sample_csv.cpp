@@ -12,14 +12,7 @@
 namespace ndtloc {
 namespace {
 
-std::string refusal(const auto& read) {
-  try {
-    read();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::refusal;
 
 TEST(SampleCsv, GnssFixesAreReadAsNavSatFix) {
   testing::TempDir dir;

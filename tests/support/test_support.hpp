@@ -5,11 +5,23 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "ndtloc/core/point_cloud.hpp"
 
 namespace ndtloc::testing {
+
+// The message of the std::runtime_error `read()` refuses its input with, or "" when it reads.
+template <class Read>
+std::string refusal(Read&& read) {
+  try {
+    read();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 // ../shared/data beside the source tree (or $NDTLOC_SHARED_DATA), when it is there.
 std::optional<std::filesystem::path> shared_data();

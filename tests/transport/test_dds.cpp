@@ -159,7 +159,7 @@ TEST(Dds, EveryTypeIsATopicType) {
 #define NDTLOC_ARRIVES(T, ros) arrives<T>(a, b, "/all_types_" + std::to_string(n++), kept);
   NDTLOC_TOPIC_MESSAGES(NDTLOC_ARRIVES)
 #undef NDTLOC_ARRIVES
-  EXPECT_EQ(n, 33);
+  EXPECT_EQ(n, 34);
 }
 
 // UDP only (no shared memory: containers without a shared IPC namespace) and shared memory only.

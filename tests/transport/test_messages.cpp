@@ -7,9 +7,11 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "ndtloc/transport/geometry.hpp"
+#include "ndtloc/transport/laser_scan.hpp"
 #include "ndtloc/transport/names.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
 #include "std_msgs/msg/HeaderPubSubTypes.h"
+#include "sensor_msgs/msg/LaserScanPubSubTypes.h"
 #include "geometry_msgs/msg/PoseWithCovarianceStampedPubSubTypes.h"
 #include "autoware_map_msgs/srv/GetDifferentialPointCloudMap_RequestPubSubTypes.h"
 #include "test_support.hpp"
@@ -69,6 +71,34 @@ TEST(Cdr, DifferentialMapRequestLayout) {
   EXPECT_EQ((cdr<autoware_map_msgs::srv::GetDifferentialPointCloudMap_RequestPubSubType>(m)), want);
   autoware_map_msgs::srv::GetDifferentialPointCloudMap_RequestPubSubType type;
   EXPECT_EQ(type.getName(), std::string("autoware_map_msgs::srv::dds_::GetDifferentialPointCloudMap_Request_"));
+}
+
+// sensor_msgs/LaserScan as ROS 2 lays it out: the header, seven floats, then ranges and intensities
+// as sequences (a uint32 count, then the floats); and the core scan it converts to and from.
+TEST(Cdr, LaserScanLayoutAndConversion) {
+  LaserScan s;
+  s.stamp = 1.5;
+  s.angle_min = -1.0f, s.angle_max = 1.0f, s.angle_increment = 1.0f;
+  s.time_increment = 0.25f, s.scan_time = 0.5f, s.range_min = 0.5f, s.range_max = 2.0f;
+  s.ranges = {1.0f, 2.0f, 0.5f};
+  s.intensities = {};
+  const sensor_msgs::msg::LaserScan m = transport::to_laser_scan_message(s, "a");
+  const std::vector<std::uint8_t> want = {
+      0x00, 0x01, 0x00, 0x00,                          // CDR little endian
+      0x01, 0x00, 0x00, 0x00, 0x00, 0x65, 0xcd, 0x1d,  // stamp 1 s 500,000,000 ns
+      0x02, 0x00, 0x00, 0x00, 0x61, 0x00, 0x00, 0x00,  // "a", padded to 4
+      0x00, 0x00, 0x80, 0xbf, 0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x80, 0x3f,  // angles -1, 1, 1
+      0x00, 0x00, 0x80, 0x3e, 0x00, 0x00, 0x00, 0x3f,  // time_increment 0.25, scan_time 0.5
+      0x00, 0x00, 0x00, 0x3f, 0x00, 0x00, 0x00, 0x40,  // range_min 0.5, range_max 2
+      0x03, 0x00, 0x00, 0x00, 0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x00, 0x3f,  // ranges
+      0x00, 0x00, 0x00, 0x00};                         // no intensities
+  EXPECT_EQ((cdr<sensor_msgs::msg::LaserScanPubSubType>(m)), want);
+  const LaserScan back = transport::to_laser_scan(m);
+  EXPECT_EQ(back.stamp, 1.5);
+  EXPECT_EQ(back.ranges, s.ranges);
+  EXPECT_EQ(back.angle_increment, 1.0f);
+  EXPECT_EQ(back.range_max, 2.0f);
+  EXPECT_EQ(laser_scan_layout_error(back), "");
 }
 
 // PoseWithCovarianceStamped: after the header string, doubles align to 8 from the start of the data.

@@ -75,6 +75,8 @@ TEST(Services, ClientsGetTheAnswersToTheirOwnRequests) {
     });
   for (auto& t : callers) t.join();
   EXPECT_EQ(right.load(), 6);
+  // The server counts a reply once written, which may be after the client has taken it.
+  for (int i = 0; i < 200 && server.served() < 6; ++i) std::this_thread::sleep_for(10ms);
   EXPECT_EQ(server.served(), 6u);
 
   // What the ROS 2 graph sees: the service's two topics, typed as rmw_fastrtps types them.

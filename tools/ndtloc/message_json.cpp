@@ -107,6 +107,18 @@ json to_json(const sensor_msgs::msg::NavSatFix& m, const JsonOptions& o) {
           {"position_covariance", array(m.position_covariance(), "double", o)},
           {"position_covariance_type", m.position_covariance_type()}};
 }
+json to_json(const sensor_msgs::msg::LaserScan& m, const JsonOptions& o) {
+  return {{"header", to_json(m.header(), o)},
+          {"angle_min", m.angle_min()},
+          {"angle_max", m.angle_max()},
+          {"angle_increment", m.angle_increment()},
+          {"time_increment", m.time_increment()},
+          {"scan_time", m.scan_time()},
+          {"range_min", m.range_min()},
+          {"range_max", m.range_max()},
+          {"ranges", array(m.ranges(), "float", o)},
+          {"intensities", array(m.intensities(), "float", o)}};
+}
 json to_json(const autoware_map_msgs::msg::AreaInfo& m, const JsonOptions&) {
   return {{"center_x", m.center_x()}, {"center_y", m.center_y()}, {"radius", m.radius()}};
 }

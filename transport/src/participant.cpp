@@ -54,6 +54,7 @@
 #include "ndtloc/transport/ros_graph.hpp"
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "sensor_msgs/msg/LaserScanPubSubTypes.h"
 #include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
 #include "sensor_msgs/msg/NavSatStatusPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"

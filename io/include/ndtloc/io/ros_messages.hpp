@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "ndtloc/core/laser_scan.hpp"
 #include "ndtloc/core/packed_cloud.hpp"
 #include "ndtloc/io/bag.hpp"
 
@@ -27,7 +28,7 @@ struct MessageError : std::runtime_error {
 
 enum class Type : std::uint8_t {
   Unknown, PointCloud2, Imu, NavSatFix, Odometry, PoseWithCovarianceStamped, TwistWithCovarianceStamped,
-  TFMessage, VelodyneScan, OusterPacket,
+  TFMessage, VelodyneScan, OusterPacket, LaserScan,
 };
 // The type of a recorded type name, ROS 1 ("sensor_msgs/Imu") or ROS 2 ("sensor_msgs/msg/Imu").
 Type type_of(std::string_view name);
@@ -107,6 +108,12 @@ struct PointCloud2 {
   bool is_dense = false;
 };
 
+// sensor_msgs/LaserScan: a planar scanner's sweep (core's LaserScan; its stamp is the header's).
+struct LaserScan {
+  Header header;
+  ndtloc::LaserScan scan;
+};
+
 // velodyne_msgs/VelodyneScan: the 1206-byte UDP payloads of one rotation, as velodyne_driver and nebula record them.
 struct VelodyneScan {
   Header header;
@@ -132,6 +139,7 @@ void decode(std::span<const std::byte> bytes, MessageEncoding encoding, TwistWit
 void decode(std::span<const std::byte> bytes, MessageEncoding encoding, TFMessage& out);
 void decode(std::span<const std::byte> bytes, MessageEncoding encoding, VelodyneScan& out);
 void decode(std::span<const std::byte> bytes, MessageEncoding encoding, OusterPacket& out);
+void decode(std::span<const std::byte> bytes, MessageEncoding encoding, LaserScan& out);
 
 // The message in either wire format (CDR: little-endian, with its encapsulation header); `out` is
 // overwritten. A span field must point to bytes that outlive the call.
@@ -144,6 +152,7 @@ void encode(const TwistWithCovarianceStamped& m, MessageEncoding encoding, std::
 void encode(const TFMessage& m, MessageEncoding encoding, std::vector<std::byte>& out);
 void encode(const VelodyneScan& m, MessageEncoding encoding, std::vector<std::byte>& out);
 void encode(const OusterPacket& m, MessageEncoding encoding, std::vector<std::byte>& out);
+void encode(const LaserScan& m, MessageEncoding encoding, std::vector<std::byte>& out);
 
 // A message of a known type re-serialized from one wire format to the other (ROS 1 -> CDR for
 // `bag convert`). Throws MessageError for a malformed message or an Unknown type.

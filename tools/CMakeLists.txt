@@ -5,6 +5,8 @@ add_subdirectory(nodes)
 add_executable(ndtloc
   ndtloc/main.cpp
   ndtloc/cmd_align.cpp
+  ndtloc/cmd_align2d.cpp
+  ndtloc/cmd_sim_planar.cpp
   ndtloc/cmd_bag.cpp
   ndtloc/cmd_bag_dds.cpp
   ndtloc/cmd_localize.cpp

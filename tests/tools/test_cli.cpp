@@ -114,6 +114,38 @@ TEST(Cli, MapTileAndCompileAlignLikeThePcd) {
   EXPECT_NE(r.out.find("not a multiple of the resolution"), std::string::npos) << r.out;
 }
 
+// The 2-D NDT from the command line: the indoor world's occupancy map and a planar scan simulated in
+// it, matched from 0.3 m and 8 degrees off; and the same scan against a slice of the world's 3-D map.
+TEST(Cli, Align2dMatchesAPlanarScanInItsOccupancyMap) {
+  const testing::TempDir dir;
+  const std::string world = std::string(NDTLOC_SOURCE_DIR) + "/maps/indoor/world.yaml";
+  CliResult r = run("sim occupancy --world " + world + " --out " + dir.file("flat.yaml"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  r = run("sim scan2d --world " + world + " --pose 4,5,0.3 --fov 270 --beams 1081 --out " + dir.file("scan.pcd"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  r = run("align2d --target " + dir.file("flat.yaml") + " --source " + dir.file("scan.pcd") +
+          " --init 4.3,4.8,0.44 --reference 4,5,0.3 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["reason"], "converged");
+  EXPECT_LT(j["error_m"].get<double>(), 0.05) << r.out;  // the map's 5 cm pixels
+  EXPECT_LT(j["error_deg"].get<double>(), 0.3) << r.out;
+  EXPECT_EQ(j["covariance"].size(), 9u);
+  EXPECT_EQ(j["grids"], 4);
+  EXPECT_EQ(j["levels"], 4);
+  // A slice of the world's 3-D map at the scanner's height.
+  r = run("sim map --world " + world + " --spacing 0.05 --out " + dir.file("flat.pcd"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  r = run("align2d --target " + dir.file("flat.pcd") + " --z-min 0.2 --z-max 0.4 --source " +
+          dir.file("scan.pcd") + " --init 4.3,4.8,0.44 --reference 4,5,0.3 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_LT(j["error_m"].get<double>(), 0.05) << r.out;
+  r = run("align2d --target " + dir.file("flat.pcd") + " --z-min 30 --z-max 40 --source " + dir.file("scan.pcd"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("no point with"), std::string::npos) << r.out;
+}
+
 TEST(Cli, ErrorsExitNonZeroWithTheMessage) {
   testing::TempDir dir;
   std::ofstream(dir.file("bad.pcd")) << "FIELDS x\nSIZE 4\nTYPE F\nWIDTH 2\nDATA ascii\n1\nzz\n";

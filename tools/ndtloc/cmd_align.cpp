@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "json.hpp"
+#include "ndt_cli_options.hpp"
 #include "number_list.hpp"
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_pyramid.hpp"
@@ -26,9 +27,9 @@ namespace {
 
 struct AlignArgs {
   std::string target, source, init = "0,0,0,0,0,0", search = "direct7", reference, resolutions;
-  double resolution = 1.0, leaf = 0.1, step_size = 0.1, epsilon = 0.01, outlier_ratio = 0.55;
-  int max_iterations = 35, threads = 0, repeat = 1;
-  bool planar = false, no_line_search = false, json = false;
+  double resolution = 1.0, leaf = 0.1;
+  bool planar = false;
+  NdtCliOptions ndt;
 };
 
 Vector6d parse_pose(const std::string& option, const std::string& s) {
@@ -71,31 +72,19 @@ void run_align(const AlignArgs& a) {
   const NdtMap& map = maps.finest();
   const double build_ms = ms_since(t0);
 
-  NdtOptions o;
+  NdtOptions o = a.ndt.ndt();
   o.search = parse_search(a.search);
-  o.step_size = a.step_size;
-  o.trans_epsilon = a.epsilon;
-  o.outlier_ratio = a.outlier_ratio;
-  o.max_iterations = a.max_iterations;
-  o.line_search = !a.no_line_search;
   o.planar = a.planar;
-  o.threads = a.threads;
   const NdtRegistration ndt(o);
   const Eigen::Isometry3d guess = pose_from_vector(init);
-  std::vector<double> times;
-  NdtResult r;
-  for (int k = 0; k < std::max(1, a.repeat); ++k) {
-    r = align_coarse_to_fine(ndt, maps, source, guess);
-    times.push_back(r.time_ms);
-  }
-  std::sort(times.begin(), times.end());
-  const double align_ms = times[times.size() / 2];
+  double align_ms = 0;
+  const NdtResult r = a.ndt.repeated([&] { return align_coarse_to_fine(ndt, maps, source, guess); }, align_ms);
   const Vector6d p = vector_from_pose(r.pose);
   constexpr double kDeg = 180.0 / 3.14159265358979323846;
   const double error_m = (r.pose.translation() - reference.translation()).norm();
   const double error_deg = Eigen::AngleAxisd(reference.linear().transpose() * r.pose.linear()).angle() * kDeg;
 
-  if (a.json) {
+  if (a.ndt.json) {
     Json j;
     j.begin_object().key("transform").begin_array();
     for (int row = 0; row < 4; ++row)
@@ -145,7 +134,7 @@ void run_align(const AlignArgs& a) {
   std::printf("stddev       x %.4f y %.4f z %.4f m, yaw %.4f deg%s\n", std::sqrt(r.covariance(0, 0)),
               std::sqrt(r.covariance(1, 1)), std::sqrt(r.covariance(2, 2)), std::sqrt(r.covariance(5, 5)) * kDeg,
               r.covariance_valid ? "" : " (Hessian not definite: covariance invalid)");
-  std::printf("time         %.2f ms (median of %d)\n", align_ms, std::max(1, a.repeat));
+  std::printf("time         %.2f ms (median of %d)\n", align_ms, std::max(1, a.ndt.repeat));
   if (has_reference) std::printf("error        %.4f m, %.4f deg from --reference\n", error_m, error_deg);
 }
 
@@ -166,14 +155,7 @@ void add_align_command(CLI::App& app) {
   cmd->add_option("--search", a->search, "neighbour search")
       ->check(CLI::IsMember({"direct1", "direct7", "direct27", "radius"}));
   cmd->add_flag("--planar", a->planar, "3 DoF: x, y, yaw");
-  cmd->add_option("--step-size", a->step_size, "longest Newton step")->check(CLI::PositiveNumber);
-  cmd->add_option("--epsilon", a->epsilon, "converged when the step is shorter")->check(CLI::PositiveNumber);
-  cmd->add_option("--max-iterations", a->max_iterations, "iteration limit")->check(CLI::PositiveNumber);
-  cmd->add_option("--outlier-ratio", a->outlier_ratio, "outlier ratio of the score")->check(CLI::Range(0.0, 0.999));
-  cmd->add_flag("--no-line-search", a->no_line_search, "Newton steps clamped to --step-size, no More-Thuente");
-  cmd->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--repeat", a->repeat, "align K times, report the median time")->check(CLI::PositiveNumber);
-  cmd->add_flag("--json", a->json, "print one JSON object");
+  a->ndt.add_to(cmd);
   cmd->callback([a] { run_align(*a); });
 }
 

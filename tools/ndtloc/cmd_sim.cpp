@@ -7,7 +7,6 @@
 #include <limits>
 
 #include <CLI/CLI.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
 #include "progress.hpp"
@@ -185,34 +184,6 @@ struct SimDriveArgs {
   sim::GnssNoise gnss;
 };
 
-std::vector<Eigen::Vector2d> read_route(const std::string& path, sim::RouteOptions& o) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
-  }
-  const YAML::Node w = root["waypoints"];
-  if (!w || !w.IsSequence()) throw std::runtime_error(path + ": a route has 'waypoints: [[x, y], ...]'");
-  std::vector<Eigen::Vector2d> points;
-  std::string where;
-  try {
-    for (std::size_t i = 0; i < w.size(); ++i) {
-      where = "waypoints[" + std::to_string(i) + "]";
-      if (!w[i].IsSequence() || w[i].size() != 2) throw std::runtime_error(path + ": " + where + " is not [x, y]");
-      points.emplace_back(w[i][0].as<double>(), w[i][1].as<double>());
-    }
-    for (auto [key, value] : {std::pair{"speed", &o.speed}, std::pair{"acceleration", &o.acceleration},
-                              std::pair{"lateral_acceleration", &o.lateral_acceleration}}) {
-      where = key;
-      if (root[key]) *value = root[key].as<double>();
-    }
-  } catch (const YAML::Exception&) {
-    throw std::runtime_error(path + ": " + where + " is not a number");
-  }
-  return points;
-}
-
 void run_sim_drive(const SimDriveArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   const bool ouster = a.sensor.rfind("os1-", 0) == 0;
@@ -226,7 +197,7 @@ void run_sim_drive(const SimDriveArgs& a) {
   } else {
     sim::RouteOptions ro;
     ro.start_time = a.start_time;
-    const auto waypoints = read_route(a.route, ro);
+    const auto waypoints = sim::read_route(a.route, ro);
     if (a.speed > 0) ro.speed = a.speed;
     base = sim::drive_route(world, waypoints, ro, a.duration + 1.0);
   }
@@ -335,7 +306,7 @@ struct SimScansArgs {
 void run_sim_scans(const SimScansArgs& a) {
   const sim::World world = sim::read_world(a.world);
   sim::RouteOptions ro;
-  const auto waypoints = read_route(a.route, ro);
+  const auto waypoints = sim::read_route(a.route, ro);
   const Trajectory roads = sim::drive_route(world, waypoints, ro);
   const sim::RayCaster caster(world);
   const sim::StandingPoses poses = sim::draw_standing_poses(caster, roads, a.on_road, a.off_road, a.seed);
@@ -447,6 +418,8 @@ void add_sim_commands(CLI::App& app) {
   bag->add_option("--out", b->out, "The MCAP file (default: DRIVE/drive.mcap)");
   bag->add_flag("--quiet", b->quiet, "No progress line");
   bag->callback([b] { run_sim_bag(*b); });
+
+  add_sim_planar_commands(simulate);
 }
 
 }  // namespace ndtloc::tools

@@ -16,11 +16,13 @@ namespace ndtloc::tools {
 
 void add_pcd_commands(CLI::App& app);
 void add_align_command(CLI::App& app);
+void add_align2d_command(CLI::App& app);  // the 2-D NDT
 void add_decode_command(CLI::App& app);
 void add_replay_command(CLI::App& app);
 void add_topic_commands(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_sim_commands(CLI::App& app);  // sim map|drive
+void add_sim_planar_commands(CLI::App* sim);  // sim occupancy|scan2d
 void add_run_command(CLI::App& app);   // the daemon
 void add_bag_commands(CLI::App& app);  // bag info|play|record|convert
 void add_bag_dds_commands(CLI::App* bag);  // bag play|record

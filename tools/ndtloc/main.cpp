@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ndtloc::tools::add_pcd_commands(app);
   ndtloc::tools::add_align_command(app);
+  ndtloc::tools::add_align2d_command(app);
   ndtloc::tools::add_decode_command(app);
   ndtloc::tools::add_replay_command(app);
   ndtloc::tools::add_topic_commands(app);

@@ -7,8 +7,13 @@
 // it is built off the matching thread and swapped in between scans. With `dynamic_map_loading`, the
 // map comes instead from a differential map server (our pointcloud_map_loader or Autoware's): the
 // cells within dynamic_map.radius_m of the vehicle, asked for again each dynamic_map.update_distance_m.
+// With `ndt.mode: 2d` it matches a planar scanner's sensor_msgs/LaserScan (input_topic, default /scan)
+// with the 2-D NDT in the slice map.z_min .. map.z_max of /map, the scanner's mount from /tf_static
+// (base_link <- the scan's frame_id); the same pose, TF and status as in 3-D.
 #include <cstdio>
+#include <limits>
 
+#include "ndtloc/runtime/laser_scan_subscription.hpp"
 #include "ndtloc/runtime/map_service.hpp"
 #include "ndtloc/runtime/qos.hpp"
 #include "ndtloc/runtime/matcher_session.hpp"
@@ -20,6 +25,7 @@
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
+#include "ndtloc/transport/transform_listener.hpp"
 
 namespace {
 
@@ -36,10 +42,11 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   runtime::SessionOptions o = runtime::read_session_options(p);
   o.localizer.filter.leaf = Eigen::Vector3d::Zero();  // downsampled by the voxel_filter
   o.localizer.deskew = false;                         // and deskewed there, when it has odometry
-  runtime::MatcherSession session(o, &participant, "ndt_scanmatcher");
+  // A planar scan comes in the scanner's frame: its mount from /tf_static.
+  runtime::MatcherSession session(o, &participant, "ndt_scanmatcher", "", std::nullopt, o.planar_2d);
   session.listen_current_pose();
   const double max_rate = p.number("max_rate_hz", 0.0);  // loop-rate control: 0 = every scan
-  const std::string input_topic = p.text("input_topic", "/downsampled_pointcloud");
+  const std::string input_topic = p.text("input_topic", o.planar_2d ? "/scan" : "/downsampled_pointcloud");
 
   // Under overload the oldest scan goes (counted). A replay that must lose nothing gives a longer
   // realtime.queue; the middleware's thread never waits here (it also delivers the odometry we wait for).
@@ -70,7 +77,25 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
           session.offer_map(std::move(*cloud));  // built from its columns, not copied out
         });
   }
-  auto scan_reader = participant.reader<sensor_msgs::msg::PointCloud2>(
+  // 2-D: each LaserScan's valid readings, in base_link by the mount /tf_static gives for its frame.
+  std::optional<runtime::LaserScanSubscription> laser_scans;
+  if (o.planar_2d)
+    laser_scans.emplace(participant, input_topic, runtime::scan_qos(p.flag("reliable", false)), "ndt_scanmatcher",
+                        [&](runtime::SensorScan&& scan, const std::string& frame) -> std::string {
+                          std::string error;
+                          const auto mount = session.transforms()->lookup(o.base_frame, frame, 0, &error);
+                          if (!mount) return "no mount " + o.base_frame + " <- " + frame + " on /tf_static: " + error;
+                          Scan s;
+                          std::vector<float> dt;
+                          runtime::to_base_frame(scan, *mount, 0, std::numeric_limits<double>::infinity(), s.points, dt);
+                          s.stamp = scan.end;
+                          s.received = Clock::now();
+                          dropped += queue.push(std::move(s));
+                          return "";
+                        });
+  transport::Reader<sensor_msgs::msg::PointCloud2> scan_reader;
+  if (!o.planar_2d)
+    scan_reader = participant.reader<sensor_msgs::msg::PointCloud2>(
       input_topic, runtime::scan_qos(p.flag("reliable", false)),
       [&](const sensor_msgs::msg::PointCloud2& m, const transport::ReceiveInfo&) {
         std::string error;
@@ -102,7 +127,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   }
   queue.close();
   const runtime::SessionStatistics& st = session.statistics();
-  std::uint64_t skipped = rejected;
+  std::uint64_t skipped = rejected + (laser_scans ? laser_scans->rejected() : 0);
   for (const auto& [reason, n] : st.skipped) skipped += n;
   std::fprintf(stderr, "ndt_scanmatcher: %llu scans matched, %llu dropped (queue full), %llu skipped\n",
                static_cast<unsigned long long>(st.processed), static_cast<unsigned long long>(dropped.load()),

@@ -15,8 +15,10 @@
 #include "ndtloc/io/pcd.hpp"
 #include "ndtloc/io/compiled_map.hpp"
 #include "ndtloc/io/map_tiles.hpp"
+#include "ndtloc/io/occupancy_map.hpp"
 #include "ndtloc/io/urdf.hpp"
 #include "daemon_fusion.hpp"
+#include "ndtloc/runtime/laser_scan_subscription.hpp"
 #include "ndtloc/runtime/matcher_session.hpp"
 #include "ndtloc/runtime/qos.hpp"
 #include "ndtloc/runtime/packet_source.hpp"
@@ -118,7 +120,17 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   // floats once); a compiled map is indexed, whole or by tiles around the car.
   std::shared_ptr<const io::CompiledMap> compiled;
   PointCloud map;
-  if (io::is_compiled_map(c.map_pcd)) {
+  std::vector<Eigen::Vector2f> planar_map;  // ndt.mode: 2d: an occupancy map's points, or a 3-D map's slice
+  if (c.planar_2d) {
+    if (io::is_compiled_map(c.map_pcd) || c.map_tiles)
+      throw std::runtime_error(c.file + ": ndt.mode: 2d takes an occupancy map (.yaml), a PCD or a tile directory, not " +
+                               c.map_pcd + (c.map_tiles ? " with map.tiles" : ""));
+    planar_map = io::read_planar_map_points(c.map_pcd, c.map_z_min, c.map_z_max);
+    std::vector<Eigen::Vector3f> shown;
+    shown.reserve(planar_map.size());
+    for (const auto& p : planar_map) shown.emplace_back(p.x(), p.y(), 0.f);
+    map = xyz_cloud(shown);
+  } else if (io::is_compiled_map(c.map_pcd)) {
     compiled = std::make_shared<const io::CompiledMap>(c.map_pcd);
   } else {
     if (c.map_tiles) throw std::runtime_error(c.file + ": map.tiles needs a compiled map (ndtloc map compile), not " + c.map_pcd);
@@ -146,7 +158,8 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(c.file + ": " + e.what());
   }
-  if (!compiled) d.session->build_map(*PointView::of(map));
+  if (c.planar_2d) d.session->set_maps_2d(NdtPyramid2d::build(planar_map, c.pyramid_2d(), c.map_2d));
+  else if (!compiled) d.session->build_map(*PointView::of(map));
   else if (c.map_tiles)
     // /map follows the tiles: each set's voxel means, latched, for viewers (set once DDS is up).
     d.session->use_tiles(compiled, *c.map_tiles, [&d](const NdtMap& m) {
@@ -157,8 +170,9 @@ Daemon::Daemon(RunConfig config) : impl_(std::make_unique<Impl>(std::move(config
       alone.execute([&] { d.publish_map(d.held_map); });
     });
   else d.session->set_maps(NdtPyramid{io::read_compiled_levels(*compiled)});
-  if (d.session->map().empty())
-    throw std::runtime_error(c.map_pcd + ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points");
+  if (!d.session->has_map())
+    throw std::runtime_error(c.map_pcd + (c.planar_2d ? ": no 2-D cell of " + std::to_string(c.map_2d.cell) + " m has 3 points"
+                                                      : ": no voxel of " + std::to_string(c.map.resolution) + " m has enough points"));
   if (d.participant) {
     auto& p = *d.participant;
     if (c.viewer) {
@@ -290,7 +304,16 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   // The receive side: a thread of its own that never waits on the matcher (unless pausable).
   std::thread receiver;
   std::unique_ptr<transport::CloudSubscriber> cloud_subscriber;
-  if (c.source == "topic") {
+  std::optional<LaserScanSubscription> laser_scans;
+  if (c.source == "topic" && c.planar_2d) {
+    if (!d.participant) throw std::runtime_error(c.file + ": source.type topic needs dds.enabled");
+    laser_scans.emplace(*d.participant, c.lidar_topic, scan_qos(c.reliable), "ndtloc",
+                        [&](SensorScan&& s, const std::string&) -> std::string {
+                          s.sequence = scans;
+                          offer(std::move(s));
+                          return "";
+                        });
+  } else if (c.source == "topic") {
     if (!d.participant) throw std::runtime_error(c.file + ": source.type topic needs dds.enabled");
     cloud_subscriber = std::make_unique<transport::CloudSubscriber>(
         *d.participant, c.lidar_topic, scan_qos(c.reliable),
@@ -370,7 +393,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   summary.trajectory_lost = st.trajectory_lost;
   summary.skipped_scans = st.skipped;
   summary.max_tracked_error_m = st.max_tracked_error_m;
-  summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0);
+  summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0) + (laser_scans ? laser_scans->rejected() : 0);
   summary.latency_ms = st.latency_ms.summary();
   summary.tiles = d.session->tile_statistics();
   if (summary.tiles) summary.latency_while_tiles_load_ms = st.latency_while_tiles_load_ms.summary();

@@ -115,6 +115,8 @@ struct MatcherSession::Impl {
   struct BuiltMap {
     NdtPyramid maps;
     std::shared_ptr<const ScoreGrid> grid;
+    std::optional<NdtPyramid2d> planar;  // ndt.mode: 2d - the planar levels instead
+    std::size_t size() const { return planar ? planar->finest().size() : maps.finest().size(); }
   };
   std::optional<BuiltMap> pending_map;
   // Tiles of a compiled map instead of one map (declared after what its thread hands sets to).
@@ -173,12 +175,23 @@ struct MatcherSession::Impl {
         arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic),
         localizer(localizer_options(options)),
         global_ndt(localizer_options(options).ndt) {
+    // The 2-D NDT's search runs inline; its map has no global search grid.
+    if (options.planar_2d) options.localizer.background_search = false, options.global.enabled = false;
     if (options.localizer.background_search) search.emplace(options.localizer, global_options(options));
     options.map.kdtree = options.localizer.ndt.search == NeighbourSearch::Radius;  // only RADIUS uses it
   }
 
   BuiltMap build(PointView points) {
     Impl::BuiltMap b;
+    if (options.planar_2d) {
+      // The slice of the 3-D points at the scanner's height.
+      std::vector<Eigen::Vector2f> slice;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        if (points.finite(i) && points.z(i) >= options.map_z_min && points.z(i) <= options.map_z_max)
+          slice.emplace_back(points.x(i), points.y(i));
+      arena.execute([&] { b.planar = NdtPyramid2d::build(slice, options.pyramid_2d(), options.map_2d); });
+      return b;
+    }
     arena.execute([&] {
       const std::vector<double> levels = options.pyramid();
       b.maps = NdtPyramid::build(points, levels, options.map);
@@ -198,7 +211,8 @@ struct MatcherSession::Impl {
     options.map_resolutions.assign(levels.begin(), levels.end() - 1);
   }
   void use(BuiltMap b) {
-    localizer.set_maps(std::move(b.maps));
+    if (b.planar) localizer.set_maps_2d(std::move(*b.planar));
+    else localizer.set_maps(std::move(b.maps));
     grid = std::move(b.grid);
   }
   ~Impl() {
@@ -223,7 +237,8 @@ struct MatcherSession::Impl {
       // From the message's own columns (a cloud of doubles is converted once).
       const PointCloud cloud = with_float_xyz(std::move(offered));
       BuiltMap map = build(*PointView::of(cloud));
-      std::fprintf(stderr, "%s: map of %zu points, %zu voxels\n", log_name.c_str(), cloud.size(), map.maps.finest().size());
+      std::fprintf(stderr, "%s: map of %zu points, %zu %s\n", log_name.c_str(), cloud.size(), map.size(),
+                   map.planar ? "2-D cells" : "voxels");
       std::lock_guard swap(pending_mutex);
       pending_map = std::move(map);
     }
@@ -400,7 +415,13 @@ void MatcherSession::set_maps(NdtPyramid maps) {
   s.use(std::move(b));
 }
 void MatcherSession::build_map(PointView points) { impl_->use(impl_->build(points)); }
+void MatcherSession::set_maps_2d(NdtPyramid2d maps) {
+  Impl::BuiltMap b;
+  b.planar = std::move(maps);
+  impl_->use(std::move(b));
+}
 const NdtMap& MatcherSession::map() const { return impl_->localizer.map(); }
+bool MatcherSession::has_map() const { return !impl_->localizer.matcher().empty(); }
 
 void MatcherSession::use_tiles(std::shared_ptr<const io::CompiledMap> map, const TileLoadOptions& options,
                                std::function<void(const NdtMap&)> on_set) {
@@ -615,7 +636,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
       if (const auto p = s.gnss_start_pose(end)) localizer.set_initial_pose(end, *p), s.good_stamp = end;
     }
   }
-  if (localizer.map().empty()) return skip(sequence, end, "no map yet");
+  if (localizer.matcher().empty()) return skip(sequence, end, "no map yet");
   // Deskew (to the scan's last firing), downsample and match: the localizer's.
   const auto match_start = Clock::now();
   std::optional<Eigen::Isometry3d> odom_from_base;

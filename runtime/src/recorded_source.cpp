@@ -50,14 +50,17 @@ void read_bag(const RecordedSourceOptions& o, const std::function<bool()>& stop,
   if (topic < 0) throw std::runtime_error(o.bag + ": no topic " + o.topic);
   const io::BagTopic& t = bag->summary().topics[static_cast<std::size_t>(topic)];
   const io::msg::Type type = io::msg::type_of(t.type);
-  if (type != io::msg::Type::PointCloud2 && type != io::msg::Type::VelodyneScan && type != io::msg::Type::OusterPacket)
-    throw std::runtime_error(o.bag + ": " + o.topic + " is " + t.type + ", not a PointCloud2, VelodyneScan or Ouster PacketMsg");
+  if (type != io::msg::Type::PointCloud2 && type != io::msg::Type::VelodyneScan && type != io::msg::Type::OusterPacket &&
+      type != io::msg::Type::LaserScan)
+    throw std::runtime_error(o.bag + ": " + o.topic + " is " + t.type +
+                             ", not a PointCloud2, VelodyneScan, Ouster PacketMsg or LaserScan");
   bag->set_topic_filter({o.topic});
   drivers::ReplayClock clock(o.speed);
   std::vector<SensorScan> done;
   io::msg::PointCloud2 cloud_message;
   io::msg::VelodyneScan velodyne;
   io::msg::OusterPacket ouster;
+  io::msg::LaserScan laser;
   io::BagMessage m;
   const auto deliver = [&] {
     for (auto& s : done) offer(std::move(s));
@@ -73,6 +76,18 @@ void read_bag(const RecordedSourceOptions& o, const std::function<bool()>& stop,
           auto cloud = unpack_cloud(cloud_message.layout, error);
           std::optional<SensorScan> s;
           if (cloud) s = scan_of_cloud(*cloud, from_ns(cloud_message.header.stamp_ns), error);
+          if (!s) {
+            count(skipped, o.topic, error);
+            break;
+          }
+          s->completed = std::chrono::steady_clock::now();
+          offer(std::move(*s));
+          break;
+        }
+        case io::msg::Type::LaserScan: {
+          io::msg::decode(m.data, t.encoding, laser);
+          std::string error;
+          std::optional<SensorScan> s = scan_of_laser_scan(laser.scan, error);
           if (!s) {
             count(skipped, o.topic, error);
             break;

@@ -48,6 +48,13 @@ std::vector<double> SessionOptions::pyramid() const {
   return pyramid_levels(r);
 }
 
+std::vector<double> SessionOptions::pyramid_2d() const {
+  std::vector<double> r = map_cells;
+  if (r.empty()) r = {8 * map_2d.cell, 4 * map_2d.cell, 2 * map_2d.cell};
+  r.push_back(map_2d.cell);
+  return pyramid_levels(r);
+}
+
 namespace detail {
 
 void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptions& c) {
@@ -57,6 +64,15 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(map, "map", "resolutions", c.map_resolutions);
     for (const double v : c.map_resolutions)
       if (!(v >= c.map.resolution)) r.fail("map.resolutions", "every level is at least map.resolution (the finest)");
+    r.get(map, "map", "cell", c.map_2d.cell);
+    if (!(c.map_2d.cell > 0)) r.fail("map.cell", "must be positive");
+    r.get(map, "map", "overlapping", c.map_2d.overlapping);
+    r.get(map, "map", "cells", c.map_cells);
+    for (const double v : c.map_cells)
+      if (!(v >= c.map_2d.cell)) r.fail("map.cells", "every level is at least map.cell (the finest)");
+    r.get(map, "map", "z_min", c.map_z_min);
+    r.get(map, "map", "z_max", c.map_z_max);
+    if (!(c.map_z_min <= c.map_z_max)) r.fail("map.z_max", "must be at least map.z_min");
   }
   if (const YAML::Node g = root["global_search"]) {
     GlobalSearchSettings& o = c.global;
@@ -140,6 +156,12 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
   }
   NdtOptions& ndt = c.localizer.ndt;
   if (const YAML::Node n = root["ndt"]) {
+    std::string mode = c.planar_2d ? "2d" : "3d";
+    r.get(n, "ndt", "mode", mode);
+    if (mode != "2d" && mode != "3d") r.fail("ndt.mode", "'" + mode + "' is not 3d or 2d");
+    c.planar_2d = mode == "2d";
+    // The 2-D score's scale (localizer.min_nvtl and max_sigma_ratio override).
+    if (c.planar_2d) c.localizer.min_nvtl = kPlanarMinNvtl, c.localizer.max_sigma_ratio = kPlanarMaxSigmaRatio;
     r.get(n, "ndt", "step_size", ndt.step_size);
     r.get(n, "ndt", "trans_epsilon", ndt.trans_epsilon);
     r.get(n, "ndt", "max_iterations", ndt.max_iterations);
@@ -169,6 +191,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     if (c.queue == 0) r.fail("realtime.queue", "must hold at least one scan");
   }
   if (const YAML::Node o = root["output"]) r.path(o, "output", "trajectory", c.trajectory_out);
+  if (c.planar_2d && c.initial_pose_search)
+    r.fail("initial_pose", "search is the 3-D map's global search; with ndt.mode: 2d give the pose (or gnss)");
 }
 
 }  // namespace detail
@@ -218,7 +242,8 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   const YAML::Node map = root["map"];
   if (!map && need_source) r.fail("map", "missing (map: {pcd: FILE, resolution: 1.0})");
   if (map) {
-    r.only(map, "map", {"pcd", "path", "resolution", "resolutions", "display_leaf", "tiles", "max_memory_mb"});
+    r.only(map, "map", {"pcd", "path", "resolution", "resolutions", "display_leaf", "tiles", "max_memory_mb", "cell",
+                        "cells", "overlapping", "z_min", "z_max"});
     r.path(map, "map", "pcd", c.map_pcd);
     r.path(map, "map", "path", c.map_pcd);
     r.get(map, "map", "display_leaf", c.map_display_leaf);
@@ -256,7 +281,7 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   r.path(s, "source", "bag", c.bag);
   r.get(s, "source", "cloud_topic", c.bag_topic);
   if (c.source == "bag" && c.bag.empty()) r.fail("source.bag", "missing (a .bag, .db3, .mcap or rosbag2 directory)");
-  if (c.source == "bag" && c.bag_topic.empty()) r.fail("source.cloud_topic", "missing (the PointCloud2, VelodyneScan or Ouster packet topic)");
+  if (c.source == "bag" && c.bag_topic.empty()) r.fail("source.cloud_topic", "missing (the PointCloud2, VelodyneScan, Ouster packet or LaserScan topic)");
   // Odometry and a gyro from a recording: the source's own unless named.
   if (c.odometry_bag.empty()) c.odometry_bag = c.bag;
   if (c.imu_bag.empty()) c.imu_bag = c.bag;
@@ -306,7 +331,9 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
         const auto v = r.numbers(f, "filter", "leaf", 3);
         c.filter.leaf = Eigen::Vector3d(v[0], v[1], v[2]);
       }
-      if (!(c.filter.leaf.array() > 0).all()) r.fail("filter.leaf", "must be positive");
+      // 0: no downsampling (a planar scan's thousand readings are matched as they are).
+      if (!((c.filter.leaf.array() > 0).all() || (c.filter.leaf.array() == 0).all()))
+        r.fail("filter.leaf", "must be positive (or 0: no downsampling)");
     }
     r.get(f, "filter", "min_range", c.filter.min_range);
     r.get(f, "filter", "max_range", c.filter.max_range);

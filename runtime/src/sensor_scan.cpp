@@ -12,6 +12,30 @@ namespace ndtloc::runtime {
 
 // A cloud from /lidar_points as a scan: x, y, z and a per-point time field (offset from the header
 // stamp, seconds as float or double, or nanoseconds as an integer, as the ROS drivers write it).
+std::optional<SensorScan> scan_of_laser_scan(const LaserScan& scan, std::string& error) {
+  error = laser_scan_layout_error(scan);
+  if (!error.empty()) return std::nullopt;
+  std::vector<Eigen::Vector2f> xy;
+  std::vector<float> dt;
+  const LaserScanCounts counts = laser_scan_points(scan, xy, &dt);
+  if (xy.empty()) {
+    error = "no valid reading (" + std::to_string(counts.non_finite) + " not finite, " + std::to_string(counts.out_of_range) +
+            " out of range)";
+    return std::nullopt;
+  }
+  SensorScan s;
+  const double last = static_cast<double>(scan.time_increment) * static_cast<double>(scan.ranges.size() - 1);
+  s.start = scan.stamp;
+  s.end = scan.stamp + std::max(0.0, last);
+  s.points.reserve(xy.size());
+  s.dt.reserve(xy.size());
+  for (std::size_t i = 0; i < xy.size(); ++i) {
+    s.points.emplace_back(xy[i].x(), xy[i].y(), 0.f);
+    s.dt.push_back(static_cast<float>(dt[i] - std::max(0.0, last)));
+  }
+  return s;
+}
+
 std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, std::string& error) {
   std::vector<Eigen::Vector3f> xyz = finite_points(cloud);
   if (xyz.empty()) {

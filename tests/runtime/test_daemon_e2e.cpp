@@ -1157,6 +1157,87 @@ TEST_F(DaemonEndToEnd, TrucksHidingMostOfTheViewNeverGiveAWrongTrackingPose) {
   EXPECT_LE(clear["max_tracked_error_m"].get<double>(), 0.1);
 }
 
+// The planar demo end to end: `ndtloc sim drive2d` through the indoor flat (a 270-degree LaserScan
+// recording, its occupancy map), localized by `ndtloc run` with the bundled 2-D configuration
+// (ndt.mode: 2d, the map's YAML + PGM) as fast as it can: every scan tracked, close to the truth.
+// The planar drive of maps/indoor (sim drive2d), made once for the tests that use it.
+void simulate_planar_drive(const testing::TempDir& dir) {
+  if (std::filesystem::exists(dir.file("indoor/scans.mcap"))) return;
+  const std::string indoor = std::string(NDTLOC_SOURCE_DIR) + "/maps/indoor/";
+  const auto d = testing::run_command(cli("sim drive2d --quiet --world " + indoor + "world.yaml --route " + indoor +
+                                          "route.yaml --out " + dir.file("indoor")));
+  ASSERT_EQ(d.status, 0) << d.out;
+}
+
+TEST_F(DaemonEndToEnd, APlanarDriveIsLocalizedInItsOccupancyMap) {
+  const std::string indoor = std::string(NDTLOC_SOURCE_DIR) + "/maps/indoor/";
+  simulate_planar_drive(*dir_);
+  std::string c = std::regex_replace(ndtloc::text(indoor + "config.yaml"), std::regex("\\.\\./\\.\\./build/indoor/"),
+                                     dir_->file("indoor") + "/");
+  c = std::regex_replace(c, std::regex("speed: 1\\.0"), "speed: 0");
+  c = std::regex_replace(c, std::regex("trajectory: .*"), "trajectory: indoor.tum");
+  c = std::regex_replace(c, std::regex("report_json: .*"), "report_json: indoor.json");
+  std::ofstream(dir_->file("indoor.yaml")) << c;
+  const auto j = run(dir_->file("indoor.yaml"));
+  std::printf("planar drive: %d of %d scans tracked, ATE %.4f m, worst tracked %.4f m, yaw %.3f deg\n", j["tracking"].get<int>(),
+              j["processed"].get<int>(), j["ate_rmse"].get<double>(), j["max_tracked_error_m"].get<double>(),
+              j["yaw_rmse_deg"].get<double>());
+  EXPECT_GT(j["processed"].get<int>(), 200);
+  EXPECT_EQ(j["dropped"], 0);
+  EXPECT_EQ(j["tracking"], j["processed"]) << j.dump(2);
+  EXPECT_LE(j["ate_rmse"].get<double>(), 0.05) << j.dump(2);
+  EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.1);
+}
+
+// ndt_scanmatcher with ndt.mode: 2d: the planar drive's recording played over DDS (`ndtloc bag play`:
+// /scan as sensor_msgs/LaserScan, /odom, the scanner's mount on /tf_static), /map from pointcloud_map_loader
+// (the flat's survey map, a 3-D PCD) sliced at the scanner's height: the poses follow the truth.
+TEST_F(DaemonEndToEnd, TheScanmatcherIn2dTracksALaserScanTopic) {
+  simulate_planar_drive(*dir_);
+  const std::string world = std::string(NDTLOC_SOURCE_DIR) + "/maps/indoor/world.yaml";
+  const auto m = testing::run_command(cli("sim map --world " + world + " --spacing 0.05 --out " + dir_->file("indoor_map.pcd")));
+  ASSERT_EQ(m.status, 0) << m.out;
+  const std::string bin = bin_dir(), params = dir_->file("nodes2d.param.yaml");
+  std::ofstream(params) << "pointcloud_map_loader:\n  ros__parameters:\n    pcd_paths: [indoor_map.pcd]\n"
+                           "ndt_scanmatcher:\n  ros__parameters:\n    ndt: {mode: 2d, threads: 2}\n"
+                           "    map: {cell: 0.5, z_min: 0.2, z_max: 0.4}\n    input_topic: /scan\n    odometry: {topic: /odom}\n"
+                           "    ground_truth: indoor/ground_truth.tum\n    initial_pose: ground_truth\n"
+                           "    output: {trajectory: nodes2d.tum}\n    realtime: {queue: 300}\n";
+  const std::string domain = "ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " ";
+  auto start = [&](const std::string& node) {
+    return start_process(domain + bin + node + " --params-file " + params, dir_->file(node + "_2d.log"));
+  };
+  const int map_pid = start("pointcloud_map_loader"), matcher_pid = start("ndt_scanmatcher");
+  auto matcher_log = [&] {
+    std::ifstream l(dir_->file("ndt_scanmatcher_2d.log"));
+    return std::string((std::istreambuf_iterator<char>(l)), {});
+  };
+  for (int i = 0; i < 1200 && matcher_log().find("2-D cells") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_NE(matcher_log().find("2-D cells"), std::string::npos) << matcher_log();
+  const auto play = testing::run_command(domain + cli("bag play --wait 5 " + dir_->file("indoor/scans.mcap")));
+  EXPECT_EQ(play.status, 0) << play.out;
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  stop_process(matcher_pid), stop_process(map_pid);
+  const Trajectory poses = io::read_tum(dir_->file("nodes2d.tum"));
+  const Trajectory truth = io::read_tum(dir_->file("indoor/ground_truth.tum"));
+  ASSERT_GE(poses.poses.size(), 200u) << matcher_log();
+  double worst = 0, sum = 0;
+  std::size_t tracked = 0;
+  for (const StampedPose& p : poses.poses) {
+    const auto at = pose_at(truth, p.t, 0.05);
+    ASSERT_TRUE(at);
+    if (p.extra.back() != 1) continue;  // the state column: 1 tracking
+    ++tracked;
+    const double e = (p.pose.translation() - at->translation()).head<2>().norm();
+    worst = std::max(worst, e), sum += e;
+  }
+  std::printf("ndt_scanmatcher 2-D: %zu of %zu poses tracking, mean error %.4f m, worst %.4f m\n", tracked,
+              poses.poses.size(), sum / static_cast<double>(std::max<std::size_t>(1, tracked)), worst);
+  EXPECT_GE(tracked, poses.poses.size() * 95 / 100) << matcher_log();
+  EXPECT_LE(worst, 0.1);
+}
+
 // The node pipeline under faults: 8 s into the drive the voxel_filter is killed (SIGKILL: a DDS
 // peer dying mid-stream, its participant never saying goodbye) and started again 3 s later; at 18 s
 // pointcloud_map_loader is restarted with a map of another place (the mirrored town), which /map now

@@ -97,7 +97,11 @@ class MatcherSession {
   // A new map's points from any thread (a /map message): built on the session's own thread, swapped
   // in before the next scan once built; a newer offer replaces one not yet built.
   void offer_map(PointCloud points);
-  const NdtMap& map() const;
+  // ndt.mode: 2d - planar levels made elsewhere (an occupancy map's), coarsest first; build_map and
+  // offer_map make them from a 3-D map's slice (map.z_min .. map.z_max) themselves.
+  void set_maps_2d(NdtPyramid2d maps);
+  const NdtMap& map() const;  // the finest 3-D level (empty in 2-D mode)
+  bool has_map() const;       // a map to match in, 3-D or 2-D
   // A compiled map's tiles around the vehicle (TileLoader), instead of one map: the first set now,
   // around the configured start (the initial pose, the ground truth's first pose; else the middle
   // of the map), the next ones put together off the matching thread as the car moves and swapped

@@ -1,6 +1,7 @@
 // Scans out of recordings for the daemon's receive thread: a folder of scans with their times
-// (source.type: scans), or a bag's cloud or packet topic (source.type: bag: sensor_msgs/PointCloud2,
-// velodyne_msgs/VelodyneScan, Ouster PacketMsg), paced by their stamps or as fast as possible.
+// (source.type: scans), or a bag's cloud, packet or planar scan topic (source.type: bag:
+// sensor_msgs/PointCloud2, velodyne_msgs/VelodyneScan, Ouster PacketMsg, sensor_msgs/LaserScan),
+// paced by their stamps or as fast as possible.
 #pragma once
 
 #include <cstdint>

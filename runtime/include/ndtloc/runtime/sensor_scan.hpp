@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "ndtloc/core/laser_scan.hpp"
 #include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/core/stamp.hpp"
 #include "ndtloc/drivers/scan_decoder.hpp"
@@ -36,6 +37,11 @@ using drivers::SensorScan;
 // the ROS drivers write them; absolute seconds are recognised). nullopt and `error` for a cloud
 // without finite points.
 std::optional<SensorScan> scan_of_cloud(const PointCloud& cloud, double stamp, std::string& error);
+// A planar scanner's sweep (sensor_msgs/LaserScan) as a scan: its valid readings as points (x, y, 0)
+// in the scanner's frame, each timed from its beam (stamp + i * time_increment), the scan ending at
+// its last beam. nullopt and `error` for a malformed layout (core's laser_scan_layout_error) or a
+// sweep without a valid reading.
+std::optional<SensorScan> scan_of_laser_scan(const LaserScan& scan, std::string& error);
 // The scan as a cloud for /lidar_points stamped at the scan's end: x, y, z, intensity (float32),
 // ring (uint16) and time (float32 seconds from `end`, <= 0), velodyne_pointcloud's PointXYZIRT
 // layout (zeros where the scan has no intensity or ring). scan_of_cloud reads intensity and ring back.

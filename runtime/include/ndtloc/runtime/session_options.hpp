@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "ndtloc/core/global_search.hpp"
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/ndt_map.hpp"
+#include "ndtloc/core/ndt_map_2d.hpp"
 #include "ndtloc/core/pose.hpp"
 #include "ndtloc/runtime/gnss_start.hpp"
 
@@ -40,6 +42,17 @@ struct GlobalSearchSettings {
 
 struct SessionOptions {
   NdtMapOptions map;                     // map.resolution
+  // ndt.mode: 2d - a single-plane scanner (sensor_msgs/LaserScan) matched with the 2-D NDT in a
+  // planar map of map.cell cells (map.overlapping: Biber and Straßer's four grids), made from an
+  // occupancy map or from the points of a 3-D map with map.z_min <= z <= map.z_max. The search
+  // runs inline, and there is no global search (initial_pose: search is refused).
+  bool planar_2d = false;
+  NdtMap2dOptions map_2d;
+  // map.cells: the 2-D levels matched coarse to fine (map.cell is always the finest); empty: 8, 4
+  // and 2 times map.cell, and it (0.5 m: 4, 2, 1, 0.5 - the levels that brought 0.5 m / 10 degree
+  // offsets back on the indoor and street scenes, where two levels did not in the street).
+  std::vector<double> map_cells;
+  double map_z_min = -std::numeric_limits<double>::infinity(), map_z_max = std::numeric_limits<double>::infinity();
   // map.resolutions: the levels matched coarse to fine (map.resolution is always the finest);
   // empty: 4 and 2 times map.resolution, and it.
   std::vector<double> map_resolutions;
@@ -93,8 +106,9 @@ struct SessionOptions {
 
   std::string trajectory_out;            // TUM with latency_ms, iterations, nvtl, state columns, streamed
 
-  // The pyramid's resolutions, coarsest first, map.resolution last.
+  // The pyramid's resolutions, coarsest first, map.resolution last; the 2-D levels likewise.
   std::vector<double> pyramid() const;
+  std::vector<double> pyramid_2d() const;
   // Whether /tf must be listened to for these options.
   bool needs_tf() const { return publish_map_to_odom || odometry_from_tf; }
 };

@@ -8,6 +8,7 @@ add_executable(ndtloc_bench
   bench_global_search.cpp
   bench_drivers.cpp
   bench_ndt.cpp
+  bench_ndt_2d.cpp
   bench_pcd.cpp
   bench_maps.cpp
   bench_viewer.cpp

@@ -109,7 +109,13 @@ FusionConfig read_fusion_config(const RosParameters& parameters) {
     std::vector<int> numbers;
     for (const std::string& n : names) {
       std::smatch m;
-      if (std::regex_match(n, m, topic_key)) numbers.push_back(std::stoi(m[1]));
+      if (!std::regex_match(n, m, topic_key)) continue;
+      // robot_localization numbers its sensors odom0, odom1, ...: a number of more digits than any
+      // configuration has is refused (found by fuzz_config: stoi of 120 eights threw out_of_range).
+      if (m[1].length() > 4)
+        throw std::runtime_error(parameters.file() + ": " + parameters.node() + ": parameter '" + n.substr(0, 40) +
+                                 "...': a sensor number of more than 4 digits");
+      numbers.push_back(std::stoi(m[1]));
     }
     std::sort(numbers.begin(), numbers.end());
     for (int number : numbers) {

@@ -210,6 +210,42 @@ TEST(RunConfig, FusionFiltersInlineOrFromAParameterFile) {
 }
 
 // static_transform_publisher's two forms give the same transform; frames as tf2 names them.
+// Found by fuzz_config: a sensor key of 121 digits (odom888...0) made stoi throw out_of_range, an
+// exception that is not a refusal. Now refused naming the file, the node and the key.
+TEST(RunConfig, ASensorNumberOfManyDigitsIsRefused) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("f.yaml")) << "ekf:\n  ros__parameters:\n    frequency: 50.0\n    odom" << std::string(120, '8')
+                                    << "0: /odom\n    odom0: /odom\n";
+  const std::string why = testing::refusal([&] { (void)runtime::read_fusion_parameter_file(dir.file("f.yaml")); });
+  EXPECT_NE(why.find("f.yaml: ekf: parameter 'odom8888"), std::string::npos) << why;
+  EXPECT_NE(why.find("a sensor number of more than 4 digits"), std::string::npos) << why;
+}
+
+// ndt.mode: 2d - the planar map's settings, the 2-D thresholds by default, a search start refused.
+TEST(RunConfig, TheTwoDimensionalModeReads) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("c.yaml")) << "map: {path: m.yaml, cell: 0.25, cells: [2, 1], z_min: 0.1, z_max: 0.5}\n"
+                                       "source: {type: bag, bag: s.mcap, cloud_topic: /scan}\nndt: {mode: 2d}\n"
+                                       "filter: {leaf: 0}\n";
+  const runtime::RunConfig c = runtime::read_run_config(dir.file("c.yaml"), true);
+  EXPECT_TRUE(c.planar_2d);
+  EXPECT_EQ(c.map_2d.cell, 0.25);
+  EXPECT_TRUE(c.map_2d.overlapping);
+  EXPECT_EQ(c.pyramid_2d(), (std::vector<double>{2, 1, 0.25}));
+  EXPECT_EQ(c.map_z_min, 0.1);
+  EXPECT_EQ(c.localizer.min_nvtl, kPlanarMinNvtl);
+  EXPECT_EQ(c.localizer.max_sigma_ratio, kPlanarMaxSigmaRatio);
+  EXPECT_EQ(c.filter.leaf, Eigen::Vector3d::Zero());
+  const auto refused = [&](const std::string& yaml) {
+    std::ofstream(dir.file("bad.yaml")) << yaml;
+    return testing::refusal([&] { (void)runtime::read_run_config(dir.file("bad.yaml"), false); });
+  };
+  EXPECT_NE(refused("ndt: {mode: 2.5d}\n").find("ndt.mode"), std::string::npos);
+  EXPECT_NE(refused("ndt: {mode: 2d}\ninitial_pose: search\n").find("with ndt.mode: 2d give the pose"), std::string::npos);
+  EXPECT_NE(refused("map: {cell: 0.5, cells: [0.25]}\n").find("map.cells"), std::string::npos);
+  EXPECT_NE(refused("map: {z_min: 1, z_max: 0}\n").find("map.z_max"), std::string::npos);
+}
+
 TEST(StaticTransform, BothFormsOfTheCommandLine) {
   const auto rpy = runtime::parse_static_transform("0 -0.3 0.52 -1.5707963267948966 0 1.5707963267948966 /base_link imu_link");
   const auto q = runtime::parse_static_transform("0 -0.3 0.52 -0.5 -0.5 0.5 0.5 base_link imu_link");

@@ -109,25 +109,12 @@ NdtRegistration2d& NdtRegistration2d::operator=(NdtRegistration2d&&) noexcept = 
 template <class Point>
 NdtResult NdtRegistration2d::run(const NdtMap2d& map, std::span<const Point> source, const Eigen::Isometry3d& guess,
                                  double step_scale) const {
-  NdtOptions o = options_;
-  o.step_size *= step_scale;
-  o.trans_epsilon *= step_scale;
+  const NdtOptions o = detail::scaled(options_, step_scale);
+  const NdtConstants k = ndt_constants(map.cell_size(), o.outlier_ratio, 2);
   return detail::timed_in(arena_ ? &arena_->arena : nullptr, [&] {
-    NdtResult r;
-    r.pose = guess;
-    r.source_points = source.size();
-    auto invalid = [&](std::string_view message) {
-      r.reason = StopReason::InvalidInput;
-      r.message = message;
-      return r;
-    };
-    if (source.empty()) return invalid("the scan is empty");
-    if (map.empty()) return invalid("the 2-D map has no cell with a distribution");
-    if (!guess.matrix().allFinite()) return invalid("the initial guess is not finite");
-    const NdtConstants k = ndt_constants(map.cell_size(), o.outlier_ratio, 2);
-    return detail::newton_ascent(o, true, source.size(), guess, [&](const Vector6d& at) {
-      return evaluate(map, source, at, k, NdtTerms::Hessian);
-    });
+    return detail::checked_ascent(o, true, source.size(), map.empty(), "the scan is empty",
+                                  "the 2-D map has no cell with a distribution", guess,
+                                  [&](const Vector6d& at) { return evaluate(map, source, at, k, NdtTerms::Hessian); });
   });
 }
 

@@ -37,31 +37,19 @@ NdtRegistration& NdtRegistration::operator=(NdtRegistration&&) noexcept = defaul
 
 NdtResult NdtRegistration::align(const NdtMap& map, std::span<const Eigen::Vector3f> source,
                                  const Eigen::Isometry3d& guess, double step_scale) const {
-  NdtOptions o = options_;
-  o.step_size *= step_scale;
-  o.trans_epsilon *= step_scale;
-  return detail::timed_in(arena_ ? &arena_->arena : nullptr, [&] { return run(o, map, source, guess); });
+  return detail::timed_in(arena_ ? &arena_->arena : nullptr,
+                          [&] { return run(detail::scaled(options_, step_scale), map, source, guess); });
 }
 
 NdtResult NdtRegistration::run(const NdtOptions& o, const NdtMap& map, std::span<const Eigen::Vector3f> source,
                                const Eigen::Isometry3d& guess) const {
-  NdtResult r;
-  r.pose = guess;
-  r.source_points = source.size();
-  auto invalid = [&](std::string_view message) {
-    r.reason = StopReason::InvalidInput;
-    r.message = message;
-    return r;
-  };
-  if (source.empty()) return invalid("the source cloud is empty");
-  if (map.empty()) return invalid("the map has no voxel with a Gaussian");
-  if (!guess.matrix().allFinite()) return invalid("the initial guess is not finite");
-  const NdtConstants k = ndt_constants(map.resolution(), o.outlier_ratio);
   // Full derivatives at every evaluation: the accepted line-search trial then already carries the
   // Hessian of the next iteration.
-  return detail::newton_ascent(o, o.planar, source.size(), guess, [&](const Vector6d& at) {
-    return evaluate_ndt(map, source, at, o.search, k, NdtTerms::Hessian, o.simd);
-  });
+  const NdtConstants k = ndt_constants(map.resolution(), o.outlier_ratio);
+  return detail::checked_ascent(o, o.planar, source.size(), map.empty(), "the source cloud is empty",
+                                "the map has no voxel with a Gaussian", guess, [&](const Vector6d& at) {
+                                  return evaluate_ndt(map, source, at, o.search, k, NdtTerms::Hessian, o.simd);
+                                });
 }
 
 }  // namespace ndtloc

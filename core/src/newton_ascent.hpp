@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <string_view>
+#include <utility>
 
 #include <chrono>
 
@@ -200,6 +201,33 @@ NdtResult newton_ascent(const NdtOptions& o, bool planar, std::size_t source_siz
     if (stalled >= 3) return finish(StopReason::Converged, "the line search made no progress for 3 iterations");
   }
   return finish(StopReason::MaxIterations, "max_iterations reached");
+}
+
+// The options of a level `step_scale` times the finest's: longer steps, a coarser epsilon.
+inline NdtOptions scaled(NdtOptions o, double step_scale) {
+  o.step_size *= step_scale;
+  o.trans_epsilon *= step_scale;
+  return o;
+}
+
+// What no iteration can start from - an empty source (`no_source`), a map without distributions
+// (`no_map`), a guess that is not finite - gives a result with the reason and the guess as pose;
+// anything else is newton_ascent's.
+template <class Evaluate>
+NdtResult checked_ascent(const NdtOptions& o, bool planar, std::size_t source_size, bool map_empty,
+                         std::string_view no_source, std::string_view no_map, const Eigen::Isometry3d& guess,
+                         Evaluate&& evaluate) {
+  std::string_view invalid;
+  if (source_size == 0) invalid = no_source;
+  else if (map_empty) invalid = no_map;
+  else if (!guess.matrix().allFinite()) invalid = "the initial guess is not finite";
+  if (invalid.empty()) return newton_ascent(o, planar, source_size, guess, std::forward<Evaluate>(evaluate));
+  NdtResult r;
+  r.pose = guess;
+  r.source_points = source_size;
+  r.reason = StopReason::InvalidInput;
+  r.message = invalid;
+  return r;
 }
 
 }  // namespace ndtloc::detail

@@ -2,6 +2,7 @@
 // simulator's packet encoders, the message encoders, the writers of PCD, pcap and MCAP), with each
 // harness's selector byte in front where it has one. scripts/fuzz.sh adds files from maps/ and,
 // when there, ../shared/data.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
       io::msg::encode(message, enc, bytes);
       seed("fuzz_ros_messages", std::string(io::msg::ros2_name(type)).substr(0, 3) + std::to_string(static_cast<int>(type)) +
                                     (enc == io::MessageEncoding::Cdr ? "_cdr" : "_ros1"),
-           bytes, static_cast<int>(type) - 1 + (enc == io::MessageEncoding::Cdr ? 9 : 0));
+           bytes, static_cast<int>(type) - 1 + (enc == io::MessageEncoding::Cdr ? 10 : 0));
     }
   };
   {
@@ -138,6 +139,13 @@ int main(int argc, char** argv) {
     io::msg::OusterPacket op;
     op.buf = packets[0];
     blobs(io::msg::Type::OusterPacket, op);
+    io::msg::LaserScan ls;
+    ls.header.frame_id = "laser";
+    ls.scan.angle_min = -1.5f, ls.scan.angle_max = 1.5f, ls.scan.angle_increment = 1.0f;
+    ls.scan.range_min = 0.1f, ls.scan.range_max = 30.f;
+    ls.scan.ranges = {1.f, 2.f, INFINITY, 0.05f};
+    ls.scan.intensities = {10.f, 20.f, 0.f, 5.f};
+    blobs(io::msg::Type::LaserScan, ls);
   }
 
   // DDS messages (selector = the type's place in NDTLOC_TOPIC_MESSAGES), a PointCloud2 with points.

@@ -10,6 +10,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "gaussian_fit.hpp"
 #include "voxel_sort.hpp"
 
 namespace ndtloc {
@@ -60,32 +61,12 @@ struct CallbackResultSet {
 
 namespace {
 
-// Mean and conditioned covariance of one voxel's points (Magnusson eq. 6.2, 6.3, 6.11); false when the
-// points do not span a valid Gaussian.
+// One voxel's Gaussian (gaussian_fit.hpp).
 bool fit_gaussian(const PointView& points, std::span<const std::uint32_t> idx, double ratio,
                   NdtVoxel& voxel, Eigen::Matrix3d& covariance) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (std::uint32_t i : idx) mean += points[i].cast<double>();
-  mean /= static_cast<double>(idx.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (std::uint32_t i : idx) {
-    const Eigen::Vector3d d = points[i].cast<double>() - mean;
-    cov.noalias() += d * d.transpose();
-  }
-  cov /= static_cast<double>(idx.size() - 1);  // sample covariance, as PCL
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  if (eig.info() != Eigen::Success) return false;
-  Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
-  if (!(lambda[2] > 0) || !lambda.allFinite()) return false;
-  // PCL drops voxels whose smallest eigenvalue comes out a rounding error below zero (a perfect plane);
-  // raising it to the floor like any other small eigenvalue keeps them.
-  const double floor = ratio * lambda[2];
-  lambda = lambda.cwiseMax(floor);
-  const Eigen::Matrix3d& v = eig.eigenvectors();
-  covariance = v * lambda.asDiagonal() * v.transpose();
-  voxel.mean = mean;
-  voxel.inverse_covariance = v * lambda.cwiseInverse().asDiagonal() * v.transpose();
-  return voxel.inverse_covariance.allFinite();
+  return detail::fit_gaussian<3>(
+      idx, [&](std::uint32_t i) -> Eigen::Vector3d { return points[i].cast<double>(); }, ratio, voxel.mean, covariance,
+      voxel.inverse_covariance);
 }
 
 }  // namespace

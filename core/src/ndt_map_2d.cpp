@@ -9,34 +9,18 @@
 #include <tbb/parallel_for.h>
 
 #include "ndtloc/core/ndt_pyramid.hpp"
+#include "gaussian_fit.hpp"
 #include "voxel_sort.hpp"
 
 namespace ndtloc {
 namespace {
 
-// Mean and conditioned covariance of one cell's points (Biber and Straßer's q and Σ; the conditioning
-// is Magnusson's eq. 6.11); false when they do not span a distribution.
+// One cell's Gaussian (gaussian_fit.hpp): Biber and Straßer's q and Σ, conditioned as the 3-D map's.
 bool fit_gaussian_2d(std::span<const Eigen::Vector2f> points, std::span<const std::uint32_t> idx, double ratio,
                      NdtCell2d& cell, Eigen::Matrix2d& covariance) {
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (std::uint32_t i : idx) mean += points[i].cast<double>();
-  mean /= static_cast<double>(idx.size());
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (std::uint32_t i : idx) {
-    const Eigen::Vector2d d = points[i].cast<double>() - mean;
-    cov.noalias() += d * d.transpose();
-  }
-  cov /= static_cast<double>(idx.size() - 1);  // sample covariance, as the 3-D map
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-  if (eig.info() != Eigen::Success) return false;
-  Eigen::Vector2d lambda = eig.eigenvalues();  // ascending
-  if (!(lambda[1] > 0) || !lambda.allFinite()) return false;  // all points on one spot
-  lambda = lambda.cwiseMax(ratio * lambda[1]);
-  const Eigen::Matrix2d& v = eig.eigenvectors();
-  covariance = v * lambda.asDiagonal() * v.transpose();
-  cell.mean = mean;
-  cell.inverse_covariance = v * lambda.cwiseInverse().asDiagonal() * v.transpose();
-  return cell.inverse_covariance.allFinite();
+  return detail::fit_gaussian<2>(
+      idx, [&](std::uint32_t i) -> Eigen::Vector2d { return points[i].cast<double>(); }, ratio, cell.mean, covariance,
+      cell.inverse_covariance);
 }
 
 }  // namespace

@@ -12,15 +12,14 @@
 #include <Eigen/Geometry>
 
 #include "ndtloc/io/trajectory.hpp"
+#include "ndtloc/runtime/say_sparingly.hpp"
 
 namespace ndtloc::runtime {
 
 inline void stream_pose(io::TumWriter& writer, std::string_view who, double t, const Eigen::Isometry3d& pose,
                         std::span<const double> extra) {
   if (writer.try_write(t, pose, extra)) return;
-  std::size_t n = writer.lost();
-  while (n % 10 == 0) n /= 10;
-  if (n == 1)
+  if (worth_saying(writer.lost()))
     std::fprintf(stderr, "%.*s: %s: %zu poses not written: %s; localization goes on\n", static_cast<int>(who.size()),
                  who.data(), writer.path().c_str(),
                  writer.lost(), std::strerror(writer.error()));

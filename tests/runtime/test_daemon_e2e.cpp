@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/core/pose.hpp"
 #include "ndtloc/core/stamp.hpp"
 #include "ndtloc/io/mcap_writer.hpp"
@@ -640,7 +641,8 @@ PoseComparison compare_poses(const Trajectory& a, const Trajectory& b) {
 
 // The same drive through the separate processes (lidar_driver -> voxel_filter -> ndt_scanmatcher,
 // pointcloud_map_loader for /map) gives the daemon's poses; the map loader restarted mid-run changes
-// nothing; an empty and a malformed cloud on /lidar_points are skipped and the filter carries on.
+// nothing; an empty and a malformed cloud on /lidar_points, and one no odometry can deskew, are
+// skipped and the filter carries on.
 TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
   const std::string bin = bin_dir();
   const std::string params = dir_->file("nodes.param.yaml");
@@ -690,12 +692,24 @@ TEST_F(DaemonEndToEnd, NodeProcessesGiveTheDaemonsPoses) {
     auto malformed = transport::to_point_cloud2(std::vector<Eigen::Vector3f>{{1, 2, 3}, {4, 5, 6}}, h);
     malformed.data().resize(5);  // shorter than width * point_step
     w.write(malformed);
+    // Points with firing times, after the drive: no odometry will ever cover them, so they cannot
+    // be deskewed (the filter waits its odometry_wait_ms, 5 s, for it).
+    PointCloud timed({{"x", ScalarType::Float32, 1}, {"y", ScalarType::Float32, 1}, {"z", ScalarType::Float32, 1},
+                      {"time", ScalarType::Float32, 1}}, 3);
+    for (int i = 0; i < 3; ++i) {
+      timed.column<float>("x")[i] = 10.0F * static_cast<float>(i + 1);
+      timed.column<float>("time")[i] = -0.05F * static_cast<float>(2 - i);
+    }
+    h.stamp(transport::to_time(to_ns(io::read_tum(dir_->file("drive/ground_truth.tum")).poses.back().t + 100)));
+    w.write(transport::to_point_cloud2(timed, h));
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
   stop(filter_pid), stop(matcher_pid), stop(map_pid);
   std::ifstream log(dir_->file("voxel_filter.log"));
   const std::string filter_log((std::istreambuf_iterator<char>(log)), {});
-  EXPECT_NE(filter_log.find("2 skipped: 1 did not convert, 1 without points"), std::string::npos) << filter_log;
+  EXPECT_NE(filter_log.find("3 skipped: 1 did not convert, 1 without points, 1 without odometry to deskew them"),
+            std::string::npos) << filter_log;
+  EXPECT_NE(filter_log.find("skipped the cloud of"), std::string::npos) << filter_log;
 
   const Trajectory nodes = io::read_tum(dir_->file("nodes.tum"));
   run(config("reference", "ground_truth"));
@@ -1300,13 +1314,18 @@ TEST_F(DaemonEndToEnd, APeerDyingAndAnotherMapRepublishedNeverGiveAWrongTracking
     if (p.t >= gap_end && p.t < gap_end + 4 && tracking) ++tracked_after_gap;
     if (p.t - t0 > 26 && tracking) ++tracked_last;
   }
+  // The restarted filter's own account (its first clouds may come before any odometry to deskew them).
+  const std::string again = ndtloc::text(dir_->file("filter_again.log"));
+  const std::size_t published = again.find(" clouds published"),
+                    summary = published == std::string::npos ? published : again.rfind(' ', published - 1) + 1;
   std::printf("faults: %d poses before the kill, none for %.1f s, %d of the 40 after tracked, %d tracked after 26 s, "
-              "worst tracked %.3f m (%.1f s in)\n", before, gap, tracked_after_gap, tracked_last, worst, worst_at);
+              "worst tracked %.3f m (%.1f s in); the filter again: %s\n", before, gap, tracked_after_gap, tracked_last,
+              worst, worst_at, summary == std::string::npos ? "?" : again.substr(summary, again.find('\n', summary) - summary).c_str());
   EXPECT_GE(before, 40);
   EXPECT_GE(gap, 1.5);               // 3 s gone, less the scans it had and the time to be found again
   EXPECT_GE(tracked_after_gap, 36);  // tracking again at once
   EXPECT_EQ(tracked_last, 0) << matcher_log;
-  EXPECT_LE(worst, 0.3);
+  EXPECT_LE(worst, 0.3) << again << matcher_log;
 }
 
 }  // namespace

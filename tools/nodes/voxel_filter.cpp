@@ -1,7 +1,8 @@
 // voxel_filter: /lidar_points -> /downsampled_pointcloud. Crops by range in the sensor frame, moves
 // the points into base_link, deskews them to the scan's last firing when wheel odometry is given
 // (per-point times from the cloud's time field), and keeps one centroid per voxel of leaf_size.
-// Clouds that do not convert or hold no points are counted and skipped.
+// Clouds that do not convert, hold no points or (deskewing) have no odometry over their firings
+// are counted and skipped.
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include "ndtloc/runtime/qos.hpp"
 #include "ndtloc/runtime/node_main.hpp"
 #include "ndtloc/runtime/run_config.hpp"
+#include "ndtloc/runtime/say_sparingly.hpp"
 #include "ndtloc/runtime/scan_queue.hpp"
 #include "ndtloc/runtime/sensor_scan.hpp"
 #include "ndtloc/runtime/stop_signal.hpp"
@@ -59,7 +61,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   };
   runtime::BoundedQueue<Input> queue(static_cast<std::size_t>(std::max(1, p.integer("queue_size", 2))), true);
   std::atomic<std::uint64_t> dropped{0};
-  std::uint64_t skipped = 0, published = 0;
+  std::uint64_t skipped = 0, not_deskewed = 0, published = 0;
   transport::CloudSubscriber input(participant, p.text("input_topic", "/lidar_points"), qos,
                                    [&](PointCloud&& cloud, const std_msgs::msg::Header& header) {
                                      dropped += queue.push({std::move(cloud), header});
@@ -80,15 +82,24 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
         continue;
       }
       runtime::to_base_frame(*scan, base_from_sensor, min_range, max_range, points, dt);
-      if (odometry) {
+      const double from = previous_end >= 0 ? std::min(previous_end, scan->start) : scan->start;
+      previous_end = scan->end;
+      if (odometry && scan->end > scan->start) {
         // Deskew with the wheels' motion since the last scan; wait a little for it to cover this one.
         odometry->wait_past(scan->end, std::chrono::duration<double, std::milli>(odometry_wait_ms));
-        Twist twist;
-        const double from = previous_end >= 0 ? std::min(previous_end, scan->start) : scan->start;
-        if (const auto w = odometry->mean_twist(from, scan->end)) twist = *w;
-        deskew(points, dt, twist, points);
+        const auto twist = odometry->mean_twist(from, scan->end);
+        if (!twist) {
+          // Published as it is, a moving sensor's cloud would be smeared by its motion (a metre at
+          // 10 m/s), and matched as if it were not: not published (a filter started mid-drive
+          // has no odometry for its first cloud; odometry that stopped has none for any).
+          if (runtime::worth_saying(++not_deskewed))
+            std::fprintf(stderr, "voxel_filter: skipped the cloud of %.3f s: no odometry on %s over its firings from %.3f s "
+                         "(%llu so far)\n", scan->end, odometry_topic.c_str(), from,
+                         static_cast<unsigned long long>(not_deskewed));
+          continue;
+        }
+        deskew(points, dt, *twist, points);
       }
-      previous_end = scan->end;
       const std::vector<Eigen::Vector3f> filtered = grid.filter(points);
       std_msgs::msg::Header out;
       out.stamp(in->header.stamp());  // the scan's last firing, as it came
@@ -104,9 +115,11 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   queue.close();
   worker.join();
   if (dropped) std::fprintf(stderr, "voxel_filter: %llu clouds dropped (queue full)\n", static_cast<unsigned long long>(dropped.load()));
-  std::fprintf(stderr, "voxel_filter: %llu clouds published, %llu skipped: %llu did not convert, %llu without points\n",
-               static_cast<unsigned long long>(published), static_cast<unsigned long long>(skipped + input.rejected()),
-               static_cast<unsigned long long>(input.rejected()), static_cast<unsigned long long>(skipped));
+  std::fprintf(stderr, "voxel_filter: %llu clouds published, %llu skipped: %llu did not convert, %llu without points, "
+               "%llu without odometry to deskew them\n", static_cast<unsigned long long>(published),
+               static_cast<unsigned long long>(skipped + not_deskewed + input.rejected()),
+               static_cast<unsigned long long>(input.rejected()), static_cast<unsigned long long>(skipped),
+               static_cast<unsigned long long>(not_deskewed));
 }
 
 }  // namespace

@@ -1,9 +1,8 @@
 # transport: ROS-2-compatible messages over Fast DDS. Depends on core.
 #
 # The message code is generated at build time by fastddsgen from idl/<pkg>/msg/<Name>.idl (never
-# checked in). fastddsgen writes every included type again, flat, next to the one asked for; each
-# file is generated into a scratch directory and only its own four files are kept, in
-# gen/<pkg>/msg/, which is what the generated #includes expect.
+# checked in), all in one run into a scratch directory, from which each type's four files are
+# copied to gen/<pkg>/msg/, which is what the generated #includes expect.
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_program(FASTDDSGEN fastddsgen)
@@ -60,28 +59,38 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${all_idl})
 ndtloc_type_hashes(${idl_dir} "${NDTLOC_MESSAGES}" type_hashes)
 file(CONFIGURE OUTPUT ${gen_dir}/ndtloc_type_hashes.hpp @ONLY CONTENT
      "// Generated from idl/ by type_hashes.cmake: do not edit.\n#pragma once\n\n#define NDTLOC_TYPE_HASHES(X) \\\n@type_hashes@\n")
+# One fastddsgen run for every message: a JVM started once (25 s here for all 40, against 4.6 s
+# for each of 40 runs). It writes each type flat into one scratch directory; each type's own four
+# files are then copied to gen/<pkg>/msg/.
 set(generated_sources)
+set(generated_files)
+set(idl_inputs)
+set(copy_commands)
+set(scratch ${CMAKE_CURRENT_BINARY_DIR}/gen_scratch)
+list(LENGTH NDTLOC_MESSAGES message_count)
 foreach(msg IN LISTS NDTLOC_MESSAGES)
   get_filename_component(name ${msg} NAME)
   get_filename_component(pkg_dir ${msg} DIRECTORY)
-  set(scratch ${CMAKE_CURRENT_BINARY_DIR}/gen_scratch/${msg})
-  file(MAKE_DIRECTORY ${scratch})
   set(out ${gen_dir}/${pkg_dir})
-  set(files ${out}/${name}.h ${out}/${name}.cxx ${out}/${name}PubSubTypes.h ${out}/${name}PubSubTypes.cxx)
-  add_custom_command(
-    OUTPUT ${files}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
-    # -typeros2: the dds_ type names ROS 2 matches on; -cs: identifiers like String are not keywords.
-    # Absolute paths and a directory of its own: parallel runs must not share fastddsgen's temp files.
-    COMMAND ${FASTDDSGEN} -replace -cs -typeros2 -I ${idl_dir} -d ${scratch} ${idl_dir}/${msg}.idl
-    COMMAND ${CMAKE_COMMAND} -E copy ${scratch}/${name}.h ${scratch}/${name}.cxx ${scratch}/${name}PubSubTypes.h
-            ${scratch}/${name}PubSubTypes.cxx ${out}
-    WORKING_DIRECTORY ${scratch}
-    DEPENDS ${all_idl}
-    COMMENT "fastddsgen ${msg}.idl"
-    VERBATIM)
+  list(APPEND idl_inputs ${idl_dir}/${msg}.idl)
+  list(APPEND generated_files ${out}/${name}.h ${out}/${name}.cxx ${out}/${name}PubSubTypes.h ${out}/${name}PubSubTypes.cxx)
+  list(APPEND copy_commands
+       COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+       COMMAND ${CMAKE_COMMAND} -E copy ${scratch}/${name}.h ${scratch}/${name}.cxx ${scratch}/${name}PubSubTypes.h
+               ${scratch}/${name}PubSubTypes.cxx ${out})
   list(APPEND generated_sources ${out}/${name}.cxx ${out}/${name}PubSubTypes.cxx)
 endforeach()
+add_custom_command(
+  OUTPUT ${generated_files}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${scratch}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${scratch}
+  # -typeros2: the dds_ type names ROS 2 matches on; -cs: identifiers like String are not keywords.
+  COMMAND ${FASTDDSGEN} -replace -cs -typeros2 -I ${idl_dir} -d ${scratch} ${idl_inputs}
+  ${copy_commands}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  DEPENDS ${all_idl}
+  COMMENT "fastddsgen: ${message_count} messages of idl/"
+  VERBATIM)
 
 # The generated code, compiled once; its warnings are not ours.
 add_library(ndtloc_msgs STATIC ${generated_sources})

@@ -130,7 +130,7 @@ void viewer_load(benchmark::State& state) {
     us.clear();
     for (int f = 0; f < frames; ++f) {
       const auto next = Clock::now() + std::chrono::milliseconds(50);
-      for (const auto [channel, payload] : {std::pair{cloud, scan}, std::pair{pose, small}, std::pair{status, small}}) {
+      for (const auto& [channel, payload] : {std::pair{cloud, scan}, std::pair{pose, small}, std::pair{status, small}}) {
         const auto t0 = Clock::now();
         server.publish(channel, payload, static_cast<std::uint64_t>(f));
         us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());

@@ -29,7 +29,7 @@ ScanFolder read_scan_folder(const std::string& directory, const std::string& tim
   std::sort(f.files.begin(), f.files.end());
   std::string times = times_path;
   if (times.empty()) {
-    for (const fs::path candidate : {fs::path(directory) / "times.txt", fs::path(directory).parent_path() / "times.txt"})
+    for (const fs::path& candidate : {fs::path(directory) / "times.txt", fs::path(directory).parent_path() / "times.txt"})
       if (fs::exists(candidate)) {
         times = candidate.string();
         break;

@@ -170,7 +170,7 @@ TEST(GlobalSearchReal, PyramidWidensTheBasinOfOneAlignment) {
                 "each), 4,2,1 m %d of %d (%.1f ms each)\n", off.metres, off.degrees, fine_ok, tried, fine_ms / tried,
                 pyramid_ok, tried, pyramid_ms / tried);
     EXPECT_GE(pyramid_ok, fine_ok);
-    if (off.metres <= 3) EXPECT_EQ(pyramid_ok, tried);
+    if (off.metres <= 3) { EXPECT_EQ(pyramid_ok, tried); }
   }
 }
 

@@ -38,7 +38,7 @@ struct Scene2d {
   sim::RayCaster world;
   NdtPyramid2d maps;  // 4, 2, 1 and 0.5 m
   const NdtMap2d& map() const { return maps.finest(); }
-  sim::PlanarLidarOptions lidar;
+  sim::PlanarLidarOptions lidar{};
   double height = 0;
   // The scan from a standing scanner at `pose`, as points in its frame.
   std::vector<Eigen::Vector2f> scan(const Eigen::Isometry3d& pose, std::uint64_t seed = 1) const {

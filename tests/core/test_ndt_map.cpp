@@ -100,7 +100,7 @@ TEST(LineSearch, FindsAStrongWolfeStep) {
     EXPECT_LE(r.evaluations, 10);
     EXPECT_LE(std::abs(phi(r.step).df), o.gtol * std::abs(phi(0).df));
     // From 10 the first trial already satisfies both conditions (as in Moré & Thuente's table 1).
-    if (start <= 1.0) EXPECT_NEAR(r.step, std::sqrt(beta), 0.5);
+    if (start <= 1.0) { EXPECT_NEAR(r.step, std::sqrt(beta), 0.5); }
   }
 }
 

@@ -223,7 +223,7 @@ TEST(Ros1Bag, CutAndMutatedBagsReadOrFailWithTheOffset) {
         std::size_t n = 0;
         while (b->next(m)) ++n;
         EXPECT_LE(n, 90u);
-        if (cut < bag.size() - 500) EXPECT_FALSE(b->summary().warnings.empty()) << cut;
+        if (cut < bag.size() - 500) { EXPECT_FALSE(b->summary().warnings.empty()) << cut; }
         ++cut_reads;
       } catch (const io::BagError& e) {
         EXPECT_NE(std::string(e.what()).find("byte"), std::string::npos) << e.what();

@@ -38,7 +38,7 @@ TEST(SampleCsv, AGnssStatusOutOfRangeIsRefusedWithTheLine) {
                                         << "1.1,48.1372,11.5772,520.0," << status << ",0.04,0.04,0.09,0\n";
     const std::string why = refusal([&] { io::read_gnss_csv(dir.file("gnss.csv")); });
     EXPECT_NE(why.find("gnss.csv: line 3"), std::string::npos) << status << ": " << why;
-    if (std::string(status) != "nan") EXPECT_NE(why.find("status"), std::string::npos) << why;
+    if (std::string(status) != "nan") { EXPECT_NE(why.find("status"), std::string::npos) << why; }
   }
 }
 

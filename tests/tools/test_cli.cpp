@@ -99,7 +99,7 @@ TEST(Cli, MapTileAndCompileAlignLikeThePcd) {
   ASSERT_EQ(r.status, 0) << r.out;
   const std::string source = " --source " + demo + "scan.pcd --init -45,40,0,0,0,0.3 --json";
   std::string transform;
-  for (const std::string target : {demo + "block.pcd", dir.file("tiles"), dir.file("block.ndt")}) {
+  for (const std::string& target : {demo + "block.pcd", dir.file("tiles"), dir.file("block.ndt")}) {
     r = run("align --target " + target + source);
     ASSERT_EQ(r.status, 0) << target << ": " << r.out;
     const auto t = nlohmann::json::parse(r.out)["transform"].dump();

@@ -91,7 +91,7 @@ TEST(FusionOverDds, HuskyBagThroughTheFilterNodesEndsWithinTheTolerance) {
                                                    tmp.file("navsat.yaml") + " -r /imu:=/imu/data -r /gps/fix:=/fix",
                                                navsat_log)
                                        : 0;
-    if (with_navsat) ASSERT_TRUE(gps_reader.wait_for_writers(1, std::chrono::seconds(30))) << read(navsat_log);
+    if (with_navsat) { ASSERT_TRUE(gps_reader.wait_for_writers(1, std::chrono::seconds(30))) << read(navsat_log); }
     // 395 s of recording at 10x (a sanitizer build beside another test keeps up; at 40x it lost half
     // the messages); play waits 8 s for its subscribers to be discovered first (2 s missed the first
     // 7 s of the drive once on a loaded machine, 5.6 m at the end).

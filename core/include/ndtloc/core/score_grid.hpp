@@ -30,7 +30,7 @@ struct HeightBand {
 struct ScoreGridOptions {
   double cell = 0.5;    // metres
   int levels = 7;       // level k holds the max over 2^k x 2^k cells (7: windows of 32 m at 0.5 m)
-  HeightBand band;
+  HeightBand band{};
   double blur = 0.5;    // metres added (as a standard deviation) to each Gaussian's spread
   std::size_t max_cells = std::size_t{1} << 26;  // per level; a larger window is refused
 };

@@ -29,11 +29,11 @@ struct BagTopic {
   std::string name;
   std::string type;                // as recorded: "sensor_msgs/Imu" (ROS 1) or "sensor_msgs/msg/Imu"
   MessageEncoding encoding = MessageEncoding::Other;
-  std::string encoding_name;       // "ros1", "cdr", ...
-  std::string definition;          // message definition text (ros1msg / ros2msg), may be empty
-  std::string definition_encoding; // "ros1msg", "ros2msg", "" when unknown
-  std::string md5sum;              // ROS 1 only
-  std::string offered_qos;         // rosbag2's offered_qos_profiles (YAML), may be empty
+  std::string encoding_name{};     // "ros1", "cdr", ...
+  std::string definition{};        // message definition text (ros1msg / ros2msg), may be empty
+  std::string definition_encoding{}; // "ros1msg", "ros2msg", "" when unknown
+  std::string md5sum{};            // ROS 1 only
+  std::string offered_qos{};       // rosbag2's offered_qos_profiles (YAML), may be empty
   std::uint64_t count = 0;         // messages on this topic
 };
 

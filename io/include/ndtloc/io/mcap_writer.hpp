@@ -21,7 +21,7 @@ struct McapChannel {
   std::string schema;                        // the definition text
   std::string schema_encoding = "ros2msg";
   std::string message_encoding = "cdr";
-  std::string offered_qos;                   // rosbag2's offered_qos_profiles YAML ("" leaves it out)
+  std::string offered_qos{};                 // rosbag2's offered_qos_profiles YAML ("" leaves it out)
 };
 
 struct McapWriterOptions {

@@ -73,9 +73,13 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
       }
     }
   };
-  auto publish = [&](const runtime::SensorScan& s) {
+  // `now`: the capture's time at the packet that completed the scan.
+  auto publish = [&](const runtime::SensorScan& s, double now) {
     if (first_end < 0) first_end = s.end;
-    publish_odometry_until(s.end + lead);
+    // A rotation ended by the clock going back (the capture looped) is the old loop's last: its
+    // odometry went out with its packets, and the odometry has started again from the capture's
+    // start - asked for up to its end now, all of the old loop's would go out again in a burst.
+    if (s.end < now + 1.0) publish_odometry_until(s.end + lead);
     std_msgs::msg::Header h;
     h.stamp(transport::to_time(runtime::to_ns(s.end)));
     h.frame_id(frame);
@@ -92,7 +96,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
     done.clear();
     decoder.add(payload, ns, done);
     if (past_duration()) return false;
-    for (const auto& s : done) publish(s);
+    for (const auto& s : done) publish(s, runtime::from_ns(ns));
     return true;
   });
   std::fprintf(stderr, "lidar_driver: %zu scans published on %s from %llu packets\n", scans,

@@ -1318,7 +1318,7 @@ TEST_F(DaemonEndToEnd, APeerDyingAndAnotherMapRepublishedNeverGiveAWrongTracking
   const std::string again = ndtloc::text(dir_->file("filter_again.log"));
   const std::size_t published = again.find(" clouds published"),
                     summary = published == std::string::npos ? published : again.rfind(' ', published - 1) + 1;
-  std::printf("faults: %d poses before the kill, none for %.1f s, %d of the 40 after tracked, %d tracked after 26 s, "
+  std::printf("faults: %d poses before the kill, none for %.1f s, %d tracked in the 4 s after, %d tracked after 26 s, "
               "worst tracked %.3f m (%.1f s in); the filter again: %s\n", before, gap, tracked_after_gap, tracked_last,
               worst, worst_at, summary == std::string::npos ? "?" : again.substr(summary, again.find('\n', summary) - summary).c_str());
   EXPECT_GE(before, 40);

@@ -59,8 +59,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${all_idl})
 ndtloc_type_hashes(${idl_dir} "${NDTLOC_MESSAGES}" type_hashes)
 file(CONFIGURE OUTPUT ${gen_dir}/ndtloc_type_hashes.hpp @ONLY CONTENT
      "// Generated from idl/ by type_hashes.cmake: do not edit.\n#pragma once\n\n#define NDTLOC_TYPE_HASHES(X) \\\n@type_hashes@\n")
-# One fastddsgen run for every message: a JVM started once (25 s here for all 40, against 4.6 s
-# for each of 40 runs). It writes each type flat into one scratch directory; each type's own four
+# One fastddsgen run for every message: a JVM started once (25 s here for all 39, against 4.6 s
+# for each of 39 runs). It writes each type flat into one scratch directory; each type's own four
 # files are then copied to gen/<pkg>/msg/.
 set(generated_sources)
 set(generated_files)

@@ -52,9 +52,10 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
                                  std::chrono::seconds(10));
   std::size_t next_odometry = 0, scans = 0;
   double first_end = -1;
+  constexpr double kLooped = 1.0;  // s: the capture's time went back this far, it played again from its start
   auto publish_odometry_until = [&](double t) {
     // The capture looped: its odometry from the start again, from where the car is.
-    if (next_odometry > 0 && t < odometry[next_odometry - 1].t - 1.0) next_odometry = 0;
+    if (next_odometry > 0 && t < odometry[next_odometry - 1].t - kLooped) next_odometry = 0;
     for (; next_odometry < odometry.size() && odometry[next_odometry].t <= t; ++next_odometry) {
       nav_msgs::msg::Odometry m;
       const auto& s = odometry[next_odometry];
@@ -79,7 +80,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
     // A rotation ended by the clock going back (the capture looped) is the old loop's last: its
     // odometry went out with its packets, and the odometry has started again from the capture's
     // start - asked for up to its end now, all of the old loop's would go out again in a burst.
-    if (s.end < now + 1.0) publish_odometry_until(s.end + lead);
+    if (s.end < now + kLooped) publish_odometry_until(s.end + lead);
     std_msgs::msg::Header h;
     h.stamp(transport::to_time(runtime::to_ns(s.end)));
     h.frame_id(frame);

@@ -1316,11 +1316,12 @@ TEST_F(DaemonEndToEnd, APeerDyingAndAnotherMapRepublishedNeverGiveAWrongTracking
   }
   // The restarted filter's own account (its first clouds may come before any odometry to deskew them).
   const std::string again = ndtloc::text(dir_->file("filter_again.log"));
-  const std::size_t published = again.find(" clouds published"),
-                    summary = published == std::string::npos ? published : again.rfind(' ', published - 1) + 1;
+  const std::size_t at = again.find(" clouds published");
+  const std::size_t line = at == std::string::npos ? at : again.rfind('\n', at) + 1;  // npos + 1 == 0: the first line
+  const std::string summary = at == std::string::npos ? "?" : again.substr(line, again.find('\n', at) - line);
   std::printf("faults: %d poses before the kill, none for %.1f s, %d tracked in the 4 s after, %d tracked after 26 s, "
               "worst tracked %.3f m (%.1f s in); the filter again: %s\n", before, gap, tracked_after_gap, tracked_last,
-              worst, worst_at, summary == std::string::npos ? "?" : again.substr(summary, again.find('\n', summary) - summary).c_str());
+              worst, worst_at, summary.c_str());
   EXPECT_GE(before, 40);
   EXPECT_GE(gap, 1.5);               // 3 s gone, less the scans it had and the time to be found again
   EXPECT_GE(tracked_after_gap, 36);  // tracking again at once

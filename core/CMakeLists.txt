@@ -20,6 +20,7 @@ add_library(ndtloc_core
   src/ndt_map_2d.cpp
   src/ndt_pyramid.cpp
   src/map_accumulator.cpp
+  src/match_quality.cpp
   src/occupancy_grid.cpp
   src/odometry.cpp
   src/packed_cloud.cpp
@@ -27,6 +28,7 @@ add_library(ndtloc_core
   src/ndt_score_kernel_baseline.cpp
   src/ndt_score.cpp
   src/point_cloud.cpp
+  src/prediction_uncertainty.cpp
   src/pose.cpp
   src/running_statistics.cpp
   src/score_grid.cpp

@@ -14,13 +14,15 @@
 namespace ndtloc::detail {
 
 // levels: coarsest first, not empty; size(level) its cell or voxel edge; align(level, start, scale).
+// Levels before `first` are left out (a guess known well enough needs no wider basin).
 template <class Levels, class Size, class Align>
-NdtResult coarse_to_fine(const Levels& levels, Size&& size, Align&& align, const Eigen::Isometry3d& guess) {
+NdtResult coarse_to_fine(const Levels& levels, Size&& size, Align&& align, const Eigen::Isometry3d& guess,
+                         std::size_t first = 0) {
   const double fine = size(levels.back());
   Eigen::Isometry3d start = guess;
   int iterations = 0;
   double time_ms = 0;
-  for (std::size_t k = 0; k + 1 < levels.size(); ++k) {
+  for (std::size_t k = first; k + 1 < levels.size(); ++k) {
     const NdtResult r = align(levels[k], start, size(levels[k]) / fine);
     iterations += r.iterations;
     time_ms += r.time_ms;

@@ -1,4 +1,5 @@
 #include "ndtloc/core/global_search.hpp"
+#include "ndtloc/core/scan_matcher.hpp"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -289,9 +290,17 @@ GlobalSearchResult global_search(const ScoreGrid& grid, const NdtPyramid& maps, 
   if (out.hypotheses.size() > 1 && rank(out.hypotheses[1]) > 0 && rank(best) > 0)
     out.ambiguity = rank(out.hypotheses[1]) / rank(best);
   if (!usable(best.match)) return finish("the best pose's NDT refinement failed: " + std::string(to_string(best.match.reason)));
-  if (!(best.match.nvtl >= options.min_nvtl)) {
-    char why[96];
-    std::snprintf(why, sizeof why, "the best pose scores NVTL %.2f, below %.2f", best.match.nvtl, options.min_nvtl);
+  if (!(best.match.fit >= options.min_fit) || (options.min_nvtl > 0 && !(best.match.nvtl >= options.min_nvtl))) {
+    char why[128];
+    std::snprintf(why, sizeof why, "the best pose fits %.2f of the map's own points (NVTL %.2f), below %.2f",
+                  best.match.fit, best.match.nvtl, options.min_fit);
+    return finish(why);
+  }
+  if (options.min_contrast > 0) ScanMatcher(ndt, maps).rate_contrast(points, out.hypotheses.front().match);
+  if (!(best.match.sharpness >= options.min_sharpness) || (options.min_contrast > 0 && !(best.match.contrast >= options.min_contrast))) {
+    char why[128];
+    std::snprintf(why, sizeof why, "the best pose is not pinned down: sharpness %.2f (at least %.2f), contrast %.2f (%.2f)",
+                  best.match.sharpness, options.min_sharpness, best.match.contrast, options.min_contrast);
     return finish(why);
   }
   if (out.ambiguity > options.max_ambiguity) {

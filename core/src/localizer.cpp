@@ -10,17 +10,16 @@
 namespace ndtloc {
 namespace {
 
-constexpr std::string_view kLowNvtl = "low nvtl";
+constexpr std::string_view kLowFit = "low fit";
 
-bool degenerate(const NdtResult& r, const LocalizerOptions& o) {
+// The absolute limits, when configured: the (x, y) Laplace ellipse's shape and size.
+bool beyond_sigma_limits(const NdtResult& r, const LocalizerOptions& o) {
+  if (!(o.max_sigma_ratio > 0) && !(o.max_sigma > 0)) return false;
   const HorizontalSigma s = horizontal_sigma(r);
   return (o.max_sigma_ratio > 0 && !(s.ratio() <= o.max_sigma_ratio)) || (o.max_sigma > 0 && !(s.longest <= o.max_sigma));
 }
 
-// Tracking checks the jump off the prediction; a search has none to check, so it must score higher.
-double required_nvtl(const LocalizerOptions& o, bool check_jump) {
-  return check_jump ? o.min_nvtl : o.min_nvtl + o.relocalize_margin;
-}
+double rotation_angle(const Eigen::Isometry3d& d) { return Eigen::AngleAxisd(d.linear()).angle(); }
 
 }  // namespace
 
@@ -52,6 +51,10 @@ void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const
     voxel_grid_.filter(source, filtered_);
   else
     filtered_.assign(source.begin(), source.end());
+  // How far a heading error moves the scan's points, on average.
+  double sum = 0;
+  for (const Eigen::Vector3f& p : filtered_) sum += p.head<2>().norm();
+  mean_range_ = filtered_.empty() ? 0.0 : sum / static_cast<double>(filtered_.size());
 }
 
 void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
@@ -60,6 +63,7 @@ void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
   has_pose_ = true;
   state_ = TrackingState::Initializing;
   twist_ = {};
+  velocity_span_ = 0;
   search_.reset();
 }
 
@@ -67,10 +71,28 @@ void Localizer::forget() {
   has_pose_ = false;
   state_ = TrackingState::Initializing;
   twist_ = {};
+  velocity_span_ = 0;
   search_.reset();
 }
 
-Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, stamp - stamp_); }
+MotionSource Localizer::motion_source(bool measured) const {
+  if (measured) return MotionSource::Odometry;
+  return velocity_span_ > 0 ? MotionSource::ConstantVelocity : MotionSource::None;
+}
+
+PredictionSigma Localizer::uncertainty(double stamp, bool measured) const {
+  return prediction_sigma(options_.motion, motion_source(measured), stamp - good_stamp_, velocity_span_);
+}
+
+double Localizer::extrapolated(double stamp, bool measured) const {
+  // Beyond the time its uncertainty reaches max_extrapolation_sigma the motion model says nothing
+  // of where the vehicle is: the estimate holds still there instead of running off the map.
+  const double limit = good_stamp_ + extrapolation_limit(options_.motion, motion_source(measured), velocity_span_,
+                                                         options_.max_extrapolation_sigma);
+  return std::max(0.0, std::min(stamp, limit) - stamp_);
+}
+
+Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, extrapolated(stamp, false)); }
 
 HorizontalSigma horizontal_sigma(const NdtResult& r) {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -80,35 +102,50 @@ HorizontalSigma horizontal_sigma(const NdtResult& r) {
   return {std::sqrt(std::max(0.0, l(1))), std::sqrt(std::max(0.0, l(0)))};
 }
 
-bool Localizer::believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump,
-                           std::string_view& why) const {
-  const double min_nvtl = required_nvtl(options_, check_jump);
-  if (!usable(r)) {
-    why = to_string(r.reason);
-    return false;
-  }
-  if (!(r.nvtl >= min_nvtl)) {
-    why = kLowNvtl;
-    return false;
-  }
-  if (degenerate(r, options_)) {
-    why = "degenerate";
-    return false;
+std::string_view match_refusal(const NdtResult& r, const LocalizerOptions& o, bool search) {
+  if (!usable(r)) return to_string(r.reason);
+  if (!(r.fit >= (search ? o.search_min_fit : o.min_fit))) return kLowFit;
+  if (o.min_nvtl > 0 && !(r.nvtl >= o.min_nvtl + (search ? o.relocalize_margin : 0.0))) return kLowFit;
+  if (!(r.sharpness >= o.min_sharpness) || beyond_sigma_limits(r, o)) return "degenerate";
+  if (!std::isnan(r.contrast) && !(r.contrast >= o.min_contrast)) return "degenerate";
+  return "";
+}
+
+bool Localizer::believable(NdtResult& r, const Localization& at, bool check_jump, std::string_view& why) const {
+  why = match_refusal(r, options_, !check_jump);
+  if (!why.empty()) return false;
+  if (std::isnan(r.contrast) && options_.min_contrast > 0) {
+    matcher().rate_contrast(filtered_, r);
+    why = match_refusal(r, options_, !check_jump);
+    if (!why.empty()) return false;
   }
   if (check_jump) {
-    const Eigen::Isometry3d d = prediction.inverse() * r.pose;
-    if (d.translation().norm() > options_.max_jump ||
-        Eigen::AngleAxisd(d.linear()).angle() > options_.max_jump_deg * M_PI / 180) {
+    // The jump gate: off the prediction by more than its uncertainty allows (sigmas of position and
+    // heading), or beyond the absolute limits when they are set.
+    const Eigen::Isometry3d d = at.prediction.inverse() * r.pose;
+    const PredictionSigma& u = at.uncertainty;
+    const double moved = d.translation().norm(), turned = rotation_angle(d);
+    if (moved > options_.jump_gate * u.position || turned > options_.jump_gate * u.yaw ||
+        (options_.max_jump > 0 && moved > options_.max_jump) ||
+        (options_.max_jump_deg > 0 && turned > options_.max_jump_deg * M_PI / 180)) {
       why = "jump beyond the motion bound";
       return false;
     }
   }
-  why = "";
   return true;
 }
 
-bool search_convinces(const NdtResult& r, const LocalizerOptions& options) {
-  return usable(r) && r.nvtl >= required_nvtl(options, false) && !degenerate(r, options);
+void use_planar_limits(LocalizerOptions& o) {
+  o.min_nvtl = kPlanarMinNvtl;
+  o.max_sigma_ratio = kPlanarMaxSigmaRatio;
+  o.min_fit = o.search_min_fit = o.min_sharpness = o.min_contrast = 0;
+}
+
+bool search_convinces(const ScanMatcher& matcher, std::span<const Eigen::Vector3f> points, NdtResult r,
+                      const LocalizerOptions& options) {
+  if (!match_refusal(r, options, true).empty()) return false;
+  if (options.min_contrast > 0) matcher.rate_contrast(points, r);
+  return match_refusal(r, options, true).empty();
 }
 
 SearchGrid search_grid(const LocalizerOptions& options) { return {options.search_radius, options.search_yaw_deg, 3}; }
@@ -118,6 +155,7 @@ void Localizer::place(double stamp, const Eigen::Isometry3d& predicted, const Ei
   if (state_ == TrackingState::Tracking) return;
   // Lost, with the velocity of before: it may be anything by now.
   twist_ = {};
+  velocity_span_ = 0;
   relocalize(stamp, predicted, found);
 }
 
@@ -134,15 +172,17 @@ void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, con
 bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, bool check_jump, Localization& out,
                                     std::string_view& why) const {
   const ScanMatcher m = matcher();
-  out.ndt = m.align(points, out.prediction);
-  if (believable(out.ndt, out.prediction, check_jump, why)) return true;
-  // Failed at the finest level: coarse to fine from the prediction, for the wider basin. (Not
-  // first: near the pose, with a scan deskewed a little wrong, the coarse levels' pull is the worse.)
-  if (m.levels() < 2) return false;
+  // From the finest level whose basin holds the prediction's uncertainty. (The finest first whenever
+  // it can: near the pose, with a scan deskewed a little wrong, the coarse levels' pull is the worse.)
+  const std::size_t first = m.first_level_for(out.uncertainty.position + out.uncertainty.yaw * mean_range_);
+  out.ndt = first + 1 == m.levels() ? m.align(points, out.prediction) : m.align_coarse_to_fine(points, out.prediction, first);
+  if (believable(out.ndt, out, check_jump, why)) return true;
+  // Failed: coarse to fine from the coarsest level, for the widest basin.
+  if (first == 0) return false;
   NdtResult wide = m.align_coarse_to_fine(points, out.prediction);
   ++out.starts;
   std::string_view wide_why;
-  if (!believable(wide, out.prediction, check_jump, wide_why)) return false;
+  if (!believable(wide, out, check_jump, wide_why)) return false;
   wide.iterations += out.ndt.iterations;
   out.ndt = std::move(wide);
   why = "";
@@ -162,7 +202,7 @@ bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const flo
   prepare(raw, dt, corrected);
   NdtResult again = matcher().align(filtered_, out.ndt.pose);
   std::string_view why;
-  if (!believable(again, out.prediction, check_jump, why)) {
+  if (!believable(again, out, check_jump, why)) {
     std::swap(first_pass_, filtered_);  // matched_points() stays the scan the pose belongs to
     return false;
   }
@@ -183,6 +223,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   out.prediction = !has_pose_ ? Eigen::Isometry3d::Identity()
                    : measured ? pose_ * integrate(*measured, stamp - stamp_)
                               : predict(stamp);
+  out.uncertainty = uncertainty(stamp, measured.has_value());
   std::string_view why;
   bool good = false;
   if (!has_pose_) {
@@ -193,23 +234,23 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     good = match_at_prediction(points, true, out, why);
     // A match that only scored low may be a scan deskewed with the wrong motion (the first scan of a
     // turn, deskewed as if straight on): it gets the second pass too, and must pass every check then.
-    if ((good || why == kLowNvtl) && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
+    if ((good || why == kLowFit) && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
   } else {
     // Initializing or lost: the prediction first, then (inline, or asked of the caller) a search.
     good = match_at_prediction(points, false, out, why);
     if (!good && !options_.background_search) {
       // Then a multi-start search around it, wider after a while, within this scan's budget.
       const SearchOutcome found = search_.run(matcher(), points, out.prediction, options_.search_iterations, false,
-                                              [&](const NdtResult& m) { return search_convinces(m, options_); });
+                                              [&](const NdtResult& m) { return search_convinces(matcher(), points, m, options_); });
       out.starts += found.starts;
       if (found.usable && (!usable(out.ndt) || found.best.nvtl > out.ndt.nvtl)) {
         out.ndt = found.best;
-        good = believable(out.ndt, out.prediction, false, why);
+        good = believable(out.ndt, out, false, why);
       }
     }
     // Lost in a turn the constant-velocity model did not see coming, every scan is deskewed wrongly:
     // the best start, deskewed with the motion it implies since the last good pose, may convince.
-    if (!good && why == kLowNvtl && !measured && refine(raw, dt, motion, stamp, false, out)) good = true, why = "";
+    if (!good && why == kLowFit && !measured && refine(raw, dt, motion, stamp, false, out)) good = true, why = "";
     out.search_wanted = !good && options_.background_search;
   }
   out.good = good;
@@ -217,11 +258,13 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   if (good) {
     const Eigen::Isometry3d pose = out.ndt.pose;
     const double dt = stamp - stamp_;
-    // The velocity of two good matches in a row. After a loss the last one stands (the vehicle
-    // has not stopped because we lost it); anything implausible restarts from rest.
-    if (state_ == TrackingState::Tracking && dt > 1e-3 && dt < 1.0) {
+    // The velocity of two good matches in a row, however far apart (keyframes come seconds apart:
+    // the prediction's uncertainty says how good it is). After a loss the last one stands (the
+    // vehicle has not stopped because we lost it); anything implausible is no velocity at all.
+    if (state_ == TrackingState::Tracking && dt > 1e-3) {
       twist_ = twist_between(pose_, pose, dt);
-      if (twist_.linear.norm() > options_.max_speed) twist_ = {};
+      velocity_span_ = dt;
+      if (twist_.linear.norm() > options_.motion.max_speed) twist_ = {}, velocity_span_ = 0;
     }
     pose_ = good_pose_ = pose;
     stamp_ = good_stamp_ = stamp;
@@ -237,10 +280,10 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     }
     if (state_ == TrackingState::Tracking) state_ = TrackingState::Lost;
     out.pose = pose_;
-    const double sigma = options_.lost_sigma + options_.lost_sigma_per_s * std::max(0.0, stamp - good_stamp_);
+    // The prediction's own uncertainty (capped: a pose lost for hours is "anywhere", not infinite).
+    const double sp = std::min(out.uncertainty.position, 1e4), sy = std::min(out.uncertainty.yaw, M_PI);
     out.covariance.setZero();
-    out.covariance.diagonal() << sigma * sigma, sigma * sigma, sigma * sigma, 0.04 * sigma * sigma,
-        0.04 * sigma * sigma, 0.04 * sigma * sigma;
+    out.covariance.diagonal() << sp * sp, sp * sp, sp * sp, sy * sy, sy * sy, sy * sy;
   }
   out.state = state_;
   return out;

@@ -9,6 +9,7 @@
 #include <tbb/task_arena.h>
 
 #include "coarse_to_fine.hpp"
+#include "ndtloc/core/match_quality.hpp"
 #include "newton_ascent.hpp"
 
 namespace ndtloc {
@@ -112,9 +113,11 @@ NdtResult NdtRegistration2d::run(const NdtMap2d& map, std::span<const Point> sou
   const NdtOptions o = detail::scaled(options_, step_scale);
   const NdtConstants k = ndt_constants(map.cell_size(), o.outlier_ratio, 2);
   return detail::timed_in(arena_ ? &arena_->arena : nullptr, [&] {
-    return detail::checked_ascent(o, true, source.size(), map.empty(), "the scan is empty",
-                                  "the 2-D map has no cell with a distribution", guess,
-                                  [&](const Vector6d& at) { return evaluate(map, source, at, k, NdtTerms::Hessian); });
+    NdtResult r = detail::checked_ascent(o, true, source.size(), map.empty(), "the scan is empty",
+                                         "the 2-D map has no cell with a distribution", guess,
+                                         [&](const Vector6d& at) { return evaluate(map, source, at, k, NdtTerms::Hessian); });
+    rate_match(r, k, map.cell_size(), 2);
+    return r;
   });
 }
 
@@ -130,22 +133,24 @@ NdtResult NdtRegistration2d::align(const NdtMap2d& map, std::span<const Eigen::V
 namespace {
 template <class Point>
 NdtResult pyramid_align(const NdtRegistration2d& ndt, const NdtPyramid2d& maps, std::span<const Point> source,
-                        const Eigen::Isometry3d& guess) {
+                        const Eigen::Isometry3d& guess, std::size_t first_level) {
   if (maps.levels.empty()) return ndt.align(NdtMap2d(), source, guess);
   return detail::coarse_to_fine(
       maps.levels, [](const NdtMap2d& m) { return m.cell_size(); },
       [&](const NdtMap2d& level, const Eigen::Isometry3d& start, double scale) { return ndt.align(level, source, start, scale); },
-      guess);
+      guess, first_level);
 }
 }  // namespace
 
 NdtResult align_coarse_to_fine(const NdtRegistration2d& ndt, const NdtPyramid2d& maps,
-                               std::span<const Eigen::Vector2f> source, const Eigen::Isometry3d& guess) {
-  return pyramid_align(ndt, maps, source, guess);
+                               std::span<const Eigen::Vector2f> source, const Eigen::Isometry3d& guess,
+                               std::size_t first_level) {
+  return pyramid_align(ndt, maps, source, guess, first_level);
 }
 NdtResult align_coarse_to_fine(const NdtRegistration2d& ndt, const NdtPyramid2d& maps,
-                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess) {
-  return pyramid_align(ndt, maps, source, guess);
+                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess,
+                               std::size_t first_level) {
+  return pyramid_align(ndt, maps, source, guess, first_level);
 }
 
 }  // namespace ndtloc

@@ -42,12 +42,13 @@ std::vector<double> NdtPyramid::resolutions() const {
 }
 
 NdtResult align_coarse_to_fine(const NdtRegistration& ndt, const NdtPyramid& maps,
-                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess) {
+                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess,
+                               std::size_t first_level) {
   if (maps.levels.empty()) return ndt.align(NdtMap(), source, guess);
   return detail::coarse_to_fine(
       maps.levels, [](const NdtMap& m) { return m.resolution(); },
       [&](const NdtMap& level, const Eigen::Isometry3d& start, double scale) { return ndt.align(level, source, start, scale); },
-      guess);
+      guess, first_level);
 }
 
 }  // namespace ndtloc

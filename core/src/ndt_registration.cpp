@@ -8,6 +8,7 @@
 #include <tbb/task_arena.h>
 
 #include "ndtloc/core/ndt_score.hpp"
+#include "ndtloc/core/match_quality.hpp"
 #include "newton_ascent.hpp"
 
 namespace ndtloc {
@@ -41,15 +42,31 @@ NdtResult NdtRegistration::align(const NdtMap& map, std::span<const Eigen::Vecto
                           [&] { return run(detail::scaled(options_, step_scale), map, source, guess); });
 }
 
+double NdtRegistration::score_at(const NdtMap& map, std::span<const Eigen::Vector3f> source,
+                                 const Eigen::Isometry3d& pose) const {
+  if (map.empty() || source.empty()) return 0;
+  const NdtConstants k = ndt_constants(map.resolution(), options_.outlier_ratio);
+  const Vector6d p = vector_from_pose(pose);
+  double score = 0;
+  auto evaluate = [&] { score = evaluate_ndt(map, source, p, options_.search, k, NdtTerms::Score, options_.simd).score; };
+  if (arena_)
+    arena_->arena.execute(evaluate);
+  else
+    evaluate();
+  return score;
+}
+
 NdtResult NdtRegistration::run(const NdtOptions& o, const NdtMap& map, std::span<const Eigen::Vector3f> source,
                                const Eigen::Isometry3d& guess) const {
   // Full derivatives at every evaluation: the accepted line-search trial then already carries the
   // Hessian of the next iteration.
   const NdtConstants k = ndt_constants(map.resolution(), o.outlier_ratio);
-  return detail::checked_ascent(o, o.planar, source.size(), map.empty(), "the source cloud is empty",
-                                "the map has no voxel with a Gaussian", guess, [&](const Vector6d& at) {
-                                  return evaluate_ndt(map, source, at, o.search, k, NdtTerms::Hessian, o.simd);
-                                });
+  NdtResult r = detail::checked_ascent(o, o.planar, source.size(), map.empty(), "the source cloud is empty",
+                                       "the map has no voxel with a Gaussian", guess, [&](const Vector6d& at) {
+                                         return evaluate_ndt(map, source, at, o.search, k, NdtTerms::Hessian, o.simd);
+                                       });
+  rate_match(r, k, map.resolution(), 3);
+  return r;
 }
 
 }  // namespace ndtloc

@@ -2,8 +2,8 @@
 // bound over (x, y, yaw) on the ScoreGrid's coarse score (Hess et al. 2016, sec. V-C: a node bounds
 // every translation of its window by the max-pooled field; a node that cannot beat the candidates
 // held is not opened) yields the best distinct coarse poses; each is refined by coarse-to-fine NDT in
-// 6 DoF, and ranked by its NVTL. The best is accepted only when it scores as a search must and the
-// runner-up - the best pose distinct from it - scores clearly lower.
+// 6 DoF, and ranked by its NVTL. The best is accepted only when it fits and is as sharp as a search's
+// match must be, and the runner-up - the best pose distinct from it - scores clearly lower.
 //
 // Deterministic for a given input and thread count (any thread count, in fact: roots are opened in
 // fixed batches against the bound held at the batch's start); anytime, with a time budget; memory
@@ -48,7 +48,10 @@ struct GlobalSearchOptions {
   double candidate_ratio = 0.8;   // ... of those scoring at least this share of the best coarse score
   double distinct_m = 2.0;        // poses farther apart than this, or turned more than distinct_deg,
   double distinct_deg = 15.0;     //   are different hypotheses
-  double min_nvtl = 1.35;         // what a search's match must score (the Localizer's min_nvtl + margin)
+  double min_fit = 0.7;           // what a search's match must fit and how sharp it must be (the
+  double min_sharpness = 0.8;     //   Localizer's search_min_fit, min_sharpness and min_contrast;
+  double min_contrast = 0.05;     //   match_quality.hpp, ScanMatcher::rate_contrast)
+  double min_nvtl = 0;            // an absolute NVTL besides, when set
   double max_ambiguity = 0.9;     // runner-up's NVTL / best's at most this
   double budget_ms = 0;           // 0: no limit; else the best so far when it runs out
   int threads = 0;                // of the branch and bound (0: all cores); NDT has its own

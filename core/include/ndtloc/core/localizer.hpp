@@ -34,6 +34,7 @@
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
+#include "ndtloc/core/prediction_uncertainty.hpp"
 #include "ndtloc/core/relocalization_search.hpp"
 #include "ndtloc/core/scan_matcher.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
@@ -43,13 +44,13 @@ namespace ndtloc {
 enum class TrackingState : std::uint8_t { Initializing, Tracking, Lost };
 std::string_view to_string(TrackingState state);  // "initializing", "tracking", "lost"
 
-// min_nvtl for the 2-D NDT: its NVTL is at most -d1 of the plane's constants (1.11 at 0.5 m cells and
-// outlier ratio 0.55), 0.83-1.0 on a simulated indoor drive tracked within 5 cm; the matches that
-// lagged a turn 0.1-0.2 m scored 0.72-0.82.
+// The 2-D NDT keeps limits of its own, set where a planar map is used (they override min_fit and
+// min_sharpness): min_nvtl - its NVTL is at most -d1 of the plane's constants (1.11 at 0.5 m cells and
+// outlier ratio 0.55), 0.83-1.0 on a simulated indoor drive tracked within 5 cm, 0.72-0.82 for matches
+// that lagged a turn 0.1-0.2 m; and max_sigma_ratio - a 2-D cell's distribution is itself elongated
+// along its wall (sqrt(1 / 0.05) = 4.5 at the 2-D map's eigenvalue ratio), so a plain corridor reads
+// 4.8 where an indoor drive's matches read at most 2.7 (in its doors).
 inline constexpr double kPlanarMinNvtl = 0.7;
-// max_sigma_ratio for the 2-D NDT: a 2-D cell's distribution is itself elongated along its wall
-// (sqrt(1 / 0.05) = 4.5 at the 2-D map's eigenvalue ratio), so a plain corridor reads 4.8 where the
-// 3-D map reads 2.8-13; an indoor drive's matches read at most 2.7 (in its doors).
 inline constexpr double kPlanarMaxSigmaRatio = 3.5;
 
 struct LocalizerOptions {
@@ -59,21 +60,38 @@ struct LocalizerOptions {
   bool deskew = true;
   double refine_angular = 0.03;           // rad/s: a corrected twist this far off the predicted one ...
   double refine_linear = 0.3;             // m/s: ... or this: deskew and match again
-  double min_nvtl = 1.2;                  // a match below this is not believed (1.5 is typical at 1 m voxels)
-  double relocalize_margin = 0.15;        // a re-localization must beat min_nvtl by this (hysteresis)
-  double max_jump = 1.0;                  // metres a tracked match may move off the prediction
-  double max_jump_deg = 5.0;              // ... degrees likewise
-  // A scan that does not pin the pose down: its match slides as it pleases along the direction it
-  // leaves free (a corridor, a tunnel, half the view behind trucks) and is not believed. The Laplace
-  // covariance of NDT is over-confident (metres wrong at 1-3 cm), so it is read as a measure of how
-  // well a scan fixes the pose against what a clear view gives, in its (x, y) block: degenerate when
-  // it is `max_sigma_ratio` times longer along its weakest direction than across it, or its standard
-  // deviation there exceeds `max_sigma` (0: no check). At 1 m voxels, the demo drive: ratio at most
-  // 1.94, sigma 1.6 mm median and 4.1 mm at most; a plain 160 m corridor: ratio 2.8-13; a drive with
-  // trucks around the car: sigma 10-30 mm on every match more than 0.3 m off, at most 8 mm on every
-  // match within 0.04 m.
-  double max_sigma_ratio = 2.5;
-  double max_sigma = 0.008;               // metres
+  // What a match must show to be believed, on scales that mean the same on every sensor, map density
+  // and voxel size (match_quality.hpp; README, "What the localizer's decisions mean"):
+  //  - fit, its NVTL against the NVTL of the map's own points. Right matches of real scans fit
+  //    0.6-1.2, simulated ones ~1.15; matches in the wrong place 0.2-0.66.
+  double min_fit = 0.4;
+  //  - a search's match has no prediction to check it against: it must fit better.
+  double search_min_fit = 0.7;
+  //  - sharpness, the share of the score a one-voxel move along the weakest horizontal axis costs: a
+  //    scan that does not pin the pose down (a corridor, the view hidden by trucks) lets NDT slide along
+  //    that axis while its NVTL stays high. Clear views of real streets and buildings 1.0-9.
+  double min_sharpness = 0.8;
+  //  - contrast, 1 - the score one voxel away along that axis over the match's (ScanMatcher::
+  //    rate_contrast): the same scan must fit clearly worse next door, or the pose is not pinned.
+  double min_contrast = 0.05;
+  //  - a tracked match may move off the prediction by this many of the prediction's standard deviations
+  //    (prediction_uncertainty.hpp), in position and in heading.
+  double jump_gate = 4.0;
+  MotionNoise motion;                     // how the prediction's uncertainty grows
+  // Lost: the estimate extrapolates until its position is this uncertain (metres), then holds still.
+  double max_extrapolation_sigma = 10.0;
+  // Absolute limits (0: not checked): NVTL (a search's must beat it by relocalize_margin), the (x, y)
+  // Laplace ellipse's axis ratio and its long axis (metres), and the jump off the prediction (metres,
+  // degrees). max_sigma is still on by default: with trucks beside the car hiding ~60 % of its view,
+  // matches 0.3-0.4 m off fit 1.1-1.2, are sharp (0.8-1.5) and contrast as right ones do (0.06-0.13),
+  // and only their long axis (10-30 mm against at most 8 mm within 0.04 m) tells them; it also
+  // refuses some right matches of narrow views (a Livox Avia's: 5-18 mm).
+  double min_nvtl = 0;
+  double relocalize_margin = 0.15;
+  double max_sigma_ratio = 0;
+  double max_sigma = 0.008;
+  double max_jump = 0;
+  double max_jump_deg = 0;
   // Re-localization: a grid of starts around the guess (x, y in its frame; yaw), best NVTL wins.
   // Once every start of the grid has been tried, it widens (x, y to 2 r and 3 r; yaw to +-2 a, +-3 a).
   double search_radius = 2.0;             // metres: starts at -r, 0, +r in x and y
@@ -85,11 +103,11 @@ struct LocalizerOptions {
   // Run no search beyond the prediction here: the Localization asks for one (search_wanted) and the
   // caller runs it off the matching path and hands back what it finds (relocalize).
   bool background_search = false;
-  // Covariance of a reported pose that is not a good match: grows with the time since the last one.
-  double lost_sigma = 0.5;                // metres (and 0.1 rad) at once ...
-  double lost_sigma_per_s = 1.0;          // ... plus this much a second
-  double max_speed = 40;                  // m/s: a prediction faster than this is not believed
 };
+
+// Sets the 2-D NDT's own limits (kPlanarMinNvtl, kPlanarMaxSigmaRatio) in place of min_fit and
+// min_sharpness, which are calibrated on the 3-D score.
+void use_planar_limits(LocalizerOptions& options);
 
 struct Localization {
   double stamp = 0;
@@ -102,7 +120,8 @@ struct Localization {
   int starts = 1;                         // alignments run for this scan
   bool refined = false;                   // deskewed and matched a second time
   bool search_wanted = false;             // background_search: not good, a search should run
-  std::string_view reason;                // why not good ("", "no map", "low nvtl", "jump", ...)
+  std::string_view reason;                // why not good ("", "no map", "low fit", "jump", ...)
+  PredictionSigma uncertainty;            // of the prediction (and of the pose when not good)
 };
 
 // The match's horizontal uncertainty ellipse from its Laplace covariance's (x, y) block: the
@@ -113,9 +132,15 @@ struct HorizontalSigma {
 };
 HorizontalSigma horizontal_sigma(const NdtResult& r);
 
-// Whether a search's match is believed: usable, not degenerate, and its NVTL above min_nvtl by relocalize_margin
-// (tracking checks the jump off the prediction; a search has none to check, so it must score higher).
-bool search_convinces(const NdtResult& r, const LocalizerOptions& options);
+// Whether a search's match is believed: usable, not degenerate, and fitting search_min_fit (tracking
+// checks the jump off the prediction; a search has none to check, so it must fit better).
+// `r` is rated (its contrast, by `matcher` over the scan's `points`) when it passes every other check.
+bool search_convinces(const ScanMatcher& matcher, std::span<const Eigen::Vector3f> points, NdtResult r,
+                      const LocalizerOptions& options);
+// Why a match is not believed ("" when it is), checking all but the jump off a prediction; `search`:
+// judged as a search's match.
+// r.contrast is checked when it has been rated (not NaN).
+std::string_view match_refusal(const NdtResult& r, const LocalizerOptions& options, bool search);
 // The search's grid from the options (search_radius, search_yaw_deg; three rings), for every search.
 SearchGrid search_grid(const LocalizerOptions& options);
 
@@ -155,8 +180,11 @@ class Localizer {
   TrackingState state() const { return state_; }
 
   // Where base_link will be at `stamp`, and the body twist to deskew a scan with (zero until two
-  // good matches), from the last good poses at constant velocity.
+  // good matches), from the last good poses at constant velocity; extrapolated no further than its
+  // uncertainty allows (max_extrapolation_sigma).
   Eigen::Isometry3d predict(double stamp) const;
+  // How uncertain a prediction for `stamp` is, from the last good match and the motion model.
+  PredictionSigma uncertainty(double stamp, bool measured = false) const;
   Twist twist() const { return twist_; }
 
   // Matches one scan: base_link points measured at `stamp` + dt[i] (dt <= 0; empty: no deskew).
@@ -177,12 +205,15 @@ class Localizer {
   void place(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
 
  private:
-  bool believable(const NdtResult& r, const Eigen::Isometry3d& prediction, bool check_jump, std::string_view& why) const;
+  bool believable(NdtResult& r, const Localization& at, bool check_jump, std::string_view& why) const;
+  // Seconds the pose may be carried on by the motion model from stamp_ to `stamp`.
+  double extrapolated(double stamp, bool measured) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
   // The match at out.prediction: the finest level, then coarse to fine if that fails; true if believed.
   bool match_at_prediction(std::span<const Eigen::Vector3f> points, bool check_jump, Localization& out,
                            std::string_view& why) const;
+  MotionSource motion_source(bool measured) const;
   // Deskews the scan again with the motion from the last good pose to out.ndt's and matches once
   // more from there, when that motion differs from `used`; true (and out updated) if it convinced.
   bool refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
@@ -203,6 +234,8 @@ class Localizer {
   double good_stamp_ = 0;                  // of the last good match
   Eigen::Isometry3d good_pose_ = Eigen::Isometry3d::Identity();
   Twist twist_;
+  double velocity_span_ = 0;               // seconds between the matches twist_ came from (0: none)
+  double mean_range_ = 0;                  // of the scan's points from base_link, horizontally
   RelocalizationSearch search_;           // the inline search, carried over from scan to scan
 };
 

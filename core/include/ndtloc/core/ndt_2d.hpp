@@ -67,8 +67,10 @@ class NdtRegistration2d {
 
 // Coarse to fine over the levels, as align_coarse_to_fine does for the 3-D pyramid.
 NdtResult align_coarse_to_fine(const NdtRegistration2d& ndt, const NdtPyramid2d& maps,
-                               std::span<const Eigen::Vector2f> source, const Eigen::Isometry3d& guess);
+                               std::span<const Eigen::Vector2f> source, const Eigen::Isometry3d& guess,
+                               std::size_t first_level = 0);
 NdtResult align_coarse_to_fine(const NdtRegistration2d& ndt, const NdtPyramid2d& maps,
-                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess);
+                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess,
+                               std::size_t first_level = 0);
 
 }  // namespace ndtloc

@@ -40,7 +40,9 @@ struct NdtPyramid {
 // threshold scaled by the level's resolution over the finest's (a 4 m level moves in steps four times
 // those of a 1 m one). A coarse level that does not end usable (too little overlap, diverged) passes
 // its start on. The result is the finest level's, with the iterations and the time of all levels.
+// Levels before `first_level` (coarsest is 0) are left out.
 NdtResult align_coarse_to_fine(const NdtRegistration& ndt, const NdtPyramid& maps,
-                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess);
+                               std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess,
+                               std::size_t first_level = 0);
 
 }  // namespace ndtloc

@@ -57,6 +57,15 @@ struct NdtResult {
   // definite.
   Matrix6d covariance = Matrix6d::Identity();
   bool covariance_valid = false;
+  // How well it fits and how firmly it pins the horizontal position, on scales that mean the same on
+  // every sensor and voxel size (match_quality.hpp): NVTL against the map's own points', and the
+  // share of the score a one-voxel move along weak_axis (map x, y) costs.
+  double fit = 0;
+  double sharpness = 0;
+  Eigen::Vector2d weak_axis = Eigen::Vector2d::UnitX();
+  // 1 - the score one voxel away along weak_axis (the better side) over the score here: set by who
+  // judges the match (ScanMatcher::rate_contrast), NaN until then.
+  double contrast = std::numeric_limits<double>::quiet_NaN();
   double time_ms = 0;
 };
 
@@ -74,6 +83,9 @@ class NdtRegistration {
   // step_size and trans_epsilon (a coarse level of a pyramid moves in longer steps).
   NdtResult align(const NdtMap& map, std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& guess,
                   double step_scale = 1.0) const;
+  // The score of the source at a pose (no derivatives), summed over its points, on this registration's
+  // threads: what a match is compared with (match_contrast).
+  double score_at(const NdtMap& map, std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& pose) const;
 
  private:
   NdtResult run(const NdtOptions& o, const NdtMap& map, std::span<const Eigen::Vector3f> source,

@@ -4,6 +4,7 @@
 // owns nothing, and the registration and maps it views must outlive it.
 #pragma once
 
+#include <algorithm>
 #include <span>
 
 #include <Eigen/Core>
@@ -30,10 +31,47 @@ class ScanMatcher {
   NdtResult align(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess) const {
     return map2d_ ? ndt2d_->align(map2d_->finest(), points, guess) : ndt_->align(maps_->finest(), points, guess);
   }
-  // Coarse to fine over the levels (align_coarse_to_fine); with one level, align.
-  NdtResult align_coarse_to_fine(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess) const {
-    return map2d_ ? ndtloc::align_coarse_to_fine(*ndt2d_, *map2d_, points, guess)
-                  : ndtloc::align_coarse_to_fine(*ndt_, *maps_, points, guess);
+  // Coarse to fine over the levels from `first_level` (align_coarse_to_fine); with one level, align.
+  NdtResult align_coarse_to_fine(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& guess,
+                                 std::size_t first_level = 0) const {
+    return map2d_ ? ndtloc::align_coarse_to_fine(*ndt2d_, *map2d_, points, guess, first_level)
+                  : ndtloc::align_coarse_to_fine(*ndt_, *maps_, points, guess, first_level);
+  }
+  // Sets r.contrast: the match against the same scan one voxel away along its weakest horizontal axis,
+  // either way - 1 minus the better of those two scores over the match's. A scan that fixes the pose
+  // loses much of its score a voxel away; along a plain corridor the next voxel fits as well (the
+  // score's curvature there is the voxels' own ripple, not the scene's). The 2-D NDT: 1 (its own
+  // limits judge it).
+  void rate_contrast(std::span<const Eigen::Vector3f> points, NdtResult& r) const {
+    if (map2d_ || maps_->empty()) {
+      r.contrast = 1;
+      return;
+    }
+    const NdtMap& map = maps_->finest();
+    const double here = ndt_->score_at(map, points, r.pose);
+    if (!(here > 0)) {
+      r.contrast = 0;
+      return;
+    }
+    Eigen::Isometry3d shifted = r.pose;
+    double best = 0;
+    for (const double side : {-1.0, 1.0}) {
+      shifted.translation().head<2>() = r.pose.translation().head<2>() + side * map.resolution() * r.weak_axis;
+      best = std::max(best, ndt_->score_at(map, points, shifted));
+    }
+    r.contrast = 1 - best / here;
+  }
+  // Edge of a level's voxels or cells (coarsest is 0).
+  double level_size(std::size_t level) const {
+    return map2d_ ? map2d_->levels[level].cell_size() : maps_->levels[level].resolution();
+  }
+  // The level a guess this uncertain (standard deviation of its position, metres) is matched from:
+  // the finest whose voxels are twice that, so the right pose lies within the basin of its score;
+  // the coarsest when none is.
+  std::size_t first_level_for(double sigma) const {
+    for (std::size_t k = levels(); k-- > 0;)
+      if (level_size(k) >= 2 * sigma) return k;
+    return 0;
   }
 
  private:

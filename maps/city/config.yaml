@@ -26,7 +26,6 @@ imu:
   csv: ../../build/city/drive/imu.csv
 filter: {leaf: 1.0, min_range: 2.0, max_range: 80.0}
 ndt: {threads: 2}
-localizer: {min_nvtl: 1.0}   # the 0.4 m survey is sparser than the demo's 0.2 m: right poses score 1.2-1.4
 realtime: {queue: 2, deadline_ms: 100}
 output:
   trajectory: ../../build/city/estimate.tum

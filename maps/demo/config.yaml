@@ -59,11 +59,11 @@ ndt:
   threads: 2
 
 localizer:
-  min_nvtl: 1.2
-  max_jump: 1.0
-  max_jump_deg: 5.0
-  max_sigma_ratio: 2.5     # a match that does not pin the pose down (a corridor, the view hidden by
-  max_sigma: 0.008         # trucks) is not believed: its uncertainty ellipse too long for its width, or too long
+  # What a match must show to be believed, the same on every sensor (README, "What the localizer's
+  # decisions mean"): the defaults, written out.
+  min_fit: 0.4             # NVTL against the map's own points' (right matches 0.6-1.2, wrong ones 0.2-0.66)
+  min_sharpness: 0.8       # share of the score a one-voxel move along the weakest axis costs (a corridor: ~0.1)
+  jump_gate: 4.0           # standard deviations of the prediction a tracked match may move off it
   search_iterations: 40    # a re-localization search's step (Newton iterations); it goes on at the next lost scan
   background_search: true  # search off the matching path at low priority, publishing the prediction
                            # meanwhile; a replay at speed 0 has no deadline and searches inline

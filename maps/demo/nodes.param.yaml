@@ -49,7 +49,6 @@ ndt_scanmatcher:
     ground_truth: ../../build/demo/drive/ground_truth.tum
     initial_pose: ground_truth   # or search, gnss, [x, y, z, roll, pitch, yaw] (m, degrees); /initialpose at any time
     ndt: {step_size: 0.1, trans_epsilon: 0.01, max_iterations: 30, threads: 2}
-    localizer: {min_nvtl: 1.2, max_jump: 1.0, max_jump_deg: 5.0}
     output: {trajectory: ../../build/demo/nodes_estimate.tum}
     # The map from a differential map service (our pointcloud_map_loader on a tile directory, or
     # Autoware's map_loader) instead of /map: the tiles within radius_m of the vehicle.

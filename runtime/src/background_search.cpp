@@ -116,9 +116,10 @@ void BackgroundSearch::loop() {
       continue;
     }
     // One budget's worth of starts around this scan's prediction, then the newest scan's.
+    const ScanMatcher matcher(ndt_, *job.maps);
     const SearchOutcome out =
-        grid_.run(ScanMatcher(ndt_, *job.maps), job.points, job.predicted, options_.search_iterations, false,
-                  [&](const NdtResult& m) { return search_convinces(m, options_); });
+        grid_.run(matcher, job.points, job.predicted, options_.search_iterations, false,
+                  [&](const NdtResult& m) { return search_convinces(matcher, job.points, m, options_); });
     std::lock_guard lock(mutex_);
     if (cancelled_) {
       spare_ = std::move(job.points);

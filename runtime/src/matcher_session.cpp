@@ -51,7 +51,10 @@ LocalizerOptions localizer_options(const SessionOptions& o) {
 // The global search judges its best as the Localizer judges a search's match.
 GlobalSearchOptions global_options(const SessionOptions& o) {
   GlobalSearchOptions g = o.global.search;
-  g.min_nvtl = o.localizer.min_nvtl + o.localizer.relocalize_margin;
+  g.min_fit = o.localizer.search_min_fit;
+  g.min_sharpness = o.localizer.min_sharpness;
+  g.min_contrast = o.localizer.min_contrast;
+  g.min_nvtl = o.localizer.min_nvtl > 0 ? o.localizer.min_nvtl + o.localizer.relocalize_margin : 0.0;
   g.threads = o.threads;
   return g;
 }
@@ -671,6 +674,9 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   r.reason = l.reason;
   r.nvtl = l.ndt.nvtl;
   r.transform_probability = l.ndt.transform_probability;
+  r.fit = l.ndt.fit;
+  r.sharpness = l.ndt.sharpness;
+  r.contrast = l.ndt.contrast;
   r.iterations = l.ndt.iterations;
   r.starts = l.starts;
   r.searching = l.search_wanted;

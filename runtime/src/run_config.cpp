@@ -160,8 +160,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(n, "ndt", "mode", mode);
     if (mode != "2d" && mode != "3d") r.fail("ndt.mode", "'" + mode + "' is not 3d or 2d");
     c.planar_2d = mode == "2d";
-    // The 2-D score's scale (localizer.min_nvtl and max_sigma_ratio override).
-    if (c.planar_2d) c.localizer.min_nvtl = kPlanarMinNvtl, c.localizer.max_sigma_ratio = kPlanarMaxSigmaRatio;
+    // The 2-D score's own limits (localizer.min_nvtl and max_sigma_ratio override them).
+    if (c.planar_2d) use_planar_limits(c.localizer);
     r.get(n, "ndt", "step_size", ndt.step_size);
     r.get(n, "ndt", "trans_epsilon", ndt.trans_epsilon);
     r.get(n, "ndt", "max_iterations", ndt.max_iterations);
@@ -175,6 +175,15 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
   }
   if (const YAML::Node l = root["localizer"]) {
     LocalizerOptions& o = c.localizer;
+    r.get(l, "localizer", "min_fit", o.min_fit);
+    r.get(l, "localizer", "search_min_fit", o.search_min_fit);
+    r.get(l, "localizer", "min_sharpness", o.min_sharpness);
+    r.get(l, "localizer", "min_contrast", o.min_contrast);
+    r.get(l, "localizer", "jump_gate", o.jump_gate);
+    r.get(l, "localizer", "max_extrapolation_sigma", o.max_extrapolation_sigma);
+    r.get(l, "localizer", "accel", o.motion.accel);
+    r.get(l, "localizer", "yaw_accel", o.motion.yaw_accel);
+    r.get(l, "localizer", "match_sigma", o.motion.match_sigma);
     r.get(l, "localizer", "min_nvtl", o.min_nvtl);
     r.get(l, "localizer", "max_jump", o.max_jump);
     r.get(l, "localizer", "max_jump_deg", o.max_jump_deg);
@@ -184,6 +193,10 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "search_yaw_deg", o.search_yaw_deg);
     r.get(l, "localizer", "search_iterations", o.search_iterations);
     r.get(l, "localizer", "background_search", o.background_search);
+    if (!(o.jump_gate > 0)) r.fail("localizer.jump_gate", "must be positive (standard deviations of the prediction)");
+    if (!(o.max_extrapolation_sigma > 0)) r.fail("localizer.max_extrapolation_sigma", "must be positive (metres)");
+    if (!(o.motion.accel >= 0) || !(o.motion.yaw_accel >= 0) || !(o.motion.match_sigma > 0))
+      r.fail("localizer.accel", "accel and yaw_accel must not be negative, match_sigma must be positive");
   }
   if (const YAML::Node t = root["realtime"]) {
     r.get(t, "realtime", "queue", c.queue);

@@ -51,15 +51,11 @@ std::vector<Eigen::Vector3f> downsampled(const std::vector<Eigen::Vector3f>& sca
   return voxel_grid(scan, f);
 }
 
-// packaging/config/keyframes.yaml's checks: right poses score NVTL 1.0-1.4 here (less at the map's
-// end), wrong ones ~0.5; a search's match must beat min_nvtl by the margin.
+// The defaults, as for any sensor; keyframes are saved deskewed.
 LocalizerOptions keyframe_options() {
   LocalizerOptions o;
   o.filter.leaf = Eigen::Vector3d::Constant(1.0);
-  o.deskew = false;  // keyframes are saved deskewed
-  o.min_nvtl = 0.9;
-  o.max_jump = 3.0;
-  o.max_jump_deg = 10;
+  o.deskew = false;
   return o;
 }
 
@@ -75,8 +71,7 @@ TEST(GlobalSearchReal, EveryKaistKeyframeFoundInTheMapOfTheOthers) {
   ASSERT_EQ(k.scans.size(), 21u);
   const std::vector<double> levels{4, 2, 1};
   const NdtRegistration ndt;
-  GlobalSearchOptions options;
-  options.min_nvtl = keyframe_options().min_nvtl + keyframe_options().relocalize_margin;
+  GlobalSearchOptions options;  // the defaults: a search's match judged as the Localizer judges it
   int found = 0, wrong = 0, refused = 0;
   std::vector<double> times;
   for (int i = 0; i < 21; ++i) {

@@ -269,8 +269,7 @@ TEST(Localizer2d, AnIndoorDriveIsTrackedInThePlanarMap) {
                                             route);
   LocalizerOptions o;
   o.filter.leaf = Eigen::Vector3d::Zero();  // 1,081 beams: matched as they are
-  o.min_nvtl = kPlanarMinNvtl;
-  o.max_sigma_ratio = kPlanarMaxSigmaRatio;
+  use_planar_limits(o);
   Localizer localizer(o);
   localizer.set_maps_2d(s.maps);
   const double t0 = truth.poses.front().t, t1 = truth.poses.back().t;

@@ -35,7 +35,7 @@ constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 struct GlobalizeArgs {
   std::string map, scan, scans, area, gnss, datum, gravity, resolutions = "4,2,1", yaw;
-  double resolution = 1.0, leaf = 1.0, budget_ms = 0, min_nvtl = 1.35, truth_disk = 0;
+  double resolution = 1.0, leaf = 1.0, budget_ms = 0, min_nvtl = 0, truth_disk = 0;
   double found_m = 0.5, found_deg = 2.0;
   int threads = 0, candidates = 8;
   bool json = false, quiet = false;
@@ -243,7 +243,7 @@ void add_globalize_command(CLI::App& app) {
   cmd->add_option("--leaf", a->leaf, "voxel-grid leaf of the scan, metres (0: off)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--budget-ms", a->budget_ms, "time budget (0: none, deterministic): the best so far when it runs out")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--min-nvtl", a->min_nvtl, "NVTL the best must reach to be accepted");
+  cmd->add_option("--min-nvtl", a->min_nvtl, "an absolute NVTL the best must reach besides (0: none; the fit, sharpness and contrast decide)");
   cmd->add_option("--candidates", a->candidates, "coarse poses refined with NDT")->check(CLI::PositiveNumber);
   cmd->add_option("--truth-disk", a->truth_disk, "with --scans: search a disk of this radius around each truth (a GNSS stand-in)");
   cmd->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);

@@ -32,7 +32,7 @@ struct GlobalSearchSettings {
     GlobalSearchOptions g;
     g.budget_ms = 1500;
     return g;
-  }();                                   // min_nvtl is the localizer's min_nvtl + relocalize_margin
+  }();                                   // min_fit, min_sharpness: the localizer's
   ScoreGridOptions grid;
   double after_lost_s = 10;              // lost this long: search the whole map (0: never)
   double every_s = 1.0;                  // inline (no background search): one query per this much data time

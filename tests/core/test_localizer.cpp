@@ -237,8 +237,10 @@ TEST_F(LocalizerOnATownBlock, InTheBackgroundModeALostScanMatchesOnceAndTakesWha
   // The search, as a worker would run it: the scan as matched, around its prediction.
   RelocalizationSearch search(search_grid(o));
   const NdtRegistration ndt(o.ndt);
-  const SearchOutcome found = search.run(ScanMatcher(ndt, l.maps()), l.matched_points(), first.prediction, 0, false,
-                                         [&](const NdtResult& m) { return search_convinces(m, o); });
+  const ScanMatcher matcher(ndt, l.maps());
+  const SearchOutcome found = search.run(matcher, l.matched_points(), first.prediction, 0, false, [&](const NdtResult& m) {
+    return search_convinces(matcher, l.matched_points(), m, o);
+  });
   ASSERT_TRUE(found.accepted);
   EXPECT_LT((found.best.pose.translation() - truth.translation()).norm(), 0.05);
   const Localization still = l.process(0.2, scan);  // the search has not reported yet

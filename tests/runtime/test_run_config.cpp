@@ -29,7 +29,7 @@ TEST(RunConfig, TheDemoConfigurationReads) {
   EXPECT_FALSE(c.odometry_csv.empty());
   EXPECT_EQ(c.filter.leaf, Eigen::Vector3d::Constant(1.0));
   EXPECT_EQ(c.filter.max_range, 80.0);
-  EXPECT_EQ(c.localizer.min_nvtl, 1.2);
+  EXPECT_EQ(c.localizer.min_fit, 0.4);
   EXPECT_FALSE(c.imu_csv.empty());
   // Its robot_localization pair: an odom and a map instance, every key known.
   const auto filters = runtime::read_fusion_parameter_file(demo + "fusion.param.yaml");

@@ -75,6 +75,8 @@ void Localizer::forget() {
   search_.reset();
 }
 
+double Localizer::reach(const PredictionSigma& u) const { return u.position + u.yaw * mean_range_; }
+
 MotionSource Localizer::motion_source(bool measured) const {
   if (measured) return MotionSource::Odometry;
   return velocity_span_ > 0 ? MotionSource::ConstantVelocity : MotionSource::None;
@@ -111,28 +113,47 @@ std::string_view match_refusal(const NdtResult& r, const LocalizerOptions& o, bo
   return "";
 }
 
-bool Localizer::believable(NdtResult& r, const Localization& at, bool check_jump, std::string_view& why) const {
-  why = match_refusal(r, options_, !check_jump);
+bool Localizer::within_gate(const Eigen::Isometry3d& pose, const Localization& at) const {
+  return within_gate(pose, at.prediction, at.uncertainty);
+}
+
+bool Localizer::within_gate(const Eigen::Isometry3d& pose, const Eigen::Isometry3d& prediction,
+                            const PredictionSigma& u) const {
+  // Before a first good match there is no prediction to hold a match to: the start may be off.
+  if (state_ == TrackingState::Initializing) return true;
+  const Eigen::Isometry3d d = prediction.inverse() * pose;
+  const Eigen::Vector3d step = pose.translation() - prediction.translation();  // map axes: z is up
+  const double moved = d.translation().norm(), turned = rotation_angle(d);
+  return step.head<2>().norm() <= options_.jump_gate * u.position && std::abs(step.z()) <= options_.jump_gate * u.vertical &&
+         turned <= options_.jump_gate * u.yaw &&
+         !(options_.max_jump > 0 && moved > options_.max_jump) &&
+         !(options_.max_jump_deg > 0 && turned > options_.max_jump_deg * M_PI / 180);
+}
+
+bool Localizer::believable(NdtResult& r, const Localization& at, bool search, std::string_view& why) const {
+  why = match_refusal(r, options_, search);
   if (!why.empty()) return false;
+  if (typical_fit_ > 0 && !(r.fit >= (search ? options_.search_min_relative_fit : options_.min_relative_fit) * typical_fit_)) {
+    why = kLowFit;
+    return false;
+  }
+
   if (std::isnan(r.contrast) && options_.min_contrast > 0) {
     matcher().rate_contrast(filtered_, r);
-    why = match_refusal(r, options_, !check_jump);
+    why = match_refusal(r, options_, search);
     if (!why.empty()) return false;
   }
-  if (check_jump) {
-    // The jump gate: off the prediction by more than its uncertainty allows (sigmas of position and
-    // heading), or beyond the absolute limits when they are set.
-    const Eigen::Isometry3d d = at.prediction.inverse() * r.pose;
-    const PredictionSigma& u = at.uncertainty;
-    const double moved = d.translation().norm(), turned = rotation_angle(d);
-    if (moved > options_.jump_gate * u.position || turned > options_.jump_gate * u.yaw ||
-        (options_.max_jump > 0 && moved > options_.max_jump) ||
-        (options_.max_jump_deg > 0 && turned > options_.max_jump_deg * M_PI / 180)) {
-      why = "jump beyond the motion bound";
-      return false;
-    }
+  // The jump gate, tracking or lost: off the prediction by more than its uncertainty allows (sigmas
+  // of position and heading; a loss that lasts widens it), or beyond the absolute limits when set.
+  if (!within_gate(r.pose, at)) {
+    why = "jump beyond the motion bound";
+    return false;
   }
   return true;
+}
+
+double Localizer::search_fit() const {
+  return std::max(options_.search_min_fit, options_.search_min_relative_fit * typical_fit_);
 }
 
 void use_planar_limits(LocalizerOptions& o) {
@@ -153,14 +174,58 @@ SearchGrid search_grid(const LocalizerOptions& options) { return {options.search
 void Localizer::place(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
   if (!has_pose_) return set_initial_pose(stamp, found);
   if (state_ == TrackingState::Tracking) return;
-  // Lost, with the velocity of before: it may be anything by now.
+  // Lost, with the velocity of before: it may be anything by now. (A global search is not held to
+  // the prediction's gate: it is asked for when the prediction may be anywhere.)
   twist_ = {};
   velocity_span_ = 0;
-  relocalize(stamp, predicted, found);
+  move_to(stamp, predicted, found);
 }
 
-void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
+void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, const NdtResult& found) {
   if (!has_pose_ || state_ == TrackingState::Tracking) return;
+  // A search off the matching path is held to the gate of the prediction it started from, as inline.
+  if (within_gate(found.pose, predicted, uncertainty(stamp)) && found.fit >= search_fit()) move_to(stamp, predicted, found.pose);
+}
+
+void Localizer::accept(double stamp, Localization& out) {
+  const Eigen::Isometry3d pose = out.ndt.pose;
+  const double dt = stamp - good_stamp_;
+  // The velocity of two good matches, however far apart (keyframes come seconds apart: the
+  // prediction's uncertainty says how good it is). After a loss the last one stands (the vehicle has
+  // not stopped because we lost it); anything implausible is no velocity at all.
+  if (state_ == TrackingState::Tracking && dt > 1e-3) {
+    twist_ = twist_between(good_pose_, pose, dt);
+    velocity_span_ = dt;
+    if (twist_.linear.norm() > options_.motion.max_speed) twist_ = {}, velocity_span_ = 0;
+  }
+  pose_ = good_pose_ = pose;
+  stamp_ = good_stamp_ = stamp;
+  state_ = TrackingState::Tracking;
+  search_.reset();
+  // The fit this sensor and map give: a moving average over about the last ten good matches.
+  typical_fit_ = typical_fit_ > 0 ? 0.9 * typical_fit_ + 0.1 * out.ndt.fit : out.ndt.fit;
+
+  out.good = true;
+  out.reason = "";
+  out.state = state_;
+  out.pose = pose;
+  out.covariance = out.ndt.covariance_valid ? out.ndt.covariance : Eigen::Matrix<double, 6, 6>::Identity() * 0.01;
+}
+
+bool Localizer::take(double stamp, const NdtResult& found, Localization& out) {
+  if (!has_pose_ || out.good || stamp != stamp_ || out.stamp != stamp) return false;
+  // Only while the prediction still says where to look, and judged as the localizer judges its own
+  // search's matches.
+  if (!(out.uncertainty.position <= options_.max_extrapolation_sigma)) return false;
+  NdtResult match = found;
+  std::string_view why;
+  if (!believable(match, out, true, why)) return false;
+  out.ndt = std::move(match);
+  accept(stamp, out);
+  return true;
+}
+
+void Localizer::move_to(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
   // The estimate since `stamp` is the prediction then, carried on by the motion since: moved by
   // the correction the match found, in the map frame.
   pose_ = found * predicted.inverse() * pose_;
@@ -169,20 +234,26 @@ void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, con
   search_.reset();
 }
 
-bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, bool check_jump, Localization& out,
+bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, bool search, Localization& out,
                                     std::string_view& why) const {
   const ScanMatcher m = matcher();
-  // From the finest level whose basin holds the prediction's uncertainty. (The finest first whenever
-  // it can: near the pose, with a scan deskewed a little wrong, the coarse levels' pull is the worse.)
-  const std::size_t first = m.first_level_for(out.uncertainty.position + out.uncertainty.yaw * mean_range_);
-  out.ndt = first + 1 == m.levels() ? m.align(points, out.prediction) : m.align_coarse_to_fine(points, out.prediction, first);
-  if (believable(out.ndt, out, check_jump, why)) return true;
-  // Failed: coarse to fine from the coarsest level, for the widest basin.
-  if (first == 0) return false;
-  NdtResult wide = m.align_coarse_to_fine(points, out.prediction);
+  // The finest level first: near the pose, with a scan deskewed a little wrong, the coarse levels'
+  // pull is the worse. If that fails, coarse to fine from the finest level whose basin holds the
+  // prediction's uncertainty (keyframes seconds apart), then from the coarsest.
+  out.ndt = m.align(points, out.prediction);
+  if (believable(out.ndt, out, search, why)) return true;
+  if (m.levels() < 2) return false;
+  const std::size_t first = std::min(m.first_level_for(reach(out.uncertainty)), m.levels() - 2);
+  NdtResult wide = m.align_coarse_to_fine(points, out.prediction, first);
   ++out.starts;
   std::string_view wide_why;
-  if (!believable(wide, out, check_jump, wide_why)) return false;
+  if (!believable(wide, out, search, wide_why) && first > 0) {
+    wide.iterations += out.ndt.iterations;
+    out.ndt = std::move(wide);
+    wide = m.align_coarse_to_fine(points, out.prediction);
+    ++out.starts;
+  }
+  if (!believable(wide, out, search, wide_why)) return false;
   wide.iterations += out.ndt.iterations;
   out.ndt = std::move(wide);
   why = "";
@@ -190,7 +261,7 @@ bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, boo
 }
 
 bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
-                       bool check_jump, Localization& out) {
+                       bool search, Localization& out) {
   const double span = stamp - good_stamp_;
   if (!options_.deskew || dt.empty() || !(span > 1e-3 && span < 1.0)) return false;
   // Did the motion change? Then the scan was deskewed with the wrong one: again, corrected.
@@ -202,7 +273,7 @@ bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const flo
   prepare(raw, dt, corrected);
   NdtResult again = matcher().align(filtered_, out.ndt.pose);
   std::string_view why;
-  if (!believable(again, out, check_jump, why)) {
+  if (!believable(again, out, search, why)) {
     std::swap(first_pass_, filtered_);  // matched_points() stays the scan the pose belongs to
     return false;
   }
@@ -231,47 +302,41 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   } else if (matcher().empty()) {
     why = "no map";
   } else if (state_ == TrackingState::Tracking) {
-    good = match_at_prediction(points, true, out, why);
+    // A prediction less certain than the finest voxels holds a match no better than a search's start
+    // (keyframes seconds apart, a turn or a stop it did not see coming): it is judged as a search's.
+    const ScanMatcher m = matcher();
+    const bool loose = reach(out.uncertainty) > m.level_size(m.levels() - 1);
+    good = match_at_prediction(points, loose, out, why);
     // A match that only scored low may be a scan deskewed with the wrong motion (the first scan of a
     // turn, deskewed as if straight on): it gets the second pass too, and must pass every check then.
-    if ((good || why == kLowFit) && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
+    if ((good || why == kLowFit) && !measured && refine(raw, dt, motion, stamp, loose, out)) good = true, why = "";
   } else {
-    // Initializing or lost: the prediction first, then (inline, or asked of the caller) a search.
-    good = match_at_prediction(points, false, out, why);
+    // Initializing or lost: the prediction first, then (inline, or asked of the caller) a search;
+    // each match judged as a search's (lost, also held to the prediction's gate, which widens as the
+    // loss lasts).
+    good = match_at_prediction(points, true, out, why);
     if (!good && !options_.background_search) {
       // Then a multi-start search around it, wider after a while, within this scan's budget.
       const SearchOutcome found = search_.run(matcher(), points, out.prediction, options_.search_iterations, false,
-                                              [&](const NdtResult& m) { return search_convinces(matcher(), points, m, options_); });
+                                              [&](const NdtResult& m) {
+                                                return within_gate(m.pose, out) && m.fit >= search_fit() &&
+                                                       search_convinces(matcher(), points, m, options_);
+                                              });
       out.starts += found.starts;
       if (found.usable && (!usable(out.ndt) || found.best.nvtl > out.ndt.nvtl)) {
         out.ndt = found.best;
-        good = believable(out.ndt, out, false, why);
+        good = believable(out.ndt, out, true, why);
       }
     }
     // Lost in a turn the constant-velocity model did not see coming, every scan is deskewed wrongly:
     // the best start, deskewed with the motion it implies since the last good pose, may convince.
-    if (!good && why == kLowFit && !measured && refine(raw, dt, motion, stamp, false, out)) good = true, why = "";
+    if (!good && why == kLowFit && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
     out.search_wanted = !good && options_.background_search;
   }
   out.good = good;
   out.reason = why;
   if (good) {
-    const Eigen::Isometry3d pose = out.ndt.pose;
-    const double dt = stamp - stamp_;
-    // The velocity of two good matches in a row, however far apart (keyframes come seconds apart:
-    // the prediction's uncertainty says how good it is). After a loss the last one stands (the
-    // vehicle has not stopped because we lost it); anything implausible is no velocity at all.
-    if (state_ == TrackingState::Tracking && dt > 1e-3) {
-      twist_ = twist_between(pose_, pose, dt);
-      velocity_span_ = dt;
-      if (twist_.linear.norm() > options_.motion.max_speed) twist_ = {}, velocity_span_ = 0;
-    }
-    pose_ = good_pose_ = pose;
-    stamp_ = good_stamp_ = stamp;
-    state_ = TrackingState::Tracking;
-    search_.reset();
-    out.pose = pose;
-    out.covariance = out.ndt.covariance_valid ? out.ndt.covariance : Eigen::Matrix<double, 6, 6>::Identity() * 0.01;
+    accept(stamp, out);
   } else {
     // Report the prediction, never the failed match, with an uncertainty that grows.
     if (has_pose_) {
@@ -281,9 +346,10 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     if (state_ == TrackingState::Tracking) state_ = TrackingState::Lost;
     out.pose = pose_;
     // The prediction's own uncertainty (capped: a pose lost for hours is "anywhere", not infinite).
-    const double sp = std::min(out.uncertainty.position, 1e4), sy = std::min(out.uncertainty.yaw, M_PI);
+    const double sp = std::min(out.uncertainty.position, 1e4), sz = std::min(out.uncertainty.vertical, 1e4);
+    const double sy = std::min(out.uncertainty.yaw, M_PI);
     out.covariance.setZero();
-    out.covariance.diagonal() << sp * sp, sp * sp, sp * sp, sy * sy, sy * sy, sy * sy;
+    out.covariance.diagonal() << sp * sp, sp * sp, sz * sz, sy * sy, sy * sy, sy * sy;
   }
   out.state = state_;
   return out;

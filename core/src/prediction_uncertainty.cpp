@@ -19,37 +19,34 @@ double velocity_sigma(double match_sigma, double accel, double span) {
   return std::sqrt(2.0) * match_sigma / span + 0.5 * accel * span;
 }
 
-Growth position_growth(const MotionNoise& n, MotionSource source, double span) {
-  switch (source) {
-    case MotionSource::Odometry: return {n.match_sigma, 0.0, n.odometry_accel};
-    case MotionSource::ConstantVelocity:
-      if (span > 0) return {n.match_sigma, velocity_sigma(n.match_sigma, n.accel, span), n.accel};
-      break;
-    case MotionSource::None: break;
-  }
-  return {n.match_sigma, 0.5 * n.max_speed, n.accel};
+// One axis of the motion: a good match's error on it, the acceleration constant velocity does not
+// know, what odometry's measured motion misses, and the rate with no velocity known.
+struct Axis {
+  double sigma0, accel, odometry_accel, unknown_rate;
+};
+
+Axis horizontal(const MotionNoise& n) { return {n.match_sigma, n.accel, n.odometry_accel, 0.5 * n.max_speed}; }
+Axis vertical(const MotionNoise& n) { return {n.match_sigma, n.vertical_accel, n.odometry_accel, 0.5 * n.max_vertical_speed}; }
+Axis heading(const MotionNoise& n) {
+  return {n.match_sigma_yaw, n.yaw_accel, n.odometry_yaw_accel, 0.5 * n.max_yaw_rate};
 }
 
-Growth yaw_growth(const MotionNoise& n, MotionSource source, double span) {
-  switch (source) {
-    case MotionSource::Odometry: return {n.match_sigma_yaw, 0.0, n.odometry_yaw_accel};
-    case MotionSource::ConstantVelocity:
-      if (span > 0) return {n.match_sigma_yaw, velocity_sigma(n.match_sigma_yaw, n.yaw_accel, span), n.yaw_accel};
-      break;
-    case MotionSource::None: break;
-  }
-  return {n.match_sigma_yaw, 0.5 * n.max_yaw_rate, n.yaw_accel};
+Growth growth(const Axis& a, MotionSource source, double span) {
+  if (source == MotionSource::Odometry) return {a.sigma0, 0.0, a.odometry_accel};
+  if (source == MotionSource::ConstantVelocity && span > 0) return {a.sigma0, velocity_sigma(a.sigma0, a.accel, span), a.accel};
+  return {a.sigma0, a.unknown_rate, a.accel};
 }
 
 }  // namespace
 
 PredictionSigma prediction_sigma(const MotionNoise& noise, MotionSource source, double elapsed, double velocity_span) {
   const double t = std::max(0.0, elapsed);
-  return {position_growth(noise, source, velocity_span).at(t), yaw_growth(noise, source, velocity_span).at(t)};
+  return {growth(horizontal(noise), source, velocity_span).at(t), growth(heading(noise), source, velocity_span).at(t),
+          growth(vertical(noise), source, velocity_span).at(t)};
 }
 
 double extrapolation_limit(const MotionNoise& noise, MotionSource source, double velocity_span, double limit) {
-  const Growth g = position_growth(noise, source, velocity_span);
+  const Growth g = growth(horizontal(noise), source, velocity_span);
   const double room = limit - g.sigma0;
   if (!(room > 0)) return 0;
   if (!(g.accel > 0)) return g.rate > 0 ? room / g.rate : INFINITY;

@@ -146,6 +146,7 @@ struct MatcherSession::Impl {
   NdtRegistration global_ndt;
   double good_stamp = 0;
   std::optional<double> global_stamp;  // of the last inline query
+  bool disk_search = false;            // global_wanted's area is the lost prediction's disk
   std::string global_said;
 
   ScanRecord record;
@@ -251,7 +252,8 @@ struct MatcherSession::Impl {
   std::optional<Eigen::Isometry3d> gnss_start_pose(double end);
   std::optional<GlobalSearchPrior> gnss_area(double end);
   std::optional<GlobalSearchPrior> global_wanted(double end, const Localization& l);
-  void global_inline(double end, const Localization& l, const GlobalSearchPrior& prior);
+  // Inline: true when it placed the localizer on this scan (l then reports the found match).
+  bool global_inline(double end, Localization& l, const GlobalSearchPrior& prior);
   void say_global(const BackgroundSearch::GlobalReport& report);
   double yaw_turned(double from, double to);
 };
@@ -300,6 +302,7 @@ std::optional<GlobalSearchPrior> MatcherSession::Impl::gnss_area(double end) {
 }
 
 std::optional<GlobalSearchPrior> MatcherSession::Impl::global_wanted(double end, const Localization& l) {
+  disk_search = false;
   if (!grid || l.good) return std::nullopt;
   if (!localizer.initialized()) {
     if (options.initial_pose_search) return GlobalSearchPrior{};
@@ -307,6 +310,19 @@ std::optional<GlobalSearchPrior> MatcherSession::Impl::global_wanted(double end,
     return std::nullopt;
   }
   if (given_area) return given_area;
+  // Lost with a prediction too uncertain for the local search's rings to cover (keyframes far apart, a
+  // loss that lasts): the prediction's 3-sigma disk, about its heading.
+  const LocalizerOptions& lo = options.localizer;
+  if (l.state == TrackingState::Lost && 3 * l.uncertainty.position > 3 * lo.search_radius) {
+    GlobalSearchPrior p;
+    p.center = l.prediction.translation().head<2>();
+    p.radius = std::max(3 * l.uncertainty.position, options.global.min_radius);
+    p.yaw = yaw_of(l.prediction);
+    p.yaw_tolerance = std::max(3 * l.uncertainty.yaw, options.global.min_yaw_deg * M_PI / 180);
+    if (!(p.yaw_tolerance < M_PI)) p.yaw.reset();
+    disk_search = true;
+    return p;
+  }
   // Not placed for long (lost, or a start that never matched): the whole map, or the GNSS disk.
   const double after = options.global.after_lost_s;
   if (l.state != TrackingState::Tracking && after > 0 && end - good_stamp >= after) {
@@ -330,18 +346,23 @@ void MatcherSession::Impl::say_global(const BackgroundSearch::GlobalReport& repo
   }
 }
 
-void MatcherSession::Impl::global_inline(double end, const Localization& l, const GlobalSearchPrior& prior) {
-  // Paced as the background search is by its own run time: a replay does not query every scan.
-  if (global_stamp && end - *global_stamp < options.global.every_s && end >= *global_stamp) return;
+bool MatcherSession::Impl::global_inline(double end, Localization& l, const GlobalSearchPrior& prior) {
+  // Paced as the background search is by its own run time: a replay does not query the whole map
+  // every scan. The prediction's disk is searched for every lost scan: it is this scan's own search.
+  if (!disk_search && global_stamp && end - *global_stamp < options.global.every_s && end >= *global_stamp) return false;
   global_stamp = end;
   GlobalSearchResult r;
-  arena.execute([&] {
-    r = global_search(*grid, localizer.maps(), global_ndt, localizer.matched_points(), prior, global_options(options));
-  });
+  GlobalSearchOptions g = global_options(options);
+  g.min_fit = localizer.search_fit();  // as this session's good matches calibrate it
+  arena.execute([&] { r = global_search(*grid, localizer.maps(), global_ndt, localizer.matched_points(), prior, g); });
   say_global({search_epoch, end, r.accepted, r.reason, r.time_ms, r.accepted ? r.hypotheses.front().pose : Eigen::Isometry3d::Identity()});
-  if (!r.accepted) return;
-  localizer.place(end, l.prediction, r.hypotheses.front().pose);
+  if (!r.accepted) return false;
   good_stamp = end;
+  // Found around this scan's own prediction, as its local search would have found it: this scan is
+  // good. Anywhere else, the next scan must match there first.
+  if (disk_search && localizer.take(end, r.hypotheses.front().match, l)) return true;
+  localizer.place(end, l.prediction, r.hypotheses.front().pose);
+  return false;
 }
 
 MatcherSession::MatcherSession(SessionOptions options, transport::Participant* participant,
@@ -626,7 +647,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
       if (found->global)
         localizer.place(found->stamp, found->predicted, found->match.pose), s.good_stamp = found->stamp;
       else
-        localizer.relocalize(found->stamp, found->predicted, found->match.pose);
+        localizer.relocalize(found->stamp, found->predicted, found->match);
     }
   if (s.search)
     if (const auto report = s.search->take_report()) s.say_global(*report);
@@ -675,6 +696,7 @@ const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, 
   r.nvtl = l.ndt.nvtl;
   r.transform_probability = l.ndt.transform_probability;
   r.fit = l.ndt.fit;
+  r.coverage = l.ndt.source_points ? static_cast<double>(l.ndt.matched_points) / static_cast<double>(l.ndt.source_points) : 0.0;
   r.sharpness = l.ndt.sharpness;
   r.contrast = l.ndt.contrast;
   r.iterations = l.ndt.iterations;

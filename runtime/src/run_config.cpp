@@ -177,12 +177,14 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     LocalizerOptions& o = c.localizer;
     r.get(l, "localizer", "min_fit", o.min_fit);
     r.get(l, "localizer", "search_min_fit", o.search_min_fit);
+    r.get(l, "localizer", "min_relative_fit", o.min_relative_fit);
     r.get(l, "localizer", "min_sharpness", o.min_sharpness);
     r.get(l, "localizer", "min_contrast", o.min_contrast);
     r.get(l, "localizer", "jump_gate", o.jump_gate);
     r.get(l, "localizer", "max_extrapolation_sigma", o.max_extrapolation_sigma);
     r.get(l, "localizer", "accel", o.motion.accel);
     r.get(l, "localizer", "yaw_accel", o.motion.yaw_accel);
+    r.get(l, "localizer", "vertical_accel", o.motion.vertical_accel);
     r.get(l, "localizer", "match_sigma", o.motion.match_sigma);
     r.get(l, "localizer", "min_nvtl", o.min_nvtl);
     r.get(l, "localizer", "max_jump", o.max_jump);
@@ -195,8 +197,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "background_search", o.background_search);
     if (!(o.jump_gate > 0)) r.fail("localizer.jump_gate", "must be positive (standard deviations of the prediction)");
     if (!(o.max_extrapolation_sigma > 0)) r.fail("localizer.max_extrapolation_sigma", "must be positive (metres)");
-    if (!(o.motion.accel >= 0) || !(o.motion.yaw_accel >= 0) || !(o.motion.match_sigma > 0))
-      r.fail("localizer.accel", "accel and yaw_accel must not be negative, match_sigma must be positive");
+    if (!(o.motion.accel >= 0) || !(o.motion.yaw_accel >= 0) || !(o.motion.vertical_accel >= 0) || !(o.motion.match_sigma > 0))
+      r.fail("localizer.accel", "accel, yaw_accel and vertical_accel must not be negative, match_sigma must be positive");
   }
   if (const YAML::Node t = root["realtime"]) {
     r.get(t, "realtime", "queue", c.queue);

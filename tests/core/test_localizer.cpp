@@ -185,7 +185,10 @@ TEST_F(LocalizerOnATownBlock, TracksAndSaysLostWhenTheScanDoesNotFit) {
   EXPECT_FALSE(bad.good);
   EXPECT_EQ(bad.state, TrackingState::Lost);
   EXPECT_LT((bad.pose.translation() - bad.prediction.translation()).norm(), 1e-9);
-  EXPECT_GT(bad.covariance(0, 0), 0.25);
+  // ... with the prediction's own uncertainty: 0.1 s of constant velocity learnt over 0.1 s.
+  EXPECT_DOUBLE_EQ(bad.covariance(0, 0), bad.uncertainty.position * bad.uncertainty.position);
+  EXPECT_GT(bad.uncertainty.position, 0.05);
+  EXPECT_LT(bad.uncertainty.position, 0.2);
   // The real scan again: re-localized.
   const Localization back = localizer_.process(0.7, scan_from(truth(0.7)));
   EXPECT_TRUE(back.good) << back.reason;
@@ -246,7 +249,7 @@ TEST_F(LocalizerOnATownBlock, InTheBackgroundModeALostScanMatchesOnceAndTakesWha
   const Localization still = l.process(0.2, scan);  // the search has not reported yet
   EXPECT_FALSE(still.good);
   EXPECT_EQ(still.starts, 1);
-  l.relocalize(0.1, first.prediction, found.best.pose);
+  l.relocalize(0.1, first.prediction, found.best);
   const Localization next = l.process(0.3, scan);
   EXPECT_TRUE(next.good) << next.reason;
   EXPECT_EQ(next.starts, 1);

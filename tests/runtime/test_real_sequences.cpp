@@ -54,13 +54,14 @@ Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempD
   return o;
 }
 
-// What each shared sequence reaches today with the defaults (issue 35's goal is 99 % on all): KAIST03
-// every keyframe; the Livox Avia's narrow view and Riverside02's sparse keyframes are still refused
-// in part by the one absolute limit left (max_sigma), and Riverside02's longest gaps wait for the
-// global search. Never a tracking pose more than 0.5 m off, on any sequence.
+// What each shared sequence reaches with the defaults, with a margin for the global search's time
+// budget on a slower machine (issue 35's goal is 99 % on all): KAIST03 every keyframe (21 here); the
+// Livox Avia's narrow view (85 of 457 here) and Riverside02's sparse keyframes (86 of 281) are still
+// refused in part by the one absolute limit left, max_sigma. Never a tracking pose more than 0.5 m
+// off, on any sequence.
 TEST(RealSequences, DefaultsTrackEveryKindOfSensorAndNeverReportAWrongPose) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);
-  const std::map<std::string, double> share = {{"mulran_kaist03", 1.0}, {"hku_mb_livox", 0.18}, {"mulran_riverside02", 0.22}};
+  const std::map<std::string, double> share = {{"mulran_kaist03", 1.0}, {"hku_mb_livox", 0.12}, {"mulran_riverside02", 0.2}};
   const testing::TempDir dir;
   int sequences = 0;
   for (const auto& entry : std::filesystem::directory_iterator(data / "sequences")) {

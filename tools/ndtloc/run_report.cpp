@@ -28,8 +28,8 @@ void print_scan(const runtime::ScanRecord& r) {
   const double yaw = std::atan2(r.pose.linear()(1, 0), r.pose.linear()(0, 0)) * 180 / M_PI;
   char error[64] = "";
   if (r.error_m) std::snprintf(error, sizeof error, "  err %6.3f m %5.2f deg", *r.error_m, *r.error_deg);
-  std::printf("%.3f  %-12s x %9.3f y %9.3f z %7.3f yaw %7.2f%s  nvtl %5.2f fit %4.2f sharp %5.2f contrast %5.2f it %2d  latency %6.2f ms (match %5.2f)%s%s%s\n", r.stamp,
-              std::string(to_string(r.state)).c_str(), t.x(), t.y(), t.z(), yaw, error, r.nvtl, r.fit, std::min(r.sharpness, 99.99), r.contrast, r.iterations,
+  std::printf("%.3f  %-12s x %9.3f y %9.3f z %7.3f yaw %7.2f%s  nvtl %5.2f fit %4.2f cover %4.2f sharp %5.2f contrast %5.2f it %2d  latency %6.2f ms (match %5.2f)%s%s%s\n", r.stamp,
+              std::string(to_string(r.state)).c_str(), t.x(), t.y(), t.z(), yaw, error, r.nvtl, r.fit, r.coverage, std::min(r.sharpness, 99.99), r.contrast, r.iterations,
               r.latency_ms, r.match_ms, r.reason.empty() ? "" : "  ", std::string(r.reason).c_str(),
               r.searching ? ", searching" : "");
 }

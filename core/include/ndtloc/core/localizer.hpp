@@ -1,15 +1,17 @@
-// Scan-to-map localization over time: a constant-velocity prediction, the NDT match at it, and the
-// checks that keep a wrong pose from being reported as good (Autoware's ndt_scan_matcher does the
-// same with its transform-probability / NVTL thresholds). States:
+// Scan-to-map localization over time: a prediction (constant velocity, or measured odometry) that
+// knows its uncertainty, the NDT match at it, and the checks that keep a wrong pose from being
+// reported as good - statistics that mean the same on every sensor (match_quality.hpp) and a jump
+// gate from the prediction's uncertainty (prediction_uncertainty.hpp). States:
 //   Initializing - no good match yet since the initial pose (or a re-initialisation);
 //   Tracking     - the last match passed every check;
-//   Lost         - a match failed: the pose is the prediction, its covariance grows, and the next
-//                  scans re-localize with a multi-start search around it (RelocalizationSearch):
-//                  inline, or - with background_search - off the matching path by the caller, each
-//                  scan then matching at the prediction only.
+//   Lost         - a match failed: the pose is the prediction, with its own growing covariance, and
+//                  the next scans re-localize with a multi-start search around it
+//                  (RelocalizationSearch): inline, or - with background_search - off the matching
+//                  path by the caller, each scan then matching at the prediction only.
 // With a map of several resolutions (NdtPyramid), every scan is matched at the finest level first; a
-// match that fails there is tried again coarse to fine from the same prediction, and every start of a
-// search goes coarse to fine: the coarsest level's basin with the finest level's accuracy.
+// match that fails there is tried again coarse to fine from the same prediction, from the level its
+// uncertainty calls for, and every start of a search goes coarse to fine: the coarsest level's basin
+// with the finest level's accuracy.
 // Each scan is deskewed with the predicted motion, downsampled and matched; when the match shows
 // that the motion changed (a turn begins or ends), the scan is deskewed again with the corrected
 // motion and matched once more - a constant-velocity deskew that lags a turn's onset otherwise
@@ -63,10 +65,17 @@ struct LocalizerOptions {
   // What a match must show to be believed, on scales that mean the same on every sensor, map density
   // and voxel size (match_quality.hpp; README, "What the localizer's decisions mean"):
   //  - fit, its NVTL against the NVTL of the map's own points. Right matches of real scans fit
-  //    0.6-1.2, simulated ones ~1.15; matches in the wrong place 0.2-0.66.
+  //    0.4-1.2, simulated ones ~1.15; matches in the wrong place 0.2-0.66.
   double min_fit = 0.4;
   //  - a search's match has no prediction to check it against: it must fit better.
   double search_min_fit = 0.7;
+  //  - and a match must fit at least this share of what this session's good matches fit (a moving
+  //    average): the acceptance calibrates itself to the sensor and the map. A handheld Livox's right
+  //    matches fit ~1.0 and those caught 5-12 degrees off in a fast turn 0.45-0.55; Riverside02's
+  //    right ones ~0.8, down to 0.40 where the map is sparse.
+  double min_relative_fit = 0.6;
+  double search_min_relative_fit = 0.8;   // ... and a search's match this share
+
   //  - sharpness, the share of the score a one-voxel move along the weakest horizontal axis costs: a
   //    scan that does not pin the pose down (a corridor, the view hidden by trucks) lets NDT slide along
   //    that axis while its NVTL stays high. Clear views of real streets and buildings 1.0-9.
@@ -178,6 +187,9 @@ class Localizer {
   const Eigen::Isometry3d& pose() const { return pose_; }  // the last reported (or the initial pose)
   double stamp() const { return stamp_; }  // of the last pose reported
   TrackingState state() const { return state_; }
+  // What a search's match must fit now: search_min_fit, or search_min_relative_fit of what this
+  // session's good matches fit, whichever is higher.
+  double search_fit() const;
 
   // Where base_link will be at `stamp`, and the body twist to deskew a scan with (zero until two
   // good matches), from the last good poses at constant velocity; extrapolated no further than its
@@ -198,26 +210,42 @@ class Localizer {
   // A search's match for the scan at `stamp`, which was predicted at `predicted`, found off the
   // matching path (and convincing by search_convinces): the estimate moves by the correction it
   // implies, and the next scan is matched from there. Ignored once tracking again.
-  void relocalize(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
+  void relocalize(double stamp, const Eigen::Isometry3d& predicted, const NdtResult& found);
   // A pose found by a global search for the scan at `stamp`: without a pose, it becomes the initial
   // pose; lost, the estimate moves to it (as relocalize does with the prediction reported for that
   // scan, `predicted`). Either way the next scan must match before the state is tracking.
   void place(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
+  // A search's match for the scan just processed at `stamp` (`out`, not good), found around that
+  // scan's own prediction and convincing by search_convinces: the scan becomes good with it, as if
+  // the localizer's own search had found it. False (nothing changed) when the scan was good, or is
+  // not the last one processed.
+  bool take(double stamp, const NdtResult& found, Localization& out);
 
  private:
-  bool believable(NdtResult& r, const Localization& at, bool check_jump, std::string_view& why) const;
+  // Passes match_refusal (as a search's match when `search`) and, but for a start, the jump gate.
+  bool believable(NdtResult& r, const Localization& at, bool search, std::string_view& why) const;
+  // Within jump_gate sigmas of the prediction (always, before a first good match).
+  bool within_gate(const Eigen::Isometry3d& pose, const Localization& at) const;
+  bool within_gate(const Eigen::Isometry3d& pose, const Eigen::Isometry3d& prediction, const PredictionSigma& u) const;
+  // A good match at `stamp`: the estimate, its velocity and the state follow; out reports it.
+  void accept(double stamp, Localization& out);
+  // The estimate since `stamp` moved by the correction `found` makes to `predicted`.
+  void move_to(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
   // Seconds the pose may be carried on by the motion model from stamp_ to `stamp`.
   double extrapolated(double stamp, bool measured) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
   // The match at out.prediction: the finest level, then coarse to fine if that fails; true if believed.
-  bool match_at_prediction(std::span<const Eigen::Vector3f> points, bool check_jump, Localization& out,
+  bool match_at_prediction(std::span<const Eigen::Vector3f> points, bool search, Localization& out,
                            std::string_view& why) const;
   MotionSource motion_source(bool measured) const;
+  // How far the scan's points may lie from where the prediction puts them, on average: its position's
+  // uncertainty and its heading's at the scan's mean range.
+  double reach(const PredictionSigma& u) const;
   // Deskews the scan again with the motion from the last good pose to out.ndt's and matches once
   // more from there, when that motion differs from `used`; true (and out updated) if it convinced.
   bool refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
-              bool check_jump, Localization& out);
+              bool search, Localization& out);
 
   LocalizerOptions options_;
   NdtRegistration ndt_;
@@ -236,6 +264,7 @@ class Localizer {
   Twist twist_;
   double velocity_span_ = 0;               // seconds between the matches twist_ came from (0: none)
   double mean_range_ = 0;                  // of the scan's points from base_link, horizontally
+  double typical_fit_ = 0;                 // moving average of the good matches' fit (0: none yet)
   RelocalizationSearch search_;           // the inline search, carried over from scan to scan
 };
 

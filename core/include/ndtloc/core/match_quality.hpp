@@ -4,7 +4,7 @@
 //    whose Mahalanobis distance is chi-square with D degrees of freedom (D = 3 for voxels, 2 for the
 //    2-D NDT's cells) scores on average E[exp(-d2/2 m)] = (1 + d2)^(-D/2) of the best score -d1
 //    (eq. 6.9), so fit 1 means: the scan lies on the map as well as the map's own points do. Right
-//    matches of real scans fit 0.6-1.2, of simulated ones ~1.15; matches in the wrong place 0.2-0.66.
+//    matches of real scans fit 0.4-1.2, of simulated ones ~1.15; matches in the wrong place 0.2-0.66.
 //  - sharpness: how firmly the match pins the horizontal position, as the share of its score that a
 //    move of one voxel along its weakest horizontal axis costs, by the score's own curvature
 //    (1/2 res^2 / sigma_long^2 of the Laplace covariance, over the score). Independent of the number

@@ -21,11 +21,14 @@ struct MotionNoise {
   double odometry_yaw_accel = 0.2;  // rad/s^2
   double max_speed = 40;            // m/s: with no velocity known, half this is its standard deviation
   double max_yaw_rate = 1.5;        // rad/s: likewise
+  double vertical_accel = 1.0;      // m/s^2: up and down, vehicles and people move far less
+  double max_vertical_speed = 5;    // m/s
 };
 
 struct PredictionSigma {
   double position = 0;  // metres, along any horizontal axis
   double yaw = 0;       // radians
+  double vertical = 0;  // metres
 };
 
 // After `elapsed` seconds since the last good match; `velocity_span`: the seconds between the two

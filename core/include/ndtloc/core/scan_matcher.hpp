@@ -37,29 +37,25 @@ class ScanMatcher {
     return map2d_ ? ndtloc::align_coarse_to_fine(*ndt2d_, *map2d_, points, guess, first_level)
                   : ndtloc::align_coarse_to_fine(*ndt_, *maps_, points, guess, first_level);
   }
-  // Sets r.contrast: the match against the same scan one voxel away along its weakest horizontal axis,
-  // either way - 1 minus the better of those two scores over the match's. A scan that fixes the pose
-  // loses much of its score a voxel away; along a plain corridor the next voxel fits as well (the
+  // Sets r.contrast: the match against the same scan one voxel away along its weakest horizontal
+  // axis, either way - 1 minus the better of those two scores over the match's. A scan that fixes the
+  // pose loses much of its score a voxel away; along a plain corridor the next voxel fits as well (the
   // score's curvature there is the voxels' own ripple, not the scene's). The 2-D NDT: 1 (its own
   // limits judge it).
   void rate_contrast(std::span<const Eigen::Vector3f> points, NdtResult& r) const {
-    if (map2d_ || maps_->empty()) {
-      r.contrast = 1;
-      return;
-    }
+    r.contrast = 1;
+    if (map2d_ || maps_->empty() || points.empty()) return;
     const NdtMap& map = maps_->finest();
     const double here = ndt_->score_at(map, points, r.pose);
-    if (!(here > 0)) {
-      r.contrast = 0;
-      return;
-    }
-    Eigen::Isometry3d shifted = r.pose;
-    double best = 0;
+    r.contrast = 0;
+    if (!(here > 0)) return;
+    double shifted = 0;
     for (const double side : {-1.0, 1.0}) {
-      shifted.translation().head<2>() = r.pose.translation().head<2>() + side * map.resolution() * r.weak_axis;
-      best = std::max(best, ndt_->score_at(map, points, shifted));
+      Eigen::Isometry3d at = r.pose;
+      at.translation().head<2>() += side * map.resolution() * r.weak_axis;
+      shifted = std::max(shifted, ndt_->score_at(map, points, at));
     }
-    r.contrast = 1 - best / here;
+    r.contrast = 1 - shifted / here;
   }
   // Edge of a level's voxels or cells (coarsest is 0).
   double level_size(std::size_t level) const {

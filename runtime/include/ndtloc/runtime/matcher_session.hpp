@@ -45,7 +45,7 @@ struct ScanRecord {
   bool good = false;
   std::string_view reason;
   double nvtl = 0, transform_probability = 0;
-  double fit = 0, sharpness = 0, contrast = 0;  // the match's (match_quality.hpp; contrast NaN: not rated)
+  double fit = 0, sharpness = 0, contrast = 0, coverage = 0;  // the match's (match_quality.hpp; contrast NaN: not rated)
   int iterations = 0, starts = 0;
   bool searching = false;           // lost: the pose is the prediction, a search runs off the matching path
   std::size_t points = 0, filtered = 0;

@@ -21,6 +21,13 @@ bool beyond_sigma_limits(const NdtResult& r, const LocalizerOptions& o) {
 
 double rotation_angle(const Eigen::Isometry3d& d) { return Eigen::AngleAxisd(d.linear()).angle(); }
 
+// A pose composed over and over (a loss that lasts, search after search) drifts off a rotation by
+// rounding, and the drift feeds on itself through each inverse: kept a rotation.
+Eigen::Isometry3d orthonormal(Eigen::Isometry3d pose) {
+  pose.linear() = Eigen::Quaterniond(pose.linear()).normalized().toRotationMatrix();
+  return pose;
+}
+
 }  // namespace
 
 std::string_view to_string(TrackingState state) {
@@ -82,8 +89,9 @@ MotionSource Localizer::motion_source(bool measured) const {
   return velocity_span_ > 0 ? MotionSource::ConstantVelocity : MotionSource::None;
 }
 
-PredictionSigma Localizer::uncertainty(double stamp, bool measured) const {
-  return prediction_sigma(options_.motion, motion_source(measured), stamp - good_stamp_, velocity_span_);
+PredictionSigma Localizer::uncertainty(double stamp, const std::optional<Twist>& measured) const {
+  return prediction_sigma(options_.motion, motion_source(measured.has_value()), stamp - good_stamp_, velocity_span_,
+                          measured ? measured->linear.norm() : 0.0);
 }
 
 double Localizer::extrapolated(double stamp, bool measured) const {
@@ -228,7 +236,7 @@ bool Localizer::take(double stamp, const NdtResult& found, Localization& out) {
 void Localizer::move_to(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
   // The estimate since `stamp` is the prediction then, carried on by the motion since: moved by
   // the correction the match found, in the map frame.
-  pose_ = found * predicted.inverse() * pose_;
+  pose_ = orthonormal(found * predicted.inverse() * pose_);
   good_pose_ = found;
   good_stamp_ = stamp;
   search_.reset();
@@ -294,7 +302,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   out.prediction = !has_pose_ ? Eigen::Isometry3d::Identity()
                    : measured ? pose_ * integrate(*measured, stamp - stamp_)
                               : predict(stamp);
-  out.uncertainty = uncertainty(stamp, measured.has_value());
+  out.uncertainty = uncertainty(stamp, measured);
   std::string_view why;
   bool good = false;
   if (!has_pose_) {
@@ -340,7 +348,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   } else {
     // Report the prediction, never the failed match, with an uncertainty that grows.
     if (has_pose_) {
-      pose_ = out.prediction;
+      pose_ = orthonormal(out.prediction);
       stamp_ = stamp;
     }
     if (state_ == TrackingState::Tracking) state_ = TrackingState::Lost;

@@ -51,9 +51,9 @@ LocalizerOptions localizer_options(const SessionOptions& o) {
 // The global search judges its best as the Localizer judges a search's match.
 GlobalSearchOptions global_options(const SessionOptions& o) {
   GlobalSearchOptions g = o.global.search;
-  g.min_fit = o.localizer.search_min_fit;
+  g.min_fit = std::max(o.localizer.search_min_fit, o.global.min_fit);
   g.min_sharpness = o.localizer.min_sharpness;
-  g.min_contrast = o.localizer.min_contrast;
+  g.min_contrast = std::max(g.min_contrast, 2 * o.localizer.min_contrast);
   g.min_nvtl = o.localizer.min_nvtl > 0 ? o.localizer.min_nvtl + o.localizer.relocalize_margin : 0.0;
   g.threads = o.threads;
   return g;
@@ -353,7 +353,8 @@ bool MatcherSession::Impl::global_inline(double end, Localization& l, const Glob
   global_stamp = end;
   GlobalSearchResult r;
   GlobalSearchOptions g = global_options(options);
-  g.min_fit = localizer.search_fit();  // as this session's good matches calibrate it
+  // Around the prediction, as this session's good matches calibrate it; the whole map, as settled.
+  if (disk_search) g.min_fit = localizer.search_fit();
   arena.execute([&] { r = global_search(*grid, localizer.maps(), global_ndt, localizer.matched_points(), prior, g); });
   say_global({search_epoch, end, r.accepted, r.reason, r.time_ms, r.accepted ? r.hypotheses.front().pose : Eigen::Isometry3d::Identity()});
   if (!r.accepted) return false;

@@ -77,7 +77,7 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
   if (const YAML::Node g = root["global_search"]) {
     GlobalSearchSettings& o = c.global;
     r.only(g, "global_search", {"enabled", "budget_ms", "after_lost_s", "every_s", "min_radius", "min_yaw_deg",
-                                "max_ambiguity", "candidates", "cell", "band_low", "band_high"});
+                                "max_ambiguity", "min_fit", "candidates", "cell", "band_low", "band_high"});
     r.get(g, "global_search", "enabled", o.enabled);
     r.get(g, "global_search", "budget_ms", o.search.budget_ms);
     r.get(g, "global_search", "after_lost_s", o.after_lost_s);
@@ -85,6 +85,7 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(g, "global_search", "min_radius", o.min_radius);
     r.get(g, "global_search", "min_yaw_deg", o.min_yaw_deg);
     r.get(g, "global_search", "max_ambiguity", o.search.max_ambiguity);
+    r.get(g, "global_search", "min_fit", o.min_fit);
     r.get(g, "global_search", "candidates", o.search.candidates);
     r.get(g, "global_search", "cell", o.grid.cell);
     r.get(g, "global_search", "band_low", o.grid.band.low);
@@ -178,6 +179,7 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "min_fit", o.min_fit);
     r.get(l, "localizer", "search_min_fit", o.search_min_fit);
     r.get(l, "localizer", "min_relative_fit", o.min_relative_fit);
+    r.get(l, "localizer", "search_min_relative_fit", o.search_min_relative_fit);
     r.get(l, "localizer", "min_sharpness", o.min_sharpness);
     r.get(l, "localizer", "min_contrast", o.min_contrast);
     r.get(l, "localizer", "jump_gate", o.jump_gate);

@@ -49,8 +49,11 @@ struct GlobalSearchOptions {
   double distinct_m = 2.0;        // poses farther apart than this, or turned more than distinct_deg,
   double distinct_deg = 15.0;     //   are different hypotheses
   double min_fit = 0.7;           // what a search's match must fit and how sharp it must be (the
-  double min_sharpness = 0.8;     //   Localizer's search_min_fit, min_sharpness and min_contrast;
-  double min_contrast = 0.05;     //   match_quality.hpp, ScanMatcher::rate_contrast)
+  double min_sharpness = 0.8;     //   Localizer's search_min_fit and min_sharpness; match_quality.hpp)
+  // A pose found with no prediction at all must stand out from its neighbours twice as clearly as a
+  // tracked match (ScanMatcher::rate_contrast): the demo town in a mirror, turned 90 degrees, fits
+  // 0.85 at contrast 0.05-0.06 where the town's right poses stand at 0.13-0.8.
+  double min_contrast = 0.1;
   double min_nvtl = 0;            // an absolute NVTL besides, when set
   double max_ambiguity = 0.9;     // runner-up's NVTL / best's at most this
   double budget_ms = 0;           // 0: no limit; else the best so far when it runs out

@@ -74,7 +74,7 @@ struct LocalizerOptions {
   //    matches fit ~1.0 and those caught 5-12 degrees off in a fast turn 0.45-0.55; Riverside02's
   //    right ones ~0.8, down to 0.40 where the map is sparse.
   double min_relative_fit = 0.6;
-  double search_min_relative_fit = 0.8;   // ... and a search's match this share
+  double search_min_relative_fit = 0.85;  // ... and a search's match this share
 
   //  - sharpness, the share of the score a one-voxel move along the weakest horizontal axis costs: a
   //    scan that does not pin the pose down (a corridor, the view hidden by trucks) lets NDT slide along
@@ -196,7 +196,8 @@ class Localizer {
   // uncertainty allows (max_extrapolation_sigma).
   Eigen::Isometry3d predict(double stamp) const;
   // How uncertain a prediction for `stamp` is, from the last good match and the motion model.
-  PredictionSigma uncertainty(double stamp, bool measured = false) const;
+  // `measured`: the odometry's twist, when it predicts.
+  PredictionSigma uncertainty(double stamp, const std::optional<Twist>& measured = std::nullopt) const;
   Twist twist() const { return twist_; }
 
   // Matches one scan: base_link points measured at `stamp` + dt[i] (dt <= 0; empty: no deskew).

@@ -17,8 +17,9 @@ struct MotionNoise {
   double match_sigma_yaw = 0.005;   // rad
   double accel = 3.0;               // m/s^2: what constant velocity does not know (a car's braking, a turn's onset)
   double yaw_accel = 1.0;           // rad/s^2
-  double odometry_accel = 0.5;      // m/s^2: what odometry's measured motion misses (slip, scale)
-  double odometry_yaw_accel = 0.2;  // rad/s^2
+  double odometry_drift = 0.02;     // share of the distance travelled odometry mis-measures (scale, slip)
+  double odometry_accel = 0.05;     // m/s^2: and what it misses besides
+  double odometry_yaw_drift = 0.01; // rad/s: its heading's drift (a gyro's bias, wheel slip)
   double max_speed = 40;            // m/s: with no velocity known, half this is its standard deviation
   double max_yaw_rate = 1.5;        // rad/s: likewise
   double vertical_accel = 1.0;      // m/s^2: up and down, vehicles and people move far less
@@ -32,11 +33,13 @@ struct PredictionSigma {
 };
 
 // After `elapsed` seconds since the last good match; `velocity_span`: the seconds between the two
-// matches the constant velocity came from.
-PredictionSigma prediction_sigma(const MotionNoise& noise, MotionSource source, double elapsed, double velocity_span);
+// matches the constant velocity came from; `speed`: odometry's (m/s).
+PredictionSigma prediction_sigma(const MotionNoise& noise, MotionSource source, double elapsed, double velocity_span,
+                                 double speed = 0);
 
 // How long a prediction may extrapolate before its position's standard deviation reaches `limit`
 // metres: beyond, it says no more than "somewhere around here".
-double extrapolation_limit(const MotionNoise& noise, MotionSource source, double velocity_span, double limit);
+double extrapolation_limit(const MotionNoise& noise, MotionSource source, double velocity_span, double limit,
+                           double speed = 0);
 
 }  // namespace ndtloc

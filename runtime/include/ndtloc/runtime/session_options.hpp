@@ -35,6 +35,12 @@ struct GlobalSearchSettings {
   }();                                   // min_fit, min_sharpness: the localizer's
   ScoreGridOptions grid;
   double after_lost_s = 10;              // lost this long: search the whole map (0: never)
+  // What a pose found in the whole map must fit (match_quality.hpp), with nothing to hold it to: no
+  // prediction, and (at a start) no good match yet to calibrate the bar. The demo town mirrored and
+  // turned 90 degrees fits 0.84-0.88 there, the town's right poses ~1.15; real scans' right poses
+  // 0.77-1.0 (KAIST03), so a real start by search needs a clear view. Searches around a prediction
+  // use the localizer's bars.
+  double min_fit = 0.9;
   double every_s = 1.0;                  // inline (no background search): one query per this much data time
   double min_radius = 5;                 // /initialpose, GNSS: within max(3 sigma, this) metres ...
   double min_yaw_deg = 30;               // ... and max(3 sigma, this) degrees of its heading

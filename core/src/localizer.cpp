@@ -94,15 +94,15 @@ PredictionSigma Localizer::uncertainty(double stamp, const std::optional<Twist>&
                           measured ? measured->linear.norm() : 0.0);
 }
 
-double Localizer::extrapolated(double stamp, bool measured) const {
+double Localizer::extrapolated(double stamp) const {
   // Beyond the time its uncertainty reaches max_extrapolation_sigma the motion model says nothing
   // of where the vehicle is: the estimate holds still there instead of running off the map.
-  const double limit = good_stamp_ + extrapolation_limit(options_.motion, motion_source(measured), velocity_span_,
+  const double limit = good_stamp_ + extrapolation_limit(options_.motion, motion_source(false), velocity_span_,
                                                          options_.max_extrapolation_sigma);
   return std::max(0.0, std::min(stamp, limit) - stamp_);
 }
 
-Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, extrapolated(stamp, false)); }
+Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, extrapolated(stamp)); }
 
 HorizontalSigma horizontal_sigma(const NdtResult& r) {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -141,7 +141,7 @@ bool Localizer::within_gate(const Eigen::Isometry3d& pose, const Eigen::Isometry
 bool Localizer::believable(NdtResult& r, const Localization& at, bool search, std::string_view& why) const {
   why = match_refusal(r, options_, search);
   if (!why.empty()) return false;
-  if (typical_fit_ > 0 && !(r.fit >= (search ? options_.search_min_relative_fit : options_.min_relative_fit) * typical_fit_)) {
+  if (!(r.fit >= relative_fit(search))) {
     why = kLowFit;
     return false;
   }
@@ -160,9 +160,11 @@ bool Localizer::believable(NdtResult& r, const Localization& at, bool search, st
   return true;
 }
 
-double Localizer::search_fit() const {
-  return std::max(options_.search_min_fit, options_.search_min_relative_fit * typical_fit_);
+double Localizer::relative_fit(bool search) const {
+  return (search ? options_.search_min_relative_fit : options_.min_relative_fit) * typical_fit_;
 }
+
+double Localizer::search_fit() const { return std::max(options_.search_min_fit, relative_fit(true)); }
 
 void use_planar_limits(LocalizerOptions& o) {
   o.min_nvtl = kPlanarMinNvtl;
@@ -327,8 +329,9 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
       // Then a multi-start search around it, wider after a while, within this scan's budget.
       const SearchOutcome found = search_.run(matcher(), points, out.prediction, options_.search_iterations, false,
                                               [&](const NdtResult& m) {
-                                                return within_gate(m.pose, out) && m.fit >= search_fit() &&
-                                                       search_convinces(matcher(), points, m, options_);
+                                                NdtResult rated = m;
+                                                std::string_view refused;
+                                                return believable(rated, out, true, refused);
                                               });
       out.starts += found.starts;
       if (found.usable && (!usable(out.ndt) || found.best.nvtl > out.ndt.nvtl)) {

@@ -312,16 +312,10 @@ std::optional<GlobalSearchPrior> MatcherSession::Impl::global_wanted(double end,
   if (given_area) return given_area;
   // Lost with a prediction too uncertain for the local search's rings to cover (keyframes far apart, a
   // loss that lasts): the prediction's 3-sigma disk, about its heading.
-  const LocalizerOptions& lo = options.localizer;
-  if (l.state == TrackingState::Lost && 3 * l.uncertainty.position > 3 * lo.search_radius) {
-    GlobalSearchPrior p;
-    p.center = l.prediction.translation().head<2>();
-    p.radius = std::max(3 * l.uncertainty.position, options.global.min_radius);
-    p.yaw = yaw_of(l.prediction);
-    p.yaw_tolerance = std::max(3 * l.uncertainty.yaw, options.global.min_yaw_deg * M_PI / 180);
-    if (!(p.yaw_tolerance < M_PI)) p.yaw.reset();
+  // (Its 3 sigma beyond the widest ring, 3 search_radius; a lost scan's covariance is the prediction's.)
+  if (l.state == TrackingState::Lost && l.uncertainty.position > options.localizer.search_radius) {
     disk_search = true;
-    return p;
+    return prior_around(l.prediction, l.covariance, options.global);
   }
   // Not placed for long (lost, or a start that never matched): the whole map, or the GNSS disk.
   const double after = options.global.after_lost_s;

@@ -233,7 +233,9 @@ class Localizer {
   // The estimate since `stamp` moved by the correction `found` makes to `predicted`.
   void move_to(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
   // Seconds the pose may be carried on by the motion model from stamp_ to `stamp`.
-  double extrapolated(double stamp, bool measured) const;
+  double extrapolated(double stamp) const;
+  // What a match must fit against this session's good matches (0 before the first).
+  double relative_fit(bool search) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
   // The match at out.prediction: the finest level, then coarse to fine if that fails; true if believed.

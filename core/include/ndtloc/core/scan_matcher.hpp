@@ -37,7 +37,7 @@ class ScanMatcher {
     return map2d_ ? ndtloc::align_coarse_to_fine(*ndt2d_, *map2d_, points, guess, first_level)
                   : ndtloc::align_coarse_to_fine(*ndt_, *maps_, points, guess, first_level);
   }
-  // Sets r.contrast: the match against the same scan one voxel away along its weakest horizontal
+  // Sets r.contrast (r aligned on `points` at the finest level): the match against the same scan one voxel away along its weakest horizontal
   // axis, either way - 1 minus the better of those two scores over the match's. A scan that fixes the
   // pose loses much of its score a voxel away; along a plain corridor the next voxel fits as well (the
   // score's curvature there is the voxels' own ripple, not the scene's). The 2-D NDT: 1 (its own
@@ -46,7 +46,8 @@ class ScanMatcher {
     r.contrast = 1;
     if (map2d_ || maps_->empty() || points.empty()) return;
     const NdtMap& map = maps_->finest();
-    const double here = ndt_->score_at(map, points, r.pose);
+    // The match's own score at its pose, as its last evaluation left it (r was aligned on `points`).
+    const double here = r.transform_probability * static_cast<double>(r.source_points);
     r.contrast = 0;
     if (!(here > 0)) return;
     double shifted = 0;

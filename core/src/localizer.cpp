@@ -11,6 +11,7 @@ namespace ndtloc {
 namespace {
 
 constexpr std::string_view kLowFit = "low fit";
+constexpr std::string_view kDegenerate = "degenerate";
 
 // The absolute limits, when configured: the (x, y) Laplace ellipse's shape and size.
 bool beyond_sigma_limits(const NdtResult& r, const LocalizerOptions& o) {
@@ -116,8 +117,8 @@ std::string_view match_refusal(const NdtResult& r, const LocalizerOptions& o, bo
   if (!usable(r)) return to_string(r.reason);
   if (!(r.fit >= (search ? o.search_min_fit : o.min_fit))) return kLowFit;
   if (o.min_nvtl > 0 && !(r.nvtl >= o.min_nvtl + (search ? o.relocalize_margin : 0.0))) return kLowFit;
-  if (!(r.sharpness >= o.min_sharpness) || beyond_sigma_limits(r, o)) return "degenerate";
-  if (!std::isnan(r.contrast) && !(r.contrast >= o.min_contrast)) return "degenerate";
+  if (!(r.sharpness >= o.min_sharpness) || beyond_sigma_limits(r, o)) return kDegenerate;
+  if (!std::isnan(r.contrast) && !(r.contrast >= o.min_contrast)) return kDegenerate;
   return "";
 }
 
@@ -145,6 +146,16 @@ bool Localizer::believable(NdtResult& r, const Localization& at, bool search, st
     why = kLowFit;
     return false;
   }
+  if (search && !(r.sharpness >= options_.search_min_relative_sharpness * typical_sharpness_)) {
+    why = kDegenerate;
+    return false;
+  }
+  // Before a first good match there is no motion to compare the weakest direction with.
+  if (options_.max_weak_share > 0 && state_ != TrackingState::Initializing &&
+      !(horizontal_sigma(r).longest <= options_.max_weak_share * scan_interval_sigma_)) {
+    why = kDegenerate;
+    return false;
+  }
 
   if (std::isnan(r.contrast) && options_.min_contrast > 0) {
     matcher().rate_contrast(filtered_, r);
@@ -169,7 +180,8 @@ double Localizer::search_fit() const { return std::max(options_.search_min_fit, 
 void use_planar_limits(LocalizerOptions& o) {
   o.min_nvtl = kPlanarMinNvtl;
   o.max_sigma_ratio = kPlanarMaxSigmaRatio;
-  o.min_fit = o.search_min_fit = o.min_sharpness = o.min_contrast = 0;
+  o.min_fit = o.search_min_fit = o.min_sharpness = o.min_contrast = o.search_min_relative_sharpness = 0;
+  o.max_weak_share = 0;
 }
 
 bool search_convinces(const ScanMatcher& matcher, std::span<const Eigen::Vector3f> points, NdtResult r,
@@ -214,6 +226,10 @@ void Localizer::accept(double stamp, Localization& out) {
   search_.reset();
   // The fit this sensor and map give: a moving average over about the last ten good matches.
   typical_fit_ = typical_fit_ > 0 ? 0.9 * typical_fit_ + 0.1 * out.ndt.fit : out.ndt.fit;
+  if (out.ndt.sharpness > 0)  // a scale: averaged in logarithms
+    typical_sharpness_ = typical_sharpness_ > 0
+                             ? std::exp(0.9 * std::log(typical_sharpness_) + 0.1 * std::log(out.ndt.sharpness))
+                             : out.ndt.sharpness;
 
   out.good = true;
   out.reason = "";
@@ -305,6 +321,9 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
                    : measured ? pose_ * integrate(*measured, stamp - stamp_)
                               : predict(stamp);
   out.uncertainty = uncertainty(stamp, measured);
+  scan_interval_sigma_ = prediction_sigma(options_.motion, motion_source(measured.has_value()), stamp - stamp_,
+                                          velocity_span_, measured ? measured->linear.norm() : 0.0)
+                             .position;
   std::string_view why;
   bool good = false;
   if (!has_pose_) {

@@ -64,6 +64,7 @@ localizer:
   min_fit: 0.4             # NVTL against the map's own points' (right matches 0.4-1.2, wrong ones 0.2-0.66)
   min_relative_fit: 0.6    # ... and against this session's good matches' (a moving average)
   min_sharpness: 0.8       # share of the score a one-voxel move along the weakest axis costs (a corridor: ~0.1)
+  max_weak_share: 0.25     # the match's sigma along that axis against the motion model's over one scan interval
   jump_gate: 4.0           # standard deviations of the prediction a tracked match may move off it
   search_iterations: 40    # a re-localization search's step (Newton iterations); it goes on at the next lost scan
   background_search: true  # search off the matching path at low priority, publishing the prediction

@@ -182,6 +182,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "search_min_relative_fit", o.search_min_relative_fit);
     r.get(l, "localizer", "min_sharpness", o.min_sharpness);
     r.get(l, "localizer", "min_contrast", o.min_contrast);
+    r.get(l, "localizer", "search_min_relative_sharpness", o.search_min_relative_sharpness);
+    r.get(l, "localizer", "max_weak_share", o.max_weak_share);
     r.get(l, "localizer", "jump_gate", o.jump_gate);
     r.get(l, "localizer", "max_extrapolation_sigma", o.max_extrapolation_sigma);
     r.get(l, "localizer", "accel", o.motion.accel);
@@ -197,6 +199,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "search_yaw_deg", o.search_yaw_deg);
     r.get(l, "localizer", "search_iterations", o.search_iterations);
     r.get(l, "localizer", "background_search", o.background_search);
+    if (!(o.search_min_relative_sharpness >= 0) || !(o.max_weak_share >= 0))
+      r.fail("localizer.max_weak_share", "max_weak_share and search_min_relative_sharpness must not be negative (0: off)");
     if (!(o.jump_gate > 0)) r.fail("localizer.jump_gate", "must be positive (standard deviations of the prediction)");
     if (!(o.max_extrapolation_sigma > 0)) r.fail("localizer.max_extrapolation_sigma", "must be positive (metres)");
     if (!(o.motion.accel >= 0) || !(o.motion.yaw_accel >= 0) || !(o.motion.vertical_accel >= 0) || !(o.motion.match_sigma > 0))

@@ -30,6 +30,8 @@ TEST(RunConfig, TheDemoConfigurationReads) {
   EXPECT_EQ(c.filter.leaf, Eigen::Vector3d::Constant(1.0));
   EXPECT_EQ(c.filter.max_range, 80.0);
   EXPECT_EQ(c.localizer.min_fit, 0.4);
+  EXPECT_EQ(c.localizer.max_weak_share, 0.25);
+  EXPECT_EQ(c.localizer.max_sigma, 0);  // no absolute limit by default
   EXPECT_FALSE(c.imu_csv.empty());
   // Its robot_localization pair: an odom and a map instance, every key known.
   const auto filters = runtime::read_fusion_parameter_file(demo + "fusion.param.yaml");
@@ -148,6 +150,8 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nimu: {topic: /imu}\ndds: {enabled: false}\n",
                              "dds.enabled: false, but imu.topic is a DDS topic"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nrealtime: {queue: 0}\n", "realtime.queue: must hold"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {max_weak_share: -1}\n",
+                             "localizer.max_weak_share: max_weak_share and search_min_relative_sharpness must not be negative"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nndt: {simd: sse9}\n",
                              "ndt.simd: 'sse9' is not one of auto, baseline, avx2, avx512"}}) {
     std::ofstream(dir.file("bad.yaml")) << c.yaml;

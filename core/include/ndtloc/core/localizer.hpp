@@ -74,12 +74,27 @@ struct LocalizerOptions {
   //    matches fit ~1.0 and those caught 5-12 degrees off in a fast turn 0.45-0.55; Riverside02's
   //    right ones ~0.8, down to 0.40 where the map is sparse.
   double min_relative_fit = 0.6;
-  double search_min_relative_fit = 0.85;  // ... and a search's match this share
+  //    A search's match this share: right matches vary by a quarter along a sequence (keyframes that
+  //    are in the map fit higher than those between them), so a higher bar set by a few that fit
+  //    well refuses every right match after them.
+  double search_min_relative_fit = 0.75;
 
   //  - sharpness, the share of the score a one-voxel move along the weakest horizontal axis costs: a
   //    scan that does not pin the pose down (a corridor, the view hidden by trucks) lets NDT slide along
   //    that axis while its NVTL stays high. Clear views of real streets and buildings 1.0-9.
   double min_sharpness = 0.8;
+  //    A search's match must also be at least this share as sharp as this session's good matches (a
+  //    moving geometric average): after a 10 s gap a match 0.26 m off fit 0.81 of the session's, as
+  //    right ones may, but pinned the pose 0.08 as firmly (right matches: 0.26 and above).
+  double search_min_relative_sharpness = 0.25;
+  //  - the weakest direction: the match's Laplace standard deviation along its weakest horizontal
+  //    axis must be at most this share of what the motion model predicts over one scan interval.
+  //    Where the prediction carries the pose across a scan about as well, the match's weakest
+  //    direction adds nothing but what the unmapped objects in its view make of it: with trucks
+  //    beside the car hiding ~60 % of its view, matches that slid 0.3-0.6 m had 10-14 mm against
+  //    3.6 cm predicted over 0.1 s with odometry (right ones 5-9 mm); a handheld Livox's keyframes
+  //    0.2-0.9 s apart are predicted to 8 cm and more, and its right matches' 5-18 mm pass.
+  double max_weak_share = 0.25;
   //  - contrast, 1 - the score one voxel away along that axis over the match's (ScanMatcher::
   //    rate_contrast): the same scan must fit clearly worse next door, or the pose is not pinned.
   double min_contrast = 0.05;
@@ -91,14 +106,11 @@ struct LocalizerOptions {
   double max_extrapolation_sigma = 10.0;
   // Absolute limits (0: not checked): NVTL (a search's must beat it by relocalize_margin), the (x, y)
   // Laplace ellipse's axis ratio and its long axis (metres), and the jump off the prediction (metres,
-  // degrees). max_sigma is still on by default: with trucks beside the car hiding ~60 % of its view,
-  // matches 0.3-0.4 m off fit 1.1-1.2, are sharp (0.8-1.5) and contrast as right ones do (0.06-0.13),
-  // and only their long axis (10-30 mm against at most 8 mm within 0.04 m) tells them; it also
-  // refuses some right matches of narrow views (a Livox Avia's: 5-18 mm).
+  // degrees).
   double min_nvtl = 0;
   double relocalize_margin = 0.15;
   double max_sigma_ratio = 0;
-  double max_sigma = 0.008;
+  double max_sigma = 0;
   double max_jump = 0;
   double max_jump_deg = 0;
   // Re-localization: a grid of starts around the guess (x, y in its frame; yaw), best NVTL wins.
@@ -114,8 +126,8 @@ struct LocalizerOptions {
   bool background_search = false;
 };
 
-// Sets the 2-D NDT's own limits (kPlanarMinNvtl, kPlanarMaxSigmaRatio) in place of min_fit and
-// min_sharpness, which are calibrated on the 3-D score.
+// Sets the 2-D NDT's own limits (kPlanarMinNvtl, kPlanarMaxSigmaRatio) in place of min_fit,
+// min_sharpness, contrast and the weakest direction's share, which are calibrated on the 3-D score.
 void use_planar_limits(LocalizerOptions& options);
 
 struct Localization {
@@ -268,6 +280,8 @@ class Localizer {
   double velocity_span_ = 0;               // seconds between the matches twist_ came from (0: none)
   double mean_range_ = 0;                  // of the scan's points from base_link, horizontally
   double typical_fit_ = 0;                 // moving average of the good matches' fit (0: none yet)
+  double typical_sharpness_ = 0;           // ... and geometric moving average of their sharpness
+  double scan_interval_sigma_ = 0;         // m: the motion model's over this scan's interval
   RelocalizationSearch search_;           // the inline search, carried over from scan to scan
 };
 

@@ -212,10 +212,11 @@ void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, con
 void Localizer::accept(double stamp, Localization& out) {
   const Eigen::Isometry3d pose = out.ndt.pose;
   const double dt = stamp - good_stamp_;
-  // The velocity of two good matches, however far apart (keyframes come seconds apart: the
-  // prediction's uncertainty says how good it is). After a loss the last one stands (the vehicle has
-  // not stopped because we lost it); anything implausible is no velocity at all.
-  if (state_ == TrackingState::Tracking && dt > 1e-3) {
+  // The velocity of two good poses, however far apart (keyframes come seconds apart, a loss may last:
+  // the prediction's uncertainty says how good it is from their span), the earlier a match or where a
+  // search placed a lost scan - a car found again is not standing still. Not from a start, which may
+  // be a guess metres off; anything implausible is no velocity at all.
+  if (state_ != TrackingState::Initializing && dt > 1e-3) {
     twist_ = twist_between(good_pose_, pose, dt);
     velocity_span_ = dt;
     if (twist_.linear.norm() > options_.motion.max_speed) twist_ = {}, velocity_span_ = 0;

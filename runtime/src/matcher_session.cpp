@@ -148,6 +148,7 @@ struct MatcherSession::Impl {
   std::optional<double> global_stamp;  // of the last inline query
   bool disk_search = false;            // global_wanted's area is the lost prediction's disk
   std::string global_said;
+  std::string failure_said;  // the last failed scan's error, said once until another comes
 
   ScanRecord record;
   SessionStatistics stats;
@@ -595,6 +596,21 @@ const ScanRecord& MatcherSession::skip(std::uint64_t sequence, double end, std::
 const ScanRecord& MatcherSession::process(std::uint64_t sequence, double start, double end,
                                           std::span<const Eigen::Vector3f> points, std::span<const float> dt,
                                           Clock::time_point received) {
+  try {
+    return match(sequence, start, end, points, dt, received);
+  } catch (const std::exception& e) {
+    // One scan's failure is not the session's: the next scan is matched as if this one had not come.
+    if (impl_->failure_said != e.what()) {
+      std::fprintf(stderr, "%s: a scan at %.3f failed: %s\n", impl_->log_name.c_str(), end, e.what());
+      impl_->failure_said = e.what();
+    }
+    return skip(sequence, end, kFailedScan);
+  }
+}
+
+const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, double end,
+                                        std::span<const Eigen::Vector3f> points, std::span<const float> dt,
+                                        Clock::time_point received) {
   Impl& s = *impl_;
   const SessionOptions& o = s.options;
   Localizer& localizer = s.localizer;

@@ -72,6 +72,10 @@ struct SessionStatistics {
   std::uint64_t trajectory_lost = 0;  // poses the trajectory file did not take (its disk full)
 };
 
+// The skipped-scan reason of a scan whose matching threw (one key, whatever the error said: the
+// statistics do not grow with the messages of a daemon that runs for months).
+inline constexpr const char* kFailedScan = "its matching failed";
+
 class MatcherSession {
  public:
   using Clock = std::chrono::steady_clock;
@@ -124,7 +128,8 @@ class MatcherSession {
 
   // Matches one scan on the matcher's thread: base_link points measured at `end` + dt[i] (dt empty:
   // no deskew), the first firing at `start`, its last data in at `received`. Publishes what it found
-  // and records it. The record (and its matched points) is valid until the next call.
+  // and records it. The record (and its matched points) is valid until the next call. A scan whose
+  // matching throws is skipped under kFailedScan (the error said on stderr), and the session goes on.
   const ScanRecord& process(std::uint64_t sequence, double start, double end, std::span<const Eigen::Vector3f> points,
                             std::span<const float> dt, Clock::time_point received);
   // A scan that cannot be matched (its caller lacks what it needs, e.g. the sensor's mount): counted
@@ -138,6 +143,8 @@ class MatcherSession {
   std::optional<Eigen::Vector3d> position() const;
 
  private:
+  const ScanRecord& match(std::uint64_t sequence, double start, double end, std::span<const Eigen::Vector3f> points,
+                          std::span<const float> dt, Clock::time_point received);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -91,7 +91,11 @@ MotionSource Localizer::motion_source(bool measured) const {
 }
 
 PredictionSigma Localizer::uncertainty(double stamp, const std::optional<Twist>& measured) const {
-  return prediction_sigma(options_.motion, motion_source(measured.has_value()), stamp - good_stamp_, velocity_span_,
+  return uncertainty_over(stamp - good_stamp_, measured);
+}
+
+PredictionSigma Localizer::uncertainty_over(double elapsed, const std::optional<Twist>& measured) const {
+  return prediction_sigma(options_.motion, motion_source(measured.has_value()), elapsed, velocity_span_,
                           measured ? measured->linear.norm() : 0.0);
 }
 
@@ -322,9 +326,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
                    : measured ? pose_ * integrate(*measured, stamp - stamp_)
                               : predict(stamp);
   out.uncertainty = uncertainty(stamp, measured);
-  scan_interval_sigma_ = prediction_sigma(options_.motion, motion_source(measured.has_value()), stamp - stamp_,
-                                          velocity_span_, measured ? measured->linear.norm() : 0.0)
-                             .position;
+  scan_interval_sigma_ = uncertainty_over(stamp - stamp_, measured).position;
   std::string_view why;
   bool good = false;
   if (!has_pose_) {

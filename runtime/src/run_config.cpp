@@ -199,8 +199,10 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "search_yaw_deg", o.search_yaw_deg);
     r.get(l, "localizer", "search_iterations", o.search_iterations);
     r.get(l, "localizer", "background_search", o.background_search);
-    if (!(o.search_min_relative_sharpness >= 0) || !(o.max_weak_share >= 0))
-      r.fail("localizer.max_weak_share", "max_weak_share and search_min_relative_sharpness must not be negative (0: off)");
+    if (!(o.search_min_relative_sharpness >= 0))
+      r.fail("localizer.search_min_relative_sharpness", "must not be negative (a share of the session's; 0: off)");
+    if (!(o.max_weak_share >= 0))
+      r.fail("localizer.max_weak_share", "must not be negative (a share of the prediction's sigma; 0: off)");
     if (!(o.jump_gate > 0)) r.fail("localizer.jump_gate", "must be positive (standard deviations of the prediction)");
     if (!(o.max_extrapolation_sigma > 0)) r.fail("localizer.max_extrapolation_sigma", "must be positive (metres)");
     if (!(o.motion.accel >= 0) || !(o.motion.yaw_accel >= 0) || !(o.motion.vertical_accel >= 0) || !(o.motion.match_sigma > 0))

@@ -151,7 +151,9 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                              "dds.enabled: false, but imu.topic is a DDS topic"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nrealtime: {queue: 0}\n", "realtime.queue: must hold"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {max_weak_share: -1}\n",
-                             "localizer.max_weak_share: max_weak_share and search_min_relative_sharpness must not be negative"},
+                             "localizer.max_weak_share: must not be negative"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {search_min_relative_sharpness: -1}\n",
+                             "localizer.search_min_relative_sharpness: must not be negative"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nndt: {simd: sse9}\n",
                              "ndt.simd: 'sse9' is not one of auto, baseline, avx2, avx512"}}) {
     std::ofstream(dir.file("bad.yaml")) << c.yaml;

@@ -244,6 +244,8 @@ class Localizer {
   void accept(double stamp, Localization& out);
   // The estimate since `stamp` moved by the correction `found` makes to `predicted`.
   void move_to(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
+  // The motion model's uncertainty `elapsed` seconds on from a pose it knows to a match's.
+  PredictionSigma uncertainty_over(double elapsed, const std::optional<Twist>& measured) const;
   // Seconds the pose may be carried on by the motion model from stamp_ to `stamp`.
   double extrapolated(double stamp) const;
   // What a match must fit against this session's good matches (0 before the first).

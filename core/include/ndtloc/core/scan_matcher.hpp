@@ -37,11 +37,11 @@ class ScanMatcher {
     return map2d_ ? ndtloc::align_coarse_to_fine(*ndt2d_, *map2d_, points, guess, first_level)
                   : ndtloc::align_coarse_to_fine(*ndt_, *maps_, points, guess, first_level);
   }
-  // Sets r.contrast (r aligned on `points` at the finest level): the match against the same scan one voxel away along its weakest horizontal
-  // axis, either way - 1 minus the better of those two scores over the match's. A scan that fixes the
-  // pose loses much of its score a voxel away; along a plain corridor the next voxel fits as well (the
-  // score's curvature there is the voxels' own ripple, not the scene's). The 2-D NDT: 1 (its own
-  // limits judge it).
+  // Sets r.contrast (r aligned on `points` at the finest level): the match against the same scan one
+  // voxel away along its weakest horizontal axis, either way - 1 minus the better of those two scores
+  // over the match's. A scan that fixes the pose loses much of its score a voxel away; along a plain
+  // corridor the next voxel fits as well (the score's curvature there is the voxels' own ripple, not
+  // the scene's). The 2-D NDT: 1 (its own limits judge it).
   void rate_contrast(std::span<const Eigen::Vector3f> points, NdtResult& r) const {
     r.contrast = 1;
     if (map2d_ || maps_->empty() || points.empty()) return;

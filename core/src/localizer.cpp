@@ -67,7 +67,7 @@ void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const
 
 void Localizer::set_initial_pose(double stamp, const Eigen::Isometry3d& pose) {
   stamp_ = good_stamp_ = stamp;
-  pose_ = good_pose_ = pose;
+  pose_ = good_pose_ = expected_ = pose;
   has_pose_ = true;
   state_ = TrackingState::Initializing;
   twist_ = {};
@@ -107,7 +107,9 @@ double Localizer::extrapolated(double stamp) const {
   return std::max(0.0, std::min(stamp, limit) - stamp_);
 }
 
-Eigen::Isometry3d Localizer::predict(double stamp) const { return pose_ * integrate(twist_, extrapolated(stamp)); }
+Eigen::Isometry3d Localizer::predict(double stamp) const { return expected_ * integrate(twist_, stamp - stamp_); }
+
+Eigen::Isometry3d Localizer::held(double stamp) const { return pose_ * integrate(twist_, extrapolated(stamp)); }
 
 HorizontalSigma horizontal_sigma(const NdtResult& r) {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -225,7 +227,7 @@ void Localizer::accept(double stamp, Localization& out) {
     velocity_span_ = dt;
     if (twist_.linear.norm() > options_.motion.max_speed) twist_ = {}, velocity_span_ = 0;
   }
-  pose_ = good_pose_ = pose;
+  pose_ = good_pose_ = expected_ = pose;
   stamp_ = good_stamp_ = stamp;
   state_ = TrackingState::Tracking;
   search_.reset();
@@ -259,7 +261,7 @@ bool Localizer::take(double stamp, const NdtResult& found, Localization& out) {
 void Localizer::move_to(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found) {
   // The estimate since `stamp` is the prediction then, carried on by the motion since: moved by
   // the correction the match found, in the map frame.
-  pose_ = orthonormal(found * predicted.inverse() * pose_);
+  pose_ = expected_ = orthonormal(found * predicted.inverse() * expected_);
   good_pose_ = found;
   good_stamp_ = stamp;
   search_.reset();
@@ -323,7 +325,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   Localization out;
   out.stamp = stamp;
   out.prediction = !has_pose_ ? Eigen::Isometry3d::Identity()
-                   : measured ? pose_ * integrate(*measured, stamp - stamp_)
+                   : measured ? expected_ * integrate(*measured, stamp - stamp_)
                               : predict(stamp);
   out.uncertainty = uncertainty(stamp, measured);
   scan_interval_sigma_ = uncertainty_over(stamp - stamp_, measured).position;
@@ -371,9 +373,12 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   if (good) {
     accept(stamp, out);
   } else {
-    // Report the prediction, never the failed match, with an uncertainty that grows.
+    // Report the prediction, never the failed match, with an uncertainty that grows; carried on by
+    // constant velocity only as far as its uncertainty allows, where the next scan is still matched
+    // from the motion model's own guess.
     if (has_pose_) {
-      pose_ = orthonormal(out.prediction);
+      pose_ = orthonormal(measured ? out.prediction : held(stamp));
+      expected_ = orthonormal(out.prediction);
       stamp_ = stamp;
     }
     if (state_ == TrackingState::Tracking) state_ = TrackingState::Lost;

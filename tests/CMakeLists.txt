@@ -87,7 +87,7 @@ gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 90
 # Real sequences recorded by others (../shared/data/sequences; skipped when absent), localized with
 # the defaults: a few minutes, labelled slow.
 add_executable(ndtloc_real_tests runtime/test_real_sequences.cpp)
-target_link_libraries(ndtloc_real_tests PRIVATE ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
+target_link_libraries(ndtloc_real_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_real_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>")
 add_dependencies(ndtloc_real_tests ndtloc)
 gtest_discover_tests(ndtloc_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS slow)

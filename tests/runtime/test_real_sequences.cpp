@@ -5,10 +5,13 @@
 // when it is tracking within the bound of its reference pose; none tracking may be far off.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/io/trajectory.hpp"
@@ -28,12 +31,18 @@ struct Outcome {
 // about 0.12 m (SOURCES.md).
 double bound_for(const std::string& name) { return name == "mulran_riverside02" ? 0.3 : 0.1; }
 
+// The map of the even keyframes, as a user makes one from a SLAM run.
+std::string build_map(const std::filesystem::path& seq, const testing::TempDir& dir) {
+  const std::string map = dir.file(seq.filename().string() + ".pcd");
+  const auto built = testing::run_command(cli("map build --json --scans " + (seq / "scans").string() + " --poses " +
+                                              (seq / "poses_kitti.txt").string() + " --format kitti --every 2 --leaf 0.2 --out " + map));
+  EXPECT_EQ(built.status, 0) << built.out;
+  return map;
+}
+
 Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempDir& dir) {
   const std::string name = seq.filename().string(), poses = (seq / "poses_kitti.txt").string();
-  const std::string map = dir.file(name + ".pcd"), out = dir.file(name + ".tum");
-  const auto built = testing::run_command(cli("map build --json --scans " + (seq / "scans").string() + " --poses " + poses +
-                                              " --format kitti --every 2 --leaf 0.2 --out " + map));
-  EXPECT_EQ(built.status, 0) << built.out;
+  const std::string map = build_map(seq, dir), out = dir.file(name + ".tum");
   const auto run = testing::run_command(cli("localize --json --map " + map + " --scans " + (seq / "scans").string() +
                                             " --initial-from " + poses + " --trajectory " + out));
   EXPECT_EQ(run.status, 0) << run.out;
@@ -74,6 +83,40 @@ TEST(RealSequences, DefaultsTrackEveryKindOfSensorAndNeverReportAWrongPose) {
     EXPECT_LE(o.worst_tracked, 0.5) << entry.path();
   }
   EXPECT_GT(sequences, 0);
+}
+
+// The global search with no prior at all (the whole map, every heading), as `ndtloc globalize` runs
+// it, on each odd keyframe of KAIST03: none of them is in the map, nor anything within a keyframe of
+// it. Each must be found within 0.5 m and 2 degrees of its reference, or refused - never a wrong
+// pose accepted.
+TEST(RealSequences, TheGlobalSearchFindsKeyframesLeftOutOfTheMap) {
+  NDTLOC_SHARED_DATA_OR_SKIP(data);
+  const std::filesystem::path seq = data / "sequences" / "mulran_kaist03";
+  if (!std::filesystem::exists(seq / "poses_kitti.txt")) GTEST_SKIP() << seq << " is absent";
+  const testing::TempDir dir;
+  const std::string map = build_map(seq, dir);
+  const Trajectory reference = io::read_kitti_poses((seq / "poses_kitti.txt").string(), io::read_times((seq / "times.txt").string()));
+  int asked = 0, found = 0;
+  for (std::size_t k = 1; k < reference.poses.size(); k += 2) {
+    char scan[32];
+    std::snprintf(scan, sizeof scan, "%06zu.pcd", k);
+    const auto r = testing::run_command(cli("globalize --json --budget-ms 0 --map " + map + " --scan " + (seq / "scans" / scan).string()));
+    ASSERT_EQ(r.status, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    ++asked;
+    if (!j["accepted"].get<bool>()) continue;
+    const auto& t = j["hypotheses"][0]["transform"];
+    Eigen::Matrix4d m;
+    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = t[static_cast<std::size_t>(i)].get<double>();
+    const Eigen::Isometry3d truth = reference.poses[k].pose;
+    const double off = (m.block<2, 1>(0, 3) - truth.translation().head<2>()).norm();
+    const double turned = std::abs(std::remainder(std::atan2(m(1, 0), m(0, 0)) - std::atan2(truth(1, 0), truth(0, 0)), 2 * M_PI));
+    EXPECT_LE(off, 0.5) << scan << ": accepted " << off << " m off";
+    EXPECT_LE(turned, 2 * M_PI / 180) << scan << ": accepted " << turned * 180 / M_PI << " deg off";
+    found += off <= 0.5 && turned <= 2 * M_PI / 180;
+  }
+  std::printf("mulran_kaist03: the global search found %d of %d keyframes left out of the map\n", found, asked);
+  EXPECT_GE(found, 0.9 * asked);
 }
 
 }  // namespace

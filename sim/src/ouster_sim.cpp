@@ -21,7 +21,7 @@ void simulate_ouster(const RayCaster& world, const Trajectory& base, const Ouste
   const std::size_t h = m.pixels_per_column, w = m.columns_per_frame;
   const double column_s = 1.0 / (m.frame_rate_hz * static_cast<double>(w));
   const auto columns = static_cast<std::size_t>((t1 - t0) / column_s) / w * w;  // whole frames
-  const detail::ReturnModel returns{o.max_range, o.range_noise, o.dropout};
+  const detail::ReturnModel returns{o.max_range, o.range_noise, o.dropout, o.beam_divergence};
   // Columns are measured a batch of packets at a time, in parallel, and encoded in order.
   const std::size_t batch_columns = 4 * m.columns_per_packet;
   std::vector<std::uint32_t> range(batch_columns * h);

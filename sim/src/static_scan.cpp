@@ -11,25 +11,61 @@ namespace ndtloc::sim {
 using detail::mix;
 using detail::unit;
 
-std::vector<Eigen::Vector3f> static_scan(const RayCaster& world, const Eigen::Isometry3d& map_from_base,
-                                         const StaticScanOptions& o) {
+namespace {
+
+// The rosette's beam at `t` seconds, in the sensor's frame: each prism deflects it by a quarter of
+// the field of view, the two turning at rates whose ratio is no simple fraction.
+Eigen::Vector3d rosette_beam(const RosettePattern& r, double t) {
+  constexpr double kRate1 = 2 * M_PI * 113.7, kRate2 = -2 * M_PI * 71.3;  // rad/s
+  const double deflection = r.fov_deg * M_PI / 180 / 4;
+  const double az = deflection * (std::cos(kRate1 * t) + std::cos(kRate2 * t));
+  const double el = deflection * (std::sin(kRate1 * t) + std::sin(kRate2 * t));
+  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+}
+
+// Each beam of a scan, and the key of its random stream.
+struct Beam {
+  Eigen::Vector3d direction;
+  std::uint64_t key;
+};
+
+std::vector<Beam> beams_of(const StaticScanOptions& o) {
+  std::vector<Beam> beams;
+  if (o.rosette) {
+    const auto n = static_cast<std::size_t>(std::lround(o.rosette->points_per_s * o.rosette->frame_s));
+    beams.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+      beams.push_back({rosette_beam(*o.rosette, o.time + static_cast<double>(i) / o.rosette->points_per_s), mix(o.seed ^ (std::uint64_t{i} << 8))});
+    return beams;
+  }
   const auto calibration = drivers::default_velodyne_calibration(o.model);
   if (!calibration) throw std::invalid_argument("static scan: " + std::string(drivers::to_string(o.model)) + " has no fixed angles");
-  const std::size_t lasers = calibration->lasers.size();
   const auto steps = static_cast<std::size_t>(std::lround(360.0 / o.azimuth_step_deg));
-  const Eigen::Isometry3d sensor = map_from_base * o.base_from_sensor;
-  const detail::ReturnModel returns{o.max_range, o.range_noise, 0.0};
-  std::vector<Eigen::Vector3f> hits(steps * lasers, Eigen::Vector3f::Constant(NAN));
-  tbb::parallel_for(std::size_t{0}, steps, [&](std::size_t k) {
+  beams.reserve(steps * calibration->lasers.size());
+  for (std::size_t k = 0; k < steps; ++k) {
     const double alpha = static_cast<double>(k) * o.azimuth_step_deg * M_PI / 180;
-    for (std::size_t j = 0; j < lasers; ++j) {
+    for (std::size_t j = 0; j < calibration->lasers.size(); ++j) {
       const drivers::VelodyneLaser& l = calibration->lasers[j];
-      const Eigen::Vector3d beam(l.cos_vertical * std::cos(alpha), -l.cos_vertical * std::sin(alpha), l.sin_vertical);
-      if (const auto r = detail::measure(world, sensor.translation(), sensor.linear() * beam, returns,
-                                         mix(o.seed ^ (std::uint64_t{k} << 8) ^ j), 0.0);
-          r && r->range >= o.min_range)
-        hits[k * lasers + j] = (o.base_from_sensor * (beam * r->range)).cast<float>();
+      beams.push_back({{l.cos_vertical * std::cos(alpha), -l.cos_vertical * std::sin(alpha), l.sin_vertical},
+                       mix(o.seed ^ (std::uint64_t{k} << 8) ^ j)});
     }
+  }
+  return beams;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> static_scan(const RayCaster& world, const Eigen::Isometry3d& map_from_base,
+                                         const StaticScanOptions& o) {
+  const std::vector<Beam> beams = beams_of(o);
+  const Eigen::Isometry3d sensor = map_from_base * o.base_from_sensor;
+  const detail::ReturnModel returns{o.max_range, o.range_noise, o.dropout, o.beam_divergence};
+  std::vector<Eigen::Vector3f> hits(beams.size(), Eigen::Vector3f::Constant(NAN));
+  tbb::parallel_for(std::size_t{0}, beams.size(), [&](std::size_t i) {
+    const Eigen::Vector3d& beam = beams[i].direction;
+    if (const auto r = detail::measure(world, sensor.translation(), sensor.linear() * beam, returns, beams[i].key, o.time);
+        r && r->range >= o.min_range)
+      hits[i] = (o.base_from_sensor * (beam * r->range)).cast<float>();
   });
   std::vector<Eigen::Vector3f> out;
   for (const Eigen::Vector3f& p : hits)

@@ -25,7 +25,7 @@ void simulate_velodyne(const RayCaster& world, const Trajectory& base, const Vel
   const double deg_per_us = o.rpm * 360.0 / 60.0 * 1e-6;
   const auto firings = static_cast<std::size_t>((t1 - t0) * 1e6 / period_us);
   const std::size_t packets = firings / per_packet;
-  const detail::ReturnModel returns{o.max_range, o.range_noise, o.dropout};
+  const detail::ReturnModel returns{o.max_range, o.range_noise, o.dropout, o.beam_divergence};
   // Firings are computed a batch of packets at a time, in parallel; packets are handed over in order.
   constexpr std::size_t kBatch = 64;
   std::vector<sim::VelodyneFiring> batch(kBatch * per_packet);

@@ -228,6 +228,19 @@ TEST(Route, AcceleratesTurnsWithinLimitsAndStaysOnTheGround) {
 // A simulated drive decodes, through the real decoder, to points that lie on the world's surfaces
 // when placed with the ground truth pose at each point's own firing time; the same seed gives the
 // same packets on any number of threads.
+// The points of a VLP-32C's packets, as the driver decodes them.
+std::vector<drivers::LidarPoint> decode_vlp32c(const std::vector<std::pair<sim::VelodynePacket, std::int64_t>>& packets) {
+  const auto model = drivers::VelodyneModel::VLP32C;
+  drivers::VelodyneDecoder dec(model, *drivers::default_velodyne_calibration(model), drivers::ReturnSelection::Strongest);
+  std::vector<drivers::LidarPoint> points;
+  for (const auto& [p, ns] : packets) {
+    const auto info = drivers::VelodyneDecoder::info(p);
+    EXPECT_EQ(info->product_id, 0x28);
+    EXPECT_EQ(dec.decode(p, drivers::velodyne_hour_base(ns * 1e-9, info->top_of_hour_us), points), drivers::PacketError::kNone);
+  }
+  return points;
+}
+
 TEST(VelodyneSim, DecodedPointsLieOnTheWorld) {
   sim::World w = flat();
   w.boxes.push_back({"building", {15, 8}, {10, 6, 8}, 0.2, 0, false});
@@ -247,13 +260,7 @@ TEST(VelodyneSim, DecodedPointsLieOnTheWorld) {
   ASSERT_GT(packets.size(), 400u);  // 0.3 s of 1,507 packets a second
   EXPECT_TRUE(packets == again);
 
-  drivers::VelodyneDecoder dec(o.model, *drivers::default_velodyne_calibration(o.model), drivers::ReturnSelection::Strongest);
-  std::vector<drivers::LidarPoint> points;
-  for (const auto& [p, ns] : packets) {
-    const auto info = drivers::VelodyneDecoder::info(p);
-    ASSERT_EQ(info->product_id, 0x28);
-    ASSERT_EQ(dec.decode(p, drivers::velodyne_hour_base(ns * 1e-9, info->top_of_hour_us), points), drivers::PacketError::kNone);
-  }
+  const std::vector<drivers::LidarPoint> points = decode_vlp32c(packets);
   ASSERT_GT(points.size(), 80000u);  // three rotations at 10 Hz, 32 lasers, ~1800 firings each
   // The stamps are the ground truth's clock: the first firing at t0, the last before t1.
   const auto [first, last] = std::minmax_element(points.begin(), points.end(),
@@ -271,6 +278,58 @@ TEST(VelodyneSim, DecodedPointsLieOnTheWorld) {
     close += h && std::abs(h->range - q.distance) < 0.03;
   }
   EXPECT_GT(static_cast<double>(close) / static_cast<double>(points.size()), 0.995) << close << " of " << points.size();
+}
+
+// A beam of 3 mrad straddling a building's edge returns between the building and what is behind it:
+// those points lie on no surface, each between the ranges its footprint's rim sees; a thin ray's
+// never do (nor a wide one's on the ground far off, one surface however grazing). Most beams see one surface, and the same seed gives the same packets.
+TEST(VelodyneSim, WideBeamsGiveMixedPixelsAtDepthEdgesOnly) {
+  sim::World w = flat();
+  w.boxes.push_back({"building", {15, 8}, {10, 6, 8}, 0.2, 0, false});
+  w.boxes.push_back({"building", {-5, -10}, {8, 8, 5}, 0, 0, false});
+  w.boxes.push_back({"wall", {0, 30}, {60, 1, 6}, 0, 0, false});  // behind the first: an edge with depth
+  sim::RouteOptions ro;
+  ro.speed = 0.5, ro.start_time = 1'700'000'000.0;
+  const auto base = sim::drive_route(w, {{-20, 0}, {30, 0}}, ro);
+  const sim::RayCaster caster(w);
+  const double t0 = ro.start_time + 3.0, t1 = t0 + 0.3;
+  const auto off_surfaces = [&](double divergence, std::size_t& total, std::size_t& between) {
+    sim::VelodyneSimOptions o;
+    o.base_from_sensor.translation() = Eigen::Vector3d(0.5, 0, 1.8);
+    o.beam_divergence = divergence;
+    std::vector<std::pair<sim::VelodynePacket, std::int64_t>> packets, again;
+    sim::simulate_velodyne(caster, base, o, t0, t1, [&](const auto& p, std::int64_t ns) { packets.emplace_back(p, ns); });
+    sim::simulate_velodyne(caster, base, o, t0, t1, [&](const auto& p, std::int64_t ns) { again.emplace_back(p, ns); });
+    EXPECT_TRUE(packets == again);
+    const std::vector<drivers::LidarPoint> points = decode_vlp32c(packets);
+    total = points.size();
+    std::size_t off = 0;
+    between = 0;
+    for (const auto& q : points) {
+      const Eigen::Isometry3d sensor = *ndtloc::pose_at(base, q.stamp, 1.0) * o.base_from_sensor;
+      const Eigen::Vector3d dir = sensor.linear() * Eigen::Vector3d(q.x, q.y, q.z).normalized();
+      const auto h = caster.cast(sensor.translation(), dir, o.max_range + 1);
+      if (h && std::abs(h->range - q.distance) < 0.03) continue;
+      ++off;
+      // The footprint's rim, all around: the point lies within the ranges it sees.
+      const Eigen::Vector3d u = dir.cross(Eigen::Vector3d::UnitZ()).normalized(), v = dir.cross(u);
+      double lo = h ? h->range : INFINITY, hi = h ? h->range : 0;
+      for (int k = 0; k < 64; ++k) {
+        const double a = 2 * M_PI * k / 64;
+        const Eigen::Vector3d rim = (dir + 0.5 * divergence * (std::cos(a) * u + std::sin(a) * v)).normalized();
+        if (const auto r = caster.cast(sensor.translation(), rim, o.max_range + 1)) lo = std::min(lo, r->range), hi = std::max(hi, r->range);
+      }
+      between += q.distance >= lo - 0.03 && q.distance <= hi + 0.03;
+    }
+    return off;
+  };
+  std::size_t total = 0, between = 0;
+  const std::size_t thin = off_surfaces(0.0, total, between);
+  EXPECT_LT(thin, total / 1000);
+  const std::size_t mixed = off_surfaces(3e-3, total, between);
+  EXPECT_GT(mixed, 50u);
+  EXPECT_LT(mixed, total / 50);
+  EXPECT_GE(between, mixed * 99 / 100) << between << " of " << mixed << " between the surfaces their beam saw";
 }
 
 // The same for an OS1-64: whole frames, each column stamped at its own time, every pixel's range on

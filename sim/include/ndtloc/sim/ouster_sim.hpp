@@ -21,6 +21,7 @@ struct OusterSimOptions {
   double max_range = 100;     // metres
   double range_noise = 0.0;   // metres, standard deviation
   double dropout = 0.0;       // probability that a return is lost
+  double beam_divergence = 0.0;  // radians, full angle: mixed pixels at depth edges (0: none)
   std::uint64_t seed = 1;
 };
 

@@ -20,6 +20,7 @@ add_executable(ndtloc
   ndtloc/cmd_run.cpp
   ndtloc/run_report.cpp
   ndtloc/cmd_sim.cpp
+  ndtloc/cmd_sim_sequence.cpp
   ndtloc/cmd_topic.cpp
   ndtloc/cmd_view.cpp
   ndtloc/message_json.cpp

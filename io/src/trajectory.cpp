@@ -85,6 +85,24 @@ Trajectory read_kitti_poses(const std::string& path, std::span<const double> tim
   return t;
 }
 
+void write_kitti_poses(const std::string& poses_path, const std::string& times_path, const Trajectory& trajectory) {
+  std::ofstream poses(poses_path), times(times_path);
+  if (!poses) throw TrajectoryError(poses_path + ": cannot create");
+  if (!times) throw TrajectoryError(times_path + ": cannot create");
+  char line[512];
+  for (const StampedPose& p : trajectory.poses) {
+    const Eigen::Matrix<double, 3, 4> m = p.pose.matrix().topRows<3>();
+    std::snprintf(line, sizeof line, "%.9f %.9f %.9f %.6f %.9f %.9f %.9f %.6f %.9f %.9f %.9f %.6f\n", m(0, 0), m(0, 1),
+                  m(0, 2), m(0, 3), m(1, 0), m(1, 1), m(1, 2), m(1, 3), m(2, 0), m(2, 1), m(2, 2), m(2, 3));
+    poses << line;
+    std::snprintf(line, sizeof line, "%.9f\n", p.t);
+    times << line;
+  }
+  poses.flush(), times.flush();
+  if (!poses) throw TrajectoryError(poses_path + ": cannot write");
+  if (!times) throw TrajectoryError(times_path + ": cannot write");
+}
+
 PoseFormat parse_pose_format(const std::string& name) {
   if (name == "tum") return PoseFormat::Tum;
   if (name == "kitti") return PoseFormat::Kitti;

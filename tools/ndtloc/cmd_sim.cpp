@@ -176,6 +176,7 @@ void run_sim_bag(const SimBagArgs& a) {
 struct SimDriveArgs {
   std::string world, sensor = "vlp32c", route, trajectory, out, ouster_mode = "1024x10", ouster_profile = "rng19";
   double duration = 60, noise = 0.01, dropout = 0, max_range = 100, speed = 0, start_time = 1'700'000'000.0;
+  double beam_divergence_mrad = 0;
   std::vector<double> mount{0.0, 0.0, 1.9, 0.0, 0.0, 0.0};  // base_link -> sensor: x y z roll pitch yaw
   std::uint64_t seed = 1;
   double imu_rate = 200, odom_rate = 50;
@@ -221,6 +222,7 @@ void run_sim_drive(const SimDriveArgs& a) {
                                                                                    : drivers::OusterProfile::Rng19Rfl8Sig16Nir16);
       o.base_from_sensor = base_from_sensor;
       o.max_range = a.max_range, o.range_noise = a.noise, o.dropout = a.dropout, o.seed = a.seed;
+      o.beam_divergence = a.beam_divergence_mrad * 1e-3;
       std::ofstream(dir / "metadata.json") << drivers::ouster_metadata_json(o.metadata);
       sim::simulate_ouster(caster, base, o, t0, t1, [&](std::span<const std::byte> p, std::int64_t ns) {
         pcap.write(ns, 0xC0A80164, 7502, 0xC0A80101, o.metadata.udp_port_lidar, p);  // 192.168.1.100 -> host
@@ -231,6 +233,7 @@ void run_sim_drive(const SimDriveArgs& a) {
       o.model = *model;
       o.base_from_sensor = base_from_sensor;
       o.max_range = a.max_range, o.range_noise = a.noise, o.dropout = a.dropout, o.seed = a.seed;
+      o.beam_divergence = a.beam_divergence_mrad * 1e-3;
       sim::simulate_velodyne(caster, base, o, t0, t1, [&](const sim::VelodynePacket& p, std::int64_t ns) {
         pcap.write(ns, 0xC0A801C9, 2368, 0xFFFFFFFF, 2368, p);  // 192.168.1.201 -> broadcast, as the sensor sends
         ++packets;
@@ -369,6 +372,10 @@ void add_sim_commands(CLI::App& app) {
   drive->add_option("--seed", d->seed, "Seed of the noise and dropouts");
   drive->add_option("--noise", d->noise, "Range noise, standard deviation (m)");
   drive->add_option("--dropout", d->dropout, "Probability that a return is lost")->check(CLI::Range(0.0, 1.0));
+  drive->add_option("--beam-divergence", d->beam_divergence_mrad,
+                    "Beam divergence, full angle (mrad; VLP-32C 3, OS1 3.1): returns at depth edges land between "
+                    "the surfaces (mixed pixels); 0: none")
+      ->check(CLI::NonNegativeNumber);
   drive->add_option("--max-range", d->max_range, "Metres")->check(CLI::PositiveNumber);
   drive->add_option("--speed", d->speed, "Cruising speed (m/s), overriding the route's");
   drive->add_option("--mount", d->mount, "base_link -> sensor: x y z (m) roll pitch yaw (degrees)")->expected(6);
@@ -419,6 +426,7 @@ void add_sim_commands(CLI::App& app) {
   bag->add_flag("--quiet", b->quiet, "No progress line");
   bag->callback([b] { run_sim_bag(*b); });
 
+  add_sim_sequence_command(simulate);
   add_sim_planar_commands(simulate);
 }
 

@@ -22,6 +22,7 @@ void add_replay_command(CLI::App& app);
 void add_topic_commands(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_sim_commands(CLI::App& app);  // sim map|drive
+void add_sim_sequence_command(CLI::App* sim);  // sim sequence: keyframes as SLAM shares them
 void add_sim_planar_commands(CLI::App* sim);  // sim occupancy|scan2d
 void add_run_command(CLI::App& app);   // the daemon
 void add_bag_commands(CLI::App& app);  // bag info|play|record|convert

@@ -1,5 +1,5 @@
-// Trajectory files in the TUM format (read and written) and the KITTI format (read: one 3x4 world <-
-// body matrix a line, row-major, with the times in a file of their own, one a line).
+// Trajectory files in the TUM format and the KITTI format (one 3x4 world <- body matrix a line,
+// row-major, with the times in a file of their own, one a line), read and written.
 //
 // TUM: one pose a line, "t x y z qx qy qz qw" (seconds, metres, unit
 // quaternion), '#' comments. Extra columns (latency, iterations, ...) follow qw; a header comment
@@ -30,6 +30,9 @@ void write_tum(const std::string& path, const Trajectory& trajectory);
 std::vector<double> read_times(const std::string& path);
 // KITTI poses stamped with `times` (as many as there are poses), or 0, 1, 2, ... when it is empty.
 Trajectory read_kitti_poses(const std::string& path, std::span<const double> times);
+// The poses to `poses_path` and their times to `times_path` (9 decimals: exact to the nanosecond as
+// far as a double holds it). Throws TrajectoryError naming a file that cannot be written.
+void write_kitti_poses(const std::string& poses_path, const std::string& times_path, const Trajectory& trajectory);
 
 enum class PoseFormat { Tum, Kitti };
 PoseFormat parse_pose_format(const std::string& name);  // "tum" or "kitti"; throws TrajectoryError

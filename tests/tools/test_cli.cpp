@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/io/pcd.hpp"
+#include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/io/urdf.hpp"
 #include "ndtloc/runtime/run_config.hpp"
 #include "test_support.hpp"
@@ -327,6 +329,36 @@ TEST(Cli, SimDriveWritesPacketsTheDecoderReadsAndTheGroundTruth) {
                             " --out " + dir.file("d"));
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.out.find("bad_route.yaml: waypoints[0] is not a number"), std::string::npos) << bad.out;
+}
+
+// `sim sequence` writes keyframes as a SLAM run shares them: as many scans as poses and times, read
+// back by the io as written; the Avia's rosette stays within its 70.4 deg cone; a sensor it does not
+// simulate is named.
+TEST(Cli, SimSequenceWritesKeyframesInTheSharedLayout) {
+  testing::TempDir dir;
+  const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
+  const std::string args = "sim sequence --quiet --world " + demo + "world.yaml --route " + demo + "route.yaml --duration 4 ";
+  const CliResult r = run(args + "--sensor avia --every 1 --out " + dir.file("avia"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Trajectory poses = io::read_kitti_poses(dir.file("avia/poses_kitti.txt"), io::read_times(dir.file("avia/times.txt")));
+  ASSERT_GE(poses.poses.size(), 10u);  // 4 s from standing, a keyframe a metre
+  EXPECT_NEAR(poses.poses.front().t, 1'700'000'000.0, 1e-6);
+  std::size_t scans = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.file("avia/scans"))) scans += entry.path().extension() == ".pcd";
+  EXPECT_EQ(scans, poses.poses.size());
+  const PointCloud cloud = io::read_pcd(dir.file("avia/scans/000003.pcd"));
+  const auto x = cloud.column<float>("x"), y = cloud.column<float>("y"), z = cloud.column<float>("z");
+  ASSERT_GT(x.size(), 5000u);
+  double widest = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {  // from the sensor, 1.9 m over base_link, looking along x
+    const Eigen::Vector3d d(x[i], y[i], z[i] - 1.9);
+    widest = std::max(widest, std::acos(d.x() / d.norm()) * 180 / M_PI);
+  }
+  EXPECT_LE(widest, 35.2 + 0.01);
+  EXPECT_GT(widest, 30.0);
+  const CliResult bad = run(args + "--sensor os1-64 --out " + dir.file("os"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("--sensor os1-64: simulated are vlp16, vlp32c, hdl32e"), std::string::npos) << bad.out;
 }
 
 // An Ouster drive writes its metadata next to the packets; the decoder reads both as whole frames.

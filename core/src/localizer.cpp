@@ -163,7 +163,9 @@ bool Localizer::believable(NdtResult& r, const Localization& at, bool search, st
     return false;
   }
 
-  if (std::isnan(r.contrast) && options_.min_contrast > 0) {
+  // Contrast costs two more evaluations of the score: a search's matches only. Those judged as
+  // tracking, which the prediction holds, tracked the same without it on every scene and sequence.
+  if (search && std::isnan(r.contrast) && options_.min_contrast > 0) {
     matcher().rate_contrast(filtered_, r);
     why = match_refusal(r, options_, search);
     if (!why.empty()) return false;

@@ -84,11 +84,11 @@ add_dependencies(ndtloc_e2e_tests ndtloc lidar_driver pointcloud_map_loader voxe
 add_test(NAME e2e_simulated_drive COMMAND ${NDTLOC_E2E_SIMULATE})
 set_tests_properties(e2e_simulated_drive PROPERTIES FIXTURES_SETUP e2e_drive TIMEOUT 900 LABELS slow)
 gtest_discover_tests(ndtloc_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS slow FIXTURES_REQUIRED e2e_drive)
-# Real sequences recorded by others (../shared/data/sequences; skipped when absent), localized with
-# the defaults: a few minutes, labelled slow.
+# Real sequences recorded by others (../shared/data/sequences; skipped when absent), and the
+# simulator's keyframe sequences, localized with the defaults: a few minutes, labelled slow.
 add_executable(ndtloc_real_tests runtime/test_real_sequences.cpp)
 target_link_libraries(ndtloc_real_tests PRIVATE nlohmann_json::nlohmann_json ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
-target_compile_definitions(ndtloc_real_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>")
+target_compile_definitions(ndtloc_real_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(ndtloc_real_tests ndtloc)
 gtest_discover_tests(ndtloc_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS slow)
 # A minute of scripts/soak.sh on the e2e drive: the daemon on the capture looped in real time

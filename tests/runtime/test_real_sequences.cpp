@@ -85,6 +85,26 @@ TEST(RealSequences, DefaultsTrackEveryKindOfSensorAndNeverReportAWrongPose) {
   EXPECT_GT(sequences, 0);
 }
 
+// The same promises on the simulator's sequences, which need no ../shared: keyframes of the demo
+// route (`ndtloc sim sequence`) by each spinning sensor model, with 2 cm range noise, a tenth of the
+// returns lost and mixed pixels at depth edges. The route's last ~9 % cross the empty field in the
+// south-east, where nothing upright pins the pose and lost is right: 88 % within 0.1 m (today VLP-16
+// 354 and VLP-32C 356 of 391), never a tracking pose more than 0.5 m off.
+TEST(SimulatedSequences, DefaultsTrackEachSpinningSensorAndNeverReportAWrongPose) {
+  const testing::TempDir dir;
+  const std::string demo = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/";
+  for (const char* sensor : {"vlp16", "vlp32c"}) {
+    const std::filesystem::path seq = dir.file(sensor);
+    const auto made = testing::run_command(cli("sim sequence --quiet --world " + demo + "world.yaml --route " + demo +
+                                               "route.yaml --sensor " + sensor +
+                                               " --noise 0.02 --dropout 0.1 --beam-divergence 3 --out " + seq.string()));
+    ASSERT_EQ(made.status, 0) << made.out;
+    const Outcome o = localize_sequence(seq, dir);
+    EXPECT_GE(o.within, 0.88 * o.keyframes) << sensor;
+    EXPECT_LE(o.worst_tracked, 0.5) << sensor;
+  }
+}
+
 // The global search with no prior at all (the whole map, every heading), as `ndtloc globalize` runs
 // it, on each odd keyframe of KAIST03: none of them is in the map, nor anything within a keyframe of
 // it. Each must be found within 0.5 m and 2 degrees of its reference, or refused - never a wrong

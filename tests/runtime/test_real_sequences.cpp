@@ -65,8 +65,8 @@ Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempD
 
 // What each shared sequence reaches with the defaults, with a margin for the global search's time
 // budget on a slower machine (issue 35's goal is 99 % on all): KAIST03 21 of 21 here, the Livox
-// Avia's narrow view 450 of 457; Riverside02 151 of 281: once a loss on its sparse road outlasts
-// the prediction, the whole-map search does not find it again. Never a tracking pose more than
+// Avia's narrow view 451 of 457; Riverside02 153 of 281: once a loss on its sparse road outlasts
+// the prediction, the search of its disk does not find it again. Never a tracking pose more than
 // 0.5 m off, on any sequence.
 TEST(RealSequences, DefaultsTrackEveryKindOfSensorAndNeverReportAWrongPose) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);

@@ -106,9 +106,8 @@ TEST(SimulatedSequences, DefaultsTrackEachSpinningSensorAndNeverReportAWrongPose
 }
 
 // The global search with no prior at all (the whole map, every heading), as `ndtloc globalize` runs
-// it, on each odd keyframe of KAIST03: none of them is in the map, nor anything within a keyframe of
-// it. Each must be found within 0.5 m and 2 degrees of its reference, or refused - never a wrong
-// pose accepted.
+// it, on each odd keyframe of KAIST03: none of them is in the map (their even neighbours are). Each
+// must be found within 0.5 m and 2 degrees of its reference, or refused - never a wrong pose accepted.
 TEST(RealSequences, TheGlobalSearchFindsKeyframesLeftOutOfTheMap) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);
   const std::filesystem::path seq = data / "sequences" / "mulran_kaist03";

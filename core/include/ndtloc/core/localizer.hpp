@@ -206,9 +206,6 @@ class Localizer {
   // Where base_link will be at `stamp`, and the body twist to deskew a scan with (zero until two
   // good matches), from the last good poses at constant velocity: where a scan is matched from.
   Eigen::Isometry3d predict(double stamp) const;
-  // The pose reported for `stamp` while no match says better: the prediction, carried no further
-  // than its uncertainty allows (max_extrapolation_sigma) - never a pose a kilometre off the map.
-  Eigen::Isometry3d held(double stamp) const;
   // How uncertain a prediction for `stamp` is, from the last good match and the motion model.
   // `measured`: the odometry's twist, when it predicts.
   PredictionSigma uncertainty(double stamp, const std::optional<Twist>& measured = std::nullopt) const;
@@ -250,6 +247,9 @@ class Localizer {
   PredictionSigma uncertainty_over(double elapsed, const std::optional<Twist>& measured) const;
   // Seconds the pose may be carried on by the motion model from stamp_ to `stamp`.
   double extrapolated(double stamp) const;
+  // The pose reported for `stamp` while no match says better: the prediction, carried no further
+  // than its uncertainty allows (max_extrapolation_sigma) - never a pose a kilometre off the map.
+  Eigen::Isometry3d held(double stamp) const;
   // What a match must fit against this session's good matches (0 before the first).
   double relative_fit(bool search) const;
 
@@ -278,7 +278,7 @@ class Localizer {
   bool has_pose_ = false;
   double stamp_ = 0;                       // of pose_
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();  // last reported
-  Eigen::Isometry3d expected_ = Eigen::Isometry3d::Identity();  // the motion model's at stamp_ (pose_ but held)
+  Eigen::Isometry3d expected_ = Eigen::Isometry3d::Identity();  // the prediction at stamp_; pose_ is it, held
   double good_stamp_ = 0;                  // of the last good match
   Eigen::Isometry3d good_pose_ = Eigen::Isometry3d::Identity();
   Twist twist_;

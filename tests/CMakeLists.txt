@@ -36,6 +36,7 @@ add_executable(ndtloc_tests
   io/test_occupancy_map.cpp
   runtime/test_run_config.cpp
   runtime/test_matcher_session.cpp
+  runtime/test_daemon.cpp
   runtime/test_sensor_scan.cpp
   runtime/test_fusion_real.cpp
   runtime/test_gnss.cpp

@@ -365,23 +365,44 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
     });
   }
 
-  // The matcher: this thread.
+  // However this thread leaves (an error escaping below), the source stops and its thread is joined
+  // rather than left running.
+  struct StopSource {
+    BoundedQueue<SensorScan>& queue;
+    std::thread& receiver;
+    ~StopSource() {
+      queue.close();
+      if (receiver.joinable()) receiver.join();
+    }
+  } stop_source{queue, receiver};
+
+  // The matcher: this thread. One scan's failure is not the daemon's: said once per distinct error,
+  // counted, and the next scan handled as if it had not come.
+  std::string failure_said;
   while (!stop) {
     auto scan = queue.pop(std::chrono::milliseconds(100));
     if (!scan) {
       if (queue.closed_and_empty()) break;
       continue;
     }
-    // A paused source handed the scan over when there was room: its latency starts now.
-    if (pausable) scan->completed = std::max(scan->completed, Clock::now());
-    const ScanRecord& r = d.process(*scan);
-    if (!r.skipped.empty()) {
-      if (d.session->statistics().skipped.at(r.skipped) == 1) std::fprintf(stderr, "ndtloc: skipped a scan: %s\n", r.skipped.c_str());
-      continue;
+    try {
+      // A paused source handed the scan over when there was room: its latency starts now.
+      if (pausable) scan->completed = std::max(scan->completed, Clock::now());
+      const ScanRecord& r = d.process(*scan);
+      if (!r.skipped.empty()) {
+        if (d.session->statistics().skipped.at(r.skipped) == 1) std::fprintf(stderr, "ndtloc: skipped a scan: %s\n", r.skipped.c_str());
+        continue;
+      }
+      if (queue.closed()) ++summary.processed_after_source_end;
+      if (d.fusion) d.fusion->on_scan(r);
+      if (on_scan) on_scan(r);
+    } catch (const std::exception& e) {
+      ++summary.failed_scans;
+      if (failure_said != e.what()) {
+        std::fprintf(stderr, "ndtloc: a scan at %.3f failed: %s\n", scan->end, e.what());
+        failure_said = e.what();
+      }
     }
-    if (queue.closed()) ++summary.processed_after_source_end;
-    if (d.fusion) d.fusion->on_scan(r);
-    if (on_scan) on_scan(r);
   }
   queue.close();
   if (receiver.joinable()) receiver.join();

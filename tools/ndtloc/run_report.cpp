@@ -81,6 +81,9 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
       std::printf("skipped scans: %llu %s\n", static_cast<unsigned long long>(n), reason.c_str());
     if (summary.clock_jumps)
       std::printf("the clock went back %llu times: started again each time\n", static_cast<unsigned long long>(summary.clock_jumps));
+    if (summary.failed_scans)
+      std::printf("failed scans (after matching: publishing, fusion, output): %llu\n",
+                  static_cast<unsigned long long>(summary.failed_scans));
     if (summary.rejected_transforms)
       std::printf("refused transforms on /tf: %llu\n", static_cast<unsigned long long>(summary.rejected_transforms));
   }
@@ -117,6 +120,7 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
   std::uint64_t skipped = 0;
   for (const auto& [reason, n] : summary.skipped_scans) skipped += n;
   j["skipped_scans"] = skipped;
+  j["failed_scans"] = summary.failed_scans;
   j["latency_median_ms"] = summary.latency_ms.median, j["latency_p99_ms"] = summary.latency_ms.p99;
   j["latency_max_ms"] = summary.latency_ms.max, j["wall_s"] = summary.wall_s, j["data_s"] = summary.data_s;
   j["queue_high_water"] = summary.queue_high_water;

@@ -39,6 +39,9 @@ struct DaemonSummary {
   std::map<std::string, std::uint64_t> skipped_packets;
   std::map<std::string, std::uint64_t> skipped_scans;  // by reason
   std::uint64_t rejected_transforms = 0;               // /tf, /tf_static entries refused (loops, NaN)
+  // Scans whose handling failed after the source gave them (publishing, fusion, the caller's
+  // on_scan): said once per distinct error, counted, and the next scan handled as usual.
+  std::uint64_t failed_scans = 0;
   Statistics latency_ms;            // running: median and p99 within 0.5 %
   double max_tracked_error_m = 0;   // the worst error of a scan reported as good (with a ground truth)
   double wall_s = 0, data_s = 0;    // time taken, and the span of the data

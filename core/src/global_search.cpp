@@ -291,9 +291,10 @@ GlobalSearchResult global_search(const ScoreGrid& grid, const NdtPyramid& maps, 
     out.ambiguity = rank(out.hypotheses[1]) / rank(best);
   if (!usable(best.match)) return finish("the best pose's NDT refinement failed: " + std::string(to_string(best.match.reason)));
   if (!(best.match.fit >= options.min_fit) || (options.min_nvtl > 0 && !(best.match.nvtl >= options.min_nvtl))) {
-    char why[128];
-    std::snprintf(why, sizeof why, "the best pose fits %.2f of the map's own points (NVTL %.2f), below %.2f",
-                  best.match.fit, best.match.nvtl, options.min_fit);
+    char why[192];
+    std::snprintf(why, sizeof why,
+                  "the best pose fits %.2f of the map's own points (NVTL %.2f), below %.2f; the runner-up scores %.0f%% of its NVTL",
+                  best.match.fit, best.match.nvtl, options.min_fit, 100 * out.ambiguity);
     return finish(why);
   }
   if (options.min_contrast > 0) ScanMatcher(ndt, maps).rate_contrast(points, out.hypotheses.front().match);

@@ -15,13 +15,8 @@ NdtOptions one_thread(NdtOptions o) {
 
 }  // namespace
 
-BackgroundSearch::BackgroundSearch(const LocalizerOptions& options, const GlobalSearchOptions& global)
+BackgroundSearch::BackgroundSearch(const LocalizerOptions& options)
     : options_(options),
-      global_([&] {
-        GlobalSearchOptions g = global;
-        g.threads = 1;
-        return g;
-      }()),
       ndt_(one_thread(options.ndt)),
       grid_(search_grid(options)),
       thread_([this] { loop(); }) {}
@@ -44,10 +39,12 @@ void BackgroundSearch::offer(std::uint64_t epoch, double stamp, const Eigen::Iso
 
 void BackgroundSearch::offer_global(std::uint64_t epoch, double stamp, const Eigen::Isometry3d& predicted,
                                     std::span<const Eigen::Vector3f> points, std::shared_ptr<const NdtPyramid> maps,
-                                    std::shared_ptr<const ScoreGrid> grid, const GlobalSearchPrior& prior) {
+                                    std::shared_ptr<const ScoreGrid> grid, const GlobalSearchPrior& prior,
+                                    const GlobalSearchOptions& options) {
   Job job;
   job.epoch = epoch, job.stamp = stamp, job.predicted = predicted, job.maps = std::move(maps);
-  job.grid = std::move(grid), job.prior = prior;
+  job.grid = std::move(grid), job.prior = prior, job.options = options;
+  job.options.threads = 1;
   hand_over(std::move(job), points);
 }
 
@@ -103,7 +100,7 @@ void BackgroundSearch::loop() {
     if (job.epoch != epoch) grid_.reset(), epoch = job.epoch;
     if (job.grid) {
       // A global query: the whole of it for this scan; the next is for a newer one.
-      const GlobalSearchResult r = global_search(*job.grid, *job.maps, ndt_, job.points, job.prior, global_);
+      const GlobalSearchResult r = global_search(*job.grid, *job.maps, ndt_, job.points, job.prior, job.options);
       std::lock_guard lock(mutex_);
       report_ = GlobalReport{job.epoch, job.stamp, r.accepted, r.reason, r.time_ms,
                              r.accepted ? r.hypotheses.front().pose : Eigen::Isometry3d::Identity()};

@@ -47,7 +47,7 @@ class BackgroundSearch {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // accepted: the best
   };
 
-  BackgroundSearch(const LocalizerOptions& options, const GlobalSearchOptions& global);
+  explicit BackgroundSearch(const LocalizerOptions& options);
   ~BackgroundSearch();
   BackgroundSearch(const BackgroundSearch&) = delete;
   BackgroundSearch& operator=(const BackgroundSearch&) = delete;
@@ -59,7 +59,8 @@ class BackgroundSearch {
   // A scan to search for over the whole `grid` (or the prior's area) instead: replaces the waiting one.
   void offer_global(std::uint64_t epoch, double stamp, const Eigen::Isometry3d& predicted,
                     std::span<const Eigen::Vector3f> points, std::shared_ptr<const NdtPyramid> maps,
-                    std::shared_ptr<const ScoreGrid> grid, const GlobalSearchPrior& prior);
+                    std::shared_ptr<const ScoreGrid> grid, const GlobalSearchPrior& prior,
+                    const GlobalSearchOptions& options);
   // The last global query's report, once.
   std::optional<GlobalReport> take_report();
   // What the search found for `epoch`, once (nothing if it found nothing yet).
@@ -77,12 +78,12 @@ class BackgroundSearch {
     std::shared_ptr<const NdtPyramid> maps;
     std::shared_ptr<const ScoreGrid> grid;  // set: a global query
     GlobalSearchPrior prior;
+    GlobalSearchOptions options;  // of a global query: as the session judges its area
   };
   void hand_over(Job job, std::span<const Eigen::Vector3f> points);
   void loop();
 
   LocalizerOptions options_;
-  GlobalSearchOptions global_;
   NdtRegistration ndt_;
   RelocalizationSearch grid_;
   std::mutex mutex_;

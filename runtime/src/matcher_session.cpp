@@ -182,7 +182,7 @@ struct MatcherSession::Impl {
         global_ndt(localizer_options(options).ndt) {
     // The 2-D NDT's search runs inline; its map has no global search grid.
     if (options.planar_2d) options.localizer.background_search = false, options.global.enabled = false;
-    if (options.localizer.background_search) search.emplace(options.localizer, global_options(options));
+    if (options.localizer.background_search) search.emplace(options.localizer);
     options.map.kdtree = options.localizer.ndt.search == NeighbourSearch::Radius;  // only RADIUS uses it
   }
 
@@ -255,6 +255,14 @@ struct MatcherSession::Impl {
   std::optional<GlobalSearchPrior> global_wanted(double end, const Localization& l);
   // Inline: true when it placed the localizer on this scan (l then reports the found match).
   bool global_inline(double end, Localization& l, const GlobalSearchPrior& prior);
+  // How global_wanted's query is judged, inline or in the background: the whole map as settled; the
+  // prediction's disk as this session's good matches calibrate a search's.
+  GlobalSearchOptions search_options() const {
+    GlobalSearchOptions g = global_options(options);
+    if (!disk_search) return g;
+    g.min_fit = localizer.search_fit();
+    return g;
+  }
   void say_global(const BackgroundSearch::GlobalReport& report);
   double yaw_turned(double from, double to);
 };
@@ -347,9 +355,7 @@ bool MatcherSession::Impl::global_inline(double end, Localization& l, const Glob
   if (!disk_search && global_stamp && end - *global_stamp < options.global.every_s && end >= *global_stamp) return false;
   global_stamp = end;
   GlobalSearchResult r;
-  GlobalSearchOptions g = global_options(options);
-  // Around the prediction, as this session's good matches calibrate it; the whole map, as settled.
-  if (disk_search) g.min_fit = localizer.search_fit();
+  const GlobalSearchOptions g = search_options();
   arena.execute([&] { r = global_search(*grid, localizer.maps(), global_ndt, localizer.matched_points(), prior, g); });
   say_global({search_epoch, end, r.accepted, r.reason, r.time_ms, r.accepted ? r.hypotheses.front().pose : Eigen::Isometry3d::Identity()});
   if (!r.accepted) return false;
@@ -688,7 +694,8 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
   if (s.search) {
     const bool wanted = l.search_wanted || global;
     if (global)
-      s.search->offer_global(s.search_epoch, end, l.prediction, filtered, localizer.shared_maps(), s.grid, *global);
+      s.search->offer_global(s.search_epoch, end, l.prediction, filtered, localizer.shared_maps(), s.grid, *global,
+                             s.search_options());
     else if (l.search_wanted)
       s.search->offer(s.search_epoch, end, l.prediction, filtered, localizer.shared_maps());
     if (s.searching && !wanted) s.search->cancel();

@@ -148,14 +148,8 @@ bool Localizer::within_gate(const Eigen::Isometry3d& pose, const Eigen::Isometry
 bool Localizer::believable(NdtResult& r, const Localization& at, bool search, std::string_view& why) const {
   why = match_refusal(r, options_, search);
   if (!why.empty()) return false;
-  if (!(r.fit >= relative_fit(search))) {
-    why = kLowFit;
-    return false;
-  }
-  if (search && !(r.sharpness >= options_.search_min_relative_sharpness * typical_sharpness_)) {
-    why = kDegenerate;
-    return false;
-  }
+  why = against_session(r, search);
+  if (!why.empty()) return false;
   // Before a first good match there is no motion to compare the weakest direction with.
   if (options_.max_weak_share > 0 && state_ != TrackingState::Initializing &&
       !(horizontal_sigma(r).longest <= options_.max_weak_share * scan_interval_sigma_)) {
@@ -177,6 +171,12 @@ bool Localizer::believable(NdtResult& r, const Localization& at, bool search, st
     return false;
   }
   return true;
+}
+
+std::string_view Localizer::against_session(const NdtResult& r, bool search) const {
+  if (!(r.fit >= relative_fit(search))) return kLowFit;
+  if (search && !(r.sharpness >= options_.search_min_relative_sharpness * typical_sharpness_)) return kDegenerate;
+  return "";
 }
 
 double Localizer::relative_fit(bool search) const {
@@ -214,7 +214,9 @@ void Localizer::place(double stamp, const Eigen::Isometry3d& predicted, const Ei
 void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, const NdtResult& found) {
   if (!has_pose_ || state_ == TrackingState::Tracking) return;
   // A search off the matching path is held to the gate of the prediction it started from, as inline.
-  if (within_gate(found.pose, predicted, uncertainty(stamp)) && found.fit >= search_fit()) move_to(stamp, predicted, found.pose);
+  // (search_convinces judged it against the options; here against this session's good matches.)
+  if (within_gate(found.pose, predicted, uncertainty(stamp)) && against_session(found, true).empty())
+    move_to(stamp, predicted, found.pose);
 }
 
 void Localizer::accept(double stamp, Localization& out) {

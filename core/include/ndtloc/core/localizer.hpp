@@ -252,6 +252,9 @@ class Localizer {
   Eigen::Isometry3d held(double stamp) const;
   // What a match must fit against this session's good matches (0 before the first).
   double relative_fit(bool search) const;
+  // What this session's good matches ask of a match on top of the options' bars (relative fit, and a
+  // search's relative sharpness): "" or why not.
+  std::string_view against_session(const NdtResult& r, bool search) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
   // The match at out.prediction: the finest level, then coarse to fine if that fails; true if believed.

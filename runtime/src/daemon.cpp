@@ -365,15 +365,16 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
     });
   }
 
-  // However this thread leaves (an error escaping below), the source stops and its thread is joined
-  // rather than left running.
+  // The source stops and its thread is joined when the matcher is done (before the summary reads
+  // what the thread counted), and however else this thread leaves (an error escaping below).
   struct StopSource {
     BoundedQueue<SensorScan>& queue;
     std::thread& receiver;
-    ~StopSource() {
+    void operator()() {
       queue.close();
       if (receiver.joinable()) receiver.join();
     }
+    ~StopSource() { (*this)(); }
   } stop_source{queue, receiver};
 
   // The matcher: this thread. One scan's failure is not the daemon's: said once per distinct error,
@@ -404,8 +405,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
       }
     }
   }
-  queue.close();
-  if (receiver.joinable()) receiver.join();
+  stop_source();
   const SessionStatistics& st = d.session->statistics();
   summary.scans = scans, summary.dropped = dropped;
   summary.queue_high_water = queue.high_water();

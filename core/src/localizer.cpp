@@ -145,10 +145,11 @@ bool Localizer::within_gate(const Eigen::Isometry3d& pose, const Eigen::Isometry
          !(options_.max_jump_deg > 0 && turned > options_.max_jump_deg * M_PI / 180);
 }
 
-bool Localizer::believable(NdtResult& r, const Localization& at, bool search, std::string_view& why) const {
+bool Localizer::believable(NdtResult& r, const Localization& at, Judged judged, std::string_view& why) const {
+  const bool search = judged == Judged::Searched;
   why = match_refusal(r, options_, search);
   if (!why.empty()) return false;
-  why = against_session(r, search);
+  why = against_session(r, judged);
   if (!why.empty()) return false;
   // Before a first good match there is no motion to compare the weakest direction with.
   if (options_.max_weak_share > 0 && state_ != TrackingState::Initializing &&
@@ -157,9 +158,9 @@ bool Localizer::believable(NdtResult& r, const Localization& at, bool search, st
     return false;
   }
 
-  // Contrast costs two more evaluations of the score: a search's matches only. Those judged as
-  // tracking, which the prediction holds, tracked the same without it on every scene and sequence.
-  if (search && std::isnan(r.contrast) && options_.min_contrast > 0) {
+  // Contrast costs two more evaluations of the score: matches the prediction does not pin only. Those
+  // it holds within a voxel tracked the same without it on every scene and sequence.
+  if (judged != Judged::Tracked && std::isnan(r.contrast) && options_.min_contrast > 0) {
     matcher().rate_contrast(filtered_, r);
     why = match_refusal(r, options_, search);
     if (!why.empty()) return false;
@@ -173,9 +174,9 @@ bool Localizer::believable(NdtResult& r, const Localization& at, bool search, st
   return true;
 }
 
-std::string_view Localizer::against_session(const NdtResult& r, bool search) const {
-  if (!(r.fit >= relative_fit(search))) return kLowFit;
-  if (search && !(r.sharpness >= options_.search_min_relative_sharpness * typical_sharpness_)) return kDegenerate;
+std::string_view Localizer::against_session(const NdtResult& r, Judged judged) const {
+  if (!(r.fit >= relative_fit(judged == Judged::Searched))) return kLowFit;
+  if (judged != Judged::Tracked && !(r.sharpness >= options_.search_min_relative_sharpness * typical_sharpness_)) return kDegenerate;
   return "";
 }
 
@@ -215,7 +216,7 @@ void Localizer::relocalize(double stamp, const Eigen::Isometry3d& predicted, con
   if (!has_pose_ || state_ == TrackingState::Tracking) return;
   // A search off the matching path is held to the gate of the prediction it started from, as inline.
   // (search_convinces judged it against the options; here against this session's good matches.)
-  if (within_gate(found.pose, predicted, uncertainty(stamp)) && against_session(found, true).empty())
+  if (within_gate(found.pose, predicted, uncertainty(stamp)) && against_session(found, Judged::Searched).empty())
     move_to(stamp, predicted, found.pose);
 }
 
@@ -256,7 +257,7 @@ bool Localizer::take(double stamp, const NdtResult& found, Localization& out) {
   if (!(out.uncertainty.position <= options_.max_extrapolation_sigma)) return false;
   NdtResult match = found;
   std::string_view why;
-  if (!believable(match, out, true, why)) return false;
+  if (!believable(match, out, Judged::Searched, why)) return false;
   out.ndt = std::move(match);
   accept(stamp, out);
   return true;
@@ -271,26 +272,26 @@ void Localizer::move_to(double stamp, const Eigen::Isometry3d& predicted, const 
   search_.reset();
 }
 
-bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, bool search, Localization& out,
+bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, Judged judged, Localization& out,
                                     std::string_view& why) const {
   const ScanMatcher m = matcher();
   // The finest level first: near the pose, with a scan deskewed a little wrong, the coarse levels'
   // pull is the worse. If that fails, coarse to fine from the finest level whose basin holds the
   // prediction's uncertainty (keyframes seconds apart), then from the coarsest.
   out.ndt = m.align(points, out.prediction);
-  if (believable(out.ndt, out, search, why)) return true;
+  if (believable(out.ndt, out, judged, why)) return true;
   if (m.levels() < 2) return false;
   const std::size_t first = std::min(m.first_level_for(reach(out.uncertainty)), m.levels() - 2);
   NdtResult wide = m.align_coarse_to_fine(points, out.prediction, first);
   ++out.starts;
   std::string_view wide_why;
-  if (!believable(wide, out, search, wide_why) && first > 0) {
+  if (!believable(wide, out, judged, wide_why) && first > 0) {
     wide.iterations += out.ndt.iterations;
     out.ndt = std::move(wide);
     wide = m.align_coarse_to_fine(points, out.prediction);
     ++out.starts;
   }
-  if (!believable(wide, out, search, wide_why)) return false;
+  if (!believable(wide, out, judged, wide_why)) return false;
   wide.iterations += out.ndt.iterations;
   out.ndt = std::move(wide);
   why = "";
@@ -298,7 +299,7 @@ bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, boo
 }
 
 bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
-                       bool search, Localization& out) {
+                       Judged judged, Localization& out) {
   const double span = stamp - good_stamp_;
   if (!options_.deskew || dt.empty() || !(span > 1e-3 && span < 1.0)) return false;
   // Did the motion change? Then the scan was deskewed with the wrong one: again, corrected.
@@ -310,7 +311,7 @@ bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const flo
   prepare(raw, dt, corrected);
   NdtResult again = matcher().align(filtered_, out.ndt.pose);
   std::string_view why;
-  if (!believable(again, out, search, why)) {
+  if (!believable(again, out, judged, why)) {
     std::swap(first_pass_, filtered_);  // matched_points() stays the scan the pose belongs to
     return false;
   }
@@ -340,36 +341,36 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
   } else if (matcher().empty()) {
     why = "no map";
   } else if (state_ == TrackingState::Tracking) {
-    // A prediction less certain than the finest voxels holds a match no better than a search's start
-    // (keyframes seconds apart, a turn or a stop it did not see coming): it is judged as a search's.
+    // A prediction less certain than the finest voxels (keyframes seconds apart, a turn or a stop it
+    // did not see coming) does not pin a match down: the match must pin itself, as a search's must.
     const ScanMatcher m = matcher();
-    const bool loose = reach(out.uncertainty) > m.level_size(m.levels() - 1);
-    good = match_at_prediction(points, loose, out, why);
+    const Judged judged = reach(out.uncertainty) > m.level_size(m.levels() - 1) ? Judged::Loose : Judged::Tracked;
+    good = match_at_prediction(points, judged, out, why);
     // A match that only scored low may be a scan deskewed with the wrong motion (the first scan of a
     // turn, deskewed as if straight on): it gets the second pass too, and must pass every check then.
-    if ((good || why == kLowFit) && !measured && refine(raw, dt, motion, stamp, loose, out)) good = true, why = "";
+    if ((good || why == kLowFit) && !measured && refine(raw, dt, motion, stamp, judged, out)) good = true, why = "";
   } else {
     // Initializing or lost: the prediction first, then (inline, or asked of the caller) a search;
     // each match judged as a search's (lost, also held to the prediction's gate, which widens as the
     // loss lasts).
-    good = match_at_prediction(points, true, out, why);
+    good = match_at_prediction(points, Judged::Searched, out, why);
     if (!good && !options_.background_search) {
       // Then a multi-start search around it, wider after a while, within this scan's budget.
       const SearchOutcome found = search_.run(matcher(), points, out.prediction, options_.search_iterations, false,
                                               [&](const NdtResult& m) {
                                                 NdtResult rated = m;
                                                 std::string_view refused;
-                                                return believable(rated, out, true, refused);
+                                                return believable(rated, out, Judged::Searched, refused);
                                               });
       out.starts += found.starts;
       if (found.usable && (!usable(out.ndt) || found.best.nvtl > out.ndt.nvtl)) {
         out.ndt = found.best;
-        good = believable(out.ndt, out, true, why);
+        good = believable(out.ndt, out, Judged::Searched, why);
       }
     }
     // Lost in a turn the constant-velocity model did not see coming, every scan is deskewed wrongly:
     // the best start, deskewed with the motion it implies since the last good pose, may convince.
-    if (!good && why == kLowFit && !measured && refine(raw, dt, motion, stamp, true, out)) good = true, why = "";
+    if (!good && why == kLowFit && !measured && refine(raw, dt, motion, stamp, Judged::Searched, out)) good = true, why = "";
     out.search_wanted = !good && options_.background_search;
   }
   out.good = good;

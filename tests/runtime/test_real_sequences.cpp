@@ -63,14 +63,14 @@ Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempD
   return o;
 }
 
-// What each shared sequence reaches with the defaults, with a margin for the global search's time
-// budget on a slower machine (issue 35's goal is 99 % on all): KAIST03 21 of 21 here, the Livox
-// Avia's narrow view 451 of 457; Riverside02 153 of 281: once a loss on its sparse road outlasts
-// the prediction, the search of its disk does not find it again. Never a tracking pose more than
-// 0.5 m off, on any sequence.
+// What each shared sequence reaches with the defaults (issue 35's goal is 99 % on all): KAIST03 21
+// of 21 here, the Livox Avia's narrow view 455 of 457; Riverside02 157 of 281, with a margin for the
+// global search's time budget on a slower machine: once a loss on its sparse road outlasts the
+// prediction, the search of its disk does not find it again. Never a tracking pose more than 0.5 m
+// off, on any sequence.
 TEST(RealSequences, DefaultsTrackEveryKindOfSensorAndNeverReportAWrongPose) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);
-  const std::map<std::string, double> share = {{"mulran_kaist03", 0.95}, {"hku_mb_livox", 0.95}, {"mulran_riverside02", 0.48}};
+  const std::map<std::string, double> share = {{"mulran_kaist03", 0.99}, {"hku_mb_livox", 0.99}, {"mulran_riverside02", 0.54}};
   const testing::TempDir dir;
   int sequences = 0;
   for (const auto& entry : std::filesystem::directory_iterator(data / "sequences")) {
@@ -79,7 +79,9 @@ TEST(RealSequences, DefaultsTrackEveryKindOfSensorAndNeverReportAWrongPose) {
     const Outcome o = localize_sequence(entry.path(), dir);
     const auto wanted = share.find(entry.path().filename().string());
     // A sequence added to the folder is held to the one promise every sequence keeps.
-    if (wanted != share.end()) EXPECT_GE(o.within, wanted->second * o.keyframes) << entry.path();
+    if (wanted != share.end()) {
+      EXPECT_GE(o.within, wanted->second * o.keyframes) << entry.path();
+    }
     EXPECT_LE(o.worst_tracked, 0.5) << entry.path();
   }
   EXPECT_GT(sequences, 0);

@@ -234,8 +234,17 @@ class Localizer {
   bool take(double stamp, const NdtResult& found, Localization& out);
 
  private:
-  // Passes match_refusal (as a search's match when `search`) and, but for a start, the jump gate.
-  bool believable(NdtResult& r, const Localization& at, bool search, std::string_view& why) const;
+  // What a match must show by itself:
+  //  Tracked  - the prediction pins it within a voxel: the tracking bars;
+  //  Loose    - a prediction less certain than that still bounds it (the jump gate), but does not
+  //             pin it: the tracking bars on fit, a search's on what pins the pose (relative
+  //             sharpness, contrast). A fit does not tell a scan seen turning from one slid along a
+  //             street; how firmly it holds does;
+  //  Searched - a search's start, or a lost prediction: a search's bars throughout.
+  enum class Judged : std::uint8_t { Tracked, Loose, Searched };
+  // Passes match_refusal (with a search's fit bar when Searched), what this session's good matches
+  // ask, and, but for a start, the jump gate.
+  bool believable(NdtResult& r, const Localization& at, Judged judged, std::string_view& why) const;
   // Within jump_gate sigmas of the prediction (always, before a first good match).
   bool within_gate(const Eigen::Isometry3d& pose, const Localization& at) const;
   bool within_gate(const Eigen::Isometry3d& pose, const Eigen::Isometry3d& prediction, const PredictionSigma& u) const;
@@ -252,13 +261,13 @@ class Localizer {
   Eigen::Isometry3d held(double stamp) const;
   // What a match must fit against this session's good matches (0 before the first).
   double relative_fit(bool search) const;
-  // What this session's good matches ask of a match on top of the options' bars (relative fit, and a
-  // search's relative sharpness): "" or why not.
-  std::string_view against_session(const NdtResult& r, bool search) const;
+  // What this session's good matches ask of a match on top of the options' bars (relative fit, a
+  // search's when Searched; relative sharpness unless Tracked): "" or why not.
+  std::string_view against_session(const NdtResult& r, Judged judged) const;
 
   void prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist);
   // The match at out.prediction: the finest level, then coarse to fine if that fails; true if believed.
-  bool match_at_prediction(std::span<const Eigen::Vector3f> points, bool search, Localization& out,
+  bool match_at_prediction(std::span<const Eigen::Vector3f> points, Judged judged, Localization& out,
                            std::string_view& why) const;
   MotionSource motion_source(bool measured) const;
   // How far the scan's points may lie from where the prediction puts them, on average: its position's
@@ -267,7 +276,7 @@ class Localizer {
   // Deskews the scan again with the motion from the last good pose to out.ndt's and matches once
   // more from there, when that motion differs from `used`; true (and out updated) if it convinced.
   bool refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
-              bool search, Localization& out);
+              Judged judged, Localization& out);
 
   LocalizerOptions options_;
   NdtRegistration ndt_;

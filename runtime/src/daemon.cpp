@@ -23,6 +23,7 @@
 #include "ndtloc/runtime/qos.hpp"
 #include "ndtloc/runtime/packet_source.hpp"
 #include "ndtloc/runtime/recorded_source.hpp"
+#include "ndtloc/runtime/say_sparingly.hpp"
 #include "ndtloc/runtime/scan_queue.hpp"
 #include "ndtloc/transport/cloud_subscriber.hpp"
 #include "ndtloc/transport/geometry.hpp"
@@ -377,9 +378,9 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
     ~StopSource() { (*this)(); }
   } stop_source{queue, receiver};
 
-  // The matcher: this thread. One scan's failure is not the daemon's: said once per distinct error,
-  // counted, and the next scan handled as if it had not come.
-  std::string failure_said;
+  // The matcher: this thread. One scan's failure is not the daemon's: counted, said sparingly, and
+  // the next scan handled as if it had not come.
+  ScanFailures failures("ndtloc");
   while (!stop) {
     auto scan = queue.pop(std::chrono::milliseconds(100));
     if (!scan) {
@@ -398,14 +399,11 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
       if (d.fusion) d.fusion->on_scan(r);
       if (on_scan) on_scan(r);
     } catch (const std::exception& e) {
-      ++summary.failed_scans;
-      if (failure_said != e.what()) {
-        std::fprintf(stderr, "ndtloc: a scan at %.3f failed: %s\n", scan->end, e.what());
-        failure_said = e.what();
-      }
+      failures.record(scan->end, e.what());
     }
   }
   stop_source();
+  summary.failed_scans = failures.count();
   const SessionStatistics& st = d.session->statistics();
   summary.scans = scans, summary.dropped = dropped;
   summary.queue_high_water = queue.high_water();

@@ -19,6 +19,7 @@
 #include "ndtloc/runtime/matcher_session.hpp"
 #include "ndtloc/runtime/node_main.hpp"
 #include "ndtloc/runtime/run_config.hpp"
+#include "ndtloc/runtime/say_sparingly.hpp"
 #include "ndtloc/runtime/scan_queue.hpp"
 #include "ndtloc/runtime/sensor_scan.hpp"
 #include "ndtloc/runtime/stop_signal.hpp"
@@ -115,6 +116,8 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
   std::uint64_t sequence = 0;
   double last_processed = -1e300;
   std::fprintf(stderr, "ndt_scanmatcher: waiting for %s and %s\n", dynamic_map ? "the map's cells" : "/map", input_topic.c_str());
+  // One scan's failure (a write that failed) is not the node's: counted, said sparingly.
+  runtime::ScanFailures failures("ndt_scanmatcher");
   while (!runtime::stop_requested()) {
     auto scan = queue.pop(std::chrono::milliseconds(100));
     // The map around where the vehicle is (or is said to start, before the first scan).
@@ -122,16 +125,20 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
       if (const auto here = session.position()) dynamic_map->update(here->head<2>());
     if (!scan) continue;
     if (max_rate > 0 && scan->stamp - last_processed < 1.0 / max_rate - 1e-6) continue;
-    const auto& r = session.process(sequence++, scan->stamp, scan->stamp, scan->points, {}, scan->received);
-    if (r.skipped.empty()) last_processed = scan->stamp;
+    try {
+      const auto& r = session.process(sequence++, scan->stamp, scan->stamp, scan->points, {}, scan->received);
+      if (r.skipped.empty()) last_processed = scan->stamp;
+    } catch (const std::exception& e) {
+      failures.record(scan->stamp, e.what());
+    }
   }
   queue.close();
   const runtime::SessionStatistics& st = session.statistics();
   std::uint64_t skipped = rejected + (laser_scans ? laser_scans->rejected() : 0);
   for (const auto& [reason, n] : st.skipped) skipped += n;
-  std::fprintf(stderr, "ndt_scanmatcher: %llu scans matched, %llu dropped (queue full), %llu skipped\n",
+  std::fprintf(stderr, "ndt_scanmatcher: %llu scans matched, %llu dropped (queue full), %llu skipped, %llu failed\n",
                static_cast<unsigned long long>(st.processed), static_cast<unsigned long long>(dropped.load()),
-               static_cast<unsigned long long>(skipped));
+               static_cast<unsigned long long>(skipped), static_cast<unsigned long long>(failures.count()));
   if (dynamic_map) {
     const runtime::DynamicMapStatistics m = dynamic_map->statistics();
     std::fprintf(stderr, "ndt_scanmatcher: map service: %llu requests (%llu failed), %llu cells added, %llu removed, %zu held (%zu points), slowest %.0f ms\n",

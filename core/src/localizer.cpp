@@ -20,6 +20,11 @@ bool beyond_sigma_limits(const NdtResult& r, const LocalizerOptions& o) {
   return (o.max_sigma_ratio > 0 && !(s.ratio() <= o.max_sigma_ratio)) || (o.max_sigma > 0 && !(s.longest <= o.max_sigma));
 }
 
+// The share of the scan's points that found a voxel.
+double coverage(const NdtResult& r) {
+  return r.source_points ? static_cast<double>(r.matched_points) / static_cast<double>(r.source_points) : 0.0;
+}
+
 double rotation_angle(const Eigen::Isometry3d& d) { return Eigen::AngleAxisd(d.linear()).angle(); }
 
 // A pose composed over and over (a loss that lasts, search after search) drifts off a rotation by
@@ -177,6 +182,7 @@ bool Localizer::believable(NdtResult& r, const Localization& at, Judged judged, 
 std::string_view Localizer::against_session(const NdtResult& r, Judged judged) const {
   if (!(r.fit >= relative_fit(judged == Judged::Searched))) return kLowFit;
   if (judged != Judged::Tracked && !(r.sharpness >= options_.search_min_relative_sharpness * typical_sharpness_)) return kDegenerate;
+  if (judged != Judged::Tracked && !(coverage(r) >= options_.search_min_relative_cover * typical_cover_)) return kLowFit;
   return "";
 }
 
@@ -238,6 +244,7 @@ void Localizer::accept(double stamp, Localization& out) {
   search_.reset();
   // The fit this sensor and map give: a moving average over about the last ten good matches.
   typical_fit_ = typical_fit_ > 0 ? 0.9 * typical_fit_ + 0.1 * out.ndt.fit : out.ndt.fit;
+  typical_cover_ = typical_cover_ > 0 ? 0.9 * typical_cover_ + 0.1 * coverage(out.ndt) : coverage(out.ndt);
   if (out.ndt.sharpness > 0)  // a scale: averaged in logarithms
     typical_sharpness_ = typical_sharpness_ > 0
                              ? std::exp(0.9 * std::log(typical_sharpness_) + 0.1 * std::log(out.ndt.sharpness))

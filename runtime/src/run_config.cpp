@@ -183,6 +183,7 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "min_sharpness", o.min_sharpness);
     r.get(l, "localizer", "min_contrast", o.min_contrast);
     r.get(l, "localizer", "search_min_relative_sharpness", o.search_min_relative_sharpness);
+    r.get(l, "localizer", "search_min_relative_cover", o.search_min_relative_cover);
     r.get(l, "localizer", "max_weak_share", o.max_weak_share);
     r.get(l, "localizer", "jump_gate", o.jump_gate);
     r.get(l, "localizer", "max_extrapolation_sigma", o.max_extrapolation_sigma);
@@ -201,6 +202,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "background_search", o.background_search);
     if (!(o.search_min_relative_sharpness >= 0))
       r.fail("localizer.search_min_relative_sharpness", "must not be negative (a share of the session's; 0: off)");
+    if (!(o.search_min_relative_cover >= 0))
+      r.fail("localizer.search_min_relative_cover", "must not be negative (a share of the session's; 0: off)");
     if (!(o.max_weak_share >= 0))
       r.fail("localizer.max_weak_share", "must not be negative (a share of the prediction's sigma; 0: off)");
     if (!(o.jump_gate > 0)) r.fail("localizer.jump_gate", "must be positive (standard deviations of the prediction)");

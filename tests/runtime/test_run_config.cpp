@@ -154,6 +154,8 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                              "localizer.max_weak_share: must not be negative"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {search_min_relative_sharpness: -1}\n",
                              "localizer.search_min_relative_sharpness: must not be negative"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {search_min_relative_cover: -1}\n",
+                             "localizer.search_min_relative_cover: must not be negative"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nndt: {simd: sse9}\n",
                              "ndt.simd: 'sse9' is not one of auto, baseline, avx2, avx512"}}) {
     std::ofstream(dir.file("bad.yaml")) << c.yaml;

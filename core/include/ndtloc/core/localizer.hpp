@@ -87,6 +87,12 @@ struct LocalizerOptions {
   //    moving geometric average): after a 10 s gap a match 0.26 m off fit 0.81 of the session's, as
   //    right ones may, but pinned the pose 0.08 as firmly (right matches: 0.26 and above).
   double search_min_relative_sharpness = 0.25;
+  //    And find a voxel under at least this share as many of its points as this session's good
+  //    matches do (a moving average): NVTL and fit average over the points that found one, so a
+  //    pose where a few of them lie well fits as a right one does. Disk searches' matches 20-100 m
+  //    off on a simulated 70-degree view covered 0.15-0.2 of the session's; right ones after losses
+  //    on the real sequences 0.5 and more.
+  double search_min_relative_cover = 0.3;
   //  - the weakest direction: the match's Laplace standard deviation along its weakest horizontal
   //    axis must be at most this share of what the motion model predicts over one scan interval.
   //    Where the prediction carries the pose across a scan about as well, the match's weakest
@@ -298,6 +304,7 @@ class Localizer {
   double mean_range_ = 0;                  // of the scan's points from base_link, horizontally
   double typical_fit_ = 0;                 // moving average of the good matches' fit (0: none yet)
   double typical_sharpness_ = 0;           // ... and geometric moving average of their sharpness
+  double typical_cover_ = 0;               // ... and moving average of their share of points matched
   double scan_interval_sigma_ = 0;         // m: the motion model's over this scan's interval
   RelocalizationSearch search_;           // the inline search, carried over from scan to scan
 };

@@ -38,6 +38,7 @@ add_executable(ndtloc_tests
   runtime/test_matcher_session.cpp
   runtime/test_daemon.cpp
   runtime/test_sensor_scan.cpp
+  runtime/test_say_sparingly.cpp
   runtime/test_fusion_real.cpp
   runtime/test_gnss.cpp
   runtime/test_map_service.cpp

@@ -7,6 +7,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "ndtloc/core/match_quality.hpp"
+
 namespace ndtloc {
 namespace {
 
@@ -18,11 +20,6 @@ bool beyond_sigma_limits(const NdtResult& r, const LocalizerOptions& o) {
   if (!(o.max_sigma_ratio > 0) && !(o.max_sigma > 0)) return false;
   const HorizontalSigma s = horizontal_sigma(r);
   return (o.max_sigma_ratio > 0 && !(s.ratio() <= o.max_sigma_ratio)) || (o.max_sigma > 0 && !(s.longest <= o.max_sigma));
-}
-
-// The share of the scan's points that found a voxel.
-double coverage(const NdtResult& r) {
-  return r.source_points ? static_cast<double>(r.matched_points) / static_cast<double>(r.source_points) : 0.0;
 }
 
 double rotation_angle(const Eigen::Isometry3d& d) { return Eigen::AngleAxisd(d.linear()).angle(); }

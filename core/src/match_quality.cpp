@@ -11,6 +11,10 @@ double own_points_nvtl(const NdtConstants& constants, int dimensions) {
   return -constants.d1 * std::pow(1.0 + constants.d2, -0.5 * dimensions);
 }
 
+double coverage(const NdtResult& r) {
+  return r.source_points ? static_cast<double>(r.matched_points) / static_cast<double>(r.source_points) : 0.0;
+}
+
 void rate_match(NdtResult& r, const NdtConstants& constants, double resolution, int dimensions) {
   const double own = own_points_nvtl(constants, dimensions);
   r.fit = own > 0 ? r.nvtl / own : 0.0;

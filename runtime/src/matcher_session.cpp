@@ -9,6 +9,7 @@
 #include <tbb/task_arena.h>
 
 #include "ndtloc/core/global_search.hpp"
+#include "ndtloc/core/match_quality.hpp"
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/core/score_grid.hpp"
 #include "ndtloc/core/trajectory.hpp"
@@ -714,7 +715,7 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
   r.nvtl = l.ndt.nvtl;
   r.transform_probability = l.ndt.transform_probability;
   r.fit = l.ndt.fit;
-  r.coverage = l.ndt.source_points ? static_cast<double>(l.ndt.matched_points) / static_cast<double>(l.ndt.source_points) : 0.0;
+  r.coverage = coverage(l.ndt);
   r.sharpness = l.ndt.sharpness;
   r.contrast = l.ndt.contrast;
   r.iterations = l.ndt.iterations;

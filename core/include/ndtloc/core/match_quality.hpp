@@ -25,4 +25,8 @@ double own_points_nvtl(const NdtConstants& constants, int dimensions);
 // `resolution` (voxel or cell edge) scored with `constants`.
 void rate_match(NdtResult& r, const NdtConstants& constants, double resolution, int dimensions);
 
+// The share of r's source points that found a voxel (0 with none): NVTL and fit average over those
+// alone, so this says how much of the scan they speak for.
+double coverage(const NdtResult& r);
+
 }  // namespace ndtloc

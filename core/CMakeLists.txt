@@ -1,6 +1,7 @@
 # core: point clouds, downsampling, NDT map and registration. Knows nothing of files, sockets or DDS.
 add_library(ndtloc_core
   src/byte_buffer.cpp
+  src/data_scale.cpp
   src/deskew.cpp
   src/fusion/chi_square.cpp
   src/fusion/ekf.cpp

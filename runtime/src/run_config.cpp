@@ -266,6 +266,7 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
   c.file = file;
   detail::read_session_sections(root, r, c);
   const YAML::Node map = root["map"];
+  c.scale_given = (map && (map["resolution"] || map["resolutions"])) || (root["filter"] && root["filter"]["leaf"]);
   if (!map && need_source) r.fail("map", "missing (map: {pcd: FILE, resolution: 1.0})");
   if (map) {
     r.only(map, "map", {"pcd", "path", "resolution", "resolutions", "display_leaf", "tiles", "max_memory_mb", "cell",

@@ -34,6 +34,7 @@ std::string cli(const std::string& args) { return std::string(NDTLOC_CLI) + " " 
 struct Outcome {
   int keyframes = 0, judged = 0, within = 0, tracking = 0;
   double worst_tracked = 0;
+  std::string said;  // what localize printed
 };
 
 // The reference's own error sets the bound: SLAM poses good to a few centimetres, Riverside02's to
@@ -97,6 +98,7 @@ Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempD
   const std::vector<bool> judged = judge_references ? agreeing_references(seq, map, reference, bound_for(name))
                                                     : std::vector<bool>(reference.poses.size(), true);
   Outcome o;
+  o.said = run.out;
   o.keyframes = static_cast<int>(reference.poses.size());
   o.judged = static_cast<int>(std::count(judged.begin(), judged.end(), true));
   for (const StampedPose& p : estimate.poses) {
@@ -112,9 +114,9 @@ Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempD
     // Every tracking pose, judged or not, must be near its reference.
     o.worst_tracked = std::max(o.worst_tracked, error);
   }
-  std::printf("%s: %d of %d keyframes whose reference agrees with its neighbours' (of %d) tracking within %.1f m "
-              "(%d tracking), worst tracking pose %.3f m off\n",
-              name.c_str(), o.within, o.judged, o.keyframes, bound_for(name), o.tracking, o.worst_tracked);
+  std::printf("%s: %d of %d keyframes tracking within %.1f m, of %d judged (their reference agrees with their "
+              "neighbours'); %d tracking, worst tracking pose %.3f m off\n",
+              name.c_str(), o.within, o.keyframes, bound_for(name), o.judged, o.tracking, o.worst_tracked);
   return o;
 }
 
@@ -160,7 +162,26 @@ TEST(SimulatedSequences, DefaultsTrackEachSpinningSensorAndNeverReportAWrongPose
     const Outcome o = localize_sequence(seq, dir, false);
     EXPECT_GE(o.within, 0.88 * o.keyframes) << sensor;
     EXPECT_LE(o.worst_tracked, 0.5) << sensor;
+    EXPECT_NE(o.said.find("NDT resolution and scan leaf 1 m"), std::string::npos) << o.said.substr(0, 2000);
   }
+}
+
+// Indoors the scale follows the data: a VLP-16 a metre above the floor through the flat of
+// maps/indoor (three rooms, 20 m x 12 m), its map at a 0.2 m leaf, localized with no configuration.
+// Its scans reach ~12 m, so the NDT works at what the map carries, 0.5 m: every keyframe within
+// 2 cm here (at the outdoor 1 m, two tracking poses were 0.18 and 0.24 m off).
+TEST(SimulatedSequences, IndoorsTheScaleFollowsTheScanAndTheMap) {
+  const testing::TempDir dir;
+  const std::string indoor = std::string(NDTLOC_SOURCE_DIR) + "/maps/indoor/";
+  const std::filesystem::path seq = dir.file("indoor");
+  const auto made = testing::run_command(cli("sim sequence --quiet --world " + indoor + "world.yaml --route " + indoor +
+                                             "route.yaml --sensor vlp16 --mount 0 0 1 0 0 0 --every 0.5 --noise 0.02 "
+                                             "--dropout 0.1 --beam-divergence 3 --out " + seq.string()));
+  ASSERT_EQ(made.status, 0) << made.out;
+  const Outcome o = localize_sequence(seq, dir, false);
+  EXPECT_NE(o.said.find("NDT resolution and scan leaf 0.5 m"), std::string::npos) << o.said.substr(0, 2000);
+  EXPECT_GE(o.within, 0.95 * o.keyframes);
+  EXPECT_LE(o.worst_tracked, 0.1);
 }
 
 // The global search with no prior at all (the whole map, every heading), as `ndtloc globalize` runs

@@ -57,6 +57,20 @@ TEST(RunConfig, DottedParameterNamesReachNestedMappings) {
   EXPECT_EQ(p.number("dynamic_map.radius_m", 150), 80.0);  // looking did not change the file's values
 }
 
+// `localize` derives the NDT's scale from the data unless the configuration gives it (either key).
+TEST(RunConfig, AScaleIsGivenByTheMapsResolutionOrTheFiltersLeaf) {
+  testing::TempDir dir;
+  const auto given = [&](const std::string& text) {
+    std::ofstream(dir.file("c.yaml")) << text;
+    return runtime::read_run_config(dir.file("c.yaml"), /*need_source=*/false).scale_given;
+  };
+  EXPECT_FALSE(given("localizer: {min_fit: 0.5}\n"));
+  EXPECT_FALSE(given("map: {pcd: m.pcd}\nfilter: {deskew: false}\n"));
+  EXPECT_TRUE(given("map: {resolution: 0.5}\n"));
+  EXPECT_TRUE(given("map: {resolution: 0.5, resolutions: [2, 1]}\n"));
+  EXPECT_TRUE(given("filter: {leaf: 0.3}\n"));
+}
+
 // The node's ROS parameters and the daemon's file are one schema: the same sections under
 // ros__parameters give the same session options, defaults included; errors name file, node and key.
 TEST(RunConfig, NodeParametersAndTheDaemonsFileGiveTheSameSession) {

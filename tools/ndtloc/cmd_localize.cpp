@@ -5,12 +5,19 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "ndtloc/core/data_scale.hpp"
 #include "ndtloc/core/pose.hpp"
+#include "ndtloc/core/voxel_grid.hpp"
+#include "ndtloc/io/compiled_map.hpp"
+#include "ndtloc/io/map_tiles.hpp"
+#include "ndtloc/io/scan_folder.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/runtime/daemon.hpp"
 #include "ndtloc/runtime/stop_signal.hpp"
@@ -40,6 +47,24 @@ io::PoseFormat guess_format(const std::string& path, const std::string& told) {
   return n == 12 ? io::PoseFormat::Kitti : io::PoseFormat::Tum;
 }
 
+// A folder of scans against a PCD map with no scale configured: the NDT's resolution and the scan's
+// leaf from the first scan's reach and the map's density, said on stderr and in the report.
+std::optional<DataScale> derive_scale(const LocalizeArgs& a, runtime::RunConfig& c) {
+  if (c.scale_given || a.scans.empty() || c.planar_2d || io::is_compiled_map(a.map) || !std::filesystem::is_regular_file(a.map))
+    return std::nullopt;
+  const io::ScanFolder folder = io::read_scan_folder(a.scans, a.times);
+  const std::vector<Eigen::Vector3f> scan = finite_points(io::read_scan(folder.files.front()));
+  const DataScale s = data_scale(scan, finite_points(io::read_map_cloud(a.map)), c.map.min_points);
+  c.map.resolution = s.resolution;
+  c.map_resolutions.clear();  // the default levels: 4, 2 and 1 times it
+  c.filter.leaf = Eigen::Vector3d::Constant(s.resolution);
+  std::fprintf(stderr,
+               "ndtloc localize: NDT resolution and scan leaf %g m: the first scan reaches %.0f m (a hundredth: %g m), "
+               "%.0f %% of the map's points in Gaussians at it (map.resolution and filter.leaf override)\n",
+               s.resolution, s.scan_reach, s.from_reach, 100 * s.map_share);
+  return s;
+}
+
 int run_localize(const LocalizeArgs& a) {
   runtime::install_stop_handlers();
   runtime::RunConfig c;
@@ -50,6 +75,7 @@ int run_localize(const LocalizeArgs& a) {
     c.filter.intensity = false;
   }
   c.map_pcd = a.map;
+  const std::optional<DataScale> scale = derive_scale(a, c);
   if (!a.scans.empty()) {
     c.source = "scans", c.scans = a.scans, c.scan_times = a.times;
   } else {
@@ -85,7 +111,10 @@ int run_localize(const LocalizeArgs& a) {
     }
   }
   const auto summary = run_daemon(c);
-  const auto j = report_run(summary, c, "ndtloc localize", a.json);
+  auto j = report_run(summary, c, "ndtloc localize", a.json);
+  if (scale)
+    j["scale"] = {{"resolution", scale->resolution}, {"scan_reach_m", scale->scan_reach},
+                  {"from_reach", scale->from_reach}, {"map_share_in_gaussians", scale->map_share}};
   if (a.json) std::printf("%s\n", j.dump(2).c_str());
   return 0;
 }

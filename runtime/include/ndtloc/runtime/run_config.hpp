@@ -67,6 +67,8 @@ struct RunConfig : SessionOptions {
   bool extrinsics_from_tf = false;
 
   VoxelGridOptions filter;               // leaf, range crop (in the sensor frame)
+  // map.resolution(s) or filter.leaf given: `localize` derives neither from the data (data_scale.hpp).
+  bool scale_given = false;
   bool deskew = true;
 
   // The fusion section: filters fed in-process by the NDT pose (its topic, /localized_pose), the

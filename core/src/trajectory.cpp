@@ -20,6 +20,12 @@ std::optional<Eigen::Isometry3d> pose_at(const Trajectory& trajectory, double t,
   return interpolate(before->pose, after->pose, (t - before->t) / span);
 }
 
+std::optional<std::size_t> Trajectory::column(std::string_view name) const {
+  const auto at = std::find(extra_names.begin(), extra_names.end(), name);
+  if (at == extra_names.end()) return std::nullopt;
+  return static_cast<std::size_t>(at - extra_names.begin());
+}
+
 double yaw_of(const Eigen::Isometry3d& pose) { return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0)); }
 
 double angle_difference(double a, double b) {
@@ -44,14 +50,43 @@ Statistics statistics(std::vector<double> v) {
   return s;
 }
 
+namespace {
+
+// e' S^-1 e of the horizontal error with the pose's own covariance columns (xx, xy, yy), the
+// reference's variance added; nullopt where the pose reports none or it is not positive definite.
+std::optional<double> nees_of(const Eigen::Vector2d& error, const StampedPose& s, std::size_t xx, std::size_t xy,
+                              std::size_t yy, double reference_variance) {
+  if (std::max({xx, xy, yy}) >= s.extra.size()) return std::nullopt;
+  Eigen::Matrix2d S;
+  S << s.extra[xx], s.extra[xy], s.extra[xy], s.extra[yy];
+  S.diagonal().array() += reference_variance;
+  if (!S.allFinite() || !(S(0, 0) > 0) || !(S.determinant() > 0)) return std::nullopt;
+  return error.dot(S.inverse() * error);
+}
+
+}  // namespace
+
 TrajectoryErrors evaluate(const Trajectory& estimate, const Trajectory& reference, const EvalOptions& o) {
   TrajectoryErrors e;
   e.estimated = estimate.poses.size();
   std::vector<Eigen::Isometry3d> est, ref;  // matched pairs, in time order
   std::size_t within = 0;
+  const auto xx = estimate.column(kCovarianceColumns[0]), xy = estimate.column(kCovarianceColumns[1]),
+             yy = estimate.column(kCovarianceColumns[2]), state = estimate.column(kStateColumn);
+  std::size_t consistent = 0;
+  double nees_sum = 0;
   for (const StampedPose& s : estimate.poses) {
     const auto r = pose_at(reference, s.t, o.max_gap, kSameStamp);
     if (!r) continue;
+    // A localizer's pose that is not tracking is its prediction: its covariance is the prediction's.
+    const bool tracking = !state || (*state < s.extra.size() && s.extra[*state] == 1);
+    if (xx && xy && yy && tracking)
+      if (const auto n = nees_of((s.pose.translation() - r->translation()).head<2>(), s, *xx, *xy, *yy,
+                                 o.reference_sigma * o.reference_sigma)) {
+        ++e.nees.count;
+        nees_sum += *n;
+        consistent += *n <= kChiSquare2Dof95;
+      }
     const double dt = (s.pose.translation() - r->translation()).norm();
     const double dyaw = std::abs(angle_difference(yaw_of(s.pose), yaw_of(*r))) * 180.0 / M_PI;
     e.times.push_back(s.t);
@@ -65,6 +100,10 @@ TrajectoryErrors evaluate(const Trajectory& estimate, const Trajectory& referenc
   e.translation = statistics(e.translation_errors);
   e.yaw_deg = statistics(e.yaw_errors_deg);
   e.within_bound = e.matched ? static_cast<double>(within) / static_cast<double>(e.matched) : 0.0;
+  if (e.nees.count) {
+    e.nees.within_95 = static_cast<double>(consistent) / static_cast<double>(e.nees.count);
+    e.nees.mean = nees_sum / static_cast<double>(e.nees.count);
+  }
 
   // Relative pose error: from each matched pose i to the first j at least rpe_distance further along
   // the reference path, the translation of (ref_i^-1 ref_j)^-1 (est_i^-1 est_j).
@@ -88,6 +127,10 @@ TrajectoryErrors evaluate(const Trajectory& estimate, const Trajectory& referenc
   e.error_step = statistics(std::move(steps));
 
   for (std::size_t c = 0; c < estimate.extra_names.size(); ++c) {
+    // The covariance is judged by its consistency, not summarised.
+    if (std::find(std::begin(kCovarianceColumns), std::end(kCovarianceColumns), estimate.extra_names[c]) !=
+        std::end(kCovarianceColumns))
+      continue;
     std::vector<double> v;
     for (const StampedPose& s : estimate.poses)
       if (c < s.extra.size() && std::isfinite(s.extra[c])) v.push_back(s.extra[c]);

@@ -120,7 +120,9 @@ struct DaemonFusion::Impl {
     // The estimate's own uncertainty beside it, to hold the truth against.
     const fusion::StateMatrix& P = out.state.P;
     const double sd[] = {std::sqrt(P(fusion::kX, fusion::kX)), std::sqrt(P(fusion::kY, fusion::kY)),
-                         std::sqrt(P(fusion::kZ, fusion::kZ)), std::sqrt(P(fusion::kYaw, fusion::kYaw))};
+                         std::sqrt(P(fusion::kZ, fusion::kZ)), std::sqrt(P(fusion::kYaw, fusion::kYaw)),
+                         P(fusion::kX, fusion::kX), P(fusion::kX, fusion::kY), P(fusion::kY, fusion::kY),
+                         P(fusion::kYaw, fusion::kYaw)};
     stream_pose(*f.trajectory, f.c.name, out.state.stamp, out.world_from_base(), sd);
   }
   void feed_until(double t);
@@ -249,7 +251,7 @@ DaemonFusion::DaemonFusion(const RunConfig& c, transport::Participant* participa
       }
     }
     if (!fc->trajectory.empty())
-      f->trajectory.emplace(fc->trajectory, std::vector<std::string>{"sd_x", "sd_y", "sd_z", "sd_yaw"});
+      f->trajectory.emplace(fc->trajectory, trajectory_columns({"sd_x", "sd_y", "sd_z", "sd_yaw"}));
     if (d.replaying) {
       f->session.emplace(fc->config, lookup_in(d.tf));
       if (participant)

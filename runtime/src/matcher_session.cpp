@@ -398,7 +398,8 @@ MatcherSession::MatcherSession(SessionOptions options, transport::Participant* p
   if (imu && !s.base_from_imu && !participant)
     throw std::runtime_error("imu.frame " + o.imu_frame + ": not " + o.base_frame +
                              " and no URDF gives it; from /tf_static it needs DDS");
-  if (!o.trajectory_out.empty()) s.trajectory.emplace(o.trajectory_out, std::vector<std::string>{"latency_ms", "iterations", "nvtl", "state"});
+  if (!o.trajectory_out.empty())
+    s.trajectory.emplace(o.trajectory_out, trajectory_columns({"latency_ms", "iterations", "nvtl", std::string(kStateColumn)}));
   if (participant) {
     auto& p = *participant;
     s.publisher.emplace(p, o.map_frame, o.base_frame, status_name, hardware_id, o.publish_map_to_odom ? o.odom_frame : "",
@@ -750,7 +751,9 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
     if (o.wait_for_tiles) s.tiles->matching(false), s.tiles->wait();
   }
   if (s.trajectory && had_pose) {
-    const double extra[] = {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state)};
+    const Eigen::Matrix<double, 6, 6>& P = l.covariance;
+    const double extra[] = {r.latency_ms, static_cast<double>(r.iterations), r.nvtl, static_cast<double>(r.state),
+                            P(0, 0), P(0, 1), P(1, 1), P(5, 5)};
     stream_pose(*s.trajectory, s.log_name, end, l.pose, extra);
     st.trajectory_lost = s.trajectory->lost();
   }

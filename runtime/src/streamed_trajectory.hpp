@@ -8,13 +8,22 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Geometry>
 
+#include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "ndtloc/runtime/say_sparingly.hpp"
 
 namespace ndtloc::runtime {
+
+// A trajectory's columns: `own`, then the pose's covariance (kCovarianceColumns), which `ndtloc eval`
+// judges for consistency.
+inline std::vector<std::string> trajectory_columns(std::vector<std::string> own) {
+  for (const std::string_view c : kCovarianceColumns) own.emplace_back(c);
+  return own;
+}
 
 inline void stream_pose(io::TumWriter& writer, std::string_view who, double t, const Eigen::Isometry3d& pose,
                         std::span<const double> extra) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <filesystem>
 #include <cerrno>
 #include <fstream>
@@ -80,6 +81,45 @@ TEST(TrajectoryEval, InterpolationGapsAndExtras) {
   EXPECT_EQ(e.extras[0].first, "latency_ms");
   EXPECT_EQ(e.extras[0].second.max, 9.0);
   EXPECT_EQ(e.extras[0].second.median, 4.0);  // 1001 values: 101 zeros, 100 of each of 1..9
+}
+
+// NEES e' S^-1 e with the estimate's own covariance columns: errors drawn from the stated covariance
+// give 95 % within 5.99 and a mean of 2; a covariance a tenth as large (in sigma) gives far less.
+TEST(TrajectoryEval, CovarianceConsistencyIsTheNeesOfTrackingPoses) {
+  const Trajectory ref = straight_line();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> unit;
+  const auto estimate = [&](double stated_sigma) {
+    Trajectory est;
+    est.extra_names = {"state", "cov_xx", "cov_xy", "cov_yy", "cov_yawyaw"};
+    rng.seed(3);
+    for (const StampedPose& r : ref.poses) {
+      // Errors of 2 cm along x, 1 cm along y; 90 % of the poses tracking.
+      const double ex = 0.02 * unit(rng), ey = 0.01 * unit(rng);
+      const bool tracking = est.poses.size() % 10 != 9;
+      Eigen::Isometry3d p = r.pose;
+      p.translation() += Eigen::Vector3d(ex, ey, 0) + (tracking ? Eigen::Vector3d::Zero() : Eigen::Vector3d(5, 0, 0));
+      const double sx = 0.02 * stated_sigma, sy = 0.01 * stated_sigma;
+      est.poses.push_back({r.t, p, {tracking ? 1.0 : 2.0, sx * sx, 0.0, sy * sy, 1e-6}});
+    }
+    return est;
+  };
+  const auto right = evaluate(estimate(1.0), ref);
+  EXPECT_EQ(right.nees.count, ref.poses.size() - ref.poses.size() / 10);  // the lost (5 m off, a prediction) not judged
+  EXPECT_NEAR(right.nees.within_95, 0.95, 0.02);
+  EXPECT_NEAR(right.nees.mean, 2.0, 0.2);
+  const auto over_confident = evaluate(estimate(0.1), ref);
+  EXPECT_LT(over_confident.nees.within_95, 0.2);
+  EXPECT_NEAR(over_confident.nees.mean, 200, 20);
+  // The reference's own error, added: an over-confident estimate of a noisy reference looks better.
+  EvalOptions with_reference;
+  with_reference.reference_sigma = 0.02;
+  EXPECT_GT(evaluate(estimate(0.1), ref, with_reference).nees.within_95, 0.9);
+  // The covariance columns are judged, not summarised; an estimate without them has no NEES.
+  ASSERT_EQ(right.extras.size(), 1u);
+  EXPECT_EQ(right.extras[0].first, "state");
+  Trajectory plain = ref;
+  EXPECT_EQ(evaluate(plain, ref).nees.count, 0u);
 }
 
 TEST(TrajectoryEval, YawWrapsAroundTheHalfTurn) {

@@ -223,7 +223,8 @@ TEST_F(DaemonEndToEnd, WithoutNdtForTenSecondsTheFusedPoseKeepsTheTruthInsideThr
   const auto j = run(path);
   const Trajectory fused = io::read_tum(dir_->file("gap_global.tum"));
   const Trajectory truth = io::read_tum(dir_->file("drive/ground_truth.tum"));
-  ASSERT_EQ(fused.extra_names, (std::vector<std::string>{"sd_x", "sd_y", "sd_z", "sd_yaw"}));
+  ASSERT_EQ(fused.extra_names, (std::vector<std::string>{"sd_x", "sd_y", "sd_z", "sd_yaw", "cov_xx", "cov_xy",
+                                                         "cov_yy", "cov_yawyaw"}));
   double worst = 0, worst_sigmas = 0, sd_at_worst = 0, worst_after = 0;
   int in_gap = 0;
   for (const StampedPose& p : fused.poses) {
@@ -512,7 +513,7 @@ TEST_F(DaemonEndToEnd, KidnappedRecoversWithoutAWrongTrackingPose) {
   double first_tracked_after = 0;
   for (const StampedPose& p : estimate.poses) {
     if (p.t <= jump + 0.1) continue;
-    const bool tracking = p.extra.back() == 1;  // the state column
+    const bool tracking = testing::tracking_in(estimate, p);
     if (tracking && !first_tracked_after) first_tracked_after = p.t;
     (tracking ? tracked_after : lost_after)++;
   }
@@ -1092,8 +1093,9 @@ TEST_F(DaemonEndToEnd, AMapOfAnotherPlaceIsNeverTracked) {
   run(config("right_place", "ground_truth"));
   for (const char* name : {"right_place", "another_place"}) {  // the NVTL of the scans reported as tracking
     std::vector<double> nvtl;
-    for (const StampedPose& p : io::read_tum(dir_->file(std::string(name) + ".tum")).poses)
-      if (p.extra.back() == 1) nvtl.push_back(p.extra[2]);
+    const Trajectory run_poses = io::read_tum(dir_->file(std::string(name) + ".tum"));
+    for (const StampedPose& p : run_poses.poses)
+      if (testing::tracking_in(run_poses, p)) nvtl.push_back(p.extra[2]);
     std::sort(nvtl.begin(), nvtl.end());
     if (!nvtl.empty())
       std::printf("%s: %zu tracking, NVTL p1 %.3f p10 %.3f median %.3f p90 %.3f\n", name, nvtl.size(), nvtl[nvtl.size() / 100],
@@ -1131,11 +1133,12 @@ TEST_F(DaemonEndToEnd, ALongSymmetricCorridorIsReportedLostNeverTrackedWrong) {
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3) << j.dump(2);
   const Trajectory truth = io::read_tum(dir_->file("corridor_drive/ground_truth.tum"));
   int inside = 0, inside_tracked = 0, after = 0, after_tracked = 0, before = 0, before_tracked = 0;
-  for (const StampedPose& p : io::read_tum(dir_->file("corridor.tum")).poses) {
+  const Trajectory corridor = io::read_tum(dir_->file("corridor.tum"));
+  for (const StampedPose& p : corridor.poses) {
     const auto at = pose_at(truth, p.t, 0.5, 1e-6);
     ASSERT_TRUE(at);
     const double x = at->translation().x();
-    const bool tracking = p.extra.back() == 1;
+    const bool tracking = testing::tracking_in(corridor, p);
     if (x < 20) ++before, before_tracked += tracking;
     if (x > 60 && x < 140) ++inside, inside_tracked += tracking;
     if (x > 180) ++after, after_tracked += tracking;
@@ -1241,7 +1244,7 @@ TEST_F(DaemonEndToEnd, TheScanmatcherIn2dTracksALaserScanTopic) {
   for (const StampedPose& p : poses.poses) {
     const auto at = pose_at(truth, p.t, 0.05);
     ASSERT_TRUE(at);
-    if (p.extra.back() != 1) continue;  // the state column: 1 tracking
+    if (!testing::tracking_in(poses, p)) continue;
     ++tracked;
     const double e = (p.pose.translation() - at->translation()).head<2>().norm();
     worst = std::max(worst, e), sum += e;
@@ -1306,7 +1309,7 @@ TEST_F(DaemonEndToEnd, APeerDyingAndAnotherMapRepublishedNeverGiveAWrongTracking
     if (const double d = estimate.poses[i].t - estimate.poses[i - 1].t; d > gap) gap = d, gap_end = estimate.poses[i].t;
   int before = 0, tracked_after_gap = 0, tracked_last = 0;
   for (const StampedPose& p : estimate.poses) {
-    const bool tracking = p.extra.back() == 1;
+    const bool tracking = testing::tracking_in(estimate, p);
     const auto at = pose_at(truth, p.t, 0.5, 1e-6);
     ASSERT_TRUE(at);
     if (const double e = (at->translation() - p.pose.translation()).norm(); tracking && e > worst) worst = e, worst_at = p.t - t0;

@@ -103,7 +103,7 @@ Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempD
   o.judged = static_cast<int>(std::count(judged.begin(), judged.end(), true));
   for (const StampedPose& p : estimate.poses) {
     const auto truth = pose_at(reference, p.t, 0, kSameStamp);
-    if (!truth || p.extra.empty() || p.extra.back() != 1) continue;  // the last column: 1 when tracking
+    if (!truth || !testing::tracking_in(estimate, p)) continue;
     const double error = (truth->translation() - p.pose.translation()).norm();
     ++o.tracking;
     // Keyframes at the same stamps in both: the estimate's pose is the reference's keyframe k.

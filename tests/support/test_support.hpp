@@ -9,6 +9,7 @@
 #include <string>
 
 #include "ndtloc/core/point_cloud.hpp"
+#include "ndtloc/core/trajectory.hpp"
 
 namespace ndtloc::testing {
 
@@ -57,6 +58,12 @@ PointCloud make_town_block_cloud();
 PointCloud make_town_block_scan();
 // (x, y, z, roll, pitch, yaw) in metres and radians: where the demo scan was taken.
 std::array<double, 6> demo_scan_pose();
+
+// Whether pose p of a localizer's trajectory t was tracking: its state column says 1.
+inline bool tracking_in(const Trajectory& t, const StampedPose& p) {
+  const auto c = t.column(kStateColumn);
+  return c && *c < p.extra.size() && p.extra[*c] == 1;
+}
 
 // Runs a shell command; its stdout and stderr together, and its exit status (-1 if it did not exit).
 struct CommandResult {

@@ -135,6 +135,9 @@ nlohmann::ordered_json evaluation_json(const TrajectoryErrors& e, const EvalOpti
                            {"matched", e.matched},
                            {"estimated", e.estimated}};
   for (const auto& [name, s] : e.extras) j[name] = stats_json(s);
+  if (e.nees.count)
+    j["nees"] = {{"count", e.nees.count}, {"within_95", e.nees.within_95}, {"mean", e.nees.mean},
+                 {"reference_sigma_m", options.reference_sigma}};
   return j;
 }
 
@@ -149,6 +152,11 @@ void print_evaluation(const TrajectoryErrors& e, const EvalOptions& options) {
               100.0 * e.within_bound);
   for (const auto& [name, s] : e.extras)
     std::printf("%s: median %.4g, p99 %.4g, max %.4g\n", name.c_str(), s.median, s.p99, s.max);
+  if (e.nees.count)
+    std::printf("covariance consistency (NEES, horizontal): %.1f %% of %zu poses within the 95 %% bound (%.2f), "
+                "mean %.2f (consistent: 95 %% and 2)%s\n",
+                100.0 * e.nees.within_95, e.nees.count, kChiSquare2Dof95, e.nees.mean,
+                options.reference_sigma > 0 ? ", with the reference's own error" : "");
 }
 
 void add_eval_command(CLI::App& app) {
@@ -169,6 +177,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--map", a->map, "PCD map drawn under the trajectories in --plot")->check(CLI::ExistingFile);
   cmd->add_option("--max-gap", a->options.max_gap, "Seconds between reference poses an estimate may fall into");
   cmd->add_option("--rpe-distance", a->options.rpe_distance, "Metres travelled per relative pose error");
+  cmd->add_option("--reference-sigma", a->options.reference_sigma,
+                  "Metres: the reference's own error, added to the estimate's covariance for its NEES")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([a] {
     if (const int rc = run_eval(*a)) {
       if (rc == 2) std::fprintf(stderr, "ndtloc: no estimated pose falls within the reference trajectory\n");

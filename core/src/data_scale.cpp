@@ -2,11 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <unordered_map>
 #include <vector>
 
-#include "ndtloc/core/voxel_key.hpp"
+#include "voxel_sort.hpp"
 
 namespace ndtloc {
 namespace {
@@ -18,23 +16,21 @@ constexpr double kGaussianShare = 2.0 / 3.0;
 }  // namespace
 
 double share_in_gaussians(PointView map, double resolution, std::size_t min_points) {
-  std::unordered_map<std::uint64_t, std::uint32_t> counts;
-  counts.reserve(map.size() / 4 + 1);
-  std::size_t finite = 0;
-  for (std::size_t i = 0; i < map.size(); ++i) {
-    if (!map.finite(i)) continue;
-    const auto x = static_cast<std::int64_t>(std::floor(map.x(i) / resolution));
-    const auto y = static_cast<std::int64_t>(std::floor(map.y(i) / resolution));
-    const auto z = static_cast<std::int64_t>(std::floor(map.z(i) / resolution));
-    if (!voxel_in_range(x, y, z)) continue;
-    ++counts[voxel_key(x, y, z)];
-    ++finite;
-  }
-  if (finite == 0) return 0;
+  // The voxels NdtMap::build would make of these points, grouped as it groups them.
+  detail::VoxelRuns runs;
+  detail::group_by_voxel(
+      map.size(),
+      [&](std::size_t i, Eigen::Vector3d& p) {
+        p = map[i].cast<double>();
+        return map.finite(i);
+      },
+      Eigen::Vector3d::Constant(1.0 / resolution), runs);
+  const std::size_t grouped = runs.order.size();
+  if (grouped == 0) return 0;
   std::size_t in = 0;
-  for (const auto& [key, n] : counts)
-    if (n >= min_points) in += n;
-  return static_cast<double>(in) / static_cast<double>(finite);
+  for (std::size_t v = 0; v < runs.runs(); ++v)
+    if (const std::size_t n = runs.starts[v + 1] - runs.starts[v]; n >= min_points) in += n;
+  return static_cast<double>(in) / static_cast<double>(grouped);
 }
 
 DataScale data_scale(std::span<const Eigen::Vector3f> scan, PointView map, std::size_t min_points) {

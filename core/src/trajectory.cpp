@@ -26,6 +26,12 @@ std::optional<std::size_t> Trajectory::column(std::string_view name) const {
   return static_cast<std::size_t>(at - extra_names.begin());
 }
 
+std::optional<bool> tracking_state(const Trajectory& t, const StampedPose& p) {
+  const auto c = t.column(kStateColumn);
+  if (!c) return std::nullopt;
+  return *c < p.extra.size() && p.extra[*c] == 1;
+}
+
 double yaw_of(const Eigen::Isometry3d& pose) { return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0)); }
 
 double angle_difference(double a, double b) {
@@ -72,22 +78,21 @@ TrajectoryErrors evaluate(const Trajectory& estimate, const Trajectory& referenc
   std::vector<Eigen::Isometry3d> est, ref;  // matched pairs, in time order
   std::size_t within = 0;
   const auto xx = estimate.column(kCovarianceColumns[0]), xy = estimate.column(kCovarianceColumns[1]),
-             yy = estimate.column(kCovarianceColumns[2]), state = estimate.column(kStateColumn);
+             yy = estimate.column(kCovarianceColumns[2]);
   std::size_t consistent = 0;
   double nees_sum = 0;
   for (const StampedPose& s : estimate.poses) {
     const auto r = pose_at(reference, s.t, o.max_gap, kSameStamp);
     if (!r) continue;
+    const Eigen::Vector3d error = s.pose.translation() - r->translation();
     // A localizer's pose that is not tracking is its prediction: its covariance is the prediction's.
-    const bool tracking = !state || (*state < s.extra.size() && s.extra[*state] == 1);
-    if (xx && xy && yy && tracking)
-      if (const auto n = nees_of((s.pose.translation() - r->translation()).head<2>(), s, *xx, *xy, *yy,
-                                 o.reference_sigma * o.reference_sigma)) {
+    if (xx && xy && yy && tracking_state(estimate, s).value_or(true))
+      if (const auto n = nees_of(error.head<2>(), s, *xx, *xy, *yy, o.reference_sigma * o.reference_sigma)) {
         ++e.nees.count;
         nees_sum += *n;
         consistent += *n <= kChiSquare2Dof95;
       }
-    const double dt = (s.pose.translation() - r->translation()).norm();
+    const double dt = error.norm();
     const double dyaw = std::abs(angle_difference(yaw_of(s.pose), yaw_of(*r))) * 180.0 / M_PI;
     e.times.push_back(s.t);
     e.translation_errors.push_back(dt);

@@ -22,7 +22,7 @@
 #include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/core/voxel_grid.hpp"
 #include "ndtloc/io/map_tiles.hpp"
-#include "ndtloc/io/pcd.hpp"
+#include "ndtloc/io/scan_folder.hpp"
 #include "ndtloc/io/trajectory.hpp"
 #include "test_support.hpp"
 
@@ -66,10 +66,9 @@ std::vector<bool> agreeing_references(const std::filesystem::path& seq, const st
   VoxelGridOptions leaf;
   leaf.leaf = Eigen::Vector3d::Constant(0.5);
   std::vector<double> moved(n, 0.0), nvtl(n, 0.0), odd;
-  for (std::size_t k = 1; k < n; k += 2) {
-    char file[32];
-    std::snprintf(file, sizeof file, "%06zu.pcd", k);
-    const std::vector<Eigen::Vector3f> scan = voxel_grid(finite_points(io::read_pcd((seq / "scans" / file).string())), leaf);
+  const io::ScanFolder scans = io::read_scan_folder((seq / "scans").string(), (seq / "times.txt").string());
+  for (std::size_t k = 1; k < n && k < scans.files.size(); k += 2) {
+    const std::vector<Eigen::Vector3f> scan = voxel_grid(finite_points(io::read_scan(scans.files[k])), leaf);
     const Eigen::Isometry3d& at = reference.poses[k].pose;
     const NdtResult r = ndt.align(map, scan, at);
     moved[k] = (r.pose.translation() - at.translation()).head<2>().norm();

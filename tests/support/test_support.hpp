@@ -59,11 +59,8 @@ PointCloud make_town_block_scan();
 // (x, y, z, roll, pitch, yaw) in metres and radians: where the demo scan was taken.
 std::array<double, 6> demo_scan_pose();
 
-// Whether pose p of a localizer's trajectory t was tracking: its state column says 1.
-inline bool tracking_in(const Trajectory& t, const StampedPose& p) {
-  const auto c = t.column(kStateColumn);
-  return c && *c < p.extra.size() && p.extra[*c] == 1;
-}
+// Whether pose p of a localizer's trajectory t was tracking (false without a state column).
+inline bool tracking_in(const Trajectory& t, const StampedPose& p) { return tracking_state(t, p).value_or(false); }
 
 // Runs a shell command; its stdout and stderr together, and its exit status (-1 if it did not exit).
 struct CommandResult {

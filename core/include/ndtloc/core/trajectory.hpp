@@ -32,6 +32,8 @@ struct Trajectory {
 inline constexpr std::string_view kCovarianceColumns[] = {"cov_xx", "cov_xy", "cov_yy", "cov_yawyaw"};
 // And its state (TrackingState: 1 tracking), in a localizer's.
 inline constexpr std::string_view kStateColumn = "state";
+// Whether pose p of t was tracking, by t's state column (nullopt when t has none).
+std::optional<bool> tracking_state(const Trajectory& t, const StampedPose& p);
 
 // The pose at time t, interpolated (linear translation, slerp rotation) between the two poses around
 // it when they are at most max_gap seconds apart; nullopt outside the trajectory or across a gap.

@@ -302,6 +302,22 @@ bool Localizer::match_at_prediction(std::span<const Eigen::Vector3f> points, Jud
   return true;
 }
 
+bool Localizer::match_where_held(std::span<const Eigen::Vector3f> points, Judged judged, Localization& out,
+                                 std::string_view& why) const {
+  const ScanMatcher m = matcher();
+  const Eigen::Isometry3d hold = held(out.stamp);
+  if (!((hold.translation() - out.prediction.translation()).norm() > m.level_size(m.levels() - 1))) return false;
+  Localization from_held = out;
+  from_held.prediction = hold;
+  std::string_view held_why;
+  if (!match_at_prediction(points, judged, from_held, held_why)) return false;
+  from_held.ndt.iterations += out.ndt.iterations;
+  out.ndt = std::move(from_held.ndt);
+  out.starts += from_held.starts + 1;
+  why = "";
+  return true;
+}
+
 bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const float> dt, const Twist& used, double stamp,
                        Judged judged, Localization& out) {
   const double span = stamp - good_stamp_;
@@ -349,7 +365,7 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     // did not see coming) does not pin a match down: the match must pin itself, as a search's must.
     const ScanMatcher m = matcher();
     const Judged judged = reach(out.uncertainty) > m.level_size(m.levels() - 1) ? Judged::Loose : Judged::Tracked;
-    good = match_at_prediction(points, judged, out, why);
+    good = match_at_prediction(points, judged, out, why) || (!measured && match_where_held(points, judged, out, why));
     // A match that only scored low may be a scan deskewed with the wrong motion (the first scan of a
     // turn, deskewed as if straight on): it gets the second pass too, and must pass every check then.
     if ((good || why == kLowFit) && !measured && refine(raw, dt, motion, stamp, judged, out)) good = true, why = "";
@@ -357,7 +373,8 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
     // Initializing or lost: the prediction first, then (inline, or asked of the caller) a search;
     // each match judged as a search's (lost, also held to the prediction's gate, which widens as the
     // loss lasts).
-    good = match_at_prediction(points, Judged::Searched, out, why);
+    good = match_at_prediction(points, Judged::Searched, out, why) ||
+           (!measured && match_where_held(points, Judged::Searched, out, why));
     if (!good && !options_.background_search) {
       // Then a multi-start search around it, wider after a while, within this scan's budget.
       const SearchOutcome found = search_.run(matcher(), points, out.prediction, options_.search_iterations, false,

@@ -6,6 +6,7 @@
 
 #include "ndtloc/core/deskew.hpp"
 #include "ndtloc/core/localizer.hpp"
+#include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/odometry.hpp"
 #include "ndtloc/core/pose.hpp"
 #include "test_support.hpp"
@@ -254,6 +255,23 @@ TEST_F(LocalizerOnATownBlock, InTheBackgroundModeALostScanMatchesOnceAndTakesWha
   EXPECT_TRUE(next.good) << next.reason;
   EXPECT_EQ(next.starts, 1);
   EXPECT_LT((next.pose.translation() - truth.translation()).norm(), 0.05);
+}
+
+// A car that stops between keyframes far apart (at a light, 20 s): constant velocity would put it
+// 100 m on, off the block; beyond the time its uncertainty allows, the estimate holds still, and
+// the scan is matched from there too - tracked on the next scan, not lost.
+TEST_F(LocalizerOnATownBlock, AStopBetweenKeyframesFarApartIsFoundWhereTheEstimateHolds) {
+  const std::vector<double> levels = {4, 2, 1};
+  Localizer l(localizer_.options());
+  l.set_maps(NdtPyramid::build(world_, levels));
+  auto truth = [](double t) { return pose_from_vector((Vector6d() << 2 + 2 * std::min(t, 0.6), -6, 0.1, 0, 0, 0.3).finished()); };
+  l.set_initial_pose(0, truth(0));
+  for (int k = 0; k < 6; ++k) ASSERT_TRUE(l.process(0.1 * k, scan_from(truth(0.1 * k))).good) << k;
+  const Localization after_stop = l.process(20.5, scan_from(truth(20.5)));
+  EXPECT_GT((after_stop.prediction.translation() - truth(20.5).translation()).norm(), 35);
+  EXPECT_TRUE(after_stop.good) << after_stop.reason;
+  EXPECT_EQ(after_stop.state, TrackingState::Tracking);
+  EXPECT_LT((after_stop.pose.translation() - truth(20.5).translation()).norm(), 0.05);
 }
 
 TEST_F(LocalizerOnATownBlock, NoMapIsReportedNotMatched) {

@@ -121,10 +121,9 @@ Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempD
 
 // What each shared sequence reaches with the defaults, of its keyframes whose reference agrees with
 // its neighbours' (issue 35's goal is 99 %): KAIST03 21 of 21 here, the Livox Avia's narrow view 455
-// of 457; Riverside02 153 of 162 (its reference agrees up to keyframe 166 and at a few after), with a
-// margin for the global search's time budget on a slower machine: after a loss of 16-21 s a search
-// finds the place, and the scan after confirms it. Never a tracking pose more than 0.5 m off, on any
-// sequence and any keyframe.
+// of 457; Riverside02 154 of 162 (its reference agrees up to keyframe 166 and at a few after), with a
+// margin for the search's work budget where the map is thin. Never a tracking pose more than 0.5 m
+// off, on any sequence and any keyframe.
 TEST(RealSequences, DefaultsTrackEveryKindOfSensorAndNeverReportAWrongPose) {
   NDTLOC_SHARED_DATA_OR_SKIP(data);
   const std::map<std::string, double> share = {{"mulran_kaist03", 0.99}, {"hku_mb_livox", 0.99}, {"mulran_riverside02", 0.9}};

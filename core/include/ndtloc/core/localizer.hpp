@@ -275,6 +275,11 @@ class Localizer {
   // The match at out.prediction: the finest level, then coarse to fine if that fails; true if believed.
   bool match_at_prediction(std::span<const Eigen::Vector3f> points, Judged judged, Localization& out,
                            std::string_view& why) const;
+  // Beyond the time constant velocity knows anything of (a car stopped at a light between keyframes
+  // 21 s apart runs on 40 m in its prediction), the vehicle may as well be where the estimate holds
+  // still: matched from there too, when that is elsewhere. True (out updated) if believed.
+  bool match_where_held(std::span<const Eigen::Vector3f> points, Judged judged, Localization& out,
+                        std::string_view& why) const;
   MotionSource motion_source(bool measured) const;
   // How far the scan's points may lie from where the prediction puts them, on average: its position's
   // uncertainty and its heading's at the scan's mean range.

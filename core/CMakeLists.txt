@@ -21,6 +21,7 @@ add_library(ndtloc_core
   src/ndt_map_2d.cpp
   src/ndt_pyramid.cpp
   src/map_accumulator.cpp
+  src/match_covariance.cpp
   src/match_quality.cpp
   src/occupancy_grid.cpp
   src/odometry.cpp

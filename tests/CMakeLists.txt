@@ -13,6 +13,7 @@ add_executable(ndtloc_tests
   core/test_transform_buffer.cpp
   core/test_localizer.cpp
   core/test_match_quality.cpp
+  core/test_match_covariance.cpp
   core/test_data_scale.cpp
   core/test_global_search.cpp
   core/test_global_search_real.cpp

@@ -24,6 +24,11 @@ bool beyond_sigma_limits(const NdtResult& r, const LocalizerOptions& o) {
 
 double rotation_angle(const Eigen::Isometry3d& d) { return Eigen::AngleAxisd(d.linear()).angle(); }
 
+VoxelGridOptions shifted_by_half_a_leaf(VoxelGridOptions o) {
+  o.origin += 0.5 * o.leaf;
+  return o;
+}
+
 // A pose composed over and over (a loss that lasts, search after search) drifts off a rotation by
 // rounding, and the drift feeds on itself through each inverse: kept a rotation.
 Eigen::Isometry3d orthonormal(Eigen::Isometry3d pose) {
@@ -47,20 +52,30 @@ Localizer::Localizer(LocalizerOptions options)
       ndt_(options.ndt),
       ndt_2d_(options.ndt),
       voxel_grid_(options.filter),
+      shifted_grid_(shifted_by_half_a_leaf(options.filter)),
       search_(search_grid(options)) {}
 
 void Localizer::prepare(std::span<const Eigen::Vector3f> points, std::span<const float> dt, const Twist& twist) {
   std::span<const Eigen::Vector3f> source = points;
+  mean_age_ = 0;
   if (options_.deskew && dt.size() == points.size() && !points.empty()) {
     deskewed_.resize(points.size());
     deskew(points, dt, twist, deskewed_);
     source = deskewed_;
+    double age = 0;
+    for (const float t : dt) age += std::abs(t);
+    mean_age_ = age / static_cast<double>(dt.size());
   }
   // A scan that comes downsampled (the voxel_filter's) is matched as it is.
   if ((options_.filter.leaf.array() > 0).all())
     voxel_grid_.filter(source, filtered_);
   else
     filtered_.assign(source.begin(), source.end());
+  // The covariance's second estimate: the same points on a grid shifted by half a leaf.
+  if (options_.covariance == CovarianceMode::Resample && (options_.filter.leaf.array() > 0).all())
+    shifted_grid_.filter(source, resampled_);
+  else
+    resampled_.clear();
   // How far a heading error moves the scan's points, on average.
   double sum = 0;
   for (const Eigen::Vector3f& p : filtered_) sum += p.head<2>().norm();
@@ -251,7 +266,23 @@ void Localizer::accept(double stamp, Localization& out) {
   out.reason = "";
   out.state = state_;
   out.pose = pose;
-  out.covariance = out.ndt.covariance_valid ? out.ndt.covariance : Eigen::Matrix<double, 6, 6>::Identity() * 0.01;
+  out.covariance = reported_covariance(out.ndt);
+}
+
+Eigen::Matrix<double, 6, 6> Localizer::reported_covariance(const NdtResult& r) {
+  Eigen::Matrix<double, 6, 6> fixed = Eigen::Matrix<double, 6, 6>::Zero();
+  const double sp = options_.fixed_position_sigma, sr = options_.fixed_rotation_sigma;
+  fixed.diagonal() << sp * sp, sp * sp, sp * sp, sr * sr, sr * sr, sr * sr;
+  if (options_.covariance == CovarianceMode::Fixed || !r.covariance_valid) return fixed;
+  if (options_.covariance == CovarianceMode::Laplace) return r.covariance;
+  Eigen::Matrix<double, 6, 6> c =
+      resampled_.empty() ? r.covariance : resampled_covariance(r, matcher().optimum_near(resampled_, r.pose));
+  // A deskewed scan is off by what the motion it was deskewed with is: all of its points together,
+  // by the velocity's sigma times their age, on average.
+  const double dp = deskew_rate_sigma_.position * mean_age_, dz = deskew_rate_sigma_.vertical * mean_age_;
+  const double dy = deskew_rate_sigma_.yaw * mean_age_;
+  c.diagonal() += (Eigen::Matrix<double, 6, 1>() << dp * dp, dp * dp, dz * dz, 0, 0, dy * dy).finished();
+  return c;
 }
 
 bool Localizer::take(double stamp, const NdtResult& found, Localization& out) {
@@ -328,11 +359,13 @@ bool Localizer::refine(std::span<const Eigen::Vector3f> raw, std::span<const flo
       (corrected.linear - used.linear).norm() <= options_.refine_linear)
     return false;
   std::swap(first_pass_, filtered_);  // buffers swapped, not reallocated
+  std::swap(first_pass_resampled_, resampled_);
   prepare(raw, dt, corrected);
   NdtResult again = matcher().align(filtered_, out.ndt.pose);
   std::string_view why;
   if (!believable(again, out, judged, why)) {
     std::swap(first_pass_, filtered_);  // matched_points() stays the scan the pose belongs to
+    std::swap(first_pass_resampled_, resampled_);
     return false;
   }
   again.iterations += out.ndt.iterations;
@@ -346,6 +379,8 @@ Localization Localizer::process(double stamp, std::span<const Eigen::Vector3f> r
                                 const std::optional<Twist>& measured) {
   const Twist motion = measured ? *measured : twist_;
   prepare(raw, dt, motion);
+  deskew_rate_sigma_ = motion_rate_sigma(options_.motion, motion_source(measured.has_value()), velocity_span_,
+                                         measured ? measured->linear.norm() : 0.0);
   const std::span<const Eigen::Vector3f> points = filtered_;
   Localization out;
   out.stamp = stamp;

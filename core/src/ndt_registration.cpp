@@ -56,6 +56,25 @@ double NdtRegistration::score_at(const NdtMap& map, std::span<const Eigen::Vecto
   return score;
 }
 
+Eigen::Isometry3d NdtRegistration::newton_step_from(const NdtMap& map, std::span<const Eigen::Vector3f> source,
+                                                   const Eigen::Isometry3d& pose) const {
+  if (map.empty() || source.empty()) return pose;
+  const NdtConstants k = ndt_constants(map.resolution(), options_.outlier_ratio);
+  const Vector6d p = vector_from_pose(pose);
+  NdtEvaluation ev;
+  auto evaluate = [&] { ev = evaluate_ndt(map, source, p, options_.search, k, NdtTerms::Hessian, options_.simd); };
+  if (arena_)
+    arena_->arena.execute(evaluate);
+  else
+    evaluate();
+  if (ev.matched == 0) return pose;
+  Vector6d step = detail::newton_step(ev, detail::make_mask(options_.planar));
+  if (!step.allFinite()) return pose;
+  if (step.dot(ev.gradient) < 0) step = -step;  // ascend the score
+  if (step.norm() > options_.step_size) step *= options_.step_size / step.norm();
+  return pose_from_vector(p + step);
+}
+
 NdtResult NdtRegistration::run(const NdtOptions& o, const NdtMap& map, std::span<const Eigen::Vector3f> source,
                                const Eigen::Isometry3d& guess) const {
   // Full derivatives at every evaluation: the accepted line-search trial then already carries the

@@ -50,6 +50,11 @@ PredictionSigma prediction_sigma(const MotionNoise& noise, MotionSource source, 
           growth(vertical(noise, speed), source, velocity_span).at(t)};
 }
 
+PredictionSigma motion_rate_sigma(const MotionNoise& noise, MotionSource source, double velocity_span, double speed) {
+  return {growth(horizontal(noise, speed), source, velocity_span).rate, growth(heading(noise), source, velocity_span).rate,
+          growth(vertical(noise, speed), source, velocity_span).rate};
+}
+
 double extrapolation_limit(const MotionNoise& noise, MotionSource source, double velocity_span, double limit,
                            double speed) {
   const Growth g = growth(horizontal(noise, speed), source, velocity_span);

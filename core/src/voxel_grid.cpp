@@ -41,7 +41,7 @@ std::size_t group(const Columns& in, const VoxelGridOptions& o, Buffers& scratch
       in.size(),
       [&](std::size_t i, Eigen::Vector3d& p) {
         const double x = in.xyz.x(i), y = in.xyz.y(i), z = in.xyz.z(i);
-        p = {x, y, z};
+        p = Eigen::Vector3d(x, y, z) - o.origin;
         const double d2 = x * x + y * y + z * z;
         return d2 >= min2 && d2 <= max2;  // false for NaN too
       },

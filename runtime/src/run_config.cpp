@@ -191,6 +191,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "yaw_accel", o.motion.yaw_accel);
     r.get(l, "localizer", "vertical_accel", o.motion.vertical_accel);
     r.get(l, "localizer", "match_sigma", o.motion.match_sigma);
+    r.get(l, "localizer", "odometry_drift", o.motion.odometry_drift);
+    r.get(l, "localizer", "odometry_yaw_drift", o.motion.odometry_yaw_drift);
     r.get(l, "localizer", "min_nvtl", o.min_nvtl);
     r.get(l, "localizer", "max_jump", o.max_jump);
     r.get(l, "localizer", "max_jump_deg", o.max_jump_deg);
@@ -200,6 +202,15 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(l, "localizer", "search_yaw_deg", o.search_yaw_deg);
     r.get(l, "localizer", "search_iterations", o.search_iterations);
     r.get(l, "localizer", "background_search", o.background_search);
+    std::string covariance(to_string(o.covariance));
+    r.get(l, "localizer", "covariance", covariance);
+    const std::optional<CovarianceMode> mode = parse_covariance_mode(covariance);
+    if (!mode) r.fail("localizer.covariance", "'" + covariance + "' is not one of resample, laplace, fixed");
+    o.covariance = *mode;
+    r.get(l, "localizer", "fixed_position_sigma", o.fixed_position_sigma);
+    r.get(l, "localizer", "fixed_rotation_sigma", o.fixed_rotation_sigma);
+    if (!(o.fixed_position_sigma > 0) || !(o.fixed_rotation_sigma > 0))
+      r.fail("localizer.fixed_position_sigma", "fixed_position_sigma and fixed_rotation_sigma must be positive (metres, radians)");
     if (!(o.search_min_relative_sharpness >= 0))
       r.fail("localizer.search_min_relative_sharpness", "must not be negative (a share of the session's; 0: off)");
     if (!(o.search_min_relative_cover >= 0))
@@ -210,6 +221,8 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     if (!(o.max_extrapolation_sigma > 0)) r.fail("localizer.max_extrapolation_sigma", "must be positive (metres)");
     if (!(o.motion.accel >= 0) || !(o.motion.yaw_accel >= 0) || !(o.motion.vertical_accel >= 0) || !(o.motion.match_sigma > 0))
       r.fail("localizer.accel", "accel, yaw_accel and vertical_accel must not be negative, match_sigma must be positive");
+    if (!(o.motion.odometry_drift >= 0) || !(o.motion.odometry_yaw_drift >= 0))
+      r.fail("localizer.odometry_drift", "odometry_drift (a share) and odometry_yaw_drift (rad/s) must not be negative");
   }
   if (const YAML::Node t = root["realtime"]) {
     r.get(t, "realtime", "queue", c.queue);

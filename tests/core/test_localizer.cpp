@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 #include "ndtloc/core/deskew.hpp"
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/ndt_pyramid.hpp"
@@ -272,6 +274,33 @@ TEST_F(LocalizerOnATownBlock, AStopBetweenKeyframesFarApartIsFoundWhereTheEstima
   EXPECT_TRUE(after_stop.good) << after_stop.reason;
   EXPECT_EQ(after_stop.state, TrackingState::Tracking);
   EXPECT_LT((after_stop.pose.translation() - truth(20.5).translation()).norm(), 0.05);
+}
+
+// The covariance a good match is reported with, mode by mode: the Laplace approximation as the match
+// computed it; the resampled one that and a positive semi-definite part more (here no deskew: the
+// scans have no point times); fixed, the configured sigmas.
+TEST_F(LocalizerOnATownBlock, TheReportedCovarianceFollowsItsMode) {
+  const Eigen::Isometry3d truth = pose_from_vector((Vector6d() << 2, -6, 0.1, 0, 0, 0.3).finished());
+  for (const CovarianceMode mode : {CovarianceMode::Laplace, CovarianceMode::Resample, CovarianceMode::Fixed}) {
+    LocalizerOptions o = localizer_.options();
+    o.covariance = mode;
+    Localizer l(o);
+    l.set_map(localizer_.map());
+    l.set_initial_pose(0, truth);
+    const Localization good = l.process(0, scan_from(truth));
+    ASSERT_TRUE(good.good) << to_string(mode) << " " << good.reason;
+    using Matrix6 = Eigen::Matrix<double, 6, 6>;
+    const Matrix6 added = good.covariance - good.ndt.covariance;
+    if (mode == CovarianceMode::Laplace) EXPECT_TRUE(added.isZero(0));
+    if (mode == CovarianceMode::Resample) {
+      EXPECT_GE(Eigen::SelfAdjointEigenSolver<Matrix6>(added).eigenvalues().minCoeff(), -1e-15);
+      EXPECT_GT((added.topLeftCorner<2, 2>().trace()), 0);  // the shifted grid moved the match
+    }
+    if (mode == CovarianceMode::Fixed) {
+      EXPECT_DOUBLE_EQ(good.covariance(0, 0), o.fixed_position_sigma * o.fixed_position_sigma);
+      EXPECT_DOUBLE_EQ(good.covariance(5, 5), o.fixed_rotation_sigma * o.fixed_rotation_sigma);
+    }
+  }
 }
 
 TEST_F(LocalizerOnATownBlock, NoMapIsReportedNotMatched) {

@@ -88,6 +88,22 @@ TEST(VoxelGrid, MinPointsAndRangeCrop) {
   EXPECT_EQ(voxel_grid(pts, o).size(), 1u);
 }
 
+// The grid's origin moves where its cells cut the points; the range crop stays about the sensor.
+TEST(VoxelGrid, AnOriginShiftsTheCells) {
+  const std::vector<Eigen::Vector3f> pts = {{0.4f, 0.2f, 0.2f}, {0.6f, 0.2f, 0.2f}};
+  VoxelGridOptions o;
+  o.leaf = Eigen::Vector3d::Constant(1.0);
+  ASSERT_EQ(voxel_grid(pts, o).size(), 1u);
+  EXPECT_NEAR(voxel_grid(pts, o)[0].x(), 0.5f, 1e-6);
+  o.origin = Eigen::Vector3d(0.5, 0, 0);
+  const auto split = voxel_grid(pts, o);
+  ASSERT_EQ(split.size(), 2u);
+  EXPECT_NEAR(split[0].x(), 0.4f, 1e-6);
+  EXPECT_NEAR(split[1].x(), 0.6f, 1e-6);
+  o.max_range = 0.5;
+  EXPECT_EQ(voxel_grid(pts, o).size(), 1u);
+}
+
 TEST(VoxelGrid, CityScaleCoordinatesDoNotOverflow) {
   // 40 km from the origin at a 5 cm leaf: PCL's int32 bounding-box index would overflow here.
   std::vector<Eigen::Vector3f> pts = {{-40000.f, -40000.f, 0.01f}, {40000.f, 40000.f, 0.01f}, {40000.02f, 40000.f, 0.01f}};

@@ -27,6 +27,7 @@
 #include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/core/pose.hpp"
 #include "ndtloc/core/stamp.hpp"
+#include "ndtloc/core/trajectory.hpp"
 #include "ndtloc/io/mcap_writer.hpp"
 #include "ndtloc/io/odometry_csv.hpp"
 #include "ndtloc/io/pcap.hpp"
@@ -123,6 +124,11 @@ class DaemonEndToEnd : public ::testing::Test {
 };
 testing::TempDir* DaemonEndToEnd::dir_ = nullptr;
 
+// The horizontal NEES of `name`.tum's tracking poses against `truth` (a drive's ground_truth.tum).
+Consistency nees_of(const testing::TempDir& dir, const std::string& name, const std::string& truth) {
+  return evaluate(io::read_tum(dir.file(name + ".tum")), io::read_tum(dir.file(truth))).nees;
+}
+
 TEST_F(DaemonEndToEnd, LocalizesTheDemoDrive) {
   const auto j = run(config("good", "ground_truth"));
   EXPECT_EQ(j["processed"], 600);
@@ -132,7 +138,15 @@ TEST_F(DaemonEndToEnd, LocalizesTheDemoDrive) {
   EXPECT_LE(j["yaw_rmse_deg"].get<double>(), 0.2);
   EXPECT_LE(j["max_tracked_error_m"].get<double>(), 0.3);
   EXPECT_GE(j["tracking"].get<int>(), 590);  // a few turn onsets score under min_nvtl and count as lost
-  std::cout << j.dump(2) << "\n";
+  // The covariance is consistent with the error (issue 37: 90-99 % of the tracking poses' NEES within
+  // its 95 % bound; mean 2). Here 99 %, mean 1.1: the deskew's part assumes the default odometry
+  // error, 2 % of the distance, twice the simulated wheels'.
+  const Consistency nees = nees_of(*dir_, "good", "drive/ground_truth.tum");
+  EXPECT_GE(nees.count, 590u);
+  EXPECT_GE(nees.within_95, 0.90);
+  EXPECT_LE(nees.within_95, 0.995);
+  EXPECT_GE(nees.mean, 0.5);
+  std::cout << j.dump(2) << "\nNEES within its 95 % bound " << nees.within_95 << ", mean " << nees.mean << "\n";
 }
 
 std::string text(const std::string& file) {
@@ -1148,6 +1162,8 @@ TEST_F(DaemonEndToEnd, ALongSymmetricCorridorIsReportedLostNeverTrackedWrong) {
   EXPECT_EQ(before_tracked, before);
   EXPECT_EQ(inside_tracked, 0);
   EXPECT_GE(after_tracked, after * 9 / 10);
+  // Where it tracks, its covariance is not over-confident (issue 37: 98.6 % within here).
+  EXPECT_GE(nees_of(*dir_, "corridor", "corridor_drive/ground_truth.tum").within_95, 0.9);
 }
 
 // Four trucks driving with the car (tests/runtime/scenes/trucks.yaml) hide about 60 % of its view
@@ -1172,6 +1188,9 @@ TEST_F(DaemonEndToEnd, TrucksHidingMostOfTheViewNeverGiveAWrongTrackingPose) {
   EXPECT_LT(occluded["tracking"].get<int>(), 200);
   EXPECT_EQ(clear["tracking"], 200);
   EXPECT_LE(clear["max_tracked_error_m"].get<double>(), 0.1);
+  // What is tracked carries a covariance that is not over-confident (100 % within on both here).
+  EXPECT_GE(nees_of(*dir_, "trucks", "trucks_drive/ground_truth.tum").within_95, 0.9);
+  EXPECT_GE(nees_of(*dir_, "no_trucks", "no_trucks_drive/ground_truth.tum").within_95, 0.9);
 }
 
 // The planar demo end to end: `ndtloc sim drive2d` through the indoor flat (a 270-degree LaserScan

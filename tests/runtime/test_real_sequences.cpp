@@ -34,8 +34,12 @@ std::string cli(const std::string& args) { return std::string(NDTLOC_CLI) + " " 
 struct Outcome {
   int keyframes = 0, judged = 0, within = 0, tracking = 0;
   double worst_tracked = 0;
+  Consistency nees;  // of the tracking poses' covariance, the reference's own error added
   std::string said;  // what localize printed
 };
+
+// A SLAM run's poses are good to about 2 cm (issue 37); a simulator's are exact.
+double reference_sigma_for(bool slam) { return slam ? 0.02 : 0.0; }
 
 // The reference's own error sets the bound: SLAM poses good to a few centimetres, Riverside02's to
 // about 0.12 m (SOURCES.md).
@@ -113,9 +117,14 @@ Outcome localize_sequence(const std::filesystem::path& seq, const testing::TempD
     // Every tracking pose, judged or not, must be near its reference.
     o.worst_tracked = std::max(o.worst_tracked, error);
   }
+  EvalOptions consistency;
+  consistency.reference_sigma = reference_sigma_for(judge_references);
+  o.nees = evaluate(estimate, reference, consistency).nees;
   std::printf("%s: %d of %d keyframes tracking within %.1f m, of %d judged (their reference agrees with their "
-              "neighbours'); %d tracking, worst tracking pose %.3f m off\n",
-              name.c_str(), o.within, o.keyframes, bound_for(name), o.judged, o.tracking, o.worst_tracked);
+              "neighbours'); %d tracking, worst tracking pose %.3f m off; NEES within its 95 %% bound %.1f %% "
+              "(mean %.2f, reference sigma %.2f m)\n",
+              name.c_str(), o.within, o.keyframes, bound_for(name), o.judged, o.tracking, o.worst_tracked,
+              100 * o.nees.within_95, o.nees.mean, consistency.reference_sigma);
   return o;
 }
 
@@ -139,6 +148,9 @@ TEST(RealSequences, DefaultsTrackEveryKindOfSensorAndNeverReportAWrongPose) {
       EXPECT_GE(o.within, wanted->second * o.judged) << entry.path();
     }
     EXPECT_LE(o.worst_tracked, 0.5) << entry.path();
+    // Its covariance, with the reference's own 2 cm, holds the error (KAIST03 100 %, Livox 99.3 %,
+    // Riverside02 97.5 % within the 95 % bound here; issue 37 asks 85 %).
+    EXPECT_GE(o.nees.within_95, 0.85) << entry.path();
   }
   EXPECT_GT(sequences, 0);
 }
@@ -160,6 +172,10 @@ TEST(SimulatedSequences, DefaultsTrackEachSpinningSensorAndNeverReportAWrongPose
     const Outcome o = localize_sequence(seq, dir, false);
     EXPECT_GE(o.within, 0.88 * o.keyframes) << sensor;
     EXPECT_LE(o.worst_tracked, 0.5) << sensor;
+    // A covariance consistent with the error (issue 37: 90-99 % within its 95 % bound; VLP-16 97.7 %,
+    // VLP-32C 93.8 % here; the Laplace approximation alone 73 % and 44 %).
+    EXPECT_GE(o.nees.within_95, 0.90) << sensor;
+    EXPECT_LE(o.nees.within_95, 0.99) << sensor;
     EXPECT_NE(o.said.find("NDT resolution and scan leaf 1 m"), std::string::npos) << o.said.substr(0, 2000);
   }
 }
@@ -180,6 +196,7 @@ TEST(SimulatedSequences, IndoorsTheScaleFollowsTheScanAndTheMap) {
   EXPECT_NE(o.said.find("NDT resolution and scan leaf 0.5 m"), std::string::npos) << o.said.substr(0, 2000);
   EXPECT_GE(o.within, 0.95 * o.keyframes);
   EXPECT_LE(o.worst_tracked, 0.1);
+  EXPECT_GE(o.nees.within_95, 0.90);  // 52 of 52 here: too few to ask for misses
 }
 
 // The global search with no prior at all (the whole map, every heading), as `ndtloc globalize` runs

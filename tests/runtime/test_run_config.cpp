@@ -32,6 +32,8 @@ TEST(RunConfig, TheDemoConfigurationReads) {
   EXPECT_EQ(c.localizer.min_fit, 0.4);
   EXPECT_EQ(c.localizer.max_weak_share, 0.25);
   EXPECT_EQ(c.localizer.max_sigma, 0);  // no absolute limit by default
+  EXPECT_EQ(c.localizer.covariance, CovarianceMode::Resample);
+  EXPECT_EQ(c.localizer.motion.odometry_drift, 0.02);
   EXPECT_FALSE(c.imu_csv.empty());
   // Its robot_localization pair: an odom and a map instance, every key known.
   const auto filters = runtime::read_fusion_parameter_file(demo + "fusion.param.yaml");
@@ -170,6 +172,12 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                              "localizer.search_min_relative_sharpness: must not be negative"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {search_min_relative_cover: -1}\n",
                              "localizer.search_min_relative_cover: must not be negative"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {covariance: sandwich}\n",
+                             "localizer.covariance: 'sandwich' is not one of resample, laplace, fixed"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {covariance: fixed, fixed_position_sigma: 0}\n",
+                             "localizer.fixed_position_sigma: fixed_position_sigma and fixed_rotation_sigma must be positive"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {odometry_drift: -0.01}\n",
+                             "localizer.odometry_drift: odometry_drift (a share) and odometry_yaw_drift (rad/s) must not be negative"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nndt: {simd: sse9}\n",
                              "ndt.simd: 'sse9' is not one of auto, baseline, avx2, avx512"}}) {
     std::ofstream(dir.file("bad.yaml")) << c.yaml;

@@ -33,6 +33,7 @@
 #include <Eigen/Geometry>
 
 #include "ndtloc/core/deskew.hpp"
+#include "ndtloc/core/match_covariance.hpp"
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/ndt_registration.hpp"
@@ -130,6 +131,13 @@ struct LocalizerOptions {
   // Run no search beyond the prediction here: the Localization asks for one (search_wanted) and the
   // caller runs it off the matching path and hands back what it finds (relocalize).
   bool background_search = false;
+  // The covariance a good match is reported with (match_covariance.hpp): the Laplace approximation
+  // widened by a second match on the scan resampled on a shifted grid (with a leaf; the Laplace one
+  // alone when the scans come downsampled), the Laplace approximation, or fixed standard deviations
+  // (position, metres; rotation, radians).
+  CovarianceMode covariance = CovarianceMode::Resample;
+  double fixed_position_sigma = 0.15;
+  double fixed_rotation_sigma = 0.025;
 };
 
 // Sets the 2-D NDT's own limits (kPlanarMinNvtl, kPlanarMaxSigmaRatio) in place of min_fit,
@@ -256,6 +264,8 @@ class Localizer {
   bool within_gate(const Eigen::Isometry3d& pose, const Eigen::Isometry3d& prediction, const PredictionSigma& u) const;
   // A good match at `stamp`: the estimate, its velocity and the state follow; out reports it.
   void accept(double stamp, Localization& out);
+  // The covariance a good match `r` of the scan as matched is reported with (options_.covariance).
+  Eigen::Matrix<double, 6, 6> reported_covariance(const NdtResult& r);
   // The estimate since `stamp` moved by the correction `found` makes to `predicted`.
   void move_to(double stamp, const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& found);
   // The motion model's uncertainty `elapsed` seconds on from a pose it knows to a match's.
@@ -294,6 +304,10 @@ class Localizer {
   NdtRegistration2d ndt_2d_;
   VoxelGrid voxel_grid_;
   std::vector<Eigen::Vector3f> deskewed_, filtered_, first_pass_;
+  VoxelGrid shifted_grid_;  // the filter's grid shifted by half a leaf (CovarianceMode::Resample)
+  std::vector<Eigen::Vector3f> resampled_, first_pass_resampled_;
+  double mean_age_ = 0;                 // seconds: the deskewed points' mean |time from the stamp| (0: not deskewed)
+  PredictionSigma deskew_rate_sigma_;   // of the motion the scan was deskewed with
   static inline const NdtMap kNoMap{};
   std::shared_ptr<const NdtPyramid> maps_ = std::make_shared<const NdtPyramid>();
   std::shared_ptr<const NdtPyramid2d> map_2d_;

@@ -86,6 +86,11 @@ class NdtRegistration {
   // The score of the source at a pose (no derivatives), summed over its points, on this registration's
   // threads: what a match is compared with (match_contrast).
   double score_at(const NdtMap& map, std::span<const Eigen::Vector3f> source, const Eigen::Isometry3d& pose) const;
+  // The pose one Newton step of the score from `pose` leads to (no longer than step_size; `pose` when
+  // no point finds a voxel): near an optimum, where the score is quadratic, the optimum of this
+  // source, at the cost of one evaluation.
+  Eigen::Isometry3d newton_step_from(const NdtMap& map, std::span<const Eigen::Vector3f> source,
+                                     const Eigen::Isometry3d& pose) const;
 
  private:
   NdtResult run(const NdtOptions& o, const NdtMap& map, std::span<const Eigen::Vector3f> source,

@@ -37,6 +37,10 @@ struct PredictionSigma {
 PredictionSigma prediction_sigma(const MotionNoise& noise, MotionSource source, double elapsed, double velocity_span,
                                  double speed = 0);
 
+// The standard deviation of the velocity itself (m/s, rad/s, m/s) the motion model predicts with:
+// what a scan deskewed with it is off by, per second of a point's age.
+PredictionSigma motion_rate_sigma(const MotionNoise& noise, MotionSource source, double velocity_span, double speed = 0);
+
 // How long a prediction may extrapolate before its position's standard deviation reaches `limit`
 // metres: beyond, it says no more than "somewhere around here".
 double extrapolation_limit(const MotionNoise& noise, MotionSource source, double velocity_span, double limit,

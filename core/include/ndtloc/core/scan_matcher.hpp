@@ -37,6 +37,11 @@ class ScanMatcher {
     return map2d_ ? ndtloc::align_coarse_to_fine(*ndt2d_, *map2d_, points, guess, first_level)
                   : ndtloc::align_coarse_to_fine(*ndt_, *maps_, points, guess, first_level);
   }
+  // Where the scan's optimum lies near `pose` (at the finest level): one Newton step in 3-D; the 2-D
+  // NDT aligns from there.
+  Eigen::Isometry3d optimum_near(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& pose) const {
+    return map2d_ ? ndt2d_->align(map2d_->finest(), points, pose).pose : ndt_->newton_step_from(maps_->finest(), points, pose);
+  }
   // Sets r.contrast (r aligned on `points` at the finest level): the match against the same scan one
   // voxel away along its weakest horizontal axis, either way - 1 minus the better of those two scores
   // over the match's. A scan that fixes the pose loses much of its score a voxel away; along a plain

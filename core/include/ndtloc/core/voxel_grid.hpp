@@ -19,6 +19,7 @@ namespace ndtloc {
 
 struct VoxelGridOptions {
   Eigen::Vector3d leaf{0.1, 0.1, 0.1};  // leaf size per axis, metres
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // a corner of the grid's cells, metres
   std::size_t min_points = 1;           // voxels with fewer points are dropped
   double min_range = 0.0;               // crop by distance from the origin (sensor), metres
   double max_range = std::numeric_limits<double>::infinity();

@@ -3,6 +3,7 @@ add_library(ndtloc_core
   src/byte_buffer.cpp
   src/data_scale.cpp
   src/deskew.cpp
+  src/error_ellipse.cpp
   src/fusion/chi_square.cpp
   src/fusion/ekf.cpp
   src/fusion/inputs.cpp
@@ -32,6 +33,7 @@ add_library(ndtloc_core
   src/point_cloud.cpp
   src/prediction_uncertainty.cpp
   src/pose.cpp
+  src/pose_instability.cpp
   src/running_statistics.cpp
   src/score_grid.cpp
   src/simd.cpp

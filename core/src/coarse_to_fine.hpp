@@ -20,16 +20,18 @@ NdtResult coarse_to_fine(const Levels& levels, Size&& size, Align&& align, const
                          std::size_t first = 0) {
   const double fine = size(levels.back());
   Eigen::Isometry3d start = guess;
-  int iterations = 0;
+  int iterations = 0, oscillations = 0;
   double time_ms = 0;
   for (std::size_t k = first; k + 1 < levels.size(); ++k) {
     const NdtResult r = align(levels[k], start, size(levels[k]) / fine);
     iterations += r.iterations;
+    oscillations += r.oscillations;
     time_ms += r.time_ms;
     if (usable(r)) start = r.pose;
   }
   NdtResult out = align(levels.back(), start, 1.0);
   out.iterations += iterations;
+  out.oscillations += oscillations;
   out.time_ms += time_ms;
   return out;
 }

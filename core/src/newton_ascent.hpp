@@ -182,7 +182,7 @@ NdtResult newton_ascent(const NdtOptions& o, bool planar, std::size_t source_siz
     const double prev = previous_step.head<3>().norm(), now = applied.head<3>().norm();
     const bool long_steps = prev > 0.5 * o.step_size && now > 0.5 * o.step_size;
     if (long_steps && previous_step.head<3>().dot(applied.head<3>()) < -0.9 * prev * now)
-      ++turning_back;
+      ++turning_back, ++r.oscillations;
     else
       turning_back = 0;
     if (turning_back >= o.oscillation_limit) return finish(StopReason::Oscillation, "the steps keep turning back");

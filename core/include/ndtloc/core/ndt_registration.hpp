@@ -44,6 +44,7 @@ std::string_view to_string(StopReason reason);  // "converged", "max_iterations"
 struct NdtResult {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // maps source points into the map frame
   int iterations = 0;
+  int oscillations = 0;  // long steps that turned back on the one before (Autoware's oscillation count)
   bool converged = false;
   StopReason reason = StopReason::InvalidInput;
   std::string_view message;                  // why, for a person

@@ -69,7 +69,7 @@ include(GNUInstallDirs)
 set(NDTLOC_INSTALL_BINDIR ${CMAKE_INSTALL_FULL_BINDIR})
 set(NDTLOC_INSTALL_CONFIG ${CMAKE_INSTALL_FULL_SYSCONFDIR}/ndtloc/config.yaml)
 configure_file(packaging/systemd/ndtloc.service.in ${CMAKE_BINARY_DIR}/packaging/ndtloc.service @ONLY)
-install(TARGETS ndtloc lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ndtloc lidar_driver pointcloud_map_loader voxel_filter ndt_scanmatcher localization_monitor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${CMAKE_BINARY_DIR}/packaging/ndtloc.service DESTINATION lib/systemd/system)  # where systemd looks, under the prefix
 install(FILES packaging/config/ndtloc.yaml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/ndtloc RENAME config.yaml)
 install(DIRECTORY maps/demo DESTINATION ${CMAKE_INSTALL_DATADIR}/ndtloc)

@@ -5,6 +5,7 @@ add_library(ndtloc_runtime
   src/daemon_fusion.cpp
   src/laser_scan_subscription.cpp
   src/localization_publisher.cpp
+  src/matcher_diagnostics.cpp
   src/matcher_session.cpp
   src/tile_loader.cpp
   src/map_service.cpp

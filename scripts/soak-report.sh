@@ -2,7 +2,8 @@
 # The verdicts of a soak run (scripts/soak.sh runs it at the end; run it again on a run's folder):
 #   scripts/soak-report.sh OUT SECONDS SPEED MODE [latency|no-latency]
 # OUT holds samples.csv, hz.json, estimate.tum and the processes' logs. Writes OUT/report.txt,
-# prints it, and exits 1 when memory, open files or threads grew, a pose came late, or (unless
+# prints it, and exits 1 when memory, open files or threads grew, a pose came late, a localization
+# monitor raised an alarm on the clean drive, or (unless
 # no-latency: then the latencies are reported, not judged) the latency of the last tenth is not
 # that of the second.
 set -euo pipefail
@@ -55,7 +56,16 @@ latency=$(awk -v a="${early:-0}" -v b="${late:-1e9}" -v n="$scans" 'BEGIN {
 [[ $latency == *"the same" ]] && latency_ok=1 || latency_ok=0
 if [[ $judge == no-latency ]]; then latency="${latency%: *}: not judged (--latency-unjudged)" latency_ok=1; fi
 echo "$latency" >>"$out/report.txt"
+# The localization monitors (README, "Diagnostics and monitors"): a clean drive raises no alarm.
+# The daemon's report line; the nodes' pipeline runs no monitor of its own here.
+monitors_ok=1
+if line=$(grep -h "^diagnostics: " "$out"/*.log | tail -1); then
+  alarms=$(sed -n 's/.*error ellipse \([0-9]*\) WARN, \([0-9]*\) ERROR.*pose instability \([0-9]*\) WARN, \([0-9]*\) ERROR.*/\1 \2 \3 \4/p' <<<"$line")
+  read -r ew ee iw ie <<<"${alarms:-1 1 1 1}"
+  ((ew + ee + iw + ie == 0)) || monitors_ok=0
+  echo "monitors: ${line#diagnostics: }: $( ((monitors_ok)) && echo "no false alarm" || echo "FALSE ALARMS")" >>"$out/report.txt"
+fi
 jumps=$(cat "$out"/*.log | grep -c "the clock went back" || true)
 echo "the capture looped: the clock went back $jumps times, the session started again each time" >>"$out/report.txt"
 cat "$out/report.txt"
-((flat && gap_ok && latency_ok)) && echo "soak ($mode, $minutes min): OK" || { echo "soak ($mode, $minutes min): FAILED" >&2; exit 1; }
+((flat && gap_ok && latency_ok && monitors_ok)) && echo "soak ($mode, $minutes min): OK" || { echo "soak ($mode, $minutes min): FAILED" >&2; exit 1; }

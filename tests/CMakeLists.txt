@@ -3,6 +3,7 @@ include(GoogleTest)
 add_subdirectory(transport/cyclone_peer)
 
 add_executable(ndtloc_tests
+  core/test_localization_monitors.cpp
   core/test_ndt.cpp
   core/test_ndt_map.cpp
   core/test_ndt_2d.cpp
@@ -50,6 +51,7 @@ add_executable(ndtloc_tests
   transport/test_messages.cpp
   transport/test_dds.cpp
   transport/test_interop.cpp
+  transport/test_localization_monitor_node.cpp
   transport/test_topic_cli.cpp
   transport/test_bag_dds.cpp
   transport/test_fusion_dds.cpp
@@ -62,7 +64,7 @@ find_package(Boost 1.74 REQUIRED)  # the viewer's tests speak WebSocket and HTTP
 target_link_libraries(ndtloc_tests PRIVATE ndtloc::viewer Boost::headers yaml-cpp PkgConfig::SQLITE3 BZip2::BZip2 PkgConfig::LZ4 nlohmann_json::nlohmann_json ndtloc::runtime ndtloc::sim ndtloc::transport ndtloc::drivers ndtloc::io ndtloc::core ndtloc_testsupport GTest::gtest_main)
 target_compile_definitions(ndtloc_tests PRIVATE NDTLOC_CLI="$<TARGET_FILE:ndtloc>" NDTLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                           NDTLOC_CYCLONE_PEER="$<TARGET_FILE:ndtloc_cyclone_peer>")
-add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer ekf_node ukf_node navsat_transform_node)
+add_dependencies(ndtloc_tests ndtloc ndtloc_cyclone_peer ekf_node ukf_node navsat_transform_node localization_monitor)
 gtest_discover_tests(ndtloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # transport/type_hashes.cmake (the RIHS01 hashes of idl/) on a service of ROS 2 Jazzy's own.
 add_test(NAME TypeHashes.AServiceHashesAsRos2JazzysDoes

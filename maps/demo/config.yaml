@@ -74,7 +74,16 @@ localizer:
 
 realtime:
   queue: 2
-  deadline_ms: 100
+  deadline_ms: 100         # a match taking longer warns on /diagnostics
+
+diagnostics:               # /diagnostics (and /ndt_status): OK, WARN or ERROR for each scan (README)
+  ellipse_warn: 1.2        # the covariance's error ellipse at 3 sigmas: its long radius, metres (Autoware's)
+  ellipse_error: 1.5
+  ellipse_lateral_warn: 0.25   # ... and its extent across the car
+  ellipse_lateral_error: 0.3
+  instability_window: 1.0  # seconds of the wheels' dead reckoning each pose is checked against
+  instability_warn_sigmas: 3   # the difference as unlikely as 3 (5) sigmas of one dimension
+  instability_error_sigmas: 5
 
 output:
   trajectory: ../../build/demo/estimate.tum

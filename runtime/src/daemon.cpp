@@ -412,6 +412,7 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const std::function<voi
   summary.trajectory_lost = st.trajectory_lost;
   summary.skipped_scans = st.skipped;
   summary.max_tracked_error_m = st.max_tracked_error_m;
+  summary.monitors = st.monitors;
   summary.rejected_clouds = rejected + (cloud_subscriber ? cloud_subscriber->rejected() : 0) + (laser_scans ? laser_scans->rejected() : 0);
   summary.latency_ms = st.latency_ms.summary();
   summary.tiles = d.session->tile_statistics();

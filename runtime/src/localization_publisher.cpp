@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <iterator>
+#include <limits>
 
+#include "ndtloc/runtime/matcher_session.hpp"
 #include "ndtloc/runtime/sensor_scan.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/point_cloud2.hpp"
@@ -11,9 +13,27 @@
 namespace ndtloc::runtime {
 namespace {
 
-// The status's values, in this order.
-constexpr const char* kStatusKeys[] = {"state",   "transform_probability", "nvtl",           "iterations", "execution_time_ms",
-                                       "latency_ms", "points",              "matched_points", "starts"};
+// The status's values, in this order (Autoware's ndt_scan_matcher names where it has one).
+constexpr const char* kStatusKeys[] = {"state",
+                                       "transform_probability",
+                                       "nvtl",
+                                       "iterations",
+                                       "execution_time_ms",
+                                       "latency_ms",
+                                       "points",
+                                       "matched_points",
+                                       "starts",
+                                       "fit",
+                                       "oscillation_count",
+                                       "sensor_delay_ms",
+                                       "skipping_publish_num",
+                                       "distance_since_map_update_m",
+                                       "error_ellipse_long_m",
+                                       "error_ellipse_lateral_m",
+                                       "error_ellipse_long_axis_deg",
+                                       "instability_chi_square",
+                                       "error_ellipse",
+                                       "pose_instability"};
 
 }  // namespace
 
@@ -29,7 +49,8 @@ LocalizationPublisher::LocalizationPublisher(transport::Participant& p, std::str
       pose_(p.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/localized_pose", transport::Qos::system_default())),
       tf_(p.writer<tf2_msgs::msg::TFMessage>("/tf", transport::Qos::tf())),
       matched_(p.writer<sensor_msgs::msg::PointCloud2>("/scan_matched_pointcloud", transport::Qos::sensor_data())),
-      status_(p.writer<diagnostic_msgs::msg::DiagnosticArray>("/ndt_status", transport::Qos::system_default())) {
+      status_(p.writer<diagnostic_msgs::msg::DiagnosticArray>("/ndt_status", transport::Qos::system_default())),
+      diagnostics_(p.writer<diagnostic_msgs::msg::DiagnosticArray>("/diagnostics", transport::Qos::system_default())) {
   pose_message_.header().frame_id(map_frame_);
   tf_message_.transforms().resize(1);
   geometry_msgs::msg::TransformStamped& t = tf_message_.transforms()[0];
@@ -65,27 +86,41 @@ void LocalizationPublisher::publish(double stamp, const Localization& l, std::sp
   }
 }
 
-void LocalizationPublisher::publish_status(double stamp, const Localization& l, std::size_t points, double execution_ms,
-                                           double latency_ms) {
-  status_message_.header().stamp(transport::to_time(to_ns(stamp)));
+void LocalizationPublisher::publish_status(const ScanRecord& r, const std::string& message) {
+  status_message_.header().stamp(transport::to_time(to_ns(r.stamp)));
   diagnostic_msgs::msg::DiagnosticStatus& s = status_message_.status()[0];
-  s.level(l.good ? 0 : l.state == TrackingState::Lost ? 2 : 1);
-  text_.assign(to_string(l.state));
-  if (!l.reason.empty()) text_.append(": ").append(l.reason);
-  if (l.search_wanted) text_.append(" (the prediction; searching off the matching path)");
-  s.message(text_);
-  // In kStatusKeys' order; numbers as %.6g (short enough for the strings' own buffers).
-  const double numbers[] = {l.ndt.transform_probability, l.ndt.nvtl, static_cast<double>(l.ndt.iterations),
-                            execution_ms, latency_ms, static_cast<double>(points),
-                            static_cast<double>(l.ndt.matched_points), static_cast<double>(l.starts)};
+  s.level(static_cast<std::uint8_t>(r.verdict.level));
+  s.message(message);
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();  // said as "nan": not measured
+  // In kStatusKeys' order after the state; numbers as %.6g (short enough for the strings' own buffers).
+  const double numbers[] = {r.transform_probability,
+                            r.nvtl,
+                            static_cast<double>(r.iterations),
+                            r.match_ms,
+                            r.latency_ms,
+                            static_cast<double>(r.filtered),
+                            static_cast<double>(r.matched),
+                            static_cast<double>(r.starts),
+                            r.fit,
+                            static_cast<double>(r.oscillations),
+                            r.sensor_delay_ms,
+                            static_cast<double>(r.skipped_in_a_row),
+                            r.distance_since_map_m.value_or(kNone),
+                            r.ellipse.long_radius,
+                            r.ellipse.lateral,
+                            r.ellipse.long_axis * 180 / M_PI,
+                            r.instability ? r.instability->chi_square : kNone};
+  static_assert(std::size(numbers) + 3 == std::size(kStatusKeys));
   auto& values = s.values();
-  values[0].value().assign(to_string(l.state));
+  values[0].value().assign(to_string(r.state));
   for (std::size_t i = 0; i < std::size(numbers); ++i) {
     char buf[32];
     const int n = std::snprintf(buf, sizeof buf, "%.6g", numbers[i]);
     values[i + 1].value().assign(buf, static_cast<std::size_t>(std::max(n, 0)));
   }
-  status_.write(status_message_);
+  values[std::size(numbers) + 1].value().assign(to_string(r.verdict.ellipse));
+  values[std::size(numbers) + 2].value().assign(to_string(r.verdict.instability));
+  for (auto* w : {&status_, &diagnostics_}) w->write(status_message_);
 }
 
 }  // namespace ndtloc::runtime

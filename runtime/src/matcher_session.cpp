@@ -153,6 +153,12 @@ struct MatcherSession::Impl {
 
   ScanRecord record;
   SessionStatistics stats;
+  // The monitors' state (matcher_diagnostics.hpp): the estimate against the wheels, the scans not
+  // matched well in a row, where the map last changed, the status's message.
+  PoseInstabilityMonitor instability;
+  std::uint64_t not_good_in_a_row = 0;
+  std::optional<Eigen::Vector2d> map_changed_at;
+  std::string status_text;
   std::optional<double> latest_end;  // the newest scan's stamp
 
   // The clock went back: what the session knew is of another time. The pose, a search and the
@@ -163,6 +169,7 @@ struct MatcherSession::Impl {
                  "the pose found as at the start\n", log_name.c_str(), *latest_end - end, *latest_end, end);
     ++stats.clock_jumps;
     localizer.forget();
+    instability.reset();
     has_pose = false;
     if (searching) search->cancel(), searching = false;
     ++search_epoch;
@@ -180,7 +187,8 @@ struct MatcherSession::Impl {
       : options(std::move(o)),
         arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic),
         localizer(localizer_options(options)),
-        global_ndt(localizer_options(options).ndt) {
+        global_ndt(localizer_options(options).ndt),
+        instability(options.diagnostics.instability, options.localizer.motion) {
     // The 2-D NDT's search runs inline; its map has no global search grid.
     if (options.planar_2d) options.localizer.background_search = false, options.global.enabled = false;
     if (options.localizer.background_search) search.emplace(options.localizer);
@@ -220,6 +228,8 @@ struct MatcherSession::Impl {
     if (b.planar) localizer.set_maps_2d(std::move(*b.planar));
     else localizer.set_maps(std::move(b.maps));
     grid = std::move(b.grid);
+    map_changed_at.reset();
+    if (localizer.initialized()) map_changed_at = localizer.pose().translation().head<2>();
   }
   ~Impl() {
     if (builder.joinable()) {
@@ -265,8 +275,25 @@ struct MatcherSession::Impl {
     return g;
   }
   void say_global(const BackgroundSearch::GlobalReport& report);
+  // The monitors' figures and the verdict of a matched scan, and the status's message.
+  void monitor(ScanRecord& r, bool had_pose, const std::optional<Twist>& wheels);
   double yaw_turned(double from, double to);
 };
+
+void MatcherSession::Impl::monitor(ScanRecord& r, bool had_pose, const std::optional<Twist>& wheels) {
+  const DiagnosticsOptions& d = options.diagnostics;
+  not_good_in_a_row = r.good ? 0 : not_good_in_a_row + 1;
+  r.skipped_in_a_row = not_good_in_a_row;
+  if (had_pose) {
+    const Eigen::Vector2d here = r.pose.translation().head<2>();
+    if (!map_changed_at) map_changed_at = here;
+    r.distance_since_map_m = (here - *map_changed_at).norm();
+    r.ellipse = error_ellipse(r.covariance, r.pose, d.ellipse_scale);
+    r.instability = instability.add(r.stamp, r.pose, r.covariance, r.good, wheels);
+  }
+  r.verdict = judge(r, d, options.deadline_ms);
+  describe(r, r.verdict, status_text);
+}
 
 double MatcherSession::Impl::yaw_turned(double from, double to) {
   // The yaw turned along the track, from whichever rate source there is.
@@ -598,6 +625,7 @@ const ScanRecord& MatcherSession::skip(std::uint64_t sequence, double end, std::
   r = ScanRecord{};
   r.sequence = sequence, r.stamp = end, r.skipped = std::move(reason);
   impl_->stats.skipped[r.skipped]++;
+  r.skipped_in_a_row = ++impl_->not_good_in_a_row;
   return r;
 }
 
@@ -650,6 +678,7 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
     if (s.pending_pose) {
       // Matched from there first; what a covariance allows is searched if that fails.
       localizer.set_initial_pose(end, s.pending_pose->pose);
+      // The monitor goes on: a given pose the scans then move off is a jump the wheels did not make.
       s.given_area.reset();
       if (s.pending_pose->covariance) s.given_area = prior_around(s.pending_pose->pose, *s.pending_pose->covariance, o.global);
       s.good_stamp = end;
@@ -682,8 +711,10 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
   if (localizer.matcher().empty()) return skip(sequence, end, "no map yet");
   // Deskew (to the scan's last firing), downsample and match: the localizer's.
   const auto match_start = Clock::now();
+  r.sensor_delay_ms = ms_between(received, match_start);
   std::optional<Eigen::Isometry3d> odom_from_base;
   const std::optional<Twist> measured = s.measured_motion(start, end, odom_from_base);
+  const bool wheels = s.odometry_replay || s.odometry_live || o.odometry_from_tf;  // dead reckoning to check against
   Localization l;
   // A scan that came with no pose to start from has none to report, even if a search placed the
   // localizer while it was matched: the next scan is the first with a pose.
@@ -720,6 +751,8 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
   r.sharpness = l.ndt.sharpness;
   r.contrast = l.ndt.contrast;
   r.iterations = l.ndt.iterations;
+  r.oscillations = l.ndt.oscillations;
+  r.matched = l.ndt.matched_points;
   r.starts = l.starts;
   r.searching = l.search_wanted;
   r.prediction = l.prediction;
@@ -727,7 +760,8 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
   r.matched_points = filtered;
   if (s.publisher && had_pose) s.publisher->publish(end, l, filtered, odom_from_base);
   r.latency_ms = ms_between(received, Clock::now());
-  if (s.publisher) s.publisher->publish_status(end, l, r.filtered, r.match_ms, r.latency_ms);
+  s.monitor(r, had_pose, wheels ? measured : std::nullopt);
+  if (s.publisher) s.publisher->publish_status(r, s.status_text);
   if (!s.ground_truth.poses.empty() && had_pose)
     if (const auto truth = pose_at(s.ground_truth, end, 0.5, kSameStamp)) {
       r.error_m = (truth->translation() - l.pose.translation()).norm();
@@ -744,6 +778,7 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
   if (r.state == TrackingState::Initializing) ++st.initializing;
   st.latency_ms.add(r.latency_ms);
   if (r.good && r.error_m) st.max_tracked_error_m = std::max(st.max_tracked_error_m, *r.error_m);
+  st.monitors.add(r, r.verdict);
   if (s.tiles) {
     if (s.tiles->loading()) st.latency_while_tiles_load_ms.add(r.latency_ms);
     // Where the car is and where it goes: the next set is put together when it has moved far enough.

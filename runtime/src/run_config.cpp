@@ -229,6 +229,33 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     r.get(t, "realtime", "deadline_ms", c.deadline_ms);
     if (c.queue == 0) r.fail("realtime.queue", "must hold at least one scan");
   }
+  if (const YAML::Node d = root["diagnostics"]) {
+    DiagnosticsOptions& o = c.diagnostics;
+    r.only(d, "diagnostics", {"sensor_delay_warn_ms", "sensor_delay_error_ms", "oscillation_warn", "oscillation_error",
+                              "skipped_warn", "skipped_error", "ellipse_warn", "ellipse_error", "ellipse_lateral_warn",
+                              "ellipse_lateral_error", "ellipse_scale", "instability_window", "instability_warn_sigmas",
+                              "instability_error_sigmas"});
+    const auto limits = [&](const char* warn, const char* error, Limits& l) {
+      r.get(d, "diagnostics", warn, l.warn);
+      r.get(d, "diagnostics", error, l.error);
+      if (!(l.warn >= 0) || !(l.error >= l.warn))
+        r.fail(std::string("diagnostics.") + warn, std::string(warn) + " must not be negative, and " + error + " not below it");
+    };
+    limits("sensor_delay_warn_ms", "sensor_delay_error_ms", o.delay_ms);
+    limits("oscillation_warn", "oscillation_error", o.oscillations);
+    limits("skipped_warn", "skipped_error", o.skipped);
+    limits("ellipse_warn", "ellipse_error", o.ellipse_long);
+    limits("ellipse_lateral_warn", "ellipse_lateral_error", o.ellipse_lateral);
+    r.get(d, "diagnostics", "ellipse_scale", o.ellipse_scale);
+    if (!(o.ellipse_scale > 0)) r.fail("diagnostics.ellipse_scale", "must be positive (standard deviations)");
+    r.get(d, "diagnostics", "instability_window", o.instability.window);
+    if (!(o.instability.window > 0)) r.fail("diagnostics.instability_window", "must be positive (seconds)");
+    r.get(d, "diagnostics", "instability_warn_sigmas", o.instability_warn_sigmas);
+    r.get(d, "diagnostics", "instability_error_sigmas", o.instability_error_sigmas);
+    if (!(o.instability_warn_sigmas > 0) || !(o.instability_error_sigmas >= o.instability_warn_sigmas))
+      r.fail("diagnostics.instability_warn_sigmas",
+             "instability_warn_sigmas must be positive, and instability_error_sigmas not below it");
+  }
   if (const YAML::Node o = root["output"]) r.path(o, "output", "trajectory", c.trajectory_out);
   if (c.planar_2d && c.initial_pose_search)
     r.fail("initial_pose", "search is the 3-D map's global search; with ndt.mode: 2d give the pose (or gnss)");
@@ -272,7 +299,7 @@ RunConfig read_run_config(const std::string& file, bool need_source) {
     const std::string key = kv.first.as<std::string>();
     static const char* known[] = {"map", "source", "frames", "initial_pose", "ground_truth", "odometry", "imu",
                                   "filter", "ndt", "localizer", "realtime", "output", "dds", "fusion", "gnss",
-                                  "global_search", "viewer"};
+                                  "global_search", "viewer", "diagnostics"};
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) r.fail(key, "unknown section");
   }
   RunConfig c;

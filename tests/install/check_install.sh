@@ -12,7 +12,7 @@ unit=$(find "$stage" -path '*/systemd/system/ndtloc.service')
 exec_start=$(sed -n 's/^ExecStart=//p' "$unit")
 read -r binary run config_flag config rest <<< "$exec_start"
 [[ "$run" == run && "$config_flag" == --config ]] || { echo "unexpected ExecStart: $exec_start"; exit 1; }
-for f in "$binary" "$(dirname "$binary")"/{lidar_driver,pointcloud_map_loader,voxel_filter,ndt_scanmatcher}; do
+for f in "$binary" "$(dirname "$binary")"/{lidar_driver,pointcloud_map_loader,voxel_filter,ndt_scanmatcher,localization_monitor}; do
   [[ -x "$stage$f" ]] || { echo "not installed: $f"; exit 1; }
 done
 [[ -f "$stage$config" ]] || { echo "the unit's configuration is not installed: $config"; exit 1; }

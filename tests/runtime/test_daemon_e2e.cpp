@@ -146,6 +146,13 @@ TEST_F(DaemonEndToEnd, LocalizesTheDemoDrive) {
   EXPECT_GE(nees.within_95, 0.90);
   EXPECT_LE(nees.within_95, 0.995);
   EXPECT_GE(nees.mean, 0.5);
+  // No false alarm of the monitors on the clean drive; an ERROR only where a scan was lost.
+  EXPECT_EQ(j["monitors"]["error_ellipse"]["warn"], 0);
+  EXPECT_EQ(j["monitors"]["error_ellipse"]["error"], 0);
+  EXPECT_EQ(j["monitors"]["pose_instability"]["warn"], 0);
+  EXPECT_EQ(j["monitors"]["pose_instability"]["error"], 0);
+  EXPECT_GE(j["monitors"]["pose_instability"]["checked"].get<int>(), 580);
+  EXPECT_LE(j["monitors"]["error"].get<int>(), j["lost"].get<int>());
   std::cout << j.dump(2) << "\nNEES within its 95 % bound " << nees.within_95 << ", mean " << nees.mean << "\n";
 }
 
@@ -846,6 +853,7 @@ TEST_F(DaemonEndToEnd, TheViewerPageShowsTheDrive) {
   EXPECT_GE(counters["statuses"].get<int>(), 3);
   EXPECT_GE(counters["references"].get<int>(), 3);
   EXPECT_EQ(counters["last_state"], "tracking");
+  EXPECT_EQ(counters["last_level"], "OK");  // the matcher's diagnostics, from /diagnostics
   EXPECT_EQ(counters["errors"], 0);
   EXPECT_GE(counters["frames"].get<int>(), 1);
   EXPECT_TRUE(std::filesystem::exists(screenshot)) << shot.out;
@@ -968,6 +976,19 @@ TEST_F(DaemonEndToEnd, FramesFromTheRosGraphReachACyclonePeer) {
   EXPECT_GE(peer_poses, 30);
   EXPECT_GE(peer_map_to_odom, 30);
   EXPECT_GT(odometry, 0);
+  // The matcher's diagnostics on /diagnostics, as a diagnostic_aggregator reads them: OK while it
+  // tracks, with Autoware's keys and the monitors'.
+  const std::regex diagnostics_line(R"(diagnostics level=(\d) name=(.+?) message=(.*?) keys=(\S+))");
+  int diagnostics_ok = 0;
+  for (std::sregex_iterator m(heard.begin(), heard.end(), diagnostics_line), end; m != end; ++m) {
+    if ((*m)[1] != "0") continue;
+    ++diagnostics_ok;
+    for (const char* key : {"execution_time_ms", "iterations", "oscillation_count", "nvtl", "transform_probability",
+                            "skipping_publish_num", "sensor_delay_ms", "distance_since_map_update_m",
+                            "error_ellipse_long_m", "error_ellipse", "pose_instability"})
+      EXPECT_NE((*m)[4].str().find(key), std::string::npos) << key << " in " << (*m)[0];
+  }
+  EXPECT_GE(diagnostics_ok, 1) << heard;
 
   // The tree: map -> odom (ours) times odom -> base_link (the odometry's) is the published pose.
   std::lock_guard lock(mutex);
@@ -1349,6 +1370,81 @@ TEST_F(DaemonEndToEnd, APeerDyingAndAnotherMapRepublishedNeverGiveAWrongTracking
   EXPECT_GE(tracked_after_gap, 36);  // tracking again at once
   EXPECT_EQ(tracked_last, 0) << matcher_log;
   EXPECT_LE(worst, 0.3) << again << matcher_log;
+}
+
+// ---- Faults the monitors must flag (matcher_diagnostics.hpp): within 200 ms of the first data that
+// shows them, and never on the clean drive before.
+
+// The drive's scans as they are where, from `fault_s` into the drive on, the world the sensor sees no
+// longer sits where the map has it: `fault` applied to the base_link poses the sensor is simulated
+// from, the wheels and the ground truth the drive's own. Each scan ends on a tenth of a second, so
+// the first scan showing the fault ends 0.1 s after fault_s.
+struct FaultRun {
+  std::vector<std::pair<double, std::string>> alarms;  // (seconds into the drive, the scan's line) of each WARN or ERROR
+  nlohmann::json report;
+};
+
+template <class Fault>
+FaultRun run_fault(testing::TempDir& dir, const std::string& name, double fault_s, Fault&& fault) {
+  const Trajectory truth = io::read_tum(dir.file("drive/ground_truth.tum"));
+  const double t0 = truth.poses.front().t;
+  Trajectory faulty;
+  for (const StampedPose& p : truth.poses)
+    faulty.poses.push_back({p.t, p.t - t0 >= fault_s ? fault(p.pose) : p.pose, {}});
+  io::write_tum(dir.file(name + ".tum"), faulty);
+  const std::string world = std::string(NDTLOC_SOURCE_DIR) + "/maps/demo/world.yaml";
+  const auto sim = testing::run_command(cli("sim drive --world " + world + " --trajectory " + dir.file(name + ".tum") +
+                                            " --duration " + std::to_string(fault_s + 5) + " --out " + dir.file(name)));
+  EXPECT_EQ(sim.status, 0) << sim.out;
+  const std::string path = dir.file(name + ".yaml");
+  std::ofstream(path) << "map: {pcd: map.pcd, resolution: 1.0}\n"
+                      << "source: {type: pcap, pcap: " << name << "/packets.pcap, speed: 0}\n"
+                      << "frames: {extrinsics: drive/extrinsics.yaml}\n"
+                      << "ground_truth: drive/ground_truth.tum\ninitial_pose: ground_truth\n"
+                      << "odometry: {csv: drive/odom.csv}\nimu: {csv: drive/imu.csv}\n"
+                      << "filter: {leaf: 1.0, min_range: 2.0, max_range: 80}\nndt: {threads: 2}\n"
+                      << "output: {trajectory: " << name << "_estimate.tum, report_json: " << name << ".json}\n";
+  const auto r = testing::run_command("ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " " +
+                                      cli("run --config " + path));
+  EXPECT_EQ(r.status, 0) << r.out;
+  FaultRun out;
+  std::istringstream lines(r.out);
+  const std::regex alarm(R"(^(\d+\.\d+) .*\[(WARN|ERROR)[^\]]*\]$)");
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, alarm)) out.alarms.emplace_back(std::stod(m[1]) - t0, line);
+  }
+  out.report = nlohmann::json::parse(std::ifstream(dir.file(name + ".json")));
+  return out;
+}
+
+// The first alarm is within 200 ms of the fault, and there is none before it.
+void expect_flagged_in_time(const FaultRun& run, double fault_s) {
+  ASSERT_FALSE(run.alarms.empty());
+  const auto& [first, line] = run.alarms.front();
+  EXPECT_GT(first, fault_s) << "a false alarm before the fault: " << line;
+  EXPECT_LE(first, fault_s + 0.2 + 1e-6) << line;
+  std::printf("flagged %.0f ms after the fault: %s\n", (first - fault_s) * 1e3, line.c_str());
+}
+
+// The map 0.5 m off the world from 20 s on (a tile misplaced, a survey's seam): the match off the
+// wheels' motion is refused at once (ERROR: lost), and when the search then places the scans where the
+// map has them, the pose instability monitor sees a jump the wheels did not make.
+TEST_F(DaemonEndToEnd, AMapShiftedHalfAMetreIsFlaggedWithinTwoHundredMilliseconds) {
+  const FaultRun run = run_fault(*dir_, "shifted", 20.0, [](const Eigen::Isometry3d& p) {
+    return Eigen::Translation3d(0.5, 0, 0) * p;
+  });
+  expect_flagged_in_time(run, 20.0);
+  EXPECT_GE(run.report["monitors"]["pose_instability"]["error"].get<int>(), 1) << run.report.dump();
+}
+
+// The sensor turned 2 degrees in its mount at 20 s (knocked): its scans say base_link turned where
+// the gyro and the wheels say it did not.
+TEST_F(DaemonEndToEnd, ASensorTurnedTwoDegreesInItsMountIsFlaggedWithinTwoHundredMilliseconds) {
+  const FaultRun run = run_fault(*dir_, "turned", 20.0, [](const Eigen::Isometry3d& p) {
+    return p * Eigen::AngleAxisd(2 * M_PI / 180, Eigen::Vector3d::UnitZ());
+  });
+  expect_flagged_in_time(run, 20.0);
 }
 
 }  // namespace

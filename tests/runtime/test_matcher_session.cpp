@@ -28,6 +28,16 @@ struct Block {
   }
 };
 
+// Inline searches, the block's voxels at a 0.5 m leaf, starting at the truth.
+runtime::SessionOptions inline_session_at(const Block& b) {
+  runtime::SessionOptions o;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(0.5);
+  o.localizer.min_nvtl = 1.0;
+  o.localizer.background_search = false;
+  o.initial_pose = vector_from_pose(b.truth);
+  return o;
+}
+
 TEST(MatcherSession, SearchesOffTheMatchingPathAndTracksWhatItFinds) {
   const Block b;
   const std::vector<Eigen::Vector3f>& world = b.world;
@@ -105,12 +115,7 @@ TEST(MatcherSession, AnInitialPoseIsSearchedWithinItsCovariance) {
 // configured one) rather than predicting from where the car was in "the future", and tracks.
 TEST(MatcherSession, TheClockGoingBackStartsTheSessionAgain) {
   const Block b;
-  runtime::SessionOptions o;
-  o.localizer.filter.leaf = Eigen::Vector3d::Constant(0.5);
-  o.localizer.min_nvtl = 1.0;
-  o.localizer.background_search = false;
-  o.initial_pose = vector_from_pose(b.truth);
-  runtime::MatcherSession session(o, nullptr, "test");
+  runtime::MatcherSession session(inline_session_at(b), nullptr, "test");
   session.build_map(b.world);
   const auto ahead = [&](double metres) { return b.truth * Eigen::Translation3d(metres, 0, 0); };
   const auto process = [&](std::uint64_t k, double t, const std::vector<Eigen::Vector3f>& scan) {
@@ -136,6 +141,30 @@ TEST(MatcherSession, TheClockGoingBackStartsTheSessionAgain) {
   }
   EXPECT_EQ(session.statistics().clock_jumps, 1u);
   EXPECT_EQ(session.statistics().skipped.at("older than the last scan"), 1u);
+}
+
+// A wrong /initialpose while tracking (an operator's click 15 m and 40 degrees off, with no
+// covariance to search within): the next scan, matched from it, is not believed, and its status
+// says so at once - WARN or ERROR from the scan after the pose was given.
+TEST(MatcherSession, AWrongInitialPoseIsFlaggedAtTheNextScan) {
+  const Block b;
+  runtime::MatcherSession session(inline_session_at(b), nullptr, "test");
+  session.build_map(b.world);
+  int k = 0;
+  const auto process = [&] {
+    const double t = 1000.1 + 0.1 * k;
+    return session.process(static_cast<std::uint64_t>(k++), t - 0.1, t, b.scan, {}, runtime::MatcherSession::Clock::now());
+  };
+  for (int i = 0; i < 10; ++i) {
+    const runtime::ScanRecord& r = process();
+    ASSERT_TRUE(r.good) << r.reason;
+    EXPECT_EQ(r.verdict.level, DiagnosticLevel::Ok) << i;
+  }
+  session.offer_initial_pose(b.truth * pose_from_vector((Vector6d() << 15, -4, 0, 0, 0, 40 * M_PI / 180).finished()));
+  const runtime::ScanRecord& r = process();
+  EXPECT_FALSE(r.good);
+  EXPECT_GE(r.verdict.level, DiagnosticLevel::Warn);
+  EXPECT_NE(r.verdict.state, DiagnosticLevel::Ok);
 }
 
 }  // namespace

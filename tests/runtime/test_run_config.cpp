@@ -35,6 +35,10 @@ TEST(RunConfig, TheDemoConfigurationReads) {
   EXPECT_EQ(c.localizer.covariance, CovarianceMode::Resample);
   EXPECT_EQ(c.localizer.motion.odometry_drift, 0.02);
   EXPECT_FALSE(c.imu_csv.empty());
+  EXPECT_EQ(c.diagnostics.ellipse_long.warn, 1.2);
+  EXPECT_EQ(c.diagnostics.ellipse_lateral.error, 0.3);
+  EXPECT_EQ(c.diagnostics.instability.window, 1.0);
+  EXPECT_EQ(c.diagnostics.instability_error_sigmas, 5);
   // Its robot_localization pair: an odom and a map instance, every key known.
   const auto filters = runtime::read_fusion_parameter_file(demo + "fusion.param.yaml");
   ASSERT_EQ(filters.size(), 2u);
@@ -178,6 +182,14 @@ TEST(RunConfig, ErrorsNameTheFileAndTheKey) {
                              "localizer.fixed_position_sigma: fixed_position_sigma and fixed_rotation_sigma must be positive"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nlocalizer: {odometry_drift: -0.01}\n",
                              "localizer.odometry_drift: odometry_drift (a share) and odometry_yaw_drift (rad/s) must not be negative"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ndiagnostics: {ellipse_warn: 2, ellipse_error: 1}\n",
+                             "diagnostics.ellipse_warn: ellipse_warn must not be negative, and ellipse_error not below it"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ndiagnostics: {instability_window: 0}\n",
+                             "diagnostics.instability_window: must be positive (seconds)"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ndiagnostics: {instability_warn_sigmas: 4, instability_error_sigmas: 3}\n",
+                             "diagnostics.instability_warn_sigmas: instability_warn_sigmas must be positive, and instability_error_sigmas not below it"},
+                        Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\ndiagnostics: {elipse_warn: 1}\n",
+                             "diagnostics.elipse_warn: unknown key"},
                         Case{"map: {pcd: m.pcd}\nsource: {pcap: p.pcap}\nndt: {simd: sse9}\n",
                              "ndt.simd: 'sse9' is not one of auto, baseline, avx2, avx512"}}) {
     std::ofstream(dir.file("bad.yaml")) << c.yaml;

@@ -175,10 +175,11 @@ TEST(SteadyState, PublishingCostsTheMatcherThread) {
   const std::uint64_t median = per_scan[25];
   std::printf("matcher thread: %llu allocations in 50 published scans, median %llu a scan\n",
               static_cast<unsigned long long>(total), static_cast<unsigned long long>(median));
-  // Ours are none: the publisher refills its messages in place. What remains (15 a scan with Fast DDS
-  // 2.9, traced) is the middleware's reliable writers - StatefulWriter::check_acked_status's
-  // std::function over the matched readers - five for each of /localized_pose, /tf, /ndt_status.
-  EXPECT_LE(median, 3u * 5);
+  // Ours are none: the publisher refills its messages in place (the monitors' status message too).
+  // What remains (20 a scan with Fast DDS 2.9, traced) is the middleware's reliable writers -
+  // StatefulWriter::check_acked_status's std::function over the matched readers - five for each of
+  // /localized_pose, /tf, /ndt_status and /diagnostics.
+  EXPECT_LE(median, 4u * 5);
 }
 
 std::size_t threads_of_this_process() {

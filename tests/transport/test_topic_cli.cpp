@@ -2,11 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <future>
+#include <map>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "ndtloc/core/point_cloud.hpp"
+#include "ndtloc/core/pose.hpp"
 #include "ndtloc/io/pcd.hpp"
+#include "ndtloc/runtime/matcher_session.hpp"
 #include "ndtloc/transport/geometry.hpp"
 #include "ndtloc/transport/messages.hpp"
 #include "ndtloc/transport/participant.hpp"
@@ -52,6 +57,57 @@ TEST(TopicCli, PubPcdPublishesTheFileLatched) {
   }
   const auto r = pub.get();
   EXPECT_EQ(r.status, 0) << r.out;
+}
+
+// The matcher's status as a person reads it with `ndtloc topic echo /diagnostics`: a session tracking
+// the town block at 10 Hz says OK with Autoware's keys and its monitors'.
+TEST(TopicCli, EchoShowsTheMatchersDiagnostics) {
+  transport::Participant us(loopback("ndt_scanmatcher"));
+  const std::vector<Eigen::Vector3f> map = finite_points(testing::make_town_block_cloud());
+  const std::vector<Eigen::Vector3f> scan = finite_points(testing::make_town_block_scan());
+  runtime::SessionOptions o;
+  o.localizer.filter.leaf = Eigen::Vector3d::Constant(1.0);
+  o.localizer.min_nvtl = 1.0;  // this generated block scores 1.27 at 1 m voxels
+  o.localizer.background_search = false;
+  const auto at = testing::demo_scan_pose();
+  o.initial_pose = Vector6d();
+  *o.initial_pose << at[0], at[1], at[2], at[3], at[4], at[5];
+  runtime::MatcherSession session(o, &us, "ndtloc: ndt_scan_matcher", "test");
+  session.build_map(map);
+  std::atomic<bool> stop{false};
+  std::thread matcher([&] {
+    for (int k = 0; !stop; ++k) {
+      const double t = 1000 + 0.1 * k;
+      session.process(static_cast<std::uint64_t>(k), t - 0.1, t, scan, {}, runtime::MatcherSession::Clock::now());
+      std::this_thread::sleep_for(100ms);
+    }
+  });
+  const auto echo = testing::run_command(cli("topic echo /diagnostics --count 3 --json --timeout 20"));
+  stop = true;
+  matcher.join();
+  ASSERT_EQ(echo.status, 0) << echo.out;
+  // One JSON document a line; the last one.
+  std::string last;
+  std::istringstream lines(echo.out);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty() && line[0] == '{') last = line;
+  const auto j = nlohmann::json::parse(last);
+  ASSERT_EQ(j["status"].size(), 1u) << last;
+  const auto& status = j["status"][0];
+  EXPECT_EQ(status["name"], "ndtloc: ndt_scan_matcher");
+  EXPECT_EQ(status["level"], 0) << status.dump();
+  EXPECT_EQ(status["message"], "tracking");
+  std::map<std::string, std::string> values;
+  for (const auto& kv : status["values"]) values[kv["key"]] = kv["value"];
+  EXPECT_EQ(values["state"], "tracking");
+  EXPECT_EQ(values["error_ellipse"], "OK");
+  EXPECT_EQ(values["pose_instability"], "OK");
+  EXPECT_EQ(values["instability_chi_square"], "nan");  // no wheels: nothing to compare with
+  EXPECT_EQ(values["skipping_publish_num"], "0");
+  EXPECT_LT(std::stod(values["error_ellipse_long_m"]), 0.3);
+  for (const char* key : {"execution_time_ms", "iterations", "oscillation_count", "nvtl", "transform_probability",
+                          "sensor_delay_ms", "distance_since_map_update_m", "error_ellipse_lateral_m"})
+    EXPECT_TRUE(values.count(key)) << key;
 }
 
 TEST(TopicCli, EchoJsonListAndHz) {

@@ -28,10 +28,21 @@ void print_scan(const runtime::ScanRecord& r) {
   const double yaw = std::atan2(r.pose.linear()(1, 0), r.pose.linear()(0, 0)) * 180 / M_PI;
   char error[64] = "";
   if (r.error_m) std::snprintf(error, sizeof error, "  err %6.3f m %5.2f deg", *r.error_m, *r.error_deg);
-  std::printf("%.3f  %-12s x %9.3f y %9.3f z %7.3f yaw %7.2f%s  nvtl %5.2f fit %4.2f cover %4.2f sharp %5.2f contrast %5.2f it %2d  latency %6.2f ms (match %5.2f)%s%s%s\n", r.stamp,
+  // The diagnostics' level when it is not OK, and which monitor raised it.
+  char diagnostics[96] = "";
+  if (r.verdict.level != DiagnosticLevel::Ok) {
+    const std::string level(to_string(r.verdict.level));
+    int n = std::snprintf(diagnostics, sizeof diagnostics, "  [%s", level.c_str());
+    if (r.verdict.ellipse != DiagnosticLevel::Ok && n < 80)
+      n += std::snprintf(diagnostics + n, sizeof diagnostics - n, " ellipse %.2f m", r.ellipse.long_radius);
+    if (r.verdict.instability != DiagnosticLevel::Ok && r.instability && n < 80)
+      n += std::snprintf(diagnostics + n, sizeof diagnostics - n, " instability %.1f", r.instability->chi_square);
+    if (n < 94) std::snprintf(diagnostics + n, sizeof diagnostics - n, "]");
+  }
+  std::printf("%.3f  %-12s x %9.3f y %9.3f z %7.3f yaw %7.2f%s  nvtl %5.2f fit %4.2f cover %4.2f sharp %5.2f contrast %5.2f it %2d  latency %6.2f ms (match %5.2f)%s%s%s%s\n", r.stamp,
               std::string(to_string(r.state)).c_str(), t.x(), t.y(), t.z(), yaw, error, r.nvtl, r.fit, r.coverage, std::min(r.sharpness, 99.99), r.contrast, r.iterations,
               r.latency_ms, r.match_ms, r.reason.empty() ? "" : "  ", std::string(r.reason).c_str(),
-              r.searching ? ", searching" : "");
+              r.searching ? ", searching" : "", diagnostics);
 }
 
 runtime::DaemonSummary run_daemon(const runtime::RunConfig& c) {
@@ -64,6 +75,14 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
                 static_cast<unsigned long long>(summary.lost), static_cast<unsigned long long>(summary.initializing));
     std::printf("latency: median %.2f ms, p99 %.2f ms, max %.2f ms\n", summary.latency_ms.median, summary.latency_ms.p99,
                 summary.latency_ms.max);
+    const runtime::MonitorCounts& m = summary.monitors;
+    std::printf("diagnostics: %llu scans WARN, %llu ERROR; error ellipse %llu WARN, %llu ERROR (largest of a good pose "
+                "%.3f m, %.3f m across); pose instability %llu WARN, %llu ERROR of %llu checked (largest chi-square %.1f)\n",
+                static_cast<unsigned long long>(m.warn), static_cast<unsigned long long>(m.error),
+                static_cast<unsigned long long>(m.ellipse_warn), static_cast<unsigned long long>(m.ellipse_error),
+                m.max_ellipse_m, m.max_lateral_m, static_cast<unsigned long long>(m.instability_warn),
+                static_cast<unsigned long long>(m.instability_error), static_cast<unsigned long long>(m.instability_checked),
+                m.max_instability_chi2);
     std::printf("peak resident memory: %.1f MB\n", peak_rss_mb);
     if (const auto& t = summary.tiles) {
       std::printf("tiles: %zu sets, %zu tiles read, %zu held of %zu in reach at the end, planned peak %.1f MB, slowest set %.1f ms\n",
@@ -126,6 +145,11 @@ nlohmann::ordered_json report_run(const runtime::DaemonSummary& summary, const r
   j["queue_high_water"] = summary.queue_high_water;
   j["processed_after_source_end"] = summary.processed_after_source_end;
   j["max_tracked_error_m"] = summary.max_tracked_error_m;
+  const runtime::MonitorCounts& m = summary.monitors;
+  j["monitors"] = {{"warn", m.warn},
+                   {"error", m.error},
+                   {"error_ellipse", {{"warn", m.ellipse_warn}, {"error", m.ellipse_error}, {"max_long_m", m.max_ellipse_m}, {"max_lateral_m", m.max_lateral_m}}},
+                   {"pose_instability", {{"warn", m.instability_warn}, {"error", m.instability_error}, {"checked", m.instability_checked}, {"max_chi_square", m.max_instability_chi2}}}};
   j["peak_rss_mb"] = peak_rss_mb;
   if (const auto& t = summary.tiles) {
     j["tiles"] = {{"sets", t->sets},         {"read", t->tiles_read},           {"held", t->tiles_held},

@@ -1,5 +1,5 @@
 // ndt_scanmatcher: /downsampled_pointcloud (base_link) + /map + /current_pose + /initialpose ->
-// /localized_pose, /scan_matched_pointcloud, /tf (map -> base_link) and /ndt_status. The daemon's
+// /localized_pose, /scan_matched_pointcloud, /tf (map -> base_link), /diagnostics and /ndt_status. The daemon's
 // matching session (runtime/matcher_session.hpp) with the daemon's options and names, read from
 // this node's ROS parameters; the clouds come deskewed and downsampled from the voxel_filter and are
 // matched as they are. Matching runs on a thread of its own behind a bounded queue (the oldest scan
@@ -152,5 +152,5 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
 
 int main(int argc, char** argv) {
   return ndtloc::runtime::node_main(argc, argv, "ndt_scanmatcher",
-                                    "/downsampled_pointcloud + /map -> /localized_pose, /tf, /ndt_status", run);
+                                    "/downsampled_pointcloud + /map -> /localized_pose, /tf, /diagnostics", run);
 }

@@ -5,7 +5,7 @@
 "use strict";
 
 const counters = { connected: 0, channels: 0, maps: 0, map_points: 0, scans: 0, scan_points: 0, poses: 0,
-                   statuses: 0, references: 0, frames: 0, errors: 0, last_state: "" };
+                   statuses: 0, references: 0, frames: 0, errors: 0, last_state: "", last_level: "" };
 window.ndtloc = counters;
 
 // ---- CDR (XCDR1, little or big endian, alignment from the end of the 4-byte encapsulation) ----
@@ -94,6 +94,7 @@ const state = {
   camera: "follow", orbit: { yaw: -Math.PI / 2, pitch: 0.9, distance: 60, target: [0, 0, 0] },
 };
 const MAX_PATH = 20000, HISTORY_S = 180;
+const LEVELS = ["OK", "WARN", "ERROR", "STALE"];  // diagnostic_msgs/DiagnosticStatus's levels
 
 function yawOf(q) { const [x, y, z, w] = q; return Math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)); }
 
@@ -125,10 +126,13 @@ function onMessage(channel, buffer, offset, length) {
       if (state.reference.length > MAX_PATH) state.reference.splice(0, state.reference.length - MAX_PATH);
     }
   } else if (type === "diagnostic_msgs/msg/DiagnosticArray") {
+    // The matcher says the same on /ndt_status and /diagnostics: taken once, from /diagnostics.
+    if (channel.topic === "/ndt_status") return;
     for (const s of decodeDiagnostics(c)) {
       if (!("nvtl" in s.values)) continue;
       state.status = Object.assign({ level: s.level, message: s.message }, s.values);
       counters.statuses++; counters.last_state = s.values.state || "";
+      counters.last_level = LEVELS[s.level] || String(s.level);
       const t = performance.now() / 1000;
       state.history.push({ t, latency: +s.values.latency_ms, nvtl: +s.values.nvtl });
       while (state.history.length && state.history[0].t < t - HISTORY_S) state.history.shift();
@@ -323,10 +327,13 @@ function draw() {
 
 // ---- panel ----
 function showStatus() {
-  const s = state.status, rows = [["state", s.state], ["NVTL", s.nvtl], ["iterations", s.iterations],
-    ["latency ms", s.latency_ms], ["match ms", s.execution_time_ms], ["points", s.points], ["message", s.message]];
-  document.getElementById("status").innerHTML =
-    rows.map(([k, v]) => `<tr><th>${k}</th><td>${v === undefined ? "" : String(v).replace(/</g, "&lt;")}</td></tr>`).join("");
+  const s = state.status, level = s.level === undefined ? undefined : LEVELS[s.level] || String(s.level);
+  const rows = [["level", level], ["state", s.state], ["NVTL", s.nvtl], ["iterations", s.iterations],
+    ["latency ms", s.latency_ms], ["match ms", s.execution_time_ms], ["points", s.points],
+    ["error ellipse m", s.error_ellipse_long_m], ["instability", s.pose_instability], ["message", s.message]];
+  const shown = (v) => (v === undefined ? "" : String(v).replace(/</g, "&lt;"));
+  document.getElementById("status").innerHTML = rows.map(([k, v]) =>
+    `<tr><th>${k}</th><td${k === "level" ? ` class="level-${shown(v)}"` : ""}>${shown(v)}</td></tr>`).join("");
 }
 function drawPlot() {
   const c = document.getElementById("plot"), g = c.getContext("2d");

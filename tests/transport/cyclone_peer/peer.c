@@ -4,8 +4,11 @@
  *   ndtloc_cyclone_peer localizer DOMAIN SECONDS  what RViz and a planner take of a localizer: prints
  *                                                 every sample of rt/localized_pose, rt/tf and
  *                                                 rt/tf_static (transient local, as tf2_ros listens),
- *                                                 one line each; exits 0 once 30 poses, 30 transforms
- *                                                 out of map and a static frame came, 1 at SECONDS
+ *                                                 one line each, and of rt/diagnostics (what a
+ *                                                 diagnostic_aggregator reads) each status's level,
+ *                                                 name and keys; exits 0 once 30 poses, 30 transforms
+ *                                                 out of map, a static frame and 3 diagnostics came,
+ *                                                 1 at SECONDS
  *   ndtloc_cyclone_peer publish DOMAIN SECONDS  publishes a 1000-point xyz PointCloud2 on
  *                                                 rt/cyclone_points ten times a second, for 2 s
  *                                                 after a reader matched (exit 0) or SECONDS (exit 1)
@@ -99,7 +102,7 @@ static int localizer(dds_entity_t participant, int seconds) {
   dds_qos_t* static_qos = ros_default_qos();
   dds_qset_durability(static_qos, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(static_qos, DDS_HISTORY_KEEP_LAST, 100);
-  dds_entity_t readers[3] = {
+  dds_entity_t readers[4] = {
       dds_create_reader(participant,
                         dds_create_topic(participant, &geometry_msgs_msg_dds__PoseWithCovarianceStamped__desc,
                                          "rt/localized_pose", NULL, NULL),
@@ -108,13 +111,17 @@ static int localizer(dds_entity_t participant, int seconds) {
                         tf_qos, NULL),
       dds_create_reader(participant,
                         dds_create_topic(participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf_static", NULL, NULL),
-                        static_qos, NULL)};
+                        static_qos, NULL),
+      dds_create_reader(participant,
+                        dds_create_topic(participant, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, "rt/diagnostics",
+                                         NULL, NULL),
+                        qos, NULL)};
   dds_delete_qos(qos);
   dds_delete_qos(tf_qos);
   dds_delete_qos(static_qos);
-  int poses = 0, from_map = 0, statics = 0;
-  for (int t = 0; t < seconds * 100 && !(poses >= 30 && from_map >= 30 && statics > 0); ++t) {
-    for (int k = 0; k < 3; ++k) {
+  int poses = 0, from_map = 0, statics = 0, diagnostics = 0;
+  for (int t = 0; t < seconds * 100 && !(poses >= 30 && from_map >= 30 && statics > 0 && diagnostics >= 3); ++t) {
+    for (int k = 0; k < 4; ++k) {
       void* samples[16] = {NULL};
       dds_sample_info_t info[16];
       const int n = dds_take(readers[k], samples, info, 16, 16);
@@ -127,10 +134,19 @@ static int localizer(dds_entity_t participant, int seconds) {
           ++poses;
         } else if (k == 1) {
           print_transforms("tf", samples[i], &from_map);
-        } else {
+        } else if (k == 2) {
           int ignored = 0;
           print_transforms("tf_static", samples[i], &ignored);
           ++statics;
+        } else {
+          const diagnostic_msgs_msg_dds__DiagnosticArray_* m = samples[i];
+          for (uint32_t j = 0; j < m->status._length; ++j) {
+            const diagnostic_msgs_msg_dds__DiagnosticStatus_* d = &m->status._buffer[j];
+            printf("diagnostics level=%u name=%s message=%s keys=", (unsigned)d->level, d->name, d->message);
+            for (uint32_t v = 0; v < d->values._length; ++v) printf("%s%s", v ? "," : "", d->values._buffer[v].key);
+            printf("\n");
+          }
+          ++diagnostics;
         }
       }
       if (n > 0) dds_return_loan(readers[k], samples, n);
@@ -138,7 +154,7 @@ static int localizer(dds_entity_t participant, int seconds) {
     fflush(stdout);
     dds_sleepfor(DDS_MSECS(10));
   }
-  return poses >= 30 && from_map >= 30 && statics > 0 ? 0 : 1;
+  return poses >= 30 && from_map >= 30 && statics > 0 && diagnostics >= 3 ? 0 : 1;
 }
 
 static int publish(dds_entity_t participant, int seconds) {

@@ -44,6 +44,7 @@ struct DaemonSummary {
   std::uint64_t failed_scans = 0;
   Statistics latency_ms;            // running: median and p99 within 0.5 %
   double max_tracked_error_m = 0;   // the worst error of a scan reported as good (with a ground truth)
+  MonitorCounts monitors;           // the diagnostics' verdicts (matcher_diagnostics.hpp)
   double wall_s = 0, data_s = 0;    // time taken, and the span of the data
   // Keeping pace, in counts rather than seconds: the most scans the queue held at once, and how many
   // were matched after the source had delivered its last one (at most the queue and the one in hand

@@ -1,6 +1,7 @@
 // What a scan matcher says of each scan, the daemon's and the ndt_scanmatcher node's alike:
 // /localized_pose (always, with the grown covariance when the match was not good), /tf map ->
-// base_link (good matches only), /scan_matched_pointcloud (when someone listens) and /ndt_status.
+// base_link (good matches only), /scan_matched_pointcloud (when someone listens), and the matcher's
+// status on /diagnostics (ROS 2's aggregator topic) and /ndt_status (the same message).
 // With an odom frame, /tf carries map -> odom instead (REP-105: when an odometry source owns
 // odom -> base_link, the localizer publishes the correction that puts odom in the map).
 #pragma once
@@ -18,6 +19,8 @@
 
 namespace ndtloc::runtime {
 
+struct ScanRecord;
+
 class LocalizationPublisher {
  public:
   // `status_name` and `hardware_id` name the DiagnosticStatus. `publish_tf` false: no /tf at all.
@@ -29,8 +32,9 @@ class LocalizationPublisher {
   // `odom_from_base`: odom -> base_link at `stamp`, for map -> odom; without it no /tf goes out.
   void publish(double stamp, const Localization& l, std::span<const Eigen::Vector3f> matched_points,
                const std::optional<Eigen::Isometry3d>& odom_from_base = std::nullopt);
-  // The status: state, transform probability, NVTL, iterations, execution time, latency, points.
-  void publish_status(double stamp, const Localization& l, std::size_t points, double execution_ms, double latency_ms);
+  // The status of a matched scan: its verdict's level, `message`, and the record's key-values
+  // (matcher_diagnostics.hpp).
+  void publish_status(const ScanRecord& r, const std::string& message);
 
  private:
   bool publish_tf_;
@@ -38,13 +42,12 @@ class LocalizationPublisher {
   transport::Writer<geometry_msgs::msg::PoseWithCovarianceStamped> pose_;
   transport::Writer<tf2_msgs::msg::TFMessage> tf_;
   transport::Writer<sensor_msgs::msg::PointCloud2> matched_;
-  transport::Writer<diagnostic_msgs::msg::DiagnosticArray> status_;
+  transport::Writer<diagnostic_msgs::msg::DiagnosticArray> status_, diagnostics_;
   // The messages, kept and refilled: a warm publisher allocates nothing of its own per scan.
   geometry_msgs::msg::PoseWithCovarianceStamped pose_message_;
   tf2_msgs::msg::TFMessage tf_message_;
   sensor_msgs::msg::PointCloud2 cloud_message_;
   diagnostic_msgs::msg::DiagnosticArray status_message_;
-  std::string text_;  // the status message, built here
 };
 
 }  // namespace ndtloc::runtime

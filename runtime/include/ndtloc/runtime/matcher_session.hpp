@@ -21,12 +21,15 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "ndtloc/core/error_ellipse.hpp"
 #include "ndtloc/core/localizer.hpp"
 #include "ndtloc/core/ndt_map.hpp"
 #include "ndtloc/core/ndt_pyramid.hpp"
 #include "ndtloc/core/point_cloud.hpp"
 #include "ndtloc/core/point_view.hpp"
+#include "ndtloc/core/pose_instability.hpp"
 #include "ndtloc/core/running_statistics.hpp"
+#include "ndtloc/runtime/matcher_diagnostics.hpp"
 #include "ndtloc/runtime/session_options.hpp"
 #include "ndtloc/runtime/tile_loader.hpp"
 
@@ -47,6 +50,8 @@ struct ScanRecord {
   double nvtl = 0, transform_probability = 0;
   double fit = 0, sharpness = 0, contrast = 0, coverage = 0;  // the match's (match_quality.hpp; contrast NaN: not rated)
   int iterations = 0, starts = 0;
+  int oscillations = 0;             // the match's long steps that turned back
+  std::size_t matched = 0;          // the match's points that found a voxel
   bool searching = false;           // lost: the pose is the prediction, a search runs off the matching path
   std::size_t points = 0, filtered = 0;
   double latency_ms = 0;            // from the scan's last packet (or message) to its pose being published
@@ -58,6 +63,13 @@ struct ScanRecord {
   // Laplace approximation when good, grown with the time since the last good one when not.
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
   std::span<const Eigen::Vector3f> matched_points;  // the scan as matched (base_link); valid until the next scan
+  // What the monitors make of it (matcher_diagnostics.hpp), as /diagnostics says it.
+  double sensor_delay_ms = 0;       // from the scan's last data in to its matching starting
+  std::uint64_t skipped_in_a_row = 0;  // scans not matched well in a row, this one included
+  std::optional<double> distance_since_map_m;  // moved since the map (tile set) last changed
+  ErrorEllipse ellipse;             // of `covariance`, at diagnostics.ellipse_scale sigmas
+  std::optional<InstabilityCheck> instability;  // with wheel odometry, once a window is held
+  MatcherVerdict verdict;
 };
 
 // Running counts of a session: constant memory however long it runs.
@@ -70,6 +82,7 @@ struct SessionStatistics {
   RunningStatistics latency_while_tiles_load_ms;  // scans matched while a tile set was being put together
   std::uint64_t clock_jumps = 0;  // scans more than a second older than the newest: started again
   std::uint64_t trajectory_lost = 0;  // poses the trajectory file did not take (its disk full)
+  MonitorCounts monitors;             // the diagnostics' verdicts
 };
 
 // The skipped-scan reason of a scan whose matching threw (one key, whatever the error said: the

@@ -17,6 +17,7 @@
 #include "ndtloc/core/ndt_map_2d.hpp"
 #include "ndtloc/core/pose.hpp"
 #include "ndtloc/runtime/gnss_start.hpp"
+#include "ndtloc/runtime/matcher_diagnostics.hpp"
 
 namespace ndtloc::runtime {
 
@@ -108,6 +109,7 @@ struct SessionOptions {
   bool wait_for_tiles = false;
   std::size_t queue = 2;                 // scans waiting for the matcher; the oldest goes when full
   double deadline_ms = 100;              // a scan whose match finishes later is counted late
+  DiagnosticsOptions diagnostics;        // the limits /diagnostics judges each scan by
   int threads = 2;                       // NDT threads
 
   std::string trajectory_out;            // TUM with latency_ms, iterations, nvtl, state columns, streamed

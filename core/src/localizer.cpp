@@ -275,8 +275,31 @@ Eigen::Matrix<double, 6, 6> Localizer::reported_covariance(const NdtResult& r) {
   fixed.diagonal() << sp * sp, sp * sp, sp * sp, sr * sr, sr * sr, sr * sr;
   if (options_.covariance == CovarianceMode::Fixed || !r.covariance_valid) return fixed;
   if (options_.covariance == CovarianceMode::Laplace) return r.covariance;
-  Eigen::Matrix<double, 6, 6> c =
-      resampled_.empty() ? r.covariance : resampled_covariance(r, matcher().optimum_near(resampled_, r.pose));
+  Eigen::Matrix<double, 6, 6> c = r.covariance;
+  if (options_.covariance == CovarianceMode::Resample && !resampled_.empty()) {
+    c = resampled_covariance(r, matcher().optimum_near(resampled_, r.pose));
+  } else if (options_.covariance == CovarianceMode::MultiNdt || options_.covariance == CovarianceMode::MultiNdtScore) {
+    // Autoware's estimates over the scan as matched, from its starts around the pose found.
+    // The 2-D NDT has no score of its own to weigh by: its starts are matched.
+    const ScanMatcher m = matcher();
+    const bool by_score = options_.covariance == CovarianceMode::MultiNdtScore && !m.planar_map();
+    const std::array<Eigen::Vector2d, 6> starts = multi_ndt_starts(r);
+    std::array<Eigen::Vector2d, 7> found;
+    std::array<double, 6> scores{};
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      Eigen::Isometry3d start = r.pose;
+      start.translation().head<2>() = starts[i];
+      if (by_score)
+        scores[i] = m.score_at(filtered_, start);
+      else
+        found[i] = m.align(filtered_, start).pose.translation().head<2>();
+    }
+    found[6] = r.pose.translation().head<2>();
+    const double here = r.transform_probability * static_cast<double>(r.source_points);
+    c = with_horizontal(r.covariance, by_score ? score_weighted_spread(found[6], starts, scores, here,
+                                                                        options_.multi_ndt_temperature)
+                                               : spread_of(found));
+  }
   // A deskewed scan is off by what the motion it was deskewed with is: all of its points together,
   // by the velocity's sigma times their age, on average.
   const double dp = deskew_rate_sigma_.position * mean_age_, dz = deskew_rate_sigma_.vertical * mean_age_;

@@ -67,6 +67,7 @@ localizer:
   max_weak_share: 0.25     # the match's sigma along that axis against the motion model's over one scan interval
   jump_gate: 4.0           # standard deviations of the prediction a tracked match may move off it
   covariance: resample     # reported: Laplace widened by a match of the scan on a grid shifted half a leaf
+                           # (or laplace, fixed, multi_ndt, multi_ndt_score: README)
   odometry_drift: 0.02     # of the distance: the prediction's, the gate's and the deskew's odometry error
   search_iterations: 40    # a re-localization search's step (Newton iterations); it goes on at the next lost scan
   background_search: true  # search off the matching path at low priority, publishing the prediction

@@ -205,10 +205,13 @@ void read_session_sections(const YAML::Node& root, const Reader& r, SessionOptio
     std::string covariance(to_string(o.covariance));
     r.get(l, "localizer", "covariance", covariance);
     const std::optional<CovarianceMode> mode = parse_covariance_mode(covariance);
-    if (!mode) r.fail("localizer.covariance", "'" + covariance + "' is not one of resample, laplace, fixed");
+    if (!mode)
+      r.fail("localizer.covariance", "'" + covariance + "' is not one of resample, laplace, fixed, multi_ndt, multi_ndt_score");
     o.covariance = *mode;
     r.get(l, "localizer", "fixed_position_sigma", o.fixed_position_sigma);
     r.get(l, "localizer", "fixed_rotation_sigma", o.fixed_rotation_sigma);
+    r.get(l, "localizer", "multi_ndt_temperature", o.multi_ndt_temperature);
+    if (!(o.multi_ndt_temperature > 0)) r.fail("localizer.multi_ndt_temperature", "must be positive");
     if (!(o.fixed_position_sigma > 0) || !(o.fixed_rotation_sigma > 0))
       r.fail("localizer.fixed_position_sigma", "fixed_position_sigma and fixed_rotation_sigma must be positive (metres, radians)");
     if (!(o.search_min_relative_sharpness >= 0))

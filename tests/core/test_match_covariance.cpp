@@ -11,7 +11,8 @@ namespace ndtloc {
 namespace {
 
 TEST(MatchCovariance, ModesReadBackByName) {
-  for (const CovarianceMode m : {CovarianceMode::Fixed, CovarianceMode::Laplace, CovarianceMode::Resample})
+  for (const CovarianceMode m : {CovarianceMode::Fixed, CovarianceMode::Laplace, CovarianceMode::Resample,
+                                 CovarianceMode::MultiNdt, CovarianceMode::MultiNdtScore})
     EXPECT_EQ(parse_covariance_mode(to_string(m)), m);
   EXPECT_FALSE(parse_covariance_mode("sandwich"));
 }
@@ -43,6 +44,50 @@ TEST(MatchCovariance, TheResampledOptimumWidensTheLaplaceCovarianceAlongItsMove)
   // A match without a valid covariance keeps what it has.
   match.covariance_valid = false;
   EXPECT_EQ(resampled_covariance(match, again), match.covariance);
+}
+
+// Autoware's starts lie along the Laplace ellipse's axes: a covariance long along the map's y axis
+// puts the +-0.5 and +-1 m starts on y, the short ones on x.
+TEST(MatchCovariance, MultiNdtStartsFollowTheEllipsesAxes) {
+  NdtResult match;
+  match.pose.translation() = Eigen::Vector3d(10, 20, 0);
+  match.covariance = Matrix6d::Identity() * 1e-4;
+  match.covariance(1, 1) = 4e-4;
+  match.covariance_valid = true;
+  const auto starts = multi_ndt_starts(match);
+  for (const Eigen::Vector2d& s : starts) {
+    const Eigen::Vector2d d = s - Eigen::Vector2d(10, 20);
+    EXPECT_NEAR(std::min(std::abs(d.x()), std::abs(d.y())), 0.0, 1e-12);
+  }
+  EXPECT_NEAR(std::abs((starts[4] - Eigen::Vector2d(10, 20)).y()), 1.0, 1e-12);  // (1, 0) on the long axis
+  EXPECT_NEAR(std::abs((starts[0] - Eigen::Vector2d(10, 20)).x()), 0.5, 1e-12);  // (0, 0.5) on the short one
+}
+
+TEST(MatchCovariance, MultiNdtSpreadAndScoreWeightsAreTheirSecondMoments) {
+  // Matches that all came back to the pose: no spread; two that stayed 1 m off along x: some.
+  std::vector<Eigen::Vector2d> found(7, Eigen::Vector2d(1, 2));
+  EXPECT_NEAR(spread_of(found).norm(), 0.0, 1e-12);
+  found[0].x() += 1, found[1].x() -= 1;
+  const Eigen::Matrix2d s = spread_of(found);
+  EXPECT_NEAR(s(0, 0), 2.0 / 6, 1e-12);
+  EXPECT_NEAR(s(1, 1), 0.0, 1e-12);
+  // Starts scoring as well as the match weigh as much as it does; a start that scores nothing
+  // (temperature 0.1: exp(-10)) barely counts.
+  const Eigen::Vector2d at(0, 0);
+  const std::vector<Eigen::Vector2d> starts = {{1, 0}, {0, 1}};
+  const std::vector<double> as_good = {5, 5}, one_poor = {5, 0};
+  const Eigen::Matrix2d even = score_weighted_spread(at, starts, as_good, 5, 0.1);
+  EXPECT_NEAR(even(0, 0), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(even(1, 1), 1.0 / 3, 1e-12);
+  const Eigen::Matrix2d poor = score_weighted_spread(at, starts, one_poor, 5, 0.1);
+  EXPECT_NEAR(poor(0, 0), 0.5, 1e-4);
+  EXPECT_LT(poor(1, 1), 1e-4);
+  // The horizontal block replaced, its cross terms with the rest dropped.
+  Matrix6d c = Matrix6d::Constant(0.01) + Matrix6d::Identity();
+  const Matrix6d h = with_horizontal(c, even);
+  EXPECT_EQ(Eigen::Matrix2d(h.topLeftCorner<2, 2>()), even);
+  EXPECT_EQ(h(0, 5), 0.0);
+  EXPECT_EQ(h(5, 5), c(5, 5));
 }
 
 }  // namespace

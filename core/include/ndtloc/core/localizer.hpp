@@ -133,11 +133,13 @@ struct LocalizerOptions {
   bool background_search = false;
   // The covariance a good match is reported with (match_covariance.hpp): the Laplace approximation
   // widened by a second match on the scan resampled on a shifted grid (with a leaf; the Laplace one
-  // alone when the scans come downsampled), the Laplace approximation, or fixed standard deviations
-  // (position, metres; rotation, radians).
+  // alone when the scans come downsampled), the Laplace approximation, fixed standard deviations
+  // (position, metres; rotation, radians), or Autoware's multi-NDT estimates (the horizontal block
+  // from matches started at offsets, or from the offsets' scores with multi_ndt_temperature).
   CovarianceMode covariance = CovarianceMode::Resample;
   double fixed_position_sigma = 0.15;
   double fixed_rotation_sigma = 0.025;
+  double multi_ndt_temperature = 0.1;  // of the score relative to the match's
 };
 
 // Sets the 2-D NDT's own limits (kPlanarMinNvtl, kPlanarMaxSigmaRatio) in place of min_fit,

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <limits>
 #include <span>
 
 #include <Eigen/Core>
@@ -41,6 +42,10 @@ class ScanMatcher {
   // NDT aligns from there.
   Eigen::Isometry3d optimum_near(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& pose) const {
     return map2d_ ? ndt2d_->align(map2d_->finest(), points, pose).pose : ndt_->newton_step_from(maps_->finest(), points, pose);
+  }
+  // The score of `points` at `pose` at the finest level (3-D; the 2-D NDT's: NaN, it scores otherwise).
+  double score_at(std::span<const Eigen::Vector3f> points, const Eigen::Isometry3d& pose) const {
+    return map2d_ ? std::numeric_limits<double>::quiet_NaN() : ndt_->score_at(maps_->finest(), points, pose);
   }
   // Sets r.contrast (r aligned on `points` at the finest level): the match against the same scan one
   // voxel away along its weakest horizontal axis, either way - 1 minus the better of those two scores

@@ -1447,5 +1447,67 @@ TEST_F(DaemonEndToEnd, ASensorTurnedTwoDegreesInItsMountIsFlaggedWithinTwoHundre
   expect_flagged_in_time(run, 20.0);
 }
 
+// A wrong /initialpose to a daemon tracking in real time (an operator's click 15 m and 40 degrees
+// off): the scans matched from there are flagged at once - the first alarm within 200 ms of data
+// after the scan that was in hand when the pose came, and none before it.
+TEST_F(DaemonEndToEnd, AWrongInitialPoseOverDdsIsFlaggedWithinTwoHundredMilliseconds) {
+  const std::string path = config("wrong_click", "ground_truth");
+  {
+    std::string yaml = text(path);
+    yaml.replace(yaml.find("speed: 0"), 8, "speed: 1");
+    std::ofstream(path) << yaml;
+  }
+  transport::Participant us(testing::loopback("rviz"));
+  auto click = us.writer<geometry_msgs::msg::PoseWithCovarianceStamped>("/initialpose", transport::Qos::system_default());
+  std::mutex mutex;
+  double newest = 0;  // the newest pose's stamp heard on /localized_pose
+  Eigen::Isometry3d newest_pose = Eigen::Isometry3d::Identity();
+  auto poses = us.reader<geometry_msgs::msg::PoseWithCovarianceStamped>(
+      "/localized_pose", transport::Qos::system_default(),
+      [&](const geometry_msgs::msg::PoseWithCovarianceStamped& m, const transport::ReceiveInfo&) {
+        std::lock_guard lock(mutex);
+        newest = from_ns(transport::to_nanoseconds(m.header().stamp()));
+        newest_pose = transport::to_isometry(m.pose().pose());
+      });
+  const std::string log = dir_->file("wrong_click.log");
+  const int daemon = start_process("ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=" + std::to_string(testing::test_domain_id()) + " " +
+                                       cli("run --config " + path),
+                                   log);
+  const Trajectory truth = io::read_tum(dir_->file("drive/ground_truth.tum"));
+  const double t0 = truth.poses.front().t;
+  const auto heard = [&] {
+    std::lock_guard lock(mutex);
+    return newest;
+  };
+  for (int i = 0; i < 600 && heard() < t0 + 8; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_GE(heard(), t0 + 8) << text(log);
+  geometry_msgs::msg::PoseWithCovarianceStamped wrong;
+  wrong.header().frame_id("map");
+  double anchor = 0;
+  {
+    std::lock_guard lock(mutex);
+    anchor = newest;
+    wrong.pose().pose(transport::to_pose(newest_pose * pose_from_vector((Vector6d() << 15, -4, 0, 0, 0, 40 * M_PI / 180).finished())));
+  }
+  click.write(wrong);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  stop_process(daemon);
+  const std::string said = text(log);
+  const std::regex alarm(R"(^(\d+\.\d+) .*\[(WARN|ERROR)[^\]]*\]$)");
+  std::optional<double> first;
+  std::istringstream lines(said);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (!std::regex_search(line, m, alarm)) continue;
+    const double t = std::stod(m[1]);
+    EXPECT_GT(t, anchor) << "an alarm before the click: " << line;
+    if (!first && t > anchor) first = t;
+  }
+  ASSERT_TRUE(first) << said.substr(said.size() > 4000 ? said.size() - 4000 : 0);
+  // The scan in hand when the click came is matched from before it; the next one from the click.
+  EXPECT_LE(*first - anchor, 0.3 + 1e-6);
+  std::printf("a wrong /initialpose flagged %.0f ms of data after the last pose before it\n", (*first - anchor) * 1e3);
+}
+
 }  // namespace
 }  // namespace ndtloc

@@ -148,7 +148,9 @@ TEST(MatcherSession, TheClockGoingBackStartsTheSessionAgain) {
 // says so at once - WARN or ERROR from the scan after the pose was given.
 TEST(MatcherSession, AWrongInitialPoseIsFlaggedAtTheNextScan) {
   const Block b;
-  runtime::MatcherSession session(inline_session_at(b), nullptr, "test");
+  runtime::SessionOptions o = inline_session_at(b);
+  o.deadline_ms = 1e4;  // the level is judged here, not the machine's speed (a sanitizer build's matches)
+  runtime::MatcherSession session(o, nullptr, "test");
   session.build_map(b.world);
   int k = 0;
   const auto process = [&] {

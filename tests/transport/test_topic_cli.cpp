@@ -69,6 +69,7 @@ TEST(TopicCli, EchoShowsTheMatchersDiagnostics) {
   o.localizer.filter.leaf = Eigen::Vector3d::Constant(1.0);
   o.localizer.min_nvtl = 1.0;  // this generated block scores 1.27 at 1 m voxels
   o.localizer.background_search = false;
+  o.deadline_ms = 1e4;  // the level is judged here, not the machine's speed (a sanitizer build's matches)
   const auto at = testing::demo_scan_pose();
   o.initial_pose = Vector6d();
   *o.initial_pose << at[0], at[1], at[2], at[3], at[4], at[5];

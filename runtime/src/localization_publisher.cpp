@@ -37,6 +37,14 @@ constexpr const char* kStatusKeys[] = {"state",
 
 }  // namespace
 
+void set_numbers(diagnostic_msgs::msg::DiagnosticStatus& status, std::size_t first, std::span<const double> numbers) {
+  for (std::size_t i = 0; i < numbers.size(); ++i) {
+    char buf[32];
+    const int n = std::snprintf(buf, sizeof buf, "%.6g", numbers[i]);
+    status.values()[first + i].value().assign(buf, static_cast<std::size_t>(std::max(n, 0)));
+  }
+}
+
 LocalizationPublisher::LocalizationPublisher(transport::Participant& p, std::string map_frame, std::string base_frame,
                                              std::string status_name, std::string hardware_id, std::string odom_frame,
                                              bool publish_tf)
@@ -113,11 +121,7 @@ void LocalizationPublisher::publish_status(const ScanRecord& r, const std::strin
   static_assert(std::size(numbers) + 3 == std::size(kStatusKeys));
   auto& values = s.values();
   values[0].value().assign(to_string(r.state));
-  for (std::size_t i = 0; i < std::size(numbers); ++i) {
-    char buf[32];
-    const int n = std::snprintf(buf, sizeof buf, "%.6g", numbers[i]);
-    values[i + 1].value().assign(buf, static_cast<std::size_t>(std::max(n, 0)));
-  }
+  set_numbers(s, 1, numbers);
   values[std::size(numbers) + 1].value().assign(to_string(r.verdict.ellipse));
   values[std::size(numbers) + 2].value().assign(to_string(r.verdict.instability));
   for (auto* w : {&status_, &diagnostics_}) w->write(status_message_);

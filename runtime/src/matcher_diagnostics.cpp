@@ -67,7 +67,8 @@ void describe(const ScanRecord& r, const MatcherVerdict& v, std::string& out) {
   describe_monitors(r.ellipse, v.ellipse, r.instability, v.instability, out);
 }
 
-void MonitorCounts::add(const ScanRecord& r, const MatcherVerdict& v) {
+void MonitorCounts::add(const ScanRecord& r) {
+  const MatcherVerdict& v = r.verdict;
   warn += v.level == DiagnosticLevel::Warn;
   error += v.level == DiagnosticLevel::Error;
   ellipse_warn += v.ellipse == DiagnosticLevel::Warn;

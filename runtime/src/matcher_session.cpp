@@ -778,7 +778,7 @@ const ScanRecord& MatcherSession::match(std::uint64_t sequence, double start, do
   if (r.state == TrackingState::Initializing) ++st.initializing;
   st.latency_ms.add(r.latency_ms);
   if (r.good && r.error_m) st.max_tracked_error_m = std::max(st.max_tracked_error_m, *r.error_m);
-  st.monitors.add(r, r.verdict);
+  st.monitors.add(r);
   if (s.tiles) {
     if (s.tiles->loading()) st.latency_while_tiles_load_ms.add(r.latency_ms);
     // Where the car is and where it goes: the next set is put together when it has moved far enough.

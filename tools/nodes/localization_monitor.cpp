@@ -10,6 +10,7 @@
 
 #include "ndtloc/core/error_ellipse.hpp"
 #include "ndtloc/core/pose_instability.hpp"
+#include "ndtloc/runtime/localization_publisher.hpp"
 #include "ndtloc/runtime/matcher_diagnostics.hpp"
 #include "ndtloc/runtime/node_main.hpp"
 #include "ndtloc/runtime/run_config.hpp"
@@ -81,8 +82,9 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
     ellipse_alarms += ellipse_at != DiagnosticLevel::Ok, instability_alarms += instability_at != DiagnosticLevel::Ok;
 
     message.header().stamp(transport::to_time(runtime::to_ns(pose->stamp)));
-    status.level(static_cast<std::uint8_t>(worst(ellipse_at, instability_at)));
-    text.assign(to_string(worst(ellipse_at, instability_at)));
+    const DiagnosticLevel level = worst(ellipse_at, instability_at);
+    status.level(static_cast<std::uint8_t>(level));
+    text.assign(to_string(level));
     runtime::describe_monitors(ellipse, ellipse_at, check, instability_at, text);
     status.message(text);
     constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
@@ -92,11 +94,7 @@ void run(const runtime::RosParameters& p, transport::Participant& participant) {
                               check ? check->chi_square : kNone,
                               check ? check->across : kNone,
                               check ? check->heading * 180 / M_PI : kNone};
-    for (std::size_t i = 0; i < std::size(numbers); ++i) {
-      char buf[32];
-      const int n = std::snprintf(buf, sizeof buf, "%.6g", numbers[i]);
-      status.values()[i].value().assign(buf, static_cast<std::size_t>(std::max(n, 0)));
-    }
+    runtime::set_numbers(status, 0, numbers);
     status.values()[std::size(numbers)].value().assign(to_string(ellipse_at));
     status.values()[std::size(numbers) + 1].value().assign(to_string(instability_at));
     writer.write(message);

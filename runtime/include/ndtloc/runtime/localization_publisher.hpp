@@ -21,6 +21,10 @@ namespace ndtloc::runtime {
 
 struct ScanRecord;
 
+// Writes `numbers` as %.6g (NaN: "nan", not measured) into status.values()[first ...], in place:
+// the strings keep their buffers from one message to the next.
+void set_numbers(diagnostic_msgs::msg::DiagnosticStatus& status, std::size_t first, std::span<const double> numbers);
+
 class LocalizationPublisher {
  public:
   // `status_name` and `hardware_id` name the DiagnosticStatus. `publish_tf` false: no /tf at all.

@@ -67,7 +67,7 @@ struct MonitorCounts {
   std::uint64_t ellipse_warn = 0, ellipse_error = 0, instability_warn = 0, instability_error = 0;
   std::uint64_t instability_checked = 0;
   double max_ellipse_m = 0, max_lateral_m = 0, max_instability_chi2 = 0;  // of the scans reported good
-  void add(const ScanRecord& r, const MatcherVerdict& v);
+  void add(const ScanRecord& r);  // its verdict, r.verdict
 };
 
 }  // namespace ndtloc::runtime
